@@ -4,18 +4,26 @@
 #ifndef COMMON_GLSL
 #define COMMON_GLSL
 
-// Per-frame values: camera, viewport and counts.
-struct Frame {
-    mat4 view_proj;
-    mat4 inv_view_proj;
-    vec4 eye;            // xyz: camera position in world space
+// Constants of the scene, written once per upload.
+struct SceneConstants {
     vec4 background;     // rgb: color where no triangle is hit
-    uvec2 extent;        // image width, height in pixels
-    uvec2 tiles;         // tiles in x and y
     uint vertex_count;
     uint triangle_count;
     uint light_count;
-    uint tile_count;
+    uint pad;
+};
+
+// Constants of one view (camera and image size), written every frame.
+struct ViewConstants {
+    mat4 view_proj;
+    mat4 inv_view_proj;
+    vec4 eye;            // xyz: camera position in world space
+    uvec2 extent;        // image width, height in pixels
+    uvec2 tiles;         // tiles in x and y
+    uint tile_total;     // tiles.x * tiles.y
+    uint pad0;
+    uint pad1;
+    uint pad2;
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
 };
 
@@ -73,30 +81,45 @@ struct Prim {
     uint pad1;
 };
 
-layout(set = 0, binding = B_FRAME) uniform FrameBlock { Frame frame; };
-layout(set = 0, binding = B_VERTICES, std430) readonly buffer VertexBlock { Vertex vertices[]; };
-layout(set = 0, binding = B_INDICES, std430) readonly buffer IndexBlock { uint indices[]; };
-layout(set = 0, binding = B_TRI_MATERIAL, std430) readonly buffer TriMaterialBlock { uint tri_material[]; };
-layout(set = 0, binding = B_MATERIALS, std430) readonly buffer MaterialBlock { Material materials[]; };
-layout(set = 0, binding = B_OBJECTS, std430) readonly buffer ObjectBlock { Object objects[]; };
-layout(set = 0, binding = B_LIGHTS, std430) readonly buffer LightBlock { Light lights[]; };
-layout(set = 0, binding = B_XFORMED, std430) buffer XformedBlock { XformedVertex xformed[]; };
-layout(set = 0, binding = B_PRIMS, std430) buffer PrimBlock { Prim prims[]; };
-layout(set = 0, binding = B_TILE_COUNT, std430) buffer TileCountBlock { uint tile_count[]; };
-layout(set = 0, binding = B_TILE_OFFSET, std430) buffer TileOffsetBlock { uint tile_offset[]; };
-layout(set = 0, binding = B_TILE_CURSOR, std430) buffer TileCursorBlock { uint tile_cursor[]; };
-// [0]: (triangle, tile) pairs counted by setup, [1]: non-zero if that sum overflowed.
-layout(set = 0, binding = B_TOTALS, std430) buffer TotalsBlock { uint totals[2]; };
+// The scene set: what `Renderer::upload` puts on the device.
+layout(set = SET_SCENE, binding = B_SCENE_CONSTANTS) uniform SceneBlock { SceneConstants scene; };
+layout(set = SET_SCENE, binding = B_VERTICES, std430) readonly buffer VertexBlock { Vertex vertices[]; };
+layout(set = SET_SCENE, binding = B_INDICES, std430) readonly buffer IndexBlock { uint indices[]; };
+layout(set = SET_SCENE, binding = B_TRI_MATERIAL, std430) readonly buffer TriMaterialBlock { uint tri_material[]; };
+layout(set = SET_SCENE, binding = B_MATERIALS, std430) readonly buffer MaterialBlock { Material materials[]; };
+layout(set = SET_SCENE, binding = B_OBJECTS, std430) readonly buffer ObjectBlock { Object objects[]; };
+layout(set = SET_SCENE, binding = B_LIGHTS, std430) readonly buffer LightBlock { Light lights[]; };
+
+// The view set: camera and image size of the frame being rendered.
+layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };
+
+#ifdef STAGE_COMPUTE
+// The targets set: what the compute passes hand each other, sized for one extent.
+layout(set = SET_TARGETS, binding = B_XFORMED, std430) buffer XformedBlock { XformedVertex xformed[]; };
+layout(set = SET_TARGETS, binding = B_PRIMS, std430) buffer PrimBlock { Prim prims[]; };
+layout(set = SET_TARGETS, binding = B_LIST_LEN, std430) buffer ListLenBlock { uint list_len[]; };
+layout(set = SET_TARGETS, binding = B_LIST_START, std430) buffer ListStartBlock { uint list_start[]; };
+layout(set = SET_TARGETS, binding = B_LIST_CURSOR, std430) buffer ListCursorBlock { uint list_cursor[]; };
+// Every tile's list, back to back; its length is the capacity the host allocated.
+layout(set = SET_TARGETS, binding = B_LIST_ENTRIES, std430) buffer ListEntriesBlock { uint list_entries[]; };
+// entries: (triangle, tile) pairs counted by setup; wrapped: non-zero if that sum overflowed.
+layout(set = SET_TARGETS, binding = B_BINNING, std430) buffer BinningBlock { uint binned_entries; uint binned_wrapped; };
 // x: depth bits, y: triangle id (NO_TRIANGLE for background), z: primitives covering the
 // pixel centre (before the depth test), w: unused.
-layout(set = 0, binding = B_VISIBILITY, rgba32ui) uniform uimage2D visibility;
-layout(set = 0, binding = B_COLOR, rgba8ui) uniform uimage2D color_out;
-layout(set = 1, binding = B_TILE_LIST, std430) buffer TileListBlock { uint tile_list[]; };
+layout(set = SET_TARGETS, binding = B_VISIBILITY, rgba32ui) uniform uimage2D visibility;
+layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out;
+
+// True when the tile lists have room for everything setup binned. When they do not, the
+// host grows them and renders the frame again; until then, passes skip their work.
+bool lists_fit() {
+    return binned_wrapped == 0u && binned_entries <= uint(list_entries.length());
+}
+#endif
 
 // Clip-space position to NDC and back through the viewport: +Y is up in the image,
 // row 0 is its top, pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 vec2 ndc_to_screen(vec2 ndc) {
-    precise vec2 s = vec2((ndc.x * 0.5 + 0.5) * float(frame.extent.x), (0.5 - ndc.y * 0.5) * float(frame.extent.y));
+    precise vec2 s = vec2((ndc.x * 0.5 + 0.5) * float(view.extent.x), (0.5 - ndc.y * 0.5) * float(view.extent.y));
     return s;
 }
 
@@ -108,7 +131,7 @@ vec4 transform_point(mat4 m, vec3 p) {
 }
 vec2 pixel_centre_ndc(uvec2 pixel) {
     vec2 s = vec2(pixel) + 0.5;
-    return vec2(s.x / float(frame.extent.x) * 2.0 - 1.0, 1.0 - s.y / float(frame.extent.y) * 2.0);
+    return vec2(s.x / float(view.extent.x) * 2.0 - 1.0, 1.0 - s.y / float(view.extent.y) * 2.0);
 }
 
 // Index of this invocation in a one-dimensional pass. Large passes are dispatched as a
@@ -122,8 +145,8 @@ uint linear_index() {
 // World-space direction of the camera ray through a pixel centre (not normalized).
 vec3 pixel_ray(uvec2 pixel) {
     // Through the point on the near plane: finite however far the far plane is.
-    vec4 near_point = frame.inv_view_proj * vec4(pixel_centre_ndc(pixel), 0.0, 1.0);
-    return near_point.xyz / near_point.w - frame.eye.xyz;
+    vec4 near_point = view.inv_view_proj * vec4(pixel_centre_ndc(pixel), 0.0, 1.0);
+    return near_point.xyz / near_point.w - view.eye.xyz;
 }
 
 #endif

@@ -55,13 +55,13 @@ vec3 phong_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
 // over every light of the scene. Lighting is two-sided: a normal facing away from the eye
 // is flipped first.
 vec3 shade_point(Material m, vec3 p, vec3 n) {
-    vec3 v = normalize(frame.eye.xyz - p);
+    vec3 v = normalize(view.eye.xyz - p);
     n = normalize(n);
     if (dot(n, v) < 0.0) {
         n = -n;
     }
     vec3 color = vec3(0.0);
-    for (uint l = 0u; l < frame.light_count; l++) {
+    for (uint l = 0u; l < scene.light_count; l++) {
         color += phong_light(lights[l], m, p, n, v);
     }
     return color;

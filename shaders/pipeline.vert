@@ -13,7 +13,7 @@ void main() {
     Vertex v = vertices[indices[gl_VertexIndex]];
     Object o = objects[v.object];
     precise vec4 world = transform_point(o.model, v.position);
-    precise vec4 clip = transform_point(frame.view_proj, world.xyz);
+    precise vec4 clip = transform_point(view.view_proj, world.xyz);
     out_world = world.xyz;
     out_normal = normalize(mat3(o.normal_matrix) * v.normal);
     out_triangle = uint(gl_VertexIndex) / 3u;

@@ -25,10 +25,18 @@ bool inside_edge(ivec2 a, ivec2 b, int64_t px, int64_t py) {
 
 void main() {
     uvec2 pixel = gl_WorkGroupID.xy * TILE_SIZE + gl_LocalInvocationID.xy;
-    bool on_image = all(lessThan(pixel, frame.extent));
-    uint tile = gl_WorkGroupID.y * frame.tiles.x + gl_WorkGroupID.x;
-    uint list_begin = tile_offset[tile];
-    uint list_count = tile_count[tile];
+    bool on_image = all(lessThan(pixel, view.extent));
+    uint tile = gl_WorkGroupID.y * view.tiles.x + gl_WorkGroupID.x;
+    if (!lists_fit()) {
+        // The scatter wrote nothing: show background, so shading stays in bounds. The
+        // host sees the overflow, grows the lists and renders this frame again.
+        if (on_image) {
+            imageStore(visibility, ivec2(pixel), uvec4(0xFFFFFFFFu, NO_TRIANGLE, 0u, 0u));
+        }
+        return;
+    }
+    uint list_begin = list_start[tile];
+    uint list_count = list_len[tile];
 
     const int64_t one = int64_t(1u << SUBPIXEL_BITS);
     int64_t px = int64_t(pixel.x) * one + one / 2;
@@ -42,7 +50,7 @@ void main() {
     for (uint base = 0u; base < list_count; base += RASTER_BATCH) {
         barrier();   // the previous batch is no longer read
         if (lane < RASTER_BATCH && base + lane < list_count) {
-            uint p = tile_list[list_begin + base + lane];
+            uint p = list_entries[list_begin + base + lane];
             uint n = prims[p].count;
             for (uint k = 0u; k < n; k++) {
                 s_v[lane][k] = prims[p].v[k];

@@ -10,14 +10,14 @@ shared uint partial[SCAN_WG];
 
 void main() {
     uint lane = gl_LocalInvocationID.x;
-    uint n = frame.tile_count;
+    uint n = view.tile_total;
     uint chunk = (n + SCAN_WG - 1u) / SCAN_WG;
     uint begin = min(lane * chunk, n);
     uint end = min(begin + chunk, n);
 
     uint sum = 0u;
     for (uint i = begin; i < end; i++) {
-        sum += tile_count[i];
+        sum += list_len[i];
     }
     partial[lane] = sum;
     barrier();
@@ -32,8 +32,8 @@ void main() {
 
     uint running = partial[lane] - sum;   // exclusive prefix of this chunk
     for (uint i = begin; i < end; i++) {
-        tile_offset[i] = running;
-        tile_cursor[i] = running;
-        running += tile_count[i];
+        list_start[i] = running;
+        list_cursor[i] = running;
+        running += list_len[i];
     }
 }

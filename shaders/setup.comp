@@ -15,7 +15,7 @@ layout(local_size_x = LINEAR_WG) in;
 // Signed distance of clip-space point c to clip plane k; inside where >= 0.
 // 0: near (z >= 0, the depth range starts at 0); 1-4: the guard band, |x| <= g.x w, |y| <= g.y w.
 float plane_distance(uint k, vec4 c) {
-    vec2 g = frame.guard.xy;
+    vec2 g = view.guard.xy;
     precise float d;
     switch (k) {
         case 0u: d = c.z; break;
@@ -79,7 +79,7 @@ void write_culled(uint t) {
 
 void main() {
     uint t = linear_index();
-    if (t >= frame.triangle_count) {
+    if (t >= scene.triangle_count) {
         return;
     }
     vec4 c[3];
@@ -211,7 +211,7 @@ void main() {
     ivec2 px_lo = (lo - half_px + int(one) - 1) >> int(SUBPIXEL_BITS);   // ceil
     ivec2 px_hi = (hi - half_px) >> int(SUBPIXEL_BITS);                  // floor
     px_lo = max(px_lo, ivec2(0));
-    px_hi = min(px_hi, ivec2(frame.extent) - 1);
+    px_hi = min(px_hi, ivec2(view.extent) - 1);
     if (any(greaterThan(px_lo, px_hi))) {
         write_culled(t);   // off-screen, or between pixel centres
         return;
@@ -229,12 +229,12 @@ void main() {
     uint binned = 0u;
     for (int ty = rect.y; ty <= rect.w; ty++) {
         for (int tx = rect.x; tx <= rect.z; tx++) {
-            atomicAdd(tile_count[uint(ty) * frame.tiles.x + uint(tx)], 1u);
+            atomicAdd(list_len[uint(ty) * view.tiles.x + uint(tx)], 1u);
             binned++;
         }
     }
-    uint before = atomicAdd(totals[0], binned);
+    uint before = atomicAdd(binned_entries, binned);
     if (before > 0xFFFFFFFFu - binned) {
-        atomicOr(totals[1], 1u);   // the host refuses to size lists from a wrapped total
+        atomicOr(binned_wrapped, 1u);   // the host refuses to size lists from a wrapped total
     }
 }

@@ -9,11 +9,11 @@ layout(local_size_x = SHADE_WG_X, local_size_y = SHADE_WG_Y) in;
 
 void main() {
     uvec2 pixel = gl_GlobalInvocationID.xy;
-    if (any(greaterThanEqual(pixel, frame.extent))) {
+    if (any(greaterThanEqual(pixel, view.extent))) {
         return;
     }
     uvec4 vis = imageLoad(visibility, ivec2(pixel));
-    vec3 color = frame.background.rgb;
+    vec3 color = scene.background.rgb;
     if (vis.y != NO_TRIANGLE) {
         uint t = vis.y;
         XformedVertex a = xformed[indices[3u * t]];
@@ -28,7 +28,7 @@ void main() {
         float denom = dot(N, dir);
         // An edge-on triangle that still covered a pixel: its plane holds the ray, so
         // any point of it will do; the centroid keeps the result finite.
-        vec3 p = denom != 0.0 ? frame.eye.xyz + dir * (dot(N, A - frame.eye.xyz) / denom) : (A + B + C) / 3.0;
+        vec3 p = denom != 0.0 ? view.eye.xyz + dir * (dot(N, A - view.eye.xyz) / denom) : (A + B + C) / 3.0;
         vec3 bary = vec3(dot(N, cross(B - p, C - p)), dot(N, cross(C - p, A - p)), dot(N, cross(A - p, B - p)));
         float sum = bary.x + bary.y + bary.z;
         bary = sum != 0.0 ? bary / sum : vec3(1.0 / 3.0);

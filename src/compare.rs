@@ -1,6 +1,6 @@
 //! Pixel-by-pixel comparison of two renders, and a heat map of where they differ.
 
-use crate::render::RenderOutput;
+use crate::render::Frame;
 
 /// How two renders of the same scene differ.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,7 +48,7 @@ impl Tolerances {
 }
 
 /// Per pixel, the largest channel difference.
-fn channel_diffs<'a>(a: &'a RenderOutput, b: &'a RenderOutput) -> impl Iterator<Item = u8> + 'a {
+fn channel_diffs<'a>(a: &'a Frame, b: &'a Frame) -> impl Iterator<Item = u8> + 'a {
     a.rgb
         .chunks_exact(3)
         .zip(b.rgb.chunks_exact(3))
@@ -56,7 +56,7 @@ fn channel_diffs<'a>(a: &'a RenderOutput, b: &'a RenderOutput) -> impl Iterator<
 }
 
 /// Compares two renders of the same size.
-pub fn compare(a: &RenderOutput, b: &RenderOutput) -> Comparison {
+pub fn compare(a: &Frame, b: &Frame) -> Comparison {
     assert_eq!((a.width, a.height), (b.width, b.height), "renders of different sizes");
     let pixels = (a.width * a.height) as usize;
     let diffs: Vec<u8> = channel_diffs(a, b).collect();
@@ -72,7 +72,7 @@ pub fn compare(a: &RenderOutput, b: &RenderOutput) -> Comparison {
 /// An RGB heat map: where the renders agree, the first image in dim grey (for context);
 /// blue for a difference of 1/255, then through green and yellow to red at 16/255 and
 /// more; magenta where the visible triangle differs.
-pub fn heat_map(a: &RenderOutput, b: &RenderOutput) -> RenderOutput {
+pub fn heat_map(a: &Frame, b: &Frame) -> Frame {
     let rgb = channel_diffs(a, b)
         .zip(a.triangle.iter().zip(&b.triangle))
         .zip(a.rgb.chunks_exact(3))
@@ -97,15 +97,15 @@ pub fn heat_map(a: &RenderOutput, b: &RenderOutput) -> RenderOutput {
             }
         })
         .collect();
-    RenderOutput { width: a.width, height: a.height, rgb, ..RenderOutput::default() }
+    Frame { width: a.width, height: a.height, rgb, ..Frame::default() }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn image(rgb: Vec<u8>, triangle: Vec<u32>) -> RenderOutput {
-        RenderOutput { width: 2, height: 1, rgb, triangle, ..Default::default() }
+    fn image(rgb: Vec<u8>, triangle: Vec<u32>) -> Frame {
+        Frame { width: 2, height: 1, rgb, triangle, ..Default::default() }
     }
 
     #[test]

@@ -50,8 +50,15 @@ pub enum Error {
     #[error("{0}")]
     TooLarge(String),
 
+    #[error("invalid view: {0}")]
+    InvalidView(String),
+
     #[error("buffer `{0}` is not host-visible, so the host cannot read or write it")]
     NotMapped(String),
+
+    /// A broken invariant inside tilelight itself (a bug, not a bad input).
+    #[error("internal error: {0}")]
+    Internal(String),
 
     #[error("shader `{name}`: {message}")]
     Shader { name: String, message: String },

@@ -1,35 +1,42 @@
-//! The scene's arrays on the GPU, shared by the compute and pipeline backends: uploaded
-//! through staging buffers into GPU-only memory, and written into descriptor set 0 at the
-//! bindings of `shader_constants`.
+//! The scene on a Vulkan device, shared in shape by the compute and pipeline backends:
+//! its arrays uploaded once through staging buffers into GPU-only memory, and the scene
+//! descriptor set (`bindings::SCENE`) that points at them. Also [`Readback`], the
+//! host-visible copies of the two images every GPU backend produces.
 
 use std::sync::Arc;
 
 use ash::vk;
 use bytemuck::Pod;
+use rayon::prelude::*;
 
+use crate::bindings;
 use crate::error::Result;
-use crate::layout;
-use crate::render::RenderOutput;
-use crate::scene::FlatScene;
+use crate::layout::SceneConstants;
+use crate::render::Frame;
+use crate::scene::Scene;
 use crate::shader_constants as sc;
-use crate::vulkan::{Buffer, Context, Memory};
+use crate::vulkan::commands::{self, Recorder};
+use crate::vulkan::{write_set, Buffer, Commands, Context, DescriptorPool, Memory, Resource, SetLayout};
 
-pub struct SceneBuffers {
-    pub frame: Buffer,
-    pub vertices: Buffer,
-    pub indices: Buffer,
-    pub tri_material: Buffer,
-    pub materials: Buffer,
-    pub objects: Buffer,
-    pub lights: Buffer,
-    /// Host-visible copies of the inputs, alive until the upload has executed.
-    staging: Vec<Buffer>,
+/// A scene uploaded to one renderer's device.
+pub struct VulkanScene {
+    pub constants: SceneConstants,
+    scene_constants: Buffer,
+    vertices: Buffer,
+    indices: Buffer,
+    tri_material: Buffer,
+    materials: Buffer,
+    objects: Buffer,
+    lights: Buffer,
+    _pool: DescriptorPool,
+    /// The scene set (set 0), written once.
+    pub set: vk::DescriptorSet,
 }
 
-/// A GPU-only buffer filled from a staging copy recorded into `cmd`.
+/// A GPU-only buffer filled from a staging copy recorded into `rec`.
 fn upload<T: Pod>(
     ctx: &Arc<Context>,
-    cmd: vk::CommandBuffer,
+    rec: &Recorder,
     staging: &mut Vec<Buffer>,
     name: &str,
     data: &[T],
@@ -37,74 +44,101 @@ fn upload<T: Pod>(
 ) -> Result<Buffer> {
     let src = Buffer::with_data(ctx, &format!("{name} staging"), data, vk::BufferUsageFlags::TRANSFER_SRC)?;
     let dst = Buffer::new(ctx, name, src.size, usage | vk::BufferUsageFlags::TRANSFER_DST, Memory::GpuOnly)?;
-    let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: src.size }];
-    unsafe { ctx.device.cmd_copy_buffer(cmd, src.raw, dst.raw, &region) };
+    rec.copy_buffer(&src, &dst, src.size);
     staging.push(src);
     Ok(dst)
 }
 
-impl SceneBuffers {
-    /// Creates the buffers and records their uploads into `cmd`; the caller orders the
-    /// copies before the first shader that reads them.
-    pub fn new(ctx: &Arc<Context>, cmd: vk::CommandBuffer, scene: &FlatScene, frame: &layout::Frame) -> Result<Self> {
+impl VulkanScene {
+    /// Flattens `scene`, uploads its arrays with one submission of `commands` (waiting for
+    /// it), and writes the scene set, allocated with `layout`.
+    pub fn upload(ctx: &Arc<Context>, commands: &mut Commands, layout: &SetLayout, scene: &Scene) -> Result<Self> {
+        let flat = scene.flatten();
+        let constants = SceneConstants::new(scene, &flat);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let uniform = vk::BufferUsageFlags::UNIFORM_BUFFER;
         let mut staging = Vec::new();
-        let frame_buf =
-            upload(ctx, cmd, &mut staging, "frame", std::slice::from_ref(frame), vk::BufferUsageFlags::UNIFORM_BUFFER)?;
-        Ok(SceneBuffers {
-            frame: frame_buf,
-            vertices: upload(ctx, cmd, &mut staging, "vertices", &scene.vertices, storage)?,
-            indices: upload(ctx, cmd, &mut staging, "indices", &scene.indices, storage)?,
-            tri_material: upload(ctx, cmd, &mut staging, "triangle materials", &scene.tri_material, storage)?,
-            materials: upload(ctx, cmd, &mut staging, "materials", &scene.materials, storage)?,
-            objects: upload(ctx, cmd, &mut staging, "objects", &scene.objects, storage)?,
-            lights: upload(ctx, cmd, &mut staging, "lights", &scene.lights, storage)?,
-            staging,
-        })
+        let rec = commands.begin()?;
+        let s = &mut staging;
+        let pool = DescriptorPool::new(ctx, "scene descriptors", &[(&bindings::SCENE, 1)])?;
+        let set = pool.allocate(layout, "scene set")?;
+        let uploaded = VulkanScene {
+            constants,
+            scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,
+            vertices: upload(ctx, &rec, s, "vertices", &flat.vertices, storage)?,
+            indices: upload(ctx, &rec, s, "indices", &flat.indices, storage)?,
+            tri_material: upload(ctx, &rec, s, "triangle materials", &flat.tri_material, storage)?,
+            materials: upload(ctx, &rec, s, "materials", &flat.materials, storage)?,
+            objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
+            lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
+            _pool: pool,
+            set,
+        };
+        // Every later shader stage may read what was uploaded.
+        let readers =
+            (vk::PipelineStageFlags::ALL_COMMANDS, vk::AccessFlags::SHADER_READ | vk::AccessFlags::UNIFORM_READ);
+        rec.barrier(commands::TRANSFER_WRITE, readers);
+        commands.submit_and_wait()?;
+        drop(staging);
+        uploaded.write_set(ctx)?;
+        Ok(uploaded)
     }
 
-    /// The uploads have executed: the staging copies can go.
-    pub fn release_staging(&mut self) {
-        self.staging.clear();
+    fn write_set(&self, ctx: &Context) -> Result<()> {
+        let buffer = Resource::Buffer;
+        write_set(
+            ctx,
+            self.set,
+            &bindings::SCENE,
+            &[
+                (sc::B_SCENE_CONSTANTS, buffer(&self.scene_constants)),
+                (sc::B_VERTICES, buffer(&self.vertices)),
+                (sc::B_INDICES, buffer(&self.indices)),
+                (sc::B_TRI_MATERIAL, buffer(&self.tri_material)),
+                (sc::B_MATERIALS, buffer(&self.materials)),
+                (sc::B_OBJECTS, buffer(&self.objects)),
+                (sc::B_LIGHTS, buffer(&self.lights)),
+            ],
+        )
     }
 
-    /// (binding, type) of every scene buffer, in the order of [`SceneBuffers::bindings`].
-    pub const LAYOUT: [(u32, vk::DescriptorType); 7] = [
-        (sc::B_FRAME, vk::DescriptorType::UNIFORM_BUFFER),
-        (sc::B_VERTICES, vk::DescriptorType::STORAGE_BUFFER),
-        (sc::B_INDICES, vk::DescriptorType::STORAGE_BUFFER),
-        (sc::B_TRI_MATERIAL, vk::DescriptorType::STORAGE_BUFFER),
-        (sc::B_MATERIALS, vk::DescriptorType::STORAGE_BUFFER),
-        (sc::B_OBJECTS, vk::DescriptorType::STORAGE_BUFFER),
-        (sc::B_LIGHTS, vk::DescriptorType::STORAGE_BUFFER),
-    ];
+    pub fn vertex_count(&self) -> u32 {
+        self.constants.vertex_count
+    }
 
-    /// (binding, buffer, type) of every scene buffer.
-    pub fn bindings(&self) -> [(u32, &Buffer, vk::DescriptorType); 7] {
-        let buffers = [
-            &self.frame,
-            &self.vertices,
-            &self.indices,
-            &self.tri_material,
-            &self.materials,
-            &self.objects,
-            &self.lights,
-        ];
-        std::array::from_fn(|i| (Self::LAYOUT[i].0, buffers[i], Self::LAYOUT[i].1))
+    pub fn triangle_count(&self) -> u32 {
+        self.constants.triangle_count
+    }
+
+    /// The background as the shaders quantize it: one rounding of the f32 product, ties to even.
+    pub fn background_rgba8(&self) -> [u32; 4] {
+        let [r, g, b, _] = self.constants.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round_ties_even() as u32);
+        [r, g, b, 255]
     }
 }
 
-/// Writes buffer descriptors into `set`.
-pub fn write_buffers(ctx: &Context, set: vk::DescriptorSet, buffers: &[(u32, &Buffer, vk::DescriptorType)]) {
-    let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers.iter().map(|(_, b, _)| [b.descriptor()]).collect();
-    let writes: Vec<vk::WriteDescriptorSet> = buffers
-        .iter()
-        .zip(&infos)
-        .map(|((binding, _, ty), info)| {
-            vk::WriteDescriptorSet::default().dst_set(set).dst_binding(*binding).descriptor_type(*ty).buffer_info(info)
-        })
-        .collect();
-    unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
+/// The view constants of a renderer: one host-visible uniform buffer, written before
+/// every frame's submission (the previous frame has completed by then), and its set.
+pub struct ViewBuffer {
+    buffer: Buffer,
+    _pool: DescriptorPool,
+    pub set: vk::DescriptorSet,
+}
+
+impl ViewBuffer {
+    pub fn new(ctx: &Arc<Context>, layout: &SetLayout) -> Result<Self> {
+        let size = std::mem::size_of::<crate::layout::ViewConstants>() as u64;
+        let buffer = Buffer::new(ctx, "view constants", size, vk::BufferUsageFlags::UNIFORM_BUFFER, Memory::Upload)?;
+        let pool = DescriptorPool::new(ctx, "view descriptors", &[(&bindings::VIEW, 1)])?;
+        let set = pool.allocate(layout, "view set")?;
+        write_set(ctx, set, &bindings::VIEW, &[(sc::B_VIEW_CONSTANTS, Resource::Buffer(&buffer))])?;
+        Ok(ViewBuffer { buffer, _pool: pool, set })
+    }
+
+    /// Host writes become visible to the next submission without a barrier.
+    pub fn write(&mut self, constants: &crate::layout::ViewConstants) -> Result<()> {
+        self.buffer.write(std::slice::from_ref(constants))
+    }
 }
 
 /// The two images every GPU backend reads back: `rgba8ui` color and `rgba32ui`
@@ -112,6 +146,8 @@ pub fn write_buffers(ctx: &Context, set: vk::DescriptorSet, buffers: &[(u32, &Bu
 pub struct Readback {
     pub color: Buffer,
     pub visibility: Buffer,
+    width: u32,
+    height: u32,
 }
 
 impl Readback {
@@ -121,22 +157,49 @@ impl Readback {
         Ok(Readback {
             color: Buffer::new(ctx, "color readback", pixels * 4, dst, Memory::Readback)?,
             visibility: Buffer::new(ctx, "visibility readback", pixels * 16, dst, Memory::Readback)?,
+            width,
+            height,
         })
     }
 
-    /// The render, once the copies into both buffers have completed.
-    pub fn output(&self, width: u32, height: u32, timings: Vec<(&'static str, f64)>) -> Result<RenderOutput> {
-        let pixels = (width * height) as usize;
-        let rgba: Vec<u8> = self.color.read(pixels * 4)?;
-        let vis: Vec<[u32; 4]> = self.visibility.read(pixels)?;
-        Ok(RenderOutput {
-            width,
-            height,
-            rgb: rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
-            triangle: vis.iter().map(|v| v[1]).collect(),
-            depth: vis.iter().map(|v| if v[1] == sc::NO_TRIANGLE { 1.0 } else { f32::from_bits(v[0]) }).collect(),
-            coverage: vis.iter().map(|v| v[2]).collect(),
-            timings,
-        })
+    /// Fills `frame` from the two buffers, once the copies into them have completed,
+    /// reusing the frame's arrays.
+    pub fn fill(&self, frame: &mut Frame) -> Result<()> {
+        let pixels = (self.width * self.height) as usize;
+        let rgba = &self.color.mapped_bytes()?[..pixels * 4];
+        let vis = &self.visibility.mapped_bytes()?[..pixels * 16];
+        frame.width = self.width;
+        frame.height = self.height;
+        resize(&mut frame.rgb, pixels * 3);
+        resize(&mut frame.triangle, pixels);
+        resize(&mut frame.depth, pixels);
+        resize(&mut frame.coverage, pixels);
+        const ROWS: usize = 64;
+        let row = self.width as usize;
+        let word = |bytes: &[u8], i: usize| u32::from_ne_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        frame
+            .rgb
+            .par_chunks_mut(3 * row * ROWS)
+            .zip(frame.triangle.par_chunks_mut(row * ROWS))
+            .zip(frame.depth.par_chunks_mut(row * ROWS))
+            .zip(frame.coverage.par_chunks_mut(row * ROWS))
+            .enumerate()
+            .for_each(|(chunk, (((rgb, triangle), depth), coverage))| {
+                let first = chunk * row * ROWS;
+                for i in 0..triangle.len() {
+                    let p = first + i;
+                    rgb[3 * i..3 * i + 3].copy_from_slice(&rgba[4 * p..4 * p + 3]);
+                    let id = word(vis, 16 * p + 4);
+                    triangle[i] = id;
+                    depth[i] = if id == sc::NO_TRIANGLE { 1.0 } else { f32::from_bits(word(vis, 16 * p)) };
+                    coverage[i] = word(vis, 16 * p + 8);
+                }
+            });
+        Ok(())
     }
+}
+
+fn resize<T: Copy + Default>(v: &mut Vec<T>, len: usize) {
+    v.clear();
+    v.resize(len, T::default());
 }

@@ -1,49 +1,69 @@
 //! Host mirrors of the structs in `shaders/common.glsl`.
 //!
 //! Each is `#[repr(C)]` and `bytemuck::Pod`, padded by hand to the std430 (or std140,
-//! for [`Frame`]) layout, with a compile-time size check so a field added on one side
+//! for the two constant blocks) layout, with a compile-time size check so a field added on one side
 //! only fails the build instead of corrupting a buffer.
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::scene::Scene;
+use crate::scene::{FlatScene, Scene, View};
 use crate::shader_constants as sc;
 
+/// Constants of a scene, uploaded with it (`SceneConstants` in GLSL, std140).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Frame {
-    pub view_proj: [[f32; 4]; 4],
-    pub inv_view_proj: [[f32; 4]; 4],
-    pub eye: [f32; 4],
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct SceneConstants {
     pub background: [f32; 4],
-    pub extent: [u32; 2],
-    pub tiles: [u32; 2],
     pub vertex_count: u32,
     pub triangle_count: u32,
     pub light_count: u32,
-    pub tile_count: u32,
+    pub pad: u32,
+}
+
+impl SceneConstants {
+    pub fn new(scene: &Scene, flat: &FlatScene) -> SceneConstants {
+        SceneConstants {
+            background: scene.background.extend(1.0).to_array(),
+            vertex_count: flat.vertices.len() as u32,
+            triangle_count: flat.triangle_count() as u32,
+            light_count: flat.lights.len() as u32,
+            pad: 0,
+        }
+    }
+}
+
+/// Constants of one view: the camera and the image size (`ViewConstants` in GLSL, std140).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct ViewConstants {
+    pub view_proj: [[f32; 4]; 4],
+    pub inv_view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    pub extent: [u32; 2],
+    /// Tiles in x and y.
+    pub tiles: [u32; 2],
+    /// `tiles[0] * tiles[1]`.
+    pub tile_total: u32,
+    pub pad: [u32; 3],
     pub guard: [f32; 4],
 }
 
-impl Frame {
-    /// Per-frame constants for `scene` at its own size.
-    pub fn new(scene: &Scene, vertex_count: u32, triangle_count: u32) -> Frame {
-        let tiles = [scene.width.div_ceil(sc::TILE_SIZE), scene.height.div_ceil(sc::TILE_SIZE)];
+impl ViewConstants {
+    pub fn new(view: &View) -> ViewConstants {
+        let (width, height) = (view.width, view.height);
+        let tiles = [width.div_ceil(sc::TILE_SIZE), height.div_ceil(sc::TILE_SIZE)];
         // |x| <= g w keeps screen x within ±GUARD_BAND_PX: (g / 2 + 1 / 2) · width <= GUARD_BAND_PX.
         let guard = |extent: u32| 2.0 * sc::GUARD_BAND_PX as f32 / extent as f32 - 1.0;
-        let view_proj = scene.camera.view_proj(scene.width, scene.height);
-        Frame {
+        let view_proj = view.camera.view_proj(width, height);
+        ViewConstants {
             view_proj: view_proj.to_cols_array_2d(),
             inv_view_proj: view_proj.inverse().to_cols_array_2d(),
-            eye: scene.camera.eye.extend(1.0).to_array(),
-            background: scene.background.extend(1.0).to_array(),
-            extent: [scene.width, scene.height],
+            eye: view.camera.eye.extend(1.0).to_array(),
+            extent: [width, height],
             tiles,
-            vertex_count,
-            triangle_count,
-            light_count: scene.lights.len() as u32,
-            tile_count: tiles[0] * tiles[1],
-            guard: [guard(scene.width), guard(scene.height), 0.0, 0.0],
+            tile_total: tiles[0] * tiles[1],
+            pad: [0; 3],
+            guard: [guard(width), guard(height), 0.0, 0.0],
         }
     }
 }
@@ -108,7 +128,8 @@ pub struct Prim {
     pub pad: [u32; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<Frame>() == 208);
+const _: () = assert!(std::mem::size_of::<SceneConstants>() == 32);
+const _: () = assert!(std::mem::size_of::<ViewConstants>() == 192);
 const _: () = assert!(std::mem::size_of::<Vertex>() == 32);
 const _: () = assert!(std::mem::size_of::<Object>() == 144);
 const _: () = assert!(std::mem::size_of::<XformedVertex>() == 48);

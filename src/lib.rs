@@ -2,15 +2,20 @@
 //! model, with tiled rasterization and per-pixel lighting in Vulkan compute shaders.
 //!
 //! ```no_run
-//! use std::sync::Arc;
+//! use tilelight::{Renderer, RendererOptions, View};
 //! let scene = tilelight::scene::load("examples/lecture.toml".as_ref())?;
-//! let ctx = Arc::new(tilelight::vulkan::Context::new(&Default::default())?);
-//! let image = tilelight::compute::ComputeRenderer::new(&ctx)?.render(&scene)?;
-//! tilelight::output::write_png("lecture.png".as_ref(), &image)?;
+//! let mut renderer = Renderer::new(&RendererOptions::default())?;
+//! let gpu_scene = renderer.upload(&scene)?;
+//! let frame = renderer.render(&gpu_scene, &View::of(&scene))?;
+//! tilelight::output::write_png("lecture.png".as_ref(), &frame)?;
 //! # Ok::<(), tilelight::Error>(())
 //! ```
+//!
+//! See [`renderer`] for what lives how long.
 
 pub mod backend;
+pub mod bench;
+pub mod bindings;
 pub mod compare;
 pub mod compute;
 pub mod cpu;
@@ -20,9 +25,12 @@ pub mod layout;
 pub mod output;
 pub mod pipeline;
 pub mod render;
+pub mod renderer;
 pub mod scene;
 pub mod shader_constants;
 pub mod vulkan;
 
 pub use error::{Error, Result, SceneError};
-pub use render::RenderOutput;
+pub use render::{Frame, FrameStats};
+pub use renderer::{GpuScene, Renderer, RendererOptions};
+pub use scene::View;

@@ -6,10 +6,11 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context as _};
 use clap::{Parser, Subcommand};
-use tilelight::backend::{Backend, Renderers};
+use tilelight::backend::Backend;
 use tilelight::compare::Tolerances;
-use tilelight::scene::Scene;
+use tilelight::scene::{Scene, View};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
+use tilelight::{Frame, Renderer};
 
 #[derive(Parser)]
 #[command(name = "tilelight", version, about = "Headless Phong renderer in Vulkan compute shaders")]
@@ -48,8 +49,8 @@ impl SceneArgs {
         Ok(scene)
     }
 
-    fn renderers(&self, backends: &[Backend]) -> anyhow::Result<Renderers> {
-        Ok(Renderers::new(backends, &ContextDesc { validation: self.validation, device: self.device.clone() })?)
+    fn context_desc(&self) -> ContextDesc {
+        ContextDesc { validation: self.validation, device: self.device.clone() }
     }
 }
 
@@ -90,12 +91,54 @@ enum Command {
         #[arg(long)]
         max_share_over_one: Option<f64>,
     },
+    /// Measure warm frame times of several backends on the same scenes, interleaved.
+    Bench {
+        /// Scene files to measure (or `--suite standard`).
+        scenes: Vec<PathBuf>,
+        /// A built-in suite of procedural scenes instead of files: `standard`.
+        #[arg(long, conflicts_with = "scenes")]
+        suite: Option<Suite>,
+        /// Comma-separated backends, all on the same device.
+        #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
+        backends: Vec<Backend>,
+        /// Timed frames per scene and backend, after warm-up.
+        #[arg(long, default_value_t = tilelight::bench::DEFAULT_FRAMES)]
+        frames: u32,
+        /// Untimed frames first (shader variants are compiled at the first dispatch).
+        #[arg(long, default_value_t = tilelight::bench::DEFAULT_WARMUP)]
+        warmup: u32,
+        /// Time budget per scene and backend in seconds; a backend whose first frame
+        /// alone takes longer is measured on that frame and marked over budget.
+        #[arg(long, default_value_t = tilelight::bench::DEFAULT_MAX_SECONDS)]
+        max_seconds: f64,
+        /// Print the results as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Also write the results as CSV, one row per scene and backend.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Also write PNG plots of time against triangles, pixels and lights into DIR.
+        #[arg(long, value_name = "DIR")]
+        plot: Option<PathBuf>,
+        /// Device index (as listed by `tilelight info`) or part of its name.
+        #[arg(long)]
+        device: Option<DeviceSelector>,
+        /// Enable the Khronos validation layers; any message they report is an error.
+        #[arg(long)]
+        validation: bool,
+    },
     /// List the Vulkan devices and the one `render` would pick.
     Info {
         /// Show which device this selector picks.
         #[arg(long)]
         device: Option<DeviceSelector>,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Suite {
+    /// lecture, medium, micro, large, many-lights and the scaling series.
+    Standard,
 }
 
 fn main() -> ExitCode {
@@ -109,8 +152,9 @@ fn main() -> ExitCode {
     }
 }
 
-fn check_validation(renderers: &Renderers) -> anyhow::Result<()> {
-    let messages = renderers.take_messages();
+fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
+    // Renderers share one context, so its messages are taken once.
+    let messages = renderers.iter().find(|r| r.context().is_some()).map(|r| r.take_messages()).unwrap_or_default();
     if !messages.is_empty() {
         bail!("the validation layers reported {} message(s):\n{}", messages.len(), messages.join("\n"));
     }
@@ -121,9 +165,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Render { args, output, backend, timings } => {
             let scene = args.load()?;
-            let renderers = args.renderers(&[backend])?;
-            let image =
-                renderers.render(backend, &scene).with_context(|| format!("rendering {}", args.scene.display()))?;
+            let mut renderers = Renderer::for_backends(&[backend], &args.context_desc())?;
+            let image = render_once(&mut renderers[0], &scene)
+                .with_context(|| format!("rendering {}", args.scene.display()))?;
             check_validation(&renderers)?;
             tilelight::output::write_png(&output, &image)?;
             if timings {
@@ -149,10 +193,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             let tolerances = Tolerances { max_coverage_diff, max_color_diff, max_share_over_one };
             let scene = args.load()?;
-            let renderers = args.renderers(&backends)?;
+            let mut renderers = Renderer::for_backends(&backends, &args.context_desc())?;
             let mut images = Vec::new();
-            for &b in &backends {
-                let image = renderers.render(b, &scene).with_context(|| format!("rendering with {b}"))?;
+            for renderer in &mut renderers {
+                let b = renderer.backend();
+                let image = render_once(renderer, &scene).with_context(|| format!("rendering with {b}"))?;
                 images.push((b, image));
             }
             check_validation(&renderers)?;
@@ -195,8 +240,98 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Bench {
+            scenes,
+            suite,
+            backends,
+            frames,
+            warmup,
+            max_seconds,
+            json,
+            csv,
+            plot,
+            device,
+            validation,
+        } => {
+            if scenes.is_empty() && suite.is_none() {
+                bail!("bench needs scene files or `--suite standard`");
+            }
+            if frames == 0 {
+                bail!("--frames must be at least 1");
+            }
+            if !(max_seconds > 0.0 && max_seconds.is_finite()) {
+                bail!("--max-seconds must be a positive number of seconds");
+            }
+            if let Some(b) = backends.iter().enumerate().find_map(|(i, b)| backends[..i].contains(b).then_some(b)) {
+                bail!("--backends lists `{b}` twice");
+            }
+            let options = tilelight::bench::BenchOptions { frames, warmup, max_seconds };
+            let mut renderers = Renderer::for_backends(&backends, &ContextDesc { validation, device })?;
+            let report = match suite {
+                Some(Suite::Standard) => bench(&mut renderers, tilelight::bench::standard_suite(), &options)?,
+                None => bench(&mut renderers, tilelight::bench::scene_files(&scenes), &options)?,
+            };
+            check_validation(&renderers)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                tilelight::bench::write_table(&mut std::io::stdout().lock(), &report)?;
+            }
+            if let Some(path) = &csv {
+                tilelight::bench::write_csv(path, &report.results)?;
+            }
+            if let Some(dir) = &plot {
+                let title = format!("{}, {}", report.device, report.date);
+                for path in tilelight::bench::plot::write_plots(dir, &report.results, &title)? {
+                    eprintln!("wrote {}", path.display());
+                }
+            }
+            Ok(())
+        }
         Command::Info { device } => info(device),
     }
+}
+
+/// Runs the benchmark with a progress bar on stderr (shown only on a terminal).
+fn bench<I>(
+    renderers: &mut [Renderer],
+    scenes: I,
+    options: &tilelight::bench::BenchOptions,
+) -> anyhow::Result<tilelight::bench::BenchReport>
+where
+    I: ExactSizeIterator<Item = tilelight::Result<tilelight::bench::BenchScene>>,
+{
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some((scenes.len() * renderers.len()) as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let mut frames = 0u64;
+    let mut scene_name = String::new();
+    let report = tilelight::bench::run(renderers, scenes, options, &mut |p| match p {
+        tilelight::bench::Progress::Scene { name, .. } => {
+            scene_name = name.to_string();
+            frames = 0;
+            bar.set_message(format!("{scene_name}: building and uploading"));
+        }
+        tilelight::bench::Progress::Frame => {
+            frames += 1;
+            bar.set_message(format!("{scene_name}: {frames} frames"));
+        }
+        tilelight::bench::Progress::Result(_) => bar.inc(1),
+    });
+    bar.finish_and_clear();
+    Ok(report?)
+}
+
+/// Uploads `scene` and renders it from its own camera, at its own size.
+fn render_once(renderer: &mut Renderer, scene: &Scene) -> tilelight::Result<Frame> {
+    let gpu_scene = renderer.upload(scene)?;
+    renderer.render(&gpu_scene, &View::of(scene))
 }
 
 fn info(device: Option<DeviceSelector>) -> anyhow::Result<()> {

@@ -1,26 +1,42 @@
-//! What a render produces, whichever backend made it.
+//! What rendering one view produces, whichever backend made it.
 
 use crate::shader_constants::NO_TRIANGLE;
 
-/// A rendered image and the visibility data behind it.
+/// One rendered frame: the image and the visibility data behind it, per pixel in
+/// row-major order with row 0 at the top.
 #[derive(Clone, Debug, Default)]
-pub struct RenderOutput {
+pub struct Frame {
     pub width: u32,
     pub height: u32,
-    /// Row-major RGB8, row 0 at the top.
+    /// RGB8, three bytes per pixel.
     pub rgb: Vec<u8>,
     /// The visible triangle per pixel (its index in scene order), or [`NO_TRIANGLE`].
     pub triangle: Vec<u32>,
     /// NDC depth (0 at the near plane, 1 at the far plane) of the visible triangle; 1 for background.
     pub depth: Vec<f32>,
-    /// How many primitives cover each pixel centre, before the depth test.
+    /// How many primitives cover each pixel centre, before the depth test (0 from the
+    /// pipeline backend, whose fixed-function raster does not report it).
     pub coverage: Vec<u32>,
     /// Time per pass in milliseconds: GPU timestamps for the Vulkan backends (where the
     /// device has them), wall-clock time for the CPU backend.
     pub timings: Vec<(&'static str, f64)>,
+    /// How the frame was made.
+    pub stats: FrameStats,
 }
 
-impl RenderOutput {
+/// Book-keeping of one frame, for benchmarks and tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Times the frame was submitted: 2 when the tile lists were too small for it, were
+    /// grown, and the frame rendered again (compute backend only).
+    pub submissions: u32,
+    /// (triangle, tile) entries in the tile lists (compute and cpu backends).
+    pub list_entries: u64,
+    /// Capacity of the tile lists after the frame (compute backend only).
+    pub list_capacity: u64,
+}
+
+impl Frame {
     pub fn index(&self, x: u32, y: u32) -> usize {
         (y * self.width + x) as usize
     }

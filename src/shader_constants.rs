@@ -35,26 +35,42 @@ pub const LIGHT_DIRECTIONAL: u32 = 3;
 /// `Object::flags.x` bit: cull triangles that show the camera their back.
 pub const OBJECT_CULL_BACK_FACES: u32 = 1;
 
-/// Descriptor bindings of set 0 (the scene and per-frame data).
-pub const B_FRAME: u32 = 0;
+/// Descriptor sets, by lifetime (see `bindings.rs` for what each binding holds).
+/// Set 0: the scene, written once per upload.
+pub const SET_SCENE: u32 = 0;
+/// Set 1: the view constants, one small buffer rewritten every frame.
+pub const SET_VIEW: u32 = 1;
+/// Set 2: the compute path's targets (images and intermediate buffers), rewritten only
+/// when they are reallocated.
+pub const SET_TARGETS: u32 = 2;
+
+/// Bindings of the scene set.
+pub const B_SCENE_CONSTANTS: u32 = 0;
 pub const B_VERTICES: u32 = 1;
 pub const B_INDICES: u32 = 2;
 pub const B_TRI_MATERIAL: u32 = 3;
 pub const B_MATERIALS: u32 = 4;
 pub const B_OBJECTS: u32 = 5;
 pub const B_LIGHTS: u32 = 6;
-pub const B_XFORMED: u32 = 7;
-pub const B_PRIMS: u32 = 8;
-pub const B_TILE_COUNT: u32 = 9;
-pub const B_TILE_OFFSET: u32 = 10;
-pub const B_TILE_CURSOR: u32 = 11;
-pub const B_TOTALS: u32 = 12;
-pub const B_VISIBILITY: u32 = 13;
-pub const B_COLOR: u32 = 14;
-/// Number of bindings in set 0.
-pub const SET0_BINDINGS: u32 = 15;
-/// Binding of set 1: the tile lists, which are sized only after the count pass has run.
-pub const B_TILE_LIST: u32 = 0;
+
+/// Binding of the view set.
+pub const B_VIEW_CONSTANTS: u32 = 0;
+
+/// Bindings of the targets set.
+pub const B_XFORMED: u32 = 0;
+pub const B_PRIMS: u32 = 1;
+/// Entries in each tile's list.
+pub const B_LIST_LEN: u32 = 2;
+/// Where each tile's list starts in `list_entries`.
+pub const B_LIST_START: u32 = 3;
+/// Each tile's next free slot, while the scatter fills the lists.
+pub const B_LIST_CURSOR: u32 = 4;
+/// All tiles' lists, one after another: triangle indices.
+pub const B_LIST_ENTRIES: u32 = 5;
+/// The binning status: entries counted, and whether that count wrapped.
+pub const B_BINNING: u32 = 6;
+pub const B_VISIBILITY: u32 = 7;
+pub const B_COLOR: u32 = 8;
 
 /// Every constant above, by the name the shaders see.
 pub const ALL: &[(&str, u32)] = &[
@@ -73,20 +89,24 @@ pub const ALL: &[(&str, u32)] = &[
     ("LIGHT_POINT", LIGHT_POINT),
     ("LIGHT_SPOT", LIGHT_SPOT),
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
-    ("B_FRAME", B_FRAME),
+    ("SET_SCENE", SET_SCENE),
+    ("SET_VIEW", SET_VIEW),
+    ("SET_TARGETS", SET_TARGETS),
+    ("B_SCENE_CONSTANTS", B_SCENE_CONSTANTS),
     ("B_VERTICES", B_VERTICES),
     ("B_INDICES", B_INDICES),
     ("B_TRI_MATERIAL", B_TRI_MATERIAL),
     ("B_MATERIALS", B_MATERIALS),
     ("B_OBJECTS", B_OBJECTS),
     ("B_LIGHTS", B_LIGHTS),
+    ("B_VIEW_CONSTANTS", B_VIEW_CONSTANTS),
     ("B_XFORMED", B_XFORMED),
     ("B_PRIMS", B_PRIMS),
-    ("B_TILE_COUNT", B_TILE_COUNT),
-    ("B_TILE_OFFSET", B_TILE_OFFSET),
-    ("B_TILE_CURSOR", B_TILE_CURSOR),
-    ("B_TOTALS", B_TOTALS),
+    ("B_LIST_LEN", B_LIST_LEN),
+    ("B_LIST_START", B_LIST_START),
+    ("B_LIST_CURSOR", B_LIST_CURSOR),
+    ("B_LIST_ENTRIES", B_LIST_ENTRIES),
+    ("B_BINNING", B_BINNING),
     ("B_VISIBILITY", B_VISIBILITY),
     ("B_COLOR", B_COLOR),
-    ("B_TILE_LIST", B_TILE_LIST),
 ];

@@ -15,7 +15,7 @@ use glam::{DVec3, Mat4, Vec3};
 use tilelight::backend::Backend;
 use tilelight::compare::compare;
 use tilelight::scene::{LightKind, Mesh, Object, Scene};
-use tilelight::RenderOutput;
+use tilelight::Frame;
 
 fn example(name: &str, width: u32, height: u32) -> Scene {
     let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -25,7 +25,7 @@ fn example(name: &str, width: u32, height: u32) -> Scene {
 }
 
 /// Pixels where the two renders show different triangles (or one shows background).
-fn coverage_differences(a: &RenderOutput, b: &RenderOutput) -> Vec<(u32, u32)> {
+fn coverage_differences(a: &Frame, b: &Frame) -> Vec<(u32, u32)> {
     (0..a.height)
         .flat_map(|y| (0..a.width).map(move |x| (x, y)))
         .filter(|&(x, y)| a.triangle_at(x, y) != b.triangle_at(x, y))

@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use glam::DVec3;
 use tilelight::backend::Backend;
-use tilelight::RenderOutput;
+use tilelight::Frame;
 
 const W: u32 = 64;
 const H: u32 = 48;
@@ -39,7 +39,7 @@ fn camera() -> TestCamera {
 }
 
 /// Checks every interior pixel (those `skip` does not exclude) against the formula.
-fn check_plane(out: &RenderOutput, m: TestMaterial, lights: &[TestLight], skip: impl Fn(DVec3) -> bool) -> usize {
+fn check_plane(out: &Frame, m: TestMaterial, lights: &[TestLight], skip: impl Fn(DVec3) -> bool) -> usize {
     let cam = camera();
     let mut checked = 0;
     for y in 0..H {
@@ -98,7 +98,7 @@ fn point_light_falls_off_with_distance_squared(backend: Backend) {
 
 const SPOT_POS: DVec3 = DVec3::new(0.0, 0.0, 2.0);
 
-fn spot_scene(backend: Backend, cutoff: f64, exponent: f64) -> (RenderOutput, TestMaterial, [TestLight; 1]) {
+fn spot_scene(backend: Backend, cutoff: f64, exponent: f64) -> (Frame, TestMaterial, [TestLight; 1]) {
     let out = render_toml_with(
         backend,
         &plane_scene(

@@ -3,29 +3,38 @@
 //!
 //! 1. transform: vertices to clip and world space;
 //! 2. setup: clip, snap, cull, count triangles per tile;
-//! 3. scan: tile counts to list offsets (then the host reads the total and sizes the lists);
+//! 3. scan: tile-list lengths to list starts;
 //! 4. scatter: triangle indices into the tile lists;
 //! 5. raster: one workgroup per tile, nearest triangle per pixel into the visibility image;
 //! 6. shade: Phong lighting per pixel from the visibility image into the color image;
 //!
-//! then both images are copied to host memory. See ARCHITECTURE.md for the data between them.
+//! then both images are copied to host memory, all in one submission. The tile lists keep
+//! their capacity from frame to frame; when setup counts more entries than they hold, the
+//! scatter and raster skip their work, the host grows the lists and renders the frame
+//! again, so no triangle is ever dropped. See ARCHITECTURE.md for the data between passes.
 
-mod frame;
 mod passes;
+mod targets;
 
 use std::sync::Arc;
 
 use ash::vk;
 
+use crate::bindings;
 use crate::error::{Error, Result};
-use crate::layout;
-use crate::render::RenderOutput;
-use crate::scene::Scene;
-use crate::shader_constants as sc;
-use crate::vulkan::commands::{self, barrier};
-use crate::vulkan::{Commands, ComputePipeline, Context, PipelineLayout, Timestamps};
-use frame::FrameResources;
+use crate::gpu_scene::{ViewBuffer, VulkanScene};
+use crate::layout::ViewConstants;
+use crate::render::Frame;
+use crate::scene::View;
+use crate::vulkan::commands;
+use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, PipelineLayout, Timestamps};
+use targets::Targets;
 
+/// Tile-list entries a new renderer has room for before its first frame grows them.
+const INITIAL_LIST_CAPACITY: u64 = 1 << 16;
+
+/// The device objects of the compute path (built once) and the targets it renders into
+/// (kept across frames).
 pub struct ComputeRenderer {
     ctx: Arc<Context>,
     layout: PipelineLayout,
@@ -35,23 +44,26 @@ pub struct ComputeRenderer {
     scatter: ComputePipeline,
     raster: ComputePipeline,
     shade: ComputePipeline,
-}
-
-/// The descriptor layout all passes share: set 0 for scene and frame, set 1 for tile lists.
-fn descriptor_layout() -> [Vec<(u32, vk::DescriptorType)>; 2] {
-    let storage = vk::DescriptorType::STORAGE_BUFFER;
-    let mut set0: Vec<(u32, vk::DescriptorType)> = (0..sc::SET0_BINDINGS).map(|b| (b, storage)).collect();
-    set0[sc::B_FRAME as usize].1 = vk::DescriptorType::UNIFORM_BUFFER;
-    set0[sc::B_VISIBILITY as usize].1 = vk::DescriptorType::STORAGE_IMAGE;
-    set0[sc::B_COLOR as usize].1 = vk::DescriptorType::STORAGE_IMAGE;
-    [set0, vec![(sc::B_TILE_LIST, storage)]]
+    commands: Commands,
+    timestamps: Timestamps,
+    view: ViewBuffer,
+    targets: Targets,
+    _target_pool: DescriptorPool,
+    target_set: vk::DescriptorSet,
 }
 
 impl ComputeRenderer {
-    /// Builds every pipeline once; renders then only create buffers and descriptor sets.
+    /// Builds every pipeline, the command buffer, the timestamp queries and the view
+    /// buffer once; frames then create nothing.
     pub fn new(ctx: &Arc<Context>) -> Result<Self> {
-        let [set0, set1] = descriptor_layout();
-        let layout = PipelineLayout::new(ctx, "compute passes", vk::ShaderStageFlags::COMPUTE, &[&set0, &set1])?;
+        let layout = PipelineLayout::new(
+            ctx,
+            "compute passes",
+            vk::ShaderStageFlags::COMPUTE,
+            &[&bindings::SCENE, &bindings::VIEW, &bindings::TARGETS],
+        )?;
+        let target_pool = DescriptorPool::new(ctx, "target descriptors", &[(&bindings::TARGETS, 1)])?;
+        let target_set = target_pool.allocate(layout.set(bindings::TARGETS.set), "target set")?;
         Ok(ComputeRenderer {
             transform: passes::transform::pipeline(ctx, &layout)?,
             setup: passes::setup::pipeline(ctx, &layout)?,
@@ -59,6 +71,12 @@ impl ComputeRenderer {
             scatter: passes::scatter::pipeline(ctx, &layout)?,
             raster: passes::raster::pipeline(ctx, &layout)?,
             shade: passes::shade::pipeline(ctx, &layout)?,
+            commands: Commands::new(ctx, "compute commands")?,
+            timestamps: Timestamps::new(ctx, 8)?,
+            view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
+            targets: Targets::new(ctx, INITIAL_LIST_CAPACITY)?,
+            _target_pool: target_pool,
+            target_set,
             layout,
             ctx: ctx.clone(),
         })
@@ -68,78 +86,80 @@ impl ComputeRenderer {
         &self.ctx
     }
 
-    pub fn render(&self, scene: &Scene) -> Result<RenderOutput> {
-        let ctx = &self.ctx;
-        ctx.check_extent(scene.width, scene.height)?;
-        let flat = scene.flatten();
-        let vertex_count = flat.vertices.len() as u32;
-        let triangle_count = flat.triangle_count() as u32;
-        let frame = layout::Frame::new(scene, vertex_count, triangle_count);
-        let mut commands = Commands::new(ctx, "render commands")?;
-        let mut timestamps = Timestamps::new(ctx, 8)?;
-
-        // Submission 1: upload, transform, setup and count, scan.
-        let cmd = commands.begin()?;
-        timestamps.reset(cmd);
-        let mut res = FrameResources::new(ctx, &self.layout, cmd, &flat, &frame)?;
-        self.bind(cmd, &[res.set0]);
-        timestamps.mark(cmd, "start");
-        passes::transform::record(&self.transform, cmd, vertex_count);
-        barrier(ctx, cmd, commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
-        timestamps.mark(cmd, "transform");
-        passes::setup::record(&self.setup, cmd, triangle_count);
-        barrier(ctx, cmd, commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
-        timestamps.mark(cmd, "setup");
-        passes::scan::record(&self.scan, cmd);
-        barrier(ctx, cmd, commands::COMPUTE_WRITE, commands::TRANSFER_READ);
-        timestamps.mark(cmd, "scan");
-        let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: 8 }];
-        unsafe { ctx.device.cmd_copy_buffer(cmd, res.totals.raw, res.totals_readback.raw, &region) };
-        barrier(ctx, cmd, commands::TRANSFER_WRITE, commands::HOST_READ);
-        commands.submit_and_wait()?;
-        res.release_staging();
-
-        // The lists hold exactly as many entries as setup counted.
-        let [binned, overflowed] = res.totals_readback.read::<u32>(2)?[..] else { unreachable!("read 2 values") };
-        if overflowed != 0 {
-            return Err(Error::TooLarge(format!(
-                "the scene puts more than 2^32 (triangle, tile) pairs into the tile lists at {}x{}; \
-                 render a smaller image or fewer large triangles",
-                scene.width, scene.height
-            )));
-        }
-        res.create_tile_lists(ctx, &self.layout, binned)?;
-
-        // Submission 2: scatter, raster, shade, readback. The first barrier orders the
-        // scan's writes (tile offsets and cursors) before the scatter's atomics.
-        let cmd = commands.begin()?;
-        barrier(ctx, cmd, commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
-        self.bind(cmd, &[res.set0, res.set1]);
-        timestamps.mark(cmd, "host");
-        passes::scatter::record(&self.scatter, cmd, triangle_count);
-        barrier(ctx, cmd, commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
-        timestamps.mark(cmd, "scatter");
-        passes::raster::record(&self.raster, cmd, frame.tiles);
-        barrier(ctx, cmd, commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
-        timestamps.mark(cmd, "raster");
-        passes::shade::record(&self.shade, cmd, frame.extent);
-        timestamps.mark(cmd, "shade");
-        let to_transfer = (vk::ImageLayout::GENERAL, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
-        for image in [&res.visibility, &res.color] {
-            image.transition(cmd, to_transfer, commands::COMPUTE_WRITE, commands::TRANSFER_READ);
-        }
-        res.visibility.copy_to_buffer(cmd, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, &res.readback.visibility);
-        res.color.copy_to_buffer(cmd, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, &res.readback.color);
-        barrier(ctx, cmd, commands::TRANSFER_WRITE, commands::HOST_READ);
-        commands.submit_and_wait()?;
-
-        let timings = timestamps.read()?.into_iter().filter(|(label, _)| *label != "host").collect();
-        res.readback.output(scene.width, scene.height, timings)
+    /// Uploads a scene for this renderer.
+    pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
+        VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene)
     }
 
-    fn bind(&self, cmd: vk::CommandBuffer, sets: &[vk::DescriptorSet]) {
-        unsafe {
-            self.ctx.device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout.raw, 0, sets, &[])
+    /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
+    pub fn render(&mut self, scene: &VulkanScene, view: &View, frame: &mut Frame) -> Result<()> {
+        self.ctx.check_extent(view.width, view.height)?;
+        let constants = ViewConstants::new(view);
+        self.targets.prepare(constants.extent, scene.vertex_count(), scene.triangle_count())?;
+        self.view.write(&constants)?;
+        let mut submissions = 0;
+        let entries = loop {
+            submissions += 1;
+            self.targets.write_set(self.target_set)?;
+            self.record_and_submit(scene, &constants)?;
+            let (entries, wrapped) = self.targets.binning()?;
+            if wrapped {
+                return Err(Error::TooLarge(format!(
+                    "the scene puts more than 2^32 (triangle, tile) pairs into the tile lists at {}x{}; \
+                     render a smaller image or fewer large triangles",
+                    view.width, view.height
+                )));
+            }
+            if entries <= self.targets.list_capacity() {
+                break entries;
+            }
+            if submissions >= 2 {
+                return Err(Error::Internal(format!(
+                    "the tile lists were grown for {entries} entries and still overflowed"
+                )));
+            }
+            self.targets.grow_lists(entries)?;
         };
+        self.targets.readback()?.fill(frame)?;
+        frame.timings.clear();
+        frame.timings.extend(self.timestamps.read()?);
+        frame.stats = crate::render::FrameStats {
+            submissions,
+            list_entries: entries,
+            list_capacity: self.targets.list_capacity(),
+        };
+        Ok(())
+    }
+
+    /// The frame's one submission: clears, the six passes, the readback copies.
+    fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants) -> Result<()> {
+        let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
+        let rec = self.commands.begin()?;
+        let ts = &mut self.timestamps;
+        ts.reset(&rec);
+        self.targets.record_clear(&rec)?;
+        rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
+        let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
+        ts.mark(&rec, "start");
+        passes::transform::record(&rec, &self.transform, vertices);
+        pass_barrier();
+        ts.mark(&rec, "transform");
+        passes::setup::record(&rec, &self.setup, triangles);
+        pass_barrier();
+        ts.mark(&rec, "setup");
+        passes::scan::record(&rec, &self.scan);
+        pass_barrier();
+        ts.mark(&rec, "scan");
+        passes::scatter::record(&rec, &self.scatter, triangles);
+        pass_barrier();
+        ts.mark(&rec, "scatter");
+        passes::raster::record(&rec, &self.raster, view.tiles);
+        pass_barrier();
+        ts.mark(&rec, "raster");
+        passes::shade::record(&rec, &self.shade, view.extent);
+        ts.mark(&rec, "shade");
+        self.targets.record_readback(&rec)?;
+        ts.mark(&rec, "readback");
+        self.commands.submit_and_wait()
     }
 }

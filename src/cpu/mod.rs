@@ -15,9 +15,9 @@ mod shade;
 use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;
 
-use crate::layout::Frame;
-use crate::render::RenderOutput;
-use crate::scene::{normal_matrix, FlatScene, Scene};
+use crate::layout::ViewConstants;
+use crate::render::{Frame, FrameStats};
+use crate::scene::{normal_matrix, FlatScene, Scene, View};
 use crate::shader_constants::NO_TRIANGLE;
 
 /// A vertex after the transform: clip position (f32, as the GPU computes it), world
@@ -43,8 +43,8 @@ fn culls(scene: &Scene, flat: &FlatScene, t: usize) -> bool {
 }
 
 /// Every vertex to clip and world space, as the compute transform pass does.
-fn transform(scene: &Scene, flat: &FlatScene, frame: &Frame) -> Vec<Transformed> {
-    let view_proj = glam::Mat4::from_cols_array_2d(&frame.view_proj);
+fn transform(scene: &Scene, flat: &FlatScene, view: &ViewConstants) -> Vec<Transformed> {
+    let view_proj = glam::Mat4::from_cols_array_2d(&view.view_proj);
     let normal_matrices: Vec<Mat3> = scene.objects.iter().map(|o| normal_matrix(o.model)).collect();
     flat.vertices
         .par_iter()
@@ -60,42 +60,66 @@ fn transform(scene: &Scene, flat: &FlatScene, frame: &Frame) -> Vec<Transformed>
         .collect()
 }
 
-/// Renders `scene` on the CPU. Never fails: there is no device to lose.
-pub fn render(scene: &Scene) -> RenderOutput {
+/// A scene prepared for the CPU backend: flattened once, as the GPU backends upload it.
+pub struct CpuScene {
+    scene: Scene,
+    flat: FlatScene,
+}
+
+impl CpuScene {
+    pub fn new(scene: &Scene) -> CpuScene {
+        CpuScene { flat: scene.flatten(), scene: scene.clone() }
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.flat.triangle_count()
+    }
+}
+
+/// Renders `scene` at its own camera and size on the CPU.
+pub fn render(scene: &Scene) -> Frame {
+    let mut frame = Frame::default();
+    render_view(&CpuScene::new(scene), &View::of(scene), &mut frame);
+    frame
+}
+
+/// Renders `view` of a prepared scene into `frame`. Never fails: there is no device to lose.
+pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
+    let (scene, flat) = (&prepared.scene, &prepared.flat);
     let mut clock = std::time::Instant::now();
-    let mut timings = Vec::new();
+    frame.timings.clear();
     let mut lap = |label: &'static str| {
         let now = std::time::Instant::now();
-        timings.push((label, (now - clock).as_secs_f64() * 1e3));
+        frame.timings.push((label, (now - clock).as_secs_f64() * 1e3));
         clock = now;
     };
-    let flat = scene.flatten();
-    let frame = Frame::new(scene, flat.vertices.len() as u32, flat.triangle_count() as u32);
-    let vertices = transform(scene, &flat, &frame);
+    let constants = ViewConstants::new(view);
+    let vertices = transform(scene, flat, &constants);
     lap("transform");
 
     let prims: Vec<Option<setup::Prim>> = (0..flat.triangle_count())
         .into_par_iter()
         .map(|t| {
             let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize].clip);
-            setup::setup(&frame, [a, b, c], t as u32, culls(scene, &flat, t))
+            setup::setup(&constants, [a, b, c], t as u32, culls(scene, flat, t))
         })
         .collect();
 
     lap("setup");
-    let vis = raster::raster(&frame, &prims);
+    let (vis, list_entries) = raster::raster(&constants, &prims);
     lap("raster");
-    let rgb = shade::shade(scene, &frame, &flat, &vertices, &vis);
+    let rgb = shade::shade(scene, &constants, flat, &vertices, &vis);
     lap("shade");
-    RenderOutput {
-        width: scene.width,
-        height: scene.height,
-        rgb,
-        triangle: vis.iter().map(|v| v.triangle).collect(),
-        depth: vis.iter().map(|v| if v.triangle == NO_TRIANGLE { 1.0 } else { f32::from_bits(v.depth) }).collect(),
-        coverage: vis.iter().map(|v| v.coverage).collect(),
-        timings,
-    }
+    frame.width = view.width;
+    frame.height = view.height;
+    frame.rgb = rgb;
+    frame.triangle.clear();
+    frame.triangle.extend(vis.iter().map(|v| v.triangle));
+    frame.depth.clear();
+    frame.depth.extend(vis.iter().map(|v| if v.triangle == NO_TRIANGLE { 1.0 } else { f32::from_bits(v.depth) }));
+    frame.coverage.clear();
+    frame.coverage.extend(vis.iter().map(|v| v.coverage));
+    frame.stats = FrameStats { submissions: 0, list_entries, list_capacity: 0 };
 }
 
 /// What the CPU rasterizer sees of one triangle at one pixel centre.
@@ -115,14 +139,14 @@ pub struct Probe {
 /// rounding distance of the pixel centre, and which are tied in depth.
 pub fn probe(scene: &Scene, x: u32, y: u32) -> Vec<Probe> {
     let flat = scene.flatten();
-    let frame = Frame::new(scene, flat.vertices.len() as u32, flat.triangle_count() as u32);
-    let vertices = transform(scene, &flat, &frame);
+    let view = ViewConstants::new(&View::of(scene));
+    let vertices = transform(scene, &flat, &view);
     let clip = |i: u32| vertices[i as usize].clip;
     let (px, py) = raster::pixel_centre(x, y);
     (0..flat.triangle_count())
         .filter_map(|t| {
             let c = [0, 1, 2].map(|k| clip(flat.indices[3 * t + k]));
-            setup::setup(&frame, c, t as u32, culls(scene, &flat, t))
+            setup::setup(&view, c, t as u32, culls(scene, &flat, t))
         })
         .filter(|p| {
             let (tx, ty) =

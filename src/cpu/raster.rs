@@ -5,7 +5,7 @@ use glam::IVec2;
 use rayon::prelude::*;
 
 use super::setup::Prim;
-use crate::layout::Frame;
+use crate::layout::ViewConstants;
 use crate::shader_constants::{NO_TRIANGLE, SUBPIXEL_BITS, TILE_SIZE};
 
 /// The raster's result for one pixel.
@@ -36,9 +36,10 @@ pub fn covers(prim: &Prim, px: i64, py: i64) -> bool {
     (0..n).all(|k| inside_edge(prim.verts[k], prim.verts[(k + 1) % n], px, py))
 }
 
-pub fn raster(frame: &Frame, prims: &[Option<Prim>]) -> Vec<Visible> {
-    let [width, height] = frame.extent;
-    let [tiles_x, tiles_y] = frame.tiles;
+/// The visible triangle at every pixel, and the number of (triangle, tile) list entries.
+pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> (Vec<Visible>, u64) {
+    let [width, height] = view.extent;
+    let [tiles_x, tiles_y] = view.tiles;
     let mut lists: Vec<Vec<&Prim>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
     // Last triangle first, so the lists never favour the lower index: the tie-break
     // below decides depth ties, as in the compute raster.
@@ -75,7 +76,8 @@ pub fn raster(frame: &Frame, prims: &[Option<Prim>]) -> Vec<Visible> {
             }
         }
     }
-    vis
+    let entries = lists.iter().map(|l| l.len() as u64).sum();
+    (vis, entries)
 }
 
 fn pixel(list: &[&Prim], x: u32, y: u32) -> Visible {

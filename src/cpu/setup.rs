@@ -2,7 +2,7 @@
 
 use glam::{IVec2, Vec4};
 
-use crate::layout::Frame;
+use crate::layout::ViewConstants;
 use crate::shader_constants::{MAX_POLY_VERTS, SUBPIXEL_BITS, TILE_SIZE};
 
 const MAX: usize = MAX_POLY_VERTS as usize;
@@ -20,8 +20,8 @@ pub struct Prim {
 }
 
 /// Signed distance to clip plane k: 0 is near (z >= 0), 1..=4 the guard band.
-fn plane_distance(frame: &Frame, k: usize, c: Vec4) -> f32 {
-    let [gx, gy, _, _] = frame.guard;
+fn plane_distance(view: &ViewConstants, k: usize, c: Vec4) -> f32 {
+    let [gx, gy, _, _] = view.guard;
     match k {
         0 => c.z,
         1 => c.x + gx * c.w,
@@ -37,25 +37,25 @@ fn less_than(a: Vec4, b: Vec4) -> bool {
 
 /// Where edge a–b crosses plane k, always computed from the lesser end so shared edges
 /// clip identically in both triangles.
-fn intersect(frame: &Frame, a: Vec4, b: Vec4, k: usize) -> Vec4 {
+fn intersect(view: &ViewConstants, a: Vec4, b: Vec4, k: usize) -> Vec4 {
     let (a, b) = if less_than(b, a) { (b, a) } else { (a, b) };
-    let da = plane_distance(frame, k, a);
-    let db = plane_distance(frame, k, b);
+    let da = plane_distance(view, k, a);
+    let db = plane_distance(view, k, b);
     let t = da / (da - db);
     Vec4::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z + t * (b.z - a.z), a.w + t * (b.w - a.w))
 }
 
-fn clip(frame: &Frame, poly: &[Vec4], k: usize) -> Vec<Vec4> {
+fn clip(view: &ViewConstants, poly: &[Vec4], k: usize) -> Vec<Vec4> {
     let mut out = Vec::with_capacity(MAX);
     for (i, &a) in poly.iter().enumerate() {
         let b = poly[(i + 1) % poly.len()];
-        let a_in = plane_distance(frame, k, a) >= 0.0;
-        let b_in = plane_distance(frame, k, b) >= 0.0;
+        let a_in = plane_distance(view, k, a) >= 0.0;
+        let b_in = plane_distance(view, k, b) >= 0.0;
         if a_in && out.len() < MAX {
             out.push(a);
         }
         if a_in != b_in && out.len() < MAX {
-            out.push(intersect(frame, a, b, k));
+            out.push(intersect(view, a, b, k));
         }
     }
     out
@@ -77,7 +77,7 @@ impl Prim {
     }
 }
 
-pub fn setup(frame: &Frame, c: [Vec4; 3], triangle: u32, cull_back_faces: bool) -> Option<Prim> {
+pub fn setup(view: &ViewConstants, c: [Vec4; 3], triangle: u32, cull_back_faces: bool) -> Option<Prim> {
     if !c.iter().all(|v| v.is_finite()) {
         return None; // non-finite positions (from overflowing transforms)
     }
@@ -95,8 +95,8 @@ pub fn setup(frame: &Frame, c: [Vec4; 3], triangle: u32, cull_back_faces: bool) 
 
     let mut poly = c.to_vec();
     for k in 0..5 {
-        if poly.iter().any(|&v| plane_distance(frame, k, v) < 0.0) {
-            poly = clip(frame, &poly, k);
+        if poly.iter().any(|&v| plane_distance(view, k, v) < 0.0) {
+            poly = clip(view, &poly, k);
         }
     }
     if poly.len() < 3 {
@@ -104,7 +104,7 @@ pub fn setup(frame: &Frame, c: [Vec4; 3], triangle: u32, cull_back_faces: bool) 
     }
 
     let one = (1u32 << SUBPIXEL_BITS) as f32;
-    let [width, height] = frame.extent.map(|e| e as f32);
+    let [width, height] = view.extent.map(|e| e as f32);
     let mut verts: Vec<IVec2> = Vec::with_capacity(poly.len());
     let mut z: Vec<f32> = Vec::with_capacity(poly.len());
     for v in &poly {
@@ -159,7 +159,7 @@ pub fn setup(frame: &Frame, c: [Vec4; 3], triangle: u32, cull_back_faces: bool) 
     let half = 1i32 << (SUBPIXEL_BITS - 1);
     let pixel_min = ((lo - half + (one as i32 - 1)) >> SUBPIXEL_BITS as i32).max(IVec2::ZERO);
     let pixel_max =
-        ((hi - half) >> SUBPIXEL_BITS as i32).min(IVec2::new(frame.extent[0] as i32 - 1, frame.extent[1] as i32 - 1));
+        ((hi - half) >> SUBPIXEL_BITS as i32).min(IVec2::new(view.extent[0] as i32 - 1, view.extent[1] as i32 - 1));
     if pixel_min.x > pixel_max.x || pixel_min.y > pixel_max.y {
         return None;
     }

@@ -5,14 +5,20 @@ use rayon::prelude::*;
 
 use super::raster::Visible;
 use super::Transformed;
-use crate::layout::Frame;
+use crate::layout::ViewConstants;
 use crate::scene::{FlatScene, LightKind, Scene};
 use crate::shader_constants::NO_TRIANGLE;
 
-pub fn shade(scene: &Scene, frame: &Frame, flat: &FlatScene, vertices: &[Transformed], vis: &[Visible]) -> Vec<u8> {
-    let [width, height] = frame.extent;
-    let inv_view_proj = Mat4::from_cols_array_2d(&frame.view_proj).as_dmat4().inverse();
-    let eye = scene.camera.eye.as_dvec3();
+pub fn shade(
+    scene: &Scene,
+    view: &ViewConstants,
+    flat: &FlatScene,
+    vertices: &[Transformed],
+    vis: &[Visible],
+) -> Vec<u8> {
+    let [width, height] = view.extent;
+    let inv_view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4().inverse();
+    let eye = glam::Vec3::from_slice(&view.eye[..3]).as_dvec3();
     let background = scene.background.as_dvec3();
     vis.par_iter()
         .enumerate()

@@ -87,6 +87,55 @@ impl Camera {
     }
 }
 
+/// What one frame shows of a scene: the camera and the image size. Everything else
+/// (geometry, materials, lights, background) belongs to the scene and is uploaded once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl View {
+    /// The scene file's own camera and `[output]` size.
+    pub fn of(scene: &Scene) -> View {
+        View { camera: scene.camera, width: scene.width, height: scene.height }
+    }
+
+    pub fn pixels(&self) -> u64 {
+        self.width as u64 * self.height as u64
+    }
+
+    /// The rules a scene file's `[camera]` and `[output]` follow, for views made in code.
+    pub fn check(&self) -> Result<(), crate::Error> {
+        let bad = |what: String| Err(crate::Error::InvalidView(what));
+        let c = &self.camera;
+        if !(1..=MAX_EXTENT).contains(&self.width) || !(1..=MAX_EXTENT).contains(&self.height) {
+            return bad(format!("{}x{} pixels; allowed: 1 to {MAX_EXTENT} on each side", self.width, self.height));
+        }
+        if !(c.eye.is_finite() && c.target.is_finite() && c.up.is_finite()) {
+            return bad("camera eye, target and up must be finite".into());
+        }
+        let forward = c.target - c.eye;
+        if forward.length_squared() == 0.0 {
+            return bad("camera target must differ from eye".into());
+        }
+        if c.up.length_squared() == 0.0 || forward.normalize().cross(c.up.normalize()).length_squared() < 1e-12 {
+            return bad("camera up must be non-zero and not parallel to target - eye".into());
+        }
+        if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+            return bad(format!("fov_y {} degrees; allowed: 0 < fov_y < 180", c.fov_y_deg));
+        }
+        if !(c.near > 0.0 && c.near.is_finite() && c.far > c.near && c.far.is_finite()) {
+            return bad(format!("near {} and far {}; allowed: 0 < near < far, both finite", c.near, c.far));
+        }
+        Ok(())
+    }
+}
+
+/// Largest image side a scene or view may ask for.
+pub const MAX_EXTENT: u32 = 16384;
+
 /// One object of the scene: a mesh in object space and its model transform.
 #[derive(Clone, Debug)]
 pub struct Object {

@@ -1,17 +1,21 @@
-//! One-shot command recording, submission, barriers and GPU timestamps.
+//! Command recording, submission, barriers and GPU timestamps.
+//!
+//! A [`Commands`] (pool, one primary command buffer, fence) is made once per renderer and
+//! reused for every frame. [`Commands::begin`] hands out a [`Recorder`], whose small typed
+//! methods are the only way renderer code records work: it never sees the raw device.
 
 use std::sync::Arc;
 
 use ash::vk;
 
-use super::Context;
+use super::{Buffer, ComputePipeline, Context, Image, PipelineLayout};
 use crate::error::{Result, VkResultExt};
 
 /// A command pool with one primary command buffer and a fence, reused per submission.
 pub struct Commands {
     ctx: Arc<Context>,
     pool: vk::CommandPool,
-    pub cmd: vk::CommandBuffer,
+    cmd: vk::CommandBuffer,
     fence: vk::Fence,
     /// Submitted and not yet seen complete (only after a failed wait).
     in_flight: bool,
@@ -24,6 +28,7 @@ impl Commands {
             .queue_family_index(ctx.queue_family)
             .flags(vk::CommandPoolCreateFlags::TRANSIENT);
         let pool = unsafe { device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        ctx.track(pool, &format!("{name} pool"));
         let mut commands = Commands {
             ctx: ctx.clone(),
             pool,
@@ -36,83 +41,226 @@ impl Commands {
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         commands.cmd = unsafe { device.allocate_command_buffers(&alloc) }.vk("vkAllocateCommandBuffers")?[0];
+        ctx.track(commands.cmd, name);
         commands.fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }.vk("vkCreateFence")?;
-        ctx.name(pool, &format!("{name} pool"));
-        ctx.name(commands.cmd, name);
-        ctx.name(commands.fence, &format!("{name} fence"));
+        ctx.track(commands.fence, &format!("{name} fence"));
         Ok(commands)
     }
 
-    pub fn begin(&self) -> Result<vk::CommandBuffer> {
+    /// Resets the pool and starts recording.
+    pub fn begin(&mut self) -> Result<Recorder<'_>> {
         let device = &self.ctx.device;
         unsafe {
             device.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty()).vk("vkResetCommandPool")?;
             let info = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             device.begin_command_buffer(self.cmd, &info).vk("vkBeginCommandBuffer")?;
         }
-        Ok(self.cmd)
+        Ok(Recorder { ctx: &self.ctx, cmd: self.cmd })
     }
 
     /// Ends, submits and waits for the command buffer to finish.
     pub fn submit_and_wait(&mut self) -> Result<()> {
         let device = &self.ctx.device;
-        unsafe {
-            device.end_command_buffer(self.cmd).vk("vkEndCommandBuffer")?;
-            let cmds = [self.cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            {
-                let _queue = self.ctx.queue_lock.lock().unwrap_or_else(|p| p.into_inner());
-                device.queue_submit(self.ctx.queue, &submit, self.fence).vk("vkQueueSubmit")?;
-            }
-            self.in_flight = true;
-            device.wait_for_fences(&[self.fence], true, u64::MAX).vk("vkWaitForFences")?;
-            self.in_flight = false;
-            device.reset_fences(&[self.fence]).vk("vkResetFences")?;
-        }
+        unsafe { device.end_command_buffer(self.cmd) }.vk("vkEndCommandBuffer")?;
+        self.ctx.submit(self.cmd, self.fence)?;
+        self.in_flight = true;
+        unsafe { device.wait_for_fences(&[self.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
+        self.in_flight = false;
+        unsafe { device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
         Ok(())
     }
 }
 
 impl Drop for Commands {
     fn drop(&mut self) {
+        // Normally the fence was waited on in submit_and_wait. If that wait failed, the
+        // work may still run: wait for the whole device before freeing its commands.
+        if self.in_flight {
+            self.ctx.wait_idle();
+        }
         unsafe {
-            // Normally the fence was waited on in submit_and_wait. If that wait failed, the
-            // work may still run: wait for the whole device before freeing its commands.
-            if self.in_flight {
-                let _queue = self.ctx.queue_lock.lock().unwrap_or_else(|p| p.into_inner());
-                let _ = self.ctx.device.device_wait_idle();
-            }
             self.ctx.device.destroy_fence(self.fence, None);
             self.ctx.device.destroy_command_pool(self.pool, None);
         }
     }
 }
 
-/// A memory barrier from the writes of `src` to the accesses of `dst`.
-pub fn barrier(
-    ctx: &Context,
-    cmd: vk::CommandBuffer,
-    src: (vk::PipelineStageFlags, vk::AccessFlags),
-    dst: (vk::PipelineStageFlags, vk::AccessFlags),
-) {
-    let memory = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
-    unsafe { ctx.device.cmd_pipeline_barrier(cmd, src.0, dst.0, vk::DependencyFlags::empty(), &memory, &[], &[]) };
-}
+/// A (stage, access) pair: one side of a barrier.
+pub type Access = (vk::PipelineStageFlags, vk::AccessFlags);
 
-pub const COMPUTE_WRITE: (vk::PipelineStageFlags, vk::AccessFlags) =
-    (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_WRITE);
-pub const COMPUTE_READ_WRITE: (vk::PipelineStageFlags, vk::AccessFlags) = (
+pub const COMPUTE_WRITE: Access = (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_WRITE);
+pub const COMPUTE_READ_WRITE: Access = (
     vk::PipelineStageFlags::COMPUTE_SHADER,
     vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
 );
-pub const TRANSFER_WRITE: (vk::PipelineStageFlags, vk::AccessFlags) =
-    (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
-pub const TRANSFER_READ: (vk::PipelineStageFlags, vk::AccessFlags) =
-    (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ);
-pub const HOST_READ: (vk::PipelineStageFlags, vk::AccessFlags) =
-    (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
+/// Everything a compute shader can do to memory, uniform reads included.
+pub const COMPUTE_ANY: Access = (
+    vk::PipelineStageFlags::COMPUTE_SHADER,
+    vk::AccessFlags::from_raw(
+        vk::AccessFlags::SHADER_READ.as_raw()
+            | vk::AccessFlags::SHADER_WRITE.as_raw()
+            | vk::AccessFlags::UNIFORM_READ.as_raw(),
+    ),
+);
+pub const TRANSFER_WRITE: Access = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
+pub const TRANSFER_READ: Access = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ);
+pub const HOST_READ: Access = (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
+pub const HOST_WRITE: Access = (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_WRITE);
+pub const NOTHING: Access = (vk::PipelineStageFlags::TOP_OF_PIPE, vk::AccessFlags::empty());
 
-/// GPU timestamps around each pass, when the queue supports them.
+/// A command buffer being recorded. Its methods are the commands tilelight uses.
+pub struct Recorder<'a> {
+    ctx: &'a Context,
+    cmd: vk::CommandBuffer,
+}
+
+impl Recorder<'_> {
+    /// A memory barrier from the accesses of `src` to those of `dst`.
+    pub fn barrier(&self, src: Access, dst: Access) {
+        let memory = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
+        unsafe {
+            self.ctx.device.cmd_pipeline_barrier(
+                self.cmd,
+                src.0,
+                dst.0,
+                vk::DependencyFlags::empty(),
+                &memory,
+                &[],
+                &[],
+            )
+        };
+    }
+
+    /// A layout transition of `image` that also orders `src` before `dst`.
+    pub fn transition(&self, image: &Image, layouts: (vk::ImageLayout, vk::ImageLayout), src: Access, dst: Access) {
+        let barrier = vk::ImageMemoryBarrier::default()
+            .old_layout(layouts.0)
+            .new_layout(layouts.1)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image.raw)
+            .subresource_range(image.range())
+            .src_access_mask(src.1)
+            .dst_access_mask(dst.1);
+        unsafe {
+            self.ctx.device.cmd_pipeline_barrier(
+                self.cmd,
+                src.0,
+                dst.0,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[barrier],
+            )
+        };
+    }
+
+    /// Sets every 32-bit word of `buffer` to `value`.
+    pub fn fill(&self, buffer: &Buffer, value: u32) {
+        unsafe { self.ctx.device.cmd_fill_buffer(self.cmd, buffer.raw, 0, vk::WHOLE_SIZE, value) };
+    }
+
+    /// Copies the first `size` bytes of `src` to the start of `dst`.
+    pub fn copy_buffer(&self, src: &Buffer, dst: &Buffer, size: u64) {
+        let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size }];
+        unsafe { self.ctx.device.cmd_copy_buffer(self.cmd, src.raw, dst.raw, &region) };
+    }
+
+    /// Copies the whole image (in `layout`) into a tightly packed buffer.
+    pub fn copy_image_to_buffer(&self, image: &Image, layout: vk::ImageLayout, buffer: &Buffer) {
+        let region = vk::BufferImageCopy::default()
+            .buffer_offset(0)
+            .buffer_row_length(0)
+            .buffer_image_height(0)
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .mip_level(0)
+                    .base_array_layer(0)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
+        unsafe { self.ctx.device.cmd_copy_image_to_buffer(self.cmd, image.raw, layout, buffer.raw, &[region]) };
+    }
+
+    /// Binds descriptor sets starting at set `first`.
+    pub fn bind_sets(
+        &self,
+        point: vk::PipelineBindPoint,
+        layout: &PipelineLayout,
+        first: u32,
+        sets: &[vk::DescriptorSet],
+    ) {
+        unsafe { self.ctx.device.cmd_bind_descriptor_sets(self.cmd, point, layout.raw, first, sets, &[]) };
+    }
+
+    /// Binds `pipeline` and dispatches `count` invocations of a one-dimensional pass (its
+    /// shader indexes with `linear_index()`): a row of workgroups while the device's limit
+    /// allows, a 2D grid of them beyond.
+    pub fn dispatch_linear(&self, pipeline: &ComputePipeline, count: u32) {
+        let groups = count.div_ceil(pipeline.local_size[0]).max(1);
+        let max_x = self.ctx.info().max_workgroup_count[0].max(1);
+        let (x, y) = if groups <= max_x { (groups, 1) } else { (max_x, groups.div_ceil(max_x)) };
+        self.dispatch_groups(pipeline, [x, y, 1]);
+    }
+
+    /// Binds `pipeline` and dispatches enough workgroups to cover `threads`.
+    pub fn dispatch_threads(&self, pipeline: &ComputePipeline, threads: [u32; 3]) {
+        let groups = std::array::from_fn(|i| threads[i].div_ceil(pipeline.local_size[i]));
+        self.dispatch_groups(pipeline, groups);
+    }
+
+    fn dispatch_groups(&self, pipeline: &ComputePipeline, groups: [u32; 3]) {
+        unsafe {
+            self.ctx.device.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
+            self.ctx.device.cmd_dispatch(self.cmd, groups[0], groups[1], groups[2]);
+        }
+    }
+
+    /// Runs `draw` inside a render pass instance covering `extent`, with the given clears,
+    /// a full viewport and scissor, and `pipeline` bound.
+    pub fn render_pass(
+        &self,
+        pass: &super::graphics::RenderPass,
+        framebuffer: &super::graphics::Framebuffer,
+        pipeline: &super::graphics::GraphicsPipeline,
+        extent: vk::Extent2D,
+        clears: &[vk::ClearValue],
+        draw: impl FnOnce(&Self),
+    ) {
+        let area = vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent };
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(pass.raw)
+            .framebuffer(framebuffer.raw)
+            .render_area(area)
+            .clear_values(clears);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        let device = &self.ctx.device;
+        unsafe {
+            device.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
+            device.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+            device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            device.cmd_set_scissor(self.cmd, 0, &[area]);
+        }
+        draw(self);
+        unsafe { device.cmd_end_render_pass(self.cmd) };
+    }
+
+    /// A non-indexed draw of `vertices` vertices (inside [`Recorder::render_pass`]).
+    pub fn draw(&self, vertices: u32) {
+        unsafe { self.ctx.device.cmd_draw(self.cmd, vertices, 1, 0, 0) };
+    }
+}
+
+/// GPU timestamps around each pass, when the queue supports them. The query pool is made
+/// once; every frame resets it in its own command buffer.
 pub struct Timestamps {
     ctx: Arc<Context>,
     pool: Option<vk::QueryPool>,
@@ -121,35 +269,37 @@ pub struct Timestamps {
 }
 
 impl Timestamps {
+    /// Room for `capacity` marks (at most 32).
     pub fn new(ctx: &Arc<Context>, capacity: u32) -> Result<Self> {
-        let pool = if ctx.info.timestamps {
+        let capacity = capacity.min(32);
+        let pool = if ctx.info().timestamps {
             let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(capacity);
             let pool = unsafe { ctx.device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
-            ctx.name(pool, "pass timestamps");
+            ctx.track(pool, "pass timestamps");
             Some(pool)
         } else {
             None
         };
-        Ok(Timestamps { ctx: ctx.clone(), pool, labels: Vec::new(), capacity })
+        Ok(Timestamps { ctx: ctx.clone(), pool, labels: Vec::with_capacity(capacity as usize), capacity })
     }
 
     /// Records the reset of every query; must precede the first `mark`.
-    pub fn reset(&mut self, cmd: vk::CommandBuffer) {
+    pub fn reset(&mut self, rec: &Recorder) {
         self.labels.clear();
         if let Some(pool) = self.pool {
-            unsafe { self.ctx.device.cmd_reset_query_pool(cmd, pool, 0, self.capacity) };
+            unsafe { self.ctx.device.cmd_reset_query_pool(rec.cmd, pool, 0, self.capacity) };
         }
     }
 
     /// Records a timestamp after all previous work; `label` names the pass that ends here.
-    pub fn mark(&mut self, cmd: vk::CommandBuffer, label: &'static str) {
+    pub fn mark(&mut self, rec: &Recorder, label: &'static str) {
         let Some(pool) = self.pool else { return };
         if self.labels.len() as u32 >= self.capacity {
             return;
         }
         unsafe {
             self.ctx.device.cmd_write_timestamp(
-                cmd,
+                rec.cmd,
                 vk::PipelineStageFlags::BOTTOM_OF_PIPE,
                 pool,
                 self.labels.len() as u32,
@@ -167,15 +317,16 @@ impl Timestamps {
         if self.labels.len() < 2 {
             return Ok(Vec::new());
         }
-        let mut ticks = vec![0u64; self.labels.len()];
+        let mut ticks = [0u64; 32];
+        let ticks = &mut ticks[..self.labels.len().min(32)];
         unsafe {
             self.ctx
                 .device
-                .get_query_pool_results(pool, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+                .get_query_pool_results(pool, 0, ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
                 .vk("vkGetQueryPoolResults")?
         };
-        let period = self.ctx.info.timestamp_period_ns as f64;
-        let bits = self.ctx.info.timestamp_bits;
+        let period = self.ctx.info().timestamp_period_ns as f64;
+        let bits = self.ctx.info().timestamp_bits;
         let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
         Ok(ticks
             .windows(2)

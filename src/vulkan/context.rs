@@ -10,6 +10,7 @@
 
 use std::ffi::{c_char, CStr};
 use std::mem::ManuallyDrop;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 use ash::vk;
@@ -97,21 +98,27 @@ impl DeviceInfo {
     }
 }
 
+/// The device, behind methods. Its raw handles are visible only inside `vulkan/`, so
+/// every object the rest of tilelight gets is made (and counted, and named) here.
 pub struct Context {
-    pub entry: ash::Entry,
-    pub instance: ash::Instance,
+    #[allow(dead_code)] // keeps the loader library loaded for as long as the instance lives
+    entry: ash::Entry,
+    pub(super) instance: ash::Instance,
     debug_utils: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     /// Boxed so the messenger's user-data pointer stays valid.
     messages: Box<MessageLog>,
-    pub physical_device: vk::PhysicalDevice,
-    pub info: DeviceInfo,
-    pub device: ash::Device,
-    pub queue: vk::Queue,
-    pub queue_family: u32,
-    pub namer: Namer,
+    pub(super) physical_device: vk::PhysicalDevice,
+    info: DeviceInfo,
+    pub(super) device: ash::Device,
+    queue: vk::Queue,
+    pub(super) queue_family: u32,
+    namer: Namer,
     /// Held around every queue submission: Vulkan requires queue access to be
     /// externally synchronized, and renderers may be shared between threads.
-    pub queue_lock: Mutex<()>,
+    queue_lock: Mutex<()>,
+    /// Vulkan objects created through this context, and memory allocations made.
+    objects_created: AtomicU64,
+    allocations_made: AtomicU64,
     allocator: ManuallyDrop<Mutex<Allocator>>,
 }
 
@@ -344,11 +351,55 @@ impl Context {
             queue_family,
             namer,
             queue_lock: Mutex::new(()),
+            objects_created: AtomicU64::new(0),
+            allocations_made: AtomicU64::new(0),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
         })
     }
 
-    pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
+    /// The chosen device: name, driver, limits.
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    /// How many Vulkan objects (buffers, images, views, pipelines, layouts, pools,
+    /// descriptor sets, command buffers, fences, query pools, framebuffers, render
+    /// passes) have been created through this context so far. A renderer in its steady
+    /// state leaves this unchanged from frame to frame.
+    pub fn objects_created(&self) -> u64 {
+        self.objects_created.load(Ordering::Relaxed)
+    }
+
+    /// How many device-memory allocations have been made through this context so far.
+    pub fn memory_allocations(&self) -> u64 {
+        self.allocations_made.load(Ordering::Relaxed)
+    }
+
+    /// Counts a newly created object and gives it a debug name.
+    pub(super) fn track<H: vk::Handle>(&self, handle: H, name: &str) {
+        self.objects_created.fetch_add(1, Ordering::Relaxed);
+        self.namer.name(handle, name);
+    }
+
+    pub(super) fn count_allocation(&self) {
+        self.allocations_made.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Submits one command buffer, signalling `fence` when it completes.
+    pub(super) fn submit(&self, cmd: vk::CommandBuffer, fence: vk::Fence) -> Result<()> {
+        let cmds = [cmd];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+        let _queue = self.queue_lock.lock().unwrap_or_else(|p| p.into_inner());
+        unsafe { self.device.queue_submit(self.queue, &submit, fence) }.vk("vkQueueSubmit")
+    }
+
+    /// Waits until the device has finished everything submitted to it.
+    pub(super) fn wait_idle(&self) {
+        let _queue = self.queue_lock.lock().unwrap_or_else(|p| p.into_inner());
+        let _ = unsafe { self.device.device_wait_idle() };
+    }
+
+    pub(super) fn allocator(&self) -> MutexGuard<'_, Allocator> {
         // A poisoned lock only means another thread panicked mid-allocation; the allocator
         // itself is still consistent enough to free memory.
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
@@ -375,8 +426,10 @@ impl Context {
         Ok(())
     }
 
-    pub fn name<H: vk::Handle>(&self, handle: H, name: &str) {
-        self.namer.name(handle, name);
+    /// Whether a format supports `features` with optimal tiling on this device.
+    pub fn supports_optimal(&self, format: vk::Format, features: vk::FormatFeatureFlags) -> bool {
+        let props = unsafe { self.instance.get_physical_device_format_properties(self.physical_device, format) };
+        props.optimal_tiling_features.contains(features)
     }
 }
 

@@ -5,14 +5,14 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{shader, Context, PipelineLayout};
+use super::{shader, Context, Image, PipelineLayout};
 use crate::error::{Result, VkResultExt};
 
 /// A single-subpass render pass: color attachments cleared, stored and left in
 /// `TRANSFER_SRC_OPTIMAL` for readback, plus a cleared, discarded depth attachment.
 pub struct RenderPass {
     ctx: Arc<Context>,
-    pub raw: vk::RenderPass,
+    pub(super) raw: vk::RenderPass,
 }
 
 impl RenderPass {
@@ -88,7 +88,7 @@ impl RenderPass {
             .subpasses(&subpass)
             .dependencies(&dependencies);
         let raw = unsafe { ctx.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
-        ctx.name(raw, name);
+        ctx.track(raw, name);
         Ok(RenderPass { ctx: ctx.clone(), raw })
     }
 }
@@ -101,19 +101,20 @@ impl Drop for RenderPass {
 
 pub struct Framebuffer {
     ctx: Arc<Context>,
-    pub raw: vk::Framebuffer,
+    pub(super) raw: vk::Framebuffer,
 }
 
 impl Framebuffer {
-    pub fn new(ctx: &Arc<Context>, pass: &RenderPass, views: &[vk::ImageView], extent: vk::Extent2D) -> Result<Self> {
+    pub fn new(ctx: &Arc<Context>, pass: &RenderPass, attachments: &[&Image], extent: vk::Extent2D) -> Result<Self> {
+        let views: Vec<vk::ImageView> = attachments.iter().map(|a| a.view).collect();
         let info = vk::FramebufferCreateInfo::default()
             .render_pass(pass.raw)
-            .attachments(views)
+            .attachments(&views)
             .width(extent.width)
             .height(extent.height)
             .layers(1);
         let raw = unsafe { ctx.device.create_framebuffer(&info, None) }.vk("vkCreateFramebuffer")?;
-        ctx.name(raw, "framebuffer");
+        ctx.track(raw, "framebuffer");
         Ok(Framebuffer { ctx: ctx.clone(), raw })
     }
 }
@@ -126,7 +127,7 @@ impl Drop for Framebuffer {
 
 pub struct GraphicsPipeline {
     ctx: Arc<Context>,
-    pub raw: vk::Pipeline,
+    pub(super) raw: vk::Pipeline,
 }
 
 impl GraphicsPipeline {
@@ -144,7 +145,9 @@ impl GraphicsPipeline {
         let module = |stage: &str, bytes: &[u8]| -> Result<vk::ShaderModule> {
             let words = shader::words(&format!("{name} {stage}"), bytes)?;
             let info = vk::ShaderModuleCreateInfo::default().code(&words);
-            unsafe { ctx.device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")
+            let module = unsafe { ctx.device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
+            ctx.track(module, &format!("{name} {stage} shader"));
+            Ok(module)
         };
         let vertex = module("vertex", vertex_spirv)?;
         let fragment = match module("fragment", fragment_spirv) {
@@ -204,7 +207,7 @@ impl GraphicsPipeline {
             ctx.device.destroy_shader_module(fragment, None);
         }
         let raw = result.map_err(|(_, e)| e).vk("vkCreateGraphicsPipelines")?[0];
-        ctx.name(raw, name);
+        ctx.track(raw, name);
         Ok(GraphicsPipeline { ctx: ctx.clone(), raw })
     }
 }

@@ -1,71 +1,62 @@
-//! Descriptor layouts, descriptor pools and compute pipelines.
+//! Pipeline layouts and compute pipelines.
 //!
-//! Every compute pass shares one pipeline layout: set 0 holds the scene and the per-frame
-//! buffers and images, set 1 the tile lists (allocated only once their size is known).
-//! A shader declares only what it uses; bindings it never touches need no valid descriptor.
+//! Every compute pass shares one pipeline layout, made from the binding tables of
+//! `src/bindings.rs`. A shader declares only what it uses; bindings it never touches need
+//! no valid descriptor.
 
 use std::ffi::CStr;
 use std::sync::Arc;
 
 use ash::vk;
 
+use super::descriptors::{SetDesc, SetLayout};
 use super::{shader, Context};
 use crate::error::{Error, Result, VkResultExt};
 
+/// A pipeline layout and its set layouts, made from the binding tables.
 pub struct PipelineLayout {
     ctx: Arc<Context>,
-    pub raw: vk::PipelineLayout,
-    pub sets: Vec<vk::DescriptorSetLayout>,
+    pub(super) raw: vk::PipelineLayout,
+    sets: Vec<SetLayout>,
 }
 
 impl PipelineLayout {
-    /// One descriptor set layout per entry of `sets`, each a list of (binding, type),
-    /// visible to `stages`.
+    /// One set layout per table, visible to `stages`; table `i` must describe set `i`.
     pub fn new(
         ctx: &Arc<Context>,
         name: &str,
         stages: vk::ShaderStageFlags,
-        sets: &[&[(u32, vk::DescriptorType)]],
+        sets: &[&'static SetDesc],
     ) -> Result<Self> {
-        let mut layout = PipelineLayout { ctx: ctx.clone(), raw: vk::PipelineLayout::null(), sets: Vec::new() };
-        for (i, bindings) in sets.iter().enumerate() {
-            let bindings: Vec<vk::DescriptorSetLayoutBinding> = bindings
-                .iter()
-                .map(|&(binding, ty)| {
-                    vk::DescriptorSetLayoutBinding::default()
-                        .binding(binding)
-                        .descriptor_type(ty)
-                        .descriptor_count(1)
-                        .stage_flags(stages)
-                })
-                .collect();
-            let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-            let set =
-                unsafe { ctx.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")?;
-            ctx.name(set, &format!("{name} set {i}"));
-            layout.sets.push(set);
+        let mut layouts = Vec::with_capacity(sets.len());
+        for (i, desc) in sets.iter().enumerate() {
+            if desc.set != i as u32 {
+                return Err(Error::Internal(format!("set `{}` is set {}, listed as set {i}", desc.name, desc.set)));
+            }
+            layouts.push(SetLayout::new(ctx, desc, stages)?);
         }
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&layout.sets);
-        layout.raw = unsafe { ctx.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
-        ctx.name(layout.raw, name);
-        Ok(layout)
+        let raw_sets: Vec<vk::DescriptorSetLayout> = layouts.iter().map(|l| l.raw).collect();
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&raw_sets);
+        let raw = unsafe { ctx.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        ctx.track(raw, name);
+        Ok(PipelineLayout { ctx: ctx.clone(), raw, sets: layouts })
+    }
+
+    /// The layout of set `index`.
+    pub fn set(&self, index: u32) -> &SetLayout {
+        &self.sets[index as usize]
     }
 }
 
 impl Drop for PipelineLayout {
     fn drop(&mut self) {
-        unsafe {
-            self.ctx.device.destroy_pipeline_layout(self.raw, None);
-            for &set in &self.sets {
-                self.ctx.device.destroy_descriptor_set_layout(set, None);
-            }
-        }
+        unsafe { self.ctx.device.destroy_pipeline_layout(self.raw, None) };
     }
 }
 
 pub struct ComputePipeline {
     ctx: Arc<Context>,
-    pub raw: vk::Pipeline,
+    pub(super) raw: vk::Pipeline,
     pub name: &'static str,
     /// The shader's own workgroup size, read from its SPIR-V.
     pub local_size: [u32; 3],
@@ -94,6 +85,7 @@ impl ComputePipeline {
         }
         let module_info = vk::ShaderModuleCreateInfo::default().code(&words);
         let module = unsafe { ctx.device.create_shader_module(&module_info, None) }.vk("vkCreateShaderModule")?;
+        ctx.track(module, &format!("{name} shader"));
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module)
@@ -102,64 +94,13 @@ impl ComputePipeline {
         let result = unsafe { ctx.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
         unsafe { ctx.device.destroy_shader_module(module, None) };
         let raw = result.map_err(|(_, e)| e).vk("vkCreateComputePipelines")?[0];
-        ctx.name(raw, name);
+        ctx.track(raw, name);
         Ok(ComputePipeline { ctx: ctx.clone(), raw, name, local_size })
-    }
-
-    /// Binds the pipeline and dispatches `count` invocations of a one-dimensional pass
-    /// (its shader indexes with `linear_index()`): a row of workgroups while the device's
-    /// limit allows, a 2D grid of them beyond.
-    pub fn dispatch_linear(&self, cmd: vk::CommandBuffer, count: u32) {
-        let groups = count.div_ceil(self.local_size[0]).max(1);
-        let max_x = self.ctx.info.max_workgroup_count[0].max(1);
-        let (x, y) = if groups <= max_x { (groups, 1) } else { (max_x, groups.div_ceil(max_x)) };
-        unsafe {
-            self.ctx.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.raw);
-            self.ctx.device.cmd_dispatch(cmd, x, y, 1);
-        }
-    }
-
-    /// Binds the pipeline and dispatches enough workgroups to cover `threads`.
-    pub fn dispatch_threads(&self, cmd: vk::CommandBuffer, threads: [u32; 3]) {
-        let groups: Vec<u32> = threads.iter().zip(self.local_size).map(|(&t, l)| t.div_ceil(l)).collect();
-        unsafe {
-            self.ctx.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.raw);
-            self.ctx.device.cmd_dispatch(cmd, groups[0], groups[1], groups[2]);
-        }
     }
 }
 
 impl Drop for ComputePipeline {
     fn drop(&mut self) {
         unsafe { self.ctx.device.destroy_pipeline(self.raw, None) };
-    }
-}
-
-/// A descriptor pool for one render's sets; its sets die with it.
-pub struct DescriptorPool {
-    ctx: Arc<Context>,
-    pub raw: vk::DescriptorPool,
-}
-
-impl DescriptorPool {
-    pub fn new(ctx: &Arc<Context>, name: &str, max_sets: u32, sizes: &[vk::DescriptorPoolSize]) -> Result<Self> {
-        let info = vk::DescriptorPoolCreateInfo::default().max_sets(max_sets).pool_sizes(sizes);
-        let raw = unsafe { ctx.device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
-        ctx.name(raw, name);
-        Ok(DescriptorPool { ctx: ctx.clone(), raw })
-    }
-
-    pub fn allocate(&self, layout: vk::DescriptorSetLayout, name: &str) -> Result<vk::DescriptorSet> {
-        let layouts = [layout];
-        let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.raw).set_layouts(&layouts);
-        let set = unsafe { self.ctx.device.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0];
-        self.ctx.name(set, name);
-        Ok(set)
-    }
-}
-
-impl Drop for DescriptorPool {
-    fn drop(&mut self) {
-        unsafe { self.ctx.device.destroy_descriptor_pool(self.raw, None) };
     }
 }

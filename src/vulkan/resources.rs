@@ -45,12 +45,13 @@ fn allocate(
         linear,
         allocation_scheme: AllocationScheme::GpuAllocatorManaged,
     };
+    ctx.count_allocation();
     ctx.allocator().allocate(&desc).map_err(|source| Error::Allocation { what: name.to_string(), source })
 }
 
 pub struct Buffer {
     ctx: Arc<Context>,
-    pub raw: vk::Buffer,
+    pub(super) raw: vk::Buffer,
     pub size: u64,
     allocation: Option<Allocation>,
     name: String,
@@ -60,7 +61,7 @@ impl Buffer {
     /// A buffer of `size` bytes (at least 4, so empty inputs still bind).
     pub fn new(ctx: &Arc<Context>, name: &str, size: u64, usage: vk::BufferUsageFlags, memory: Memory) -> Result<Self> {
         let size = size.max(4);
-        let limit = ctx.info.max_storage_buffer_range as u64;
+        let limit = ctx.info().max_storage_buffer_range as u64;
         if usage.contains(vk::BufferUsageFlags::STORAGE_BUFFER) && size > limit {
             return Err(Error::TooLarge(format!(
                 "`{name}` needs {size} bytes, more than this device binds as one storage buffer ({limit} bytes); \
@@ -81,7 +82,7 @@ impl Buffer {
         let bound = unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
         let buffer = Buffer { ctx: ctx.clone(), raw, size, allocation: Some(allocation), name: name.to_string() };
         bound.vk("vkBindBufferMemory")?;
-        ctx.name(raw, name);
+        ctx.track(raw, name);
         Ok(buffer)
     }
 
@@ -112,7 +113,12 @@ impl Buffer {
         Ok(bytemuck::pod_collect_to_vec(bytes))
     }
 
-    pub fn descriptor(&self) -> vk::DescriptorBufferInfo {
+    /// The mapped memory of a host-visible buffer, as bytes (host-coherent: see `read`).
+    pub fn mapped_bytes(&self) -> Result<&[u8]> {
+        self.allocation.as_ref().and_then(|a| a.mapped_slice()).ok_or_else(|| self.mapped_error())
+    }
+
+    pub(super) fn descriptor(&self) -> vk::DescriptorBufferInfo {
         vk::DescriptorBufferInfo::default().buffer(self.raw).offset(0).range(vk::WHOLE_SIZE)
     }
 }
@@ -129,8 +135,8 @@ impl Drop for Buffer {
 /// A 2D image with its view. Layouts are the caller's: see [`Image::transition`].
 pub struct Image {
     ctx: Arc<Context>,
-    pub raw: vk::Image,
-    pub view: vk::ImageView,
+    pub(super) raw: vk::Image,
+    pub(super) view: vk::ImageView,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     allocation: Option<Allocation>,
@@ -175,8 +181,8 @@ impl Image {
             .format(format)
             .subresource_range(image.range());
         image.view = unsafe { device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
-        ctx.name(raw, name);
-        ctx.name(image.view, &format!("{name} view"));
+        ctx.track(raw, name);
+        ctx.track(image.view, &format!("{name} view"));
         Ok(image)
     }
 
@@ -189,7 +195,7 @@ impl Image {
         }
     }
 
-    pub fn range(&self) -> vk::ImageSubresourceRange {
+    pub(super) fn range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange::default()
             .aspect_mask(self.aspect())
             .base_mip_level(0)
@@ -198,46 +204,7 @@ impl Image {
             .layer_count(1)
     }
 
-    /// Records a layout transition that also orders `src` (stage, access) before `dst`.
-    pub fn transition(
-        &self,
-        cmd: vk::CommandBuffer,
-        layouts: (vk::ImageLayout, vk::ImageLayout),
-        src: (vk::PipelineStageFlags, vk::AccessFlags),
-        dst: (vk::PipelineStageFlags, vk::AccessFlags),
-    ) {
-        let barrier = vk::ImageMemoryBarrier::default()
-            .old_layout(layouts.0)
-            .new_layout(layouts.1)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(self.raw)
-            .subresource_range(self.range())
-            .src_access_mask(src.1)
-            .dst_access_mask(dst.1);
-        unsafe {
-            self.ctx.device.cmd_pipeline_barrier(cmd, src.0, dst.0, vk::DependencyFlags::empty(), &[], &[], &[barrier])
-        };
-    }
-
-    /// Records a copy of the whole image (in `layout`) into a tightly packed buffer.
-    pub fn copy_to_buffer(&self, cmd: vk::CommandBuffer, layout: vk::ImageLayout, buffer: &Buffer) {
-        let region = vk::BufferImageCopy::default()
-            .buffer_offset(0)
-            .buffer_row_length(0)
-            .buffer_image_height(0)
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .mip_level(0)
-                    .base_array_layer(0)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D { width: self.extent.width, height: self.extent.height, depth: 1 });
-        unsafe { self.ctx.device.cmd_copy_image_to_buffer(cmd, self.raw, layout, buffer.raw, &[region]) };
-    }
-
-    pub fn descriptor(&self) -> vk::DescriptorImageInfo {
+    pub(super) fn descriptor(&self) -> vk::DescriptorImageInfo {
         vk::DescriptorImageInfo::default().image_view(self.view).image_layout(vk::ImageLayout::GENERAL)
     }
 }

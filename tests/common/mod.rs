@@ -7,28 +7,39 @@ use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 use glam::{DVec3, Mat4, Vec3};
-use tilelight::backend::{Backend, Renderers};
-use tilelight::scene::{Camera, Light, LightKind, Material, Mesh, Object, Scene};
+use tilelight::backend::Backend;
+use tilelight::scene::{Camera, Light, LightKind, Material, Mesh, Object, Scene, View};
 use tilelight::vulkan::ContextDesc;
-use tilelight::RenderOutput;
+use tilelight::{Frame, Renderer};
 
-/// One validated context with every backend per test binary; renders are serialized so
-/// that each test can check that *its* render produced no validation message.
-fn renderers() -> &'static Mutex<Renderers> {
-    static RENDERERS: OnceLock<Mutex<Renderers>> = OnceLock::new();
+/// One validated context with a renderer per backend per test binary; renders are
+/// serialized so that each test can check that *its* render produced no validation message.
+fn renderers() -> &'static Mutex<Vec<Renderer>> {
+    static RENDERERS: OnceLock<Mutex<Vec<Renderer>>> = OnceLock::new();
     RENDERERS.get_or_init(|| {
         let _ = env_logger::builder().is_test(true).try_init();
         let desc = ContextDesc { validation: true, device: None };
-        Mutex::new(Renderers::new(&Backend::ALL, &desc).expect("Vulkan context with validation, and all backends"))
+        Mutex::new(
+            Renderer::for_backends(&Backend::ALL, &desc).expect("Vulkan context with validation, and all backends"),
+        )
     })
 }
 
-/// Renders with `backend`, validation layers on; any validation message fails the test.
-pub fn render_with(backend: Backend, scene: &Scene) -> RenderOutput {
-    let renderers = renderers().lock().unwrap_or_else(|p| p.into_inner());
-    renderers.take_messages();
-    let out = renderers.render(backend, scene).expect("render");
-    let messages = renderers.take_messages();
+/// Validation messages recorded on the shared context since the last call.
+fn take_messages(renderers: &[Renderer]) -> Vec<String> {
+    renderers.iter().find(|r| r.context().is_some()).map(|r| r.take_messages()).unwrap_or_default()
+}
+
+/// Renders with `backend` through the library API (upload, then one frame from the
+/// scene's own view), validation layers on; any validation message fails the test.
+pub fn render_with(backend: Backend, scene: &Scene) -> Frame {
+    let mut renderers = renderers().lock().unwrap_or_else(|p| p.into_inner());
+    take_messages(&renderers);
+    let renderer = renderers.iter_mut().find(|r| r.backend() == backend).expect("a renderer per backend");
+    let gpu_scene = renderer.upload(scene).expect("upload");
+    let out = renderer.render(&gpu_scene, &View::of(scene)).expect("render");
+    drop(gpu_scene);
+    let messages = take_messages(&renderers);
     assert!(messages.is_empty(), "{backend}: validation messages:\n{}", messages.join("\n"));
     out
 }
@@ -36,11 +47,15 @@ pub fn render_with(backend: Backend, scene: &Scene) -> RenderOutput {
 /// The device the tests run on: its name and driver.
 pub fn device_driver() -> String {
     let renderers = renderers().lock().unwrap_or_else(|p| p.into_inner());
-    renderers.context().map(|c| format!("{} {}", c.info.name, c.info.driver)).unwrap_or_default()
+    renderers
+        .iter()
+        .find_map(|r| r.context())
+        .map(|c| format!("{} {}", c.info().name, c.info().driver))
+        .unwrap_or_default()
 }
 
 /// Renders with the compute backend (the product).
-pub fn render(scene: &Scene) -> RenderOutput {
+pub fn render(scene: &Scene) -> Frame {
     render_with(Backend::Compute, scene)
 }
 
@@ -48,11 +63,11 @@ pub fn parse(text: &str) -> Scene {
     tilelight::scene::parse(text, Path::new("test.toml")).expect("test scene parses")
 }
 
-pub fn render_toml(text: &str) -> RenderOutput {
+pub fn render_toml(text: &str) -> Frame {
     render(&parse(text))
 }
 
-pub fn render_toml_with(backend: Backend, text: &str) -> RenderOutput {
+pub fn render_toml_with(backend: Backend, text: &str) -> Frame {
     render_with(backend, &parse(text))
 }
 
@@ -225,7 +240,7 @@ pub fn phong(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLigh
 
 /// True when the pixel and its 3×3 neighbourhood are all covered (by any triangles),
 /// i.e. the pixel is away from silhouettes.
-pub fn interior(out: &RenderOutput, x: u32, y: u32) -> bool {
+pub fn interior(out: &Frame, x: u32, y: u32) -> bool {
     let Some(_) = out.triangle_at(x, y) else {
         return false;
     };

@@ -1,0 +1,72 @@
+//! tilelight's descriptor sets: the one table from which set layouts, pool sizes and
+//! descriptor writes are derived (`vulkan/descriptors.rs`). Binding numbers come from
+//! `shader_constants.rs`, which `build.rs` also injects into the GLSL of
+//! `shaders/common.glsl`, so each is written once.
+//!
+//! The sets follow lifetimes:
+//! - [`SCENE`] (set 0): what `Renderer::upload` puts on the device; written once per upload.
+//! - [`VIEW`] (set 1): the view constants, one small host-written buffer per renderer,
+//!   rewritten every frame (its descriptor is written once).
+//! - [`TARGETS`] (set 2, compute only): images and intermediate buffers, rewritten only
+//!   when they are reallocated (a new extent, a larger scene, longer tile lists).
+
+use ash::vk::DescriptorType as Ty;
+
+use crate::shader_constants as sc;
+use crate::vulkan::{BindingDesc, SetDesc};
+
+const fn b(binding: u32, ty: Ty, what: &'static str) -> BindingDesc {
+    BindingDesc { binding, ty, what }
+}
+
+pub static SCENE: SetDesc = SetDesc {
+    set: sc::SET_SCENE,
+    name: "scene",
+    bindings: &[
+        b(sc::B_SCENE_CONSTANTS, Ty::UNIFORM_BUFFER, "scene constants"),
+        b(sc::B_VERTICES, Ty::STORAGE_BUFFER, "vertices"),
+        b(sc::B_INDICES, Ty::STORAGE_BUFFER, "indices"),
+        b(sc::B_TRI_MATERIAL, Ty::STORAGE_BUFFER, "triangle materials"),
+        b(sc::B_MATERIALS, Ty::STORAGE_BUFFER, "materials"),
+        b(sc::B_OBJECTS, Ty::STORAGE_BUFFER, "objects"),
+        b(sc::B_LIGHTS, Ty::STORAGE_BUFFER, "lights"),
+    ],
+};
+
+pub static VIEW: SetDesc = SetDesc {
+    set: sc::SET_VIEW,
+    name: "view",
+    bindings: &[b(sc::B_VIEW_CONSTANTS, Ty::UNIFORM_BUFFER, "view constants")],
+};
+
+pub static TARGETS: SetDesc = SetDesc {
+    set: sc::SET_TARGETS,
+    name: "targets",
+    bindings: &[
+        b(sc::B_XFORMED, Ty::STORAGE_BUFFER, "transformed vertices"),
+        b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "primitives"),
+        b(sc::B_LIST_LEN, Ty::STORAGE_BUFFER, "tile list lengths"),
+        b(sc::B_LIST_START, Ty::STORAGE_BUFFER, "tile list starts"),
+        b(sc::B_LIST_CURSOR, Ty::STORAGE_BUFFER, "tile list cursors"),
+        b(sc::B_LIST_ENTRIES, Ty::STORAGE_BUFFER, "tile list entries"),
+        b(sc::B_BINNING, Ty::STORAGE_BUFFER, "binning status"),
+        b(sc::B_VISIBILITY, Ty::STORAGE_IMAGE, "visibility image"),
+        b(sc::B_COLOR, Ty::STORAGE_IMAGE, "color image"),
+    ],
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_set_numbers_its_bindings_once() {
+        for set in [&SCENE, &VIEW, &TARGETS] {
+            let mut numbers: Vec<u32> = set.bindings.iter().map(|b| b.binding).collect();
+            numbers.sort();
+            numbers.dedup();
+            assert_eq!(numbers.len(), set.bindings.len(), "set {} repeats a binding", set.name);
+        }
+        assert_eq!([SCENE.set, VIEW.set, TARGETS.set], [0, 1, 2]);
+    }
+}

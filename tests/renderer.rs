@@ -1,0 +1,230 @@
+//! The library API across frames: what lives how long, and that reuse changes nothing in
+//! what is rendered.
+//!
+//! - 1 000 frames create no Vulkan object and no device memory after the first, counted
+//!   by the context (every object is created through it), and resident memory stays flat.
+//! - Targets reused across views and extents, and tile lists grown mid-frame, give the
+//!   same images as the independent cpu backend.
+//! - Bad uses of the API are clear errors.
+//!
+//! Each test makes its own renderers with validation on, and fails on any message.
+
+mod common;
+
+use common::*;
+use glam::{Mat4, Quat, Vec3};
+use tilelight::backend::Backend;
+use tilelight::scene::{Mesh, Object, Scene, View};
+use tilelight::vulkan::ContextDesc;
+use tilelight::{Frame, Renderer, RendererOptions};
+
+/// Tests of this file run one at a time: resident memory is the whole process's.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn validated(backend: Backend) -> Renderer {
+    let options = RendererOptions { backend, validation: true, device: None };
+    Renderer::new(&options).expect("renderer with validation")
+}
+
+fn assert_no_messages(renderer: &Renderer) {
+    let messages = renderer.take_messages();
+    assert!(messages.is_empty(), "{}: validation messages:\n{}", renderer.backend(), messages.join("\n"));
+}
+
+/// A lit sphere and a floor: enough work per frame to use every pass, small enough for
+/// a thousand frames.
+fn small_scene() -> Scene {
+    parse(
+        r#"
+        [output]
+        width = 64
+        height = 48
+        background = [0.1, 0.1, 0.2]
+        [camera]
+        eye = [0.0, 1.0, 4.0]
+        target = [0.0, 0.0, 0.0]
+        [[light]]
+        type = "ambient"
+        ambient = [0.2, 0.2, 0.2]
+        [[light]]
+        type = "point"
+        position = [2.0, 3.0, 2.0]
+        diffuse = [8.0, 8.0, 8.0]
+        specular = [8.0, 8.0, 8.0]
+        [[object]]
+        shape = "sphere"
+        segments = 24
+        [object.material]
+        diffuse = [0.8, 0.3, 0.2]
+        specular = [0.5, 0.5, 0.5]
+        shininess = 20.0
+        [[object]]
+        shape = "plane"
+        scale = 3.0
+        translate = [0.0, -1.0, 0.0]
+        "#,
+    )
+}
+
+/// The view orbiting the target by `degrees`.
+fn orbit(scene: &Scene, degrees: f32) -> View {
+    let mut view = View::of(scene);
+    view.camera.eye = Quat::from_rotation_y(degrees.to_radians()) * scene.camera.eye;
+    view
+}
+
+/// Resident memory of this process in bytes, from /proc (Linux).
+fn resident_bytes() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
+    let pages: u64 = statm.split_whitespace().nth(1).and_then(|s| s.parse().ok()).expect("resident pages");
+    pages * 4096
+}
+
+fn thousand_frames(backend: Backend) {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let mut renderer = validated(backend);
+    let gpu_scene = renderer.upload(&scene).unwrap();
+    let mut frame = Frame::default();
+    renderer.render_into(&gpu_scene, &orbit(&scene, 0.0), &mut frame).unwrap();
+    let counts = |r: &Renderer| r.context().map(|c| (c.objects_created(), c.memory_allocations()));
+    let after_first = counts(&renderer);
+    if backend != Backend::Cpu {
+        let (objects, allocations) = after_first.unwrap();
+        assert!(objects > 0 && allocations > 0, "the counters count: {objects} objects, {allocations} allocations");
+    }
+    let first = frame.clone();
+    let mut resident_early = 0;
+    for i in 1..1000 {
+        renderer.render_into(&gpu_scene, &orbit(&scene, i as f32 * 0.36), &mut frame).unwrap();
+        if i == 20 {
+            resident_early = resident_bytes();
+        }
+    }
+    assert_eq!(counts(&renderer), after_first, "{backend}: objects or allocations were created after frame 1");
+    let resident_late = resident_bytes();
+    assert!(
+        resident_late as f64 <= resident_early as f64 * 1.05,
+        "{backend}: resident memory grew from {resident_early} to {resident_late} bytes over 980 frames"
+    );
+    // The views differ, so the frames did: nothing was skipped.
+    assert_ne!(frame.rgb, first.rgb, "{backend}: the 1000th view looks like the first");
+    // And frame 1000 is what a fresh renderer makes of the same view.
+    let mut fresh = validated(backend);
+    let fresh_scene = fresh.upload(&scene).unwrap();
+    let expected = fresh.render(&fresh_scene, &orbit(&scene, 999.0 * 0.36)).unwrap();
+    assert_eq!(frame.rgb, expected.rgb, "{backend}: a reused renderer drew something else");
+    assert_eq!(frame.triangle, expected.triangle);
+    assert_no_messages(&renderer);
+    assert_no_messages(&fresh);
+}
+
+on_every_backend!(thousand_frames);
+
+/// Views and extents changing back and forth reuse and reallocate targets; every frame
+/// must match the cpu backend's render of the same view exactly.
+#[test]
+fn targets_follow_the_view_and_match_the_cpu_backend() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let mut cpu = Renderer::new(&RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap();
+    let cpu_scene = cpu.upload(&scene).unwrap();
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated(backend);
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        let sizes = [(64, 48), (33, 17), (64, 48), (128, 96), (64, 48)];
+        for (i, &(width, height)) in sizes.iter().enumerate() {
+            let view = View { width, height, ..orbit(&scene, 40.0 * i as f32) };
+            let got = renderer.render(&gpu_scene, &view).unwrap();
+            let want = cpu.render(&cpu_scene, &view).unwrap();
+            assert_eq!((got.width, got.height), (width, height));
+            if backend == Backend::Compute {
+                assert_eq!(got.triangle, want.triangle, "view {i} ({width}x{height})");
+            } else {
+                let differ = got.triangle.iter().zip(&want.triangle).filter(|(a, b)| a != b).count();
+                assert!(differ * 100 < got.triangle.len(), "view {i}: {differ} pixels differ in coverage");
+            }
+            let worst = got.rgb.iter().zip(&want.rgb).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+            let same_triangle = got.triangle.iter().zip(&want.triangle).all(|(a, b)| a == b);
+            if same_triangle {
+                assert!(worst <= 2, "{backend} view {i}: colors differ by {worst}/255");
+            }
+        }
+        assert_no_messages(&renderer);
+    }
+}
+
+/// A frame that bins more (triangle, tile) pairs than the tile lists hold is detected on
+/// the GPU, the lists grow, and the frame is rendered again: nothing is dropped.
+#[test]
+fn tile_lists_grow_and_the_frame_is_rendered_again() {
+    let _serial = one_at_a_time();
+    // 400 overlapping quads that each cover most of a 512x512 image: about 400 * 2 * 900
+    // tile entries, far more than a new renderer's lists hold.
+    let mut scene = ambient_scene(512, 512);
+    let mut mesh = Mesh::default();
+    for i in 0..400u32 {
+        let m = flat_color(&mut scene, [(i % 7) as f32 / 7.0, (i % 11) as f32 / 11.0, (i % 13) as f32 / 13.0]);
+        let z = -(i as f32) * 0.001;
+        let s = 1.2 + (i % 5) as f32 * 0.05;
+        let base = mesh.positions.len() as u32;
+        for (x, y) in [(-s, -s), (s, -s), (s, s), (-s, s)] {
+            mesh.positions.push(Vec3::new(x + (i % 3) as f32 * 0.01, y, z));
+            mesh.normals.push(Vec3::Z);
+        }
+        mesh.indices.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+        mesh.tri_material.extend([m, m]);
+    }
+    scene.objects.push(Object { mesh, model: Mat4::IDENTITY, cull_back_faces: false });
+    let view = View::of(&scene);
+    let mut renderer = validated(Backend::Compute);
+    let gpu_scene = renderer.upload(&scene).unwrap();
+    let first = renderer.render(&gpu_scene, &view).unwrap();
+    assert_eq!(first.stats.submissions, 2, "the first frame overflowed the lists and was rendered again");
+    assert!(first.stats.list_entries > 300_000, "{:?}", first.stats);
+    assert!(first.stats.list_capacity >= first.stats.list_entries);
+    let second = renderer.render(&gpu_scene, &view).unwrap();
+    assert_eq!(second.stats.submissions, 1, "the grown lists are kept");
+    let cpu = tilelight::cpu::render(&scene);
+    assert_eq!(first.stats.list_entries, cpu.stats.list_entries, "both backends bin the same pairs");
+    assert_eq!(first.triangle, cpu.triangle);
+    assert_eq!(first.rgb, cpu.rgb);
+    assert_eq!(second.triangle, cpu.triangle);
+    assert_no_messages(&renderer);
+}
+
+#[test]
+fn a_scene_renders_only_with_the_renderer_that_uploaded_it() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let renderers =
+        Renderer::for_backends(&[Backend::Compute, Backend::Compute], &ContextDesc { validation: true, device: None });
+    let mut renderers = renderers.unwrap();
+    let gpu_scene = renderers[0].upload(&scene).unwrap();
+    let err = renderers[1].render(&gpu_scene, &View::of(&scene)).expect_err("another renderer's scene");
+    assert!(err.to_string().contains("uploaded by another renderer"), "{err}");
+    assert_no_messages(&renderers[0]);
+}
+
+#[test]
+fn bad_views_are_clear_errors() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let mut renderer = Renderer::new(&RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap();
+    let gpu_scene = renderer.upload(&scene).unwrap();
+    let good = View::of(&scene);
+    let cases: [(View, &str); 5] = [
+        (View { width: 0, ..good }, "pixels"),
+        (View { height: 20000, ..good }, "pixels"),
+        (View { camera: tilelight::scene::Camera { target: good.camera.eye, ..good.camera }, ..good }, "differ"),
+        (View { camera: tilelight::scene::Camera { fov_y_deg: 180.0, ..good.camera }, ..good }, "fov_y"),
+        (View { camera: tilelight::scene::Camera { near: 0.0, ..good.camera }, ..good }, "near"),
+    ];
+    for (view, expect) in cases {
+        let err = renderer.render(&gpu_scene, &view).expect_err("an invalid view");
+        assert!(err.to_string().contains(expect), "{err}");
+    }
+}
