@@ -53,7 +53,7 @@ impl Default for BenchOptions {
 
 pub const DEFAULT_FRAMES: u32 = 5;
 pub const DEFAULT_WARMUP: u32 = 1;
-pub const DEFAULT_MAX_SECONDS: f64 = 6.0;
+pub const DEFAULT_MAX_SECONDS: f64 = 3.0;
 
 /// A scene to measure.
 pub struct BenchScene {

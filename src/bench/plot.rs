@@ -70,17 +70,21 @@ const COLORS: [RGBColor; 6] = [
 pub fn write_plots(dir: &Path, results: &[BenchResult], title_suffix: &str) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for spec in &PLOTS {
-        let points: Vec<&BenchResult> = results
+        let group: Vec<&BenchResult> = results.iter().filter(|r| r.group == spec.group).collect();
+        let points: Vec<&BenchResult> = group
             .iter()
-            .filter(|r| r.group == spec.group && r.error.is_none())
+            .copied()
+            .filter(|r| r.error.is_none())
             .filter(|r| r.median_ms.is_finite() && r.median_ms > 0.0 && (spec.x)(r) > 0.0)
             .collect();
         if points.is_empty() {
             continue;
         }
+        // A result that failed has no point, but its backend's legend entry says where.
+        let failed: Vec<&BenchResult> = group.iter().copied().filter(|r| r.error.is_some()).collect();
         std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
         let path = dir.join(spec.file);
-        draw(&path, spec, &points, title_suffix)?;
+        draw(&path, spec, &points, &failed, title_suffix)?;
         written.push(path);
     }
     Ok(written)
@@ -142,7 +146,13 @@ fn plain_number(v: f64) -> String {
     }
 }
 
-fn draw(path: &Path, spec: &PlotSpec, points: &[&BenchResult], title_suffix: &str) -> Result<()> {
+fn draw(
+    path: &Path,
+    spec: &PlotSpec,
+    points: &[&BenchResult],
+    failed: &[&BenchResult],
+    title_suffix: &str,
+) -> Result<()> {
     register_font().map_err(|e| plot_error(path, e))?;
     let (width, height) = PLOT_SIZE;
     let mut buffer = vec![255u8; width as usize * height as usize * 3];
@@ -151,7 +161,7 @@ fn draw(path: &Path, spec: &PlotSpec, points: &[&BenchResult], title_suffix: &st
         root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
 
         let mut backends: Vec<&str> = Vec::new();
-        for r in points {
+        for r in points.iter().chain(failed) {
             if !backends.contains(&r.backend.as_str()) {
                 backends.push(&r.backend);
             }
@@ -190,10 +200,17 @@ fn draw(path: &Path, spec: &PlotSpec, points: &[&BenchResult], title_suffix: &st
             series.sort_by(|a, b| a.0.total_cmp(&b.0));
             any_over_budget |= series.iter().any(|p| p.2);
 
+            let failures: Vec<String> =
+                failed.iter().filter(|r| r.backend == *backend).map(|r| short_number((spec.x)(r))).collect();
+            let label = if failures.is_empty() {
+                backend.to_string()
+            } else {
+                format!("{backend} (failed at {})", failures.join(", "))
+            };
             chart
                 .draw_series(LineSeries::new(series.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
                 .map_err(|e| plot_error(path, e))?
-                .label(*backend)
+                .label(label)
                 .legend(move |(x, y)| {
                     EmptyElement::at((x, y))
                         + PathElement::new(vec![(-12, 0), (12, 0)], color.stroke_width(2))

@@ -269,11 +269,12 @@ pub struct Timestamps {
 }
 
 impl Timestamps {
-    /// Room for `capacity` marks (at most 32).
+    /// Room for `capacity` marks (at most 32), each with its spare query.
     pub fn new(ctx: &Arc<Context>, capacity: u32) -> Result<Self> {
         let capacity = capacity.min(32);
         let pool = if ctx.info().timestamps {
-            let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(capacity);
+            let info =
+                vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2 * capacity);
             let pool = unsafe { ctx.device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
             ctx.track(pool, "pass timestamps");
             Some(pool)
@@ -287,24 +288,30 @@ impl Timestamps {
     pub fn reset(&mut self, rec: &Recorder) {
         self.labels.clear();
         if let Some(pool) = self.pool {
-            unsafe { self.ctx.device.cmd_reset_query_pool(rec.cmd, pool, 0, self.capacity) };
+            unsafe { self.ctx.device.cmd_reset_query_pool(rec.cmd, pool, 0, 2 * self.capacity) };
         }
     }
 
     /// Records a timestamp after all previous work; `label` names the pass that ends here.
+    ///
+    /// Each mark is followed by a second write into a spare query. On lavapipe, once the
+    /// context has done graphics work, a timestamp is binned into llvmpipe's next scene
+    /// and only takes its value at the next flush, which every later timestamp write
+    /// triggers: without the spare write each pass would be timed as the one after it.
+    /// (Measured: lecture after a pipeline-backend frame read "scatter 89 ms, shade
+    /// 0.1 ms" instead of "scatter 0.3 ms, raster 90 ms, shade 37 ms".) Elsewhere the
+    /// spare write costs nothing that shows.
     pub fn mark(&mut self, rec: &Recorder, label: &'static str) {
         let Some(pool) = self.pool else { return };
         if self.labels.len() as u32 >= self.capacity {
             return;
         }
-        unsafe {
-            self.ctx.device.cmd_write_timestamp(
-                rec.cmd,
-                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                pool,
-                self.labels.len() as u32,
-            )
-        };
+        let index = self.labels.len() as u32;
+        for query in [index, self.capacity + index] {
+            unsafe {
+                self.ctx.device.cmd_write_timestamp(rec.cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, query)
+            };
+        }
         self.labels.push(label);
     }
 

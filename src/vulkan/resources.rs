@@ -132,7 +132,7 @@ impl Drop for Buffer {
     }
 }
 
-/// A 2D image with its view. Layouts are the caller's: see [`Image::transition`].
+/// A 2D image with its view. Layouts are the caller's: see [`Recorder::transition`](super::Recorder::transition).
 pub struct Image {
     ctx: Arc<Context>,
     pub(super) raw: vk::Image,
