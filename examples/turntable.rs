@@ -6,7 +6,9 @@
 //! ```
 //!
 //! It prints the time of each frame and, for the GPU backends, how many Vulkan objects
-//! and memory allocations the renderer had made: after the first frame neither changes.
+//! and memory allocations the renderer had made: after the first frame neither changes
+//! (unless a later view bins more triangles into tiles than the lists' headroom holds,
+//! when the lists grow once).
 
 use std::path::PathBuf;
 use std::time::Instant;

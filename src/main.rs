@@ -271,7 +271,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Some(Suite::Standard) => bench(&mut renderers, tilelight::bench::standard_suite(), &options)?,
                 None => bench(&mut renderers, tilelight::bench::scene_files(&scenes), &options)?,
             };
-            check_validation(&renderers)?;
+            // The report comes first: validation messages fail the run, but what was
+            // measured is still shown.
             if json {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
@@ -285,6 +286,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 for path in tilelight::bench::plot::write_plots(dir, &report.results, &title)? {
                     eprintln!("wrote {}", path.display());
                 }
+            }
+            check_validation(&renderers)?;
+            // Scenes that could not be loaded are in the report, and fail the run.
+            let mut unloaded: Vec<&str> =
+                report.results.iter().filter_map(|r| r.error.as_deref()?.strip_prefix("scene: ")).collect();
+            unloaded.dedup();
+            if !unloaded.is_empty() {
+                bail!("{} scene(s) could not be loaded:\n{}", unloaded.len(), unloaded.join("\n"));
             }
             Ok(())
         }

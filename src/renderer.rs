@@ -170,8 +170,9 @@ impl Renderer {
     }
 
     /// Renders one view into `frame`, reusing its arrays: with the same view size, a
-    /// frame in the steady state allocates nothing on the device and nothing on the host
-    /// but the cpu backend's own work arrays.
+    /// frame in the steady state creates no Vulkan object and allocates no device memory
+    /// (on the host, only small per-frame vectors such as the pass timings, and the cpu
+    /// backend's own work arrays).
     pub fn render_into(&mut self, scene: &GpuScene, view: &View, frame: &mut Frame) -> Result<()> {
         if scene.owner != self.id {
             return Err(Error::Internal(

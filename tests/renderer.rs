@@ -157,6 +157,27 @@ fn targets_follow_the_view_and_match_the_cpu_backend() {
     }
 }
 
+/// One renderer, scenes of different sizes in turn: the scene-sized targets grow for the
+/// larger one and are reused for the smaller; every frame matches the cpu backend.
+#[test]
+fn scenes_of_different_sizes_share_one_renderer() {
+    let _serial = one_at_a_time();
+    let small = small_scene();
+    let mut large = small_scene();
+    large.objects[0].mesh = Mesh::sphere(160, large.objects[0].mesh.tri_material[0]);
+    assert!(large.triangle_count() > 10 * small.triangle_count());
+    let mut renderer = validated(Backend::Compute);
+    for scene in [&small, &large, &small, &large] {
+        let gpu_scene = renderer.upload(scene).unwrap();
+        let got = renderer.render(&gpu_scene, &View::of(scene)).unwrap();
+        let want = tilelight::cpu::render(scene);
+        assert_eq!(got.triangle, want.triangle, "{} triangles", scene.triangle_count());
+        let worst = got.rgb.iter().zip(&want.rgb).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+        assert!(worst <= 1, "colors differ by {worst}/255");
+    }
+    assert_no_messages(&renderer);
+}
+
 /// A frame that bins more (triangle, tile) pairs than the tile lists hold is detected on
 /// the GPU, the lists grow, and the frame is rendered again: nothing is dropped.
 #[test]

@@ -94,6 +94,8 @@ struct Run {
     times_ms: Vec<f64>,
     passes: BTreeMap<String, Vec<f64>>,
     spent_s: f64,
+    /// Frames rendered so far, warm-up included.
+    rendered: u32,
     over_budget: bool,
     done: bool,
     error: Option<String>,
@@ -113,6 +115,7 @@ impl Run {
             times_ms: Vec::new(),
             passes: BTreeMap::new(),
             spent_s: 0.0,
+            rendered: 0,
             over_budget: false,
             error,
         }
@@ -171,7 +174,24 @@ where
     };
     let count = scenes.len();
     for (index, entry) in scenes.enumerate() {
-        let entry = entry?;
+        let entry = match entry {
+            Ok(entry) => entry,
+            Err(e) => {
+                // A scene that cannot be built is a result of every backend, not the end of the run.
+                for r in renderers.iter() {
+                    let result = BenchResult {
+                        scene: format!("#{}", index + 1),
+                        group: "file".into(),
+                        backend: r.backend().name().into(),
+                        error: Some(format!("scene: {e}")),
+                        ..BenchResult::default()
+                    };
+                    progress(Progress::Result(&result));
+                    report.results.push(result);
+                }
+                continue;
+            }
+        };
         progress(Progress::Scene { name: &entry.name, index, count });
         let results = measure_scene(renderers, &entry, options, progress);
         for r in &results {
@@ -191,17 +211,19 @@ fn measure_scene(
     let view = View::of(&entry.scene);
     let mut runs: Vec<Run> = renderers.iter_mut().map(|r| Run::new(r, &entry.scene)).collect();
     let n = runs.len();
-    for round in 0..options.warmup + options.frames {
-        let timed = round >= options.warmup;
+    for round in 0.. {
         for k in 0..n {
             // Rotate who goes first, so no backend always follows the same one.
-            let i = (round as usize + k) % n;
+            let i = (round + k) % n;
             let run = &mut runs[i];
             if run.done {
                 continue;
             }
-            let first = run.spent_s == 0.0;
+            let first = run.rendered == 0;
+            // Warm-up ends early when the budget is spent: at least one frame is timed.
+            let timed = run.rendered >= options.warmup || run.spent_s > options.max_seconds;
             let Some(ms) = run.frame(&mut renderers[i], &view) else { continue };
+            run.rendered += 1;
             progress(Progress::Frame);
             if first && run.spent_s > options.max_seconds {
                 // The first frame alone is over budget: it is the measurement.
@@ -212,9 +234,7 @@ fn measure_scene(
             }
             if timed {
                 run.record(ms);
-            }
-            if timed && run.spent_s > options.max_seconds {
-                run.done = true;
+                run.done = run.times_ms.len() as u32 >= options.frames || run.spent_s > options.max_seconds;
             }
         }
         if runs.iter().all(|r| r.done) {
@@ -373,7 +393,10 @@ pub fn write_table(out: &mut dyn Write, report: &BenchReport) -> std::io::Result
         let ratio = r.ratio_to_compute.map(|x| format!("{x:.2}")).unwrap_or_default();
         let passes: Vec<String> =
             pass_columns(std::slice::from_ref(r)).iter().map(|p| format!("{p} {:.1}", r.passes_ms[p])).collect();
-        let mark = if r.over_budget { "  [over budget: one frame]" } else { "" };
+        let mut mark = if r.over_budget { "  [over budget: one frame]".to_string() } else { String::new() };
+        if let Some(e) = &r.error {
+            mark += &format!("  [error after {} frames: {e}]", r.frames);
+        }
         writeln!(
             out,
             "{:<22} {:<9} {:>11} {:>9} {:>10.2} {:>10.2} {:>10.2} {:>8}  {}{mark}",

@@ -37,6 +37,8 @@ pub struct BenchResult {
     /// The warm-up frame alone took longer than the time budget, so that one frame is
     /// the measurement.
     pub over_budget: bool,
-    /// Why this backend could not render the scene, if it could not (then every time is 0).
+    /// What went wrong, if anything: the scene could not be built or uploaded, or a frame
+    /// failed. With no frame measured every time is 0; a failure after some frames keeps
+    /// their times.
     pub error: Option<String>,
 }

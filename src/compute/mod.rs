@@ -82,10 +82,6 @@ impl ComputeRenderer {
         })
     }
 
-    pub fn context(&self) -> &Arc<Context> {
-        &self.ctx
-    }
-
     /// Uploads a scene for this renderer.
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
         VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene)
@@ -160,6 +156,8 @@ impl ComputeRenderer {
         ts.mark(&rec, "shade");
         self.targets.record_readback(&rec)?;
         ts.mark(&rec, "readback");
-        self.commands.submit_and_wait()
+        self.commands.submit_and_wait()?;
+        self.targets.submitted();
+        Ok(())
     }
 }

@@ -143,11 +143,13 @@ impl Targets {
             )));
         }
         let capacity = (entries + entries / 4).clamp(entries, limit);
-        // Free the old lists before allocating the new ones.
+        // Free the old lists before allocating the new ones. From here on the set must be
+        // rewritten, whether or not the allocation succeeds.
+        self.set_current = false;
         self.list_entries = list_buffer(&self.ctx, 0)?;
+        self.list_capacity = self.list_entries.size / 4;
         self.list_entries = list_buffer(&self.ctx, capacity)?;
         self.list_capacity = self.list_entries.size / 4;
-        self.set_current = false;
         Ok(())
     }
 
@@ -187,19 +189,25 @@ impl Targets {
 
     /// Records what comes before the first pass: new images into `GENERAL`, the tile-list
     /// lengths and the binning status cleared.
-    pub fn record_clear(&mut self, rec: &Recorder) -> Result<()> {
-        let e = self.extent.as_mut().ok_or_else(|| Error::Internal("targets not prepared".into()))?;
+    pub fn record_clear(&self, rec: &Recorder) -> Result<()> {
+        let e = self.extent.as_ref().ok_or_else(|| Error::Internal("targets not prepared".into()))?;
         if e.fresh {
             for image in [&e.visibility, &e.color] {
                 let layouts = (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL);
                 rec.transition(image, layouts, commands::NOTHING, commands::COMPUTE_READ_WRITE);
             }
-            e.fresh = false;
         }
         rec.fill(&e.list_len, 0);
         rec.fill(&self.binning, 0);
         rec.barrier(commands::TRANSFER_WRITE, commands::COMPUTE_ANY);
         Ok(())
+    }
+
+    /// The frame's submission has completed: new images are in `GENERAL` now.
+    pub fn submitted(&mut self) {
+        if let Some(e) = self.extent.as_mut() {
+            e.fresh = false;
+        }
     }
 
     /// Records the copies of both images and the binning status into host memory.

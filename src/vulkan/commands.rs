@@ -64,7 +64,11 @@ impl Commands {
         unsafe { device.end_command_buffer(self.cmd) }.vk("vkEndCommandBuffer")?;
         self.ctx.submit(self.cmd, self.fence)?;
         self.in_flight = true;
-        unsafe { device.wait_for_fences(&[self.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
+        if let Err(e) = unsafe { device.wait_for_fences(&[self.fence], true, u64::MAX) }.vk("vkWaitForFences") {
+            // The work may still run: let it finish before anything it uses is freed.
+            self.ctx.wait_idle();
+            return Err(e);
+        }
         self.in_flight = false;
         unsafe { device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
         Ok(())
@@ -105,7 +109,6 @@ pub const COMPUTE_ANY: Access = (
 pub const TRANSFER_WRITE: Access = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
 pub const TRANSFER_READ: Access = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ);
 pub const HOST_READ: Access = (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
-pub const HOST_WRITE: Access = (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_WRITE);
 pub const NOTHING: Access = (vk::PipelineStageFlags::TOP_OF_PIPE, vk::AccessFlags::empty());
 
 /// A command buffer being recorded. Its methods are the commands tilelight uses.
@@ -303,6 +306,7 @@ impl Timestamps {
     /// spare write costs nothing that shows.
     pub fn mark(&mut self, rec: &Recorder, label: &'static str) {
         let Some(pool) = self.pool else { return };
+        debug_assert!((self.labels.len() as u32) < self.capacity, "more timestamp marks than queries: {label}");
         if self.labels.len() as u32 >= self.capacity {
             return;
         }

@@ -154,6 +154,12 @@ fn create_instance(entry: &ash::Entry, validation: bool, messages: &MessageLog) 
     if debug_utils {
         extensions.push(ash::ext::debug_utils::NAME.as_ptr());
     }
+    // The layer's own extension, through which synchronization validation is turned on.
+    let validation_features =
+        layer.is_some_and(|l| has_instance_extension(entry, Some(l), ash::ext::validation_features::NAME));
+    if validation_features {
+        extensions.push(ash::ext::validation_features::NAME.as_ptr());
+    }
     let mut flags = vk::InstanceCreateFlags::empty();
     if portability {
         extensions.push(ash::khr::portability_enumeration::NAME.as_ptr());
@@ -173,6 +179,12 @@ fn create_instance(entry: &ash::Entry, validation: bool, messages: &MessageLog) 
     if debug_utils {
         // Also catch what instance creation and destruction report.
         info = info.push_next(&mut messenger);
+    }
+    // With validation, also check synchronization: a missing barrier is a message too.
+    let sync = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&sync);
+    if validation_features {
+        info = info.push_next(&mut features);
     }
     let instance = match unsafe { entry.create_instance(&info, None) } {
         Ok(instance) => instance,

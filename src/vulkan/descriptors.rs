@@ -95,7 +95,6 @@ impl Drop for DescriptorPool {
 pub struct SetLayout {
     ctx: Arc<Context>,
     pub(super) raw: vk::DescriptorSetLayout,
-    pub desc: &'static SetDesc,
 }
 
 impl SetLayout {
@@ -104,7 +103,7 @@ impl SetLayout {
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         let raw = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")?;
         ctx.track(raw, &format!("{} set layout", desc.name));
-        Ok(SetLayout { ctx: ctx.clone(), raw, desc })
+        Ok(SetLayout { ctx: ctx.clone(), raw })
     }
 }
 

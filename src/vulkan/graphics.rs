@@ -55,18 +55,25 @@ impl RenderPass {
             .depth_stencil_attachment(&depth_ref)];
         let fragment_tests = vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
         let dependencies = [
-            // Uploads (transfer) before the vertex and fragment stages read the scene.
+            // Uploads and the previous frame's readback copies (transfer), and its
+            // attachment writes, before this frame's clears, tests and shader reads.
             vk::SubpassDependency::default()
                 .src_subpass(vk::SUBPASS_EXTERNAL)
                 .dst_subpass(0)
-                .src_stage_mask(vk::PipelineStageFlags::TRANSFER)
+                .src_stage_mask(
+                    vk::PipelineStageFlags::TRANSFER | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT | fragment_tests,
+                )
                 .dst_stage_mask(
                     vk::PipelineStageFlags::VERTEX_SHADER
                         | vk::PipelineStageFlags::FRAGMENT_SHADER
                         | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
                         | fragment_tests,
                 )
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .src_access_mask(
+                    vk::AccessFlags::TRANSFER_WRITE
+                        | vk::AccessFlags::COLOR_ATTACHMENT_WRITE
+                        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                )
                 .dst_access_mask(
                     vk::AccessFlags::SHADER_READ
                         | vk::AccessFlags::UNIFORM_READ

@@ -8,17 +8,17 @@
 //! - `commands.rs`: the reusable command buffer, its typed recorder, barriers, timestamps;
 //! - `graphics.rs`: render pass, framebuffer and graphics pipeline (the pipeline backend).
 
-pub mod commands;
+pub(crate) mod commands;
 pub mod context;
-pub mod debug;
-pub mod descriptors;
-pub mod graphics;
-pub mod pipeline;
-pub mod resources;
-pub mod shader;
+pub(crate) mod debug;
+pub(crate) mod descriptors;
+pub(crate) mod graphics;
+pub(crate) mod pipeline;
+pub(crate) mod resources;
+pub(crate) mod shader;
 
-pub use commands::{Commands, Recorder, Timestamps};
+pub(crate) use commands::{Commands, Recorder, Timestamps};
 pub use context::{enumerate_devices, Context, ContextDesc, DeviceInfo, DeviceSelector};
-pub use descriptors::{write_set, BindingDesc, DescriptorPool, Resource, SetDesc, SetLayout};
-pub use pipeline::{ComputePipeline, PipelineLayout};
-pub use resources::{Buffer, Image, Memory};
+pub(crate) use descriptors::{write_set, BindingDesc, DescriptorPool, Resource, SetDesc, SetLayout};
+pub(crate) use pipeline::{ComputePipeline, PipelineLayout};
+pub(crate) use resources::{Buffer, Image, Memory};

@@ -57,7 +57,6 @@ impl Drop for PipelineLayout {
 pub struct ComputePipeline {
     ctx: Arc<Context>,
     pub(super) raw: vk::Pipeline,
-    pub name: &'static str,
     /// The shader's own workgroup size, read from its SPIR-V.
     pub local_size: [u32; 3],
 }
@@ -95,7 +94,7 @@ impl ComputePipeline {
         unsafe { ctx.device.destroy_shader_module(module, None) };
         let raw = result.map_err(|(_, e)| e).vk("vkCreateComputePipelines")?[0];
         ctx.track(raw, name);
-        Ok(ComputePipeline { ctx: ctx.clone(), raw, name, local_size })
+        Ok(ComputePipeline { ctx: ctx.clone(), raw, local_size })
     }
 }
 
