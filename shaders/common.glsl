@@ -97,24 +97,40 @@ layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConst
 // The targets set: what the compute passes hand each other, sized for one extent.
 layout(set = SET_TARGETS, binding = B_XFORMED, std430) buffer XformedBlock { XformedVertex xformed[]; };
 layout(set = SET_TARGETS, binding = B_PRIMS, std430) buffer PrimBlock { Prim prims[]; };
-layout(set = SET_TARGETS, binding = B_LIST_LEN, std430) buffer ListLenBlock { uint list_len[]; };
-layout(set = SET_TARGETS, binding = B_LIST_START, std430) buffer ListStartBlock { uint list_start[]; };
-layout(set = SET_TARGETS, binding = B_LIST_CURSOR, std430) buffer ListCursorBlock { uint list_cursor[]; };
-// Every tile's list, back to back; its length is the capacity the host allocated.
-layout(set = SET_TARGETS, binding = B_LIST_ENTRIES, std430) buffer ListEntriesBlock { uint list_entries[]; };
-// entries: (triangle, tile) pairs counted by setup; wrapped: non-zero if that sum overflowed.
-layout(set = SET_TARGETS, binding = B_BINNING, std430) buffer BinningBlock { uint binned_entries; uint binned_wrapped; };
-// x: depth bits, y: triangle id (NO_TRIANGLE for background), z: primitives covering the
-// pixel centre (before the depth test), w: unused.
-layout(set = SET_TARGETS, binding = B_VISIBILITY, rgba32ui) uniform uimage2D visibility;
+// x: index into prims, y: the job's first tile in the primitive's tile rectangle (row-major).
+layout(set = SET_TARGETS, binding = B_JOBS, std430) buffer JobBlock { uvec2 jobs[]; };
+// What setup queued for the tile path, and the indirect dispatch that runs it.
+layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
+    uint prim_count;      // primitives setup queued (may exceed prims.length(): then nothing fits)
+    uint job_count;       // jobs setup queued
+    uint wrapped;         // non-zero if job_count overflowed 32 bits
+    uint pad;
+    uvec4 dispatch;       // xyz: workgroups of the tile path, written by the queue pass
+};
+// Per pixel: (NDC depth bits << 32) | triangle id of the nearest hit, by atomic minimum;
+// all ones (depth bits of NaN, NO_TRIANGLE) where nothing was hit.
+layout(set = SET_TARGETS, binding = B_VISIBILITY, std430) buffer VisibilityBlock { uint64_t visibility[]; };
+// Per pixel: primitives covering its centre, before the depth test.
+layout(set = SET_TARGETS, binding = B_COVERAGE, std430) buffer CoverageBlock { uint coverage[]; };
 layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out;
 
-// True when the tile lists have room for everything setup binned. When they do not, the
-// host grows them and renders the frame again; until then, passes skip their work.
-bool lists_fit() {
-    return binned_wrapped == 0u && binned_entries <= uint(list_entries.length());
+// True when the tile path's buffers hold everything setup queued. When they do not, the
+// host grows them and renders the frame again; until then, the tile path does nothing.
+bool queue_fits() {
+    return wrapped == 0u && prim_count <= uint(prims.length()) && job_count <= uint(jobs.length());
+}
+
+// One hit at pixel `p`: counts it, and keeps it if it is the nearest so far (the atomic
+// minimum of depth bits then id: ties go to the lower triangle index, whatever the order).
+// Depth is clamped at 0; a hit beyond the far plane (depth > 1) is counted, not kept.
+void record_hit(uint p, float depth, uint triangle) {
+    atomicAdd(coverage[p], 1u);
+    if (depth <= 1.0) {
+        atomicMin(visibility[p], (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(triangle));
+    }
 }
 #endif
+
 
 // Clip-space position to NDC and back through the viewport: +Y is up in the image,
 // row 0 is its top, pixel (x, y) has its centre at (x + 0.5, y + 0.5).

@@ -1,9 +1,10 @@
 #version 460
-// Pass 2, triangle setup and the count half of binning: one invocation per triangle.
+// Pass 2, triangle setup and the small path: one invocation per triangle.
 // Clips against the near plane (and the guard band, when a vertex is beyond it), snaps to
-// fixed point, culls degenerate and off-screen triangles, writes the primitive and adds
-// one to the count of every tile its bounding box touches.
+// fixed point, culls degenerate and off-screen triangles; rasterizes a small triangle
+// itself, and queues a large one (or a clipped polygon) with its jobs for the tile path.
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
 
 layout(local_size_x = LINEAR_WG) in;
@@ -71,10 +72,51 @@ void clip_against(uint plane) {
     poly_count = n;
 }
 
+// A triangle that covers no pixel centre: nothing to write.
 void write_culled(uint t) {
-    prims[t].count = 0u;
-    prims[t].triangle = t;
-    prims[t].tile_rect = ivec4(0, 0, -1, -1);
+}
+
+// The small path: one invocation walks the pixel centres of a triangle's bounding box
+// (at most SMALL_PX on a side). The vertices span at most SMALL_PX pixels, so every edge
+// function, evaluated relative to a vertex, stays below 2^28 in magnitude: exact in 32-bit
+// integers, with the same top-left rule and depth plane as the tile path.
+void raster_small(uint t, ivec2 a, ivec2 b, ivec2 c, vec3 plane, ivec2 px_lo, ivec2 px_hi) {
+    const int one = int(1u << SUBPIXEL_BITS);
+    ivec3 dx = ivec3(b.x - a.x, c.x - b.x, a.x - c.x);
+    ivec3 dy = ivec3(b.y - a.y, c.y - b.y, a.y - c.y);
+    ivec3 ox = ivec3(a.x, b.x, c.x);
+    ivec3 oy = ivec3(a.y, b.y, c.y);
+    bvec3 top_left = bvec3((dy.x == 0 && dx.x > 0) || dy.x < 0,
+                           (dy.y == 0 && dx.y > 0) || dy.y < 0,
+                           (dy.z == 0 && dx.z > 0) || dy.z < 0);
+    ivec2 c0 = px_lo * one + one / 2;   // the first pixel centre, fixed point
+    ivec3 e_row = dx * (c0.y - oy) - dy * (c0.x - ox);
+    ivec3 e = e_row;
+    ivec3 step_x = -dy * one;
+    ivec3 step_y = dx * one;
+    ivec2 p = px_lo;
+    uint row = uint(p.y) * view.extent.x;
+    for (;;) {
+        bvec3 inside = bvec3(e.x > 0 || (e.x == 0 && top_left.x),
+                             e.y > 0 || (e.y == 0 && top_left.y),
+                             e.z > 0 || (e.z == 0 && top_left.z));
+        if (all(inside)) {
+            vec2 rel = vec2(float(p.x * one + one / 2 - a.x), float(p.y * one + one / 2 - a.y));
+            precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
+            record_hit(row + uint(p.x), depth, t);
+        }
+        if (p.x < px_hi.x) {
+            p.x++;
+            e += step_x;
+        } else if (p.y < px_hi.y) {
+            p = ivec2(px_lo.x, p.y + 1);
+            row += view.extent.x;
+            e_row += step_y;
+            e = e_row;
+        } else {
+            break;
+        }
+    }
 }
 
 void main() {
@@ -216,25 +258,33 @@ void main() {
         write_culled(t);   // off-screen, or between pixel centres
         return;
     }
+    // Small triangles are rasterized right here, one invocation each; large ones and
+    // clipped polygons are queued for the tile path.
+    if (poly_count == 3u && all(lessThanEqual(hi - lo, ivec2(SMALL_PX << SUBPIXEL_BITS)))) {
+        raster_small(t, v[0], v[1], v[2], depth_plane, px_lo, px_hi);
+        return;
+    }
     ivec4 rect = ivec4(px_lo / int(TILE_SIZE), px_hi / int(TILE_SIZE));
-
+    uint tiles = uint(rect.z - rect.x + 1) * uint(rect.w - rect.y + 1);
+    uint job_total = (tiles + JOB_TILES - 1u) / JOB_TILES;
+    uint slot = atomicAdd(prim_count, 1u);
+    uint first_job = atomicAdd(job_count, job_total);
+    if (first_job > 0xFFFFFFFFu - job_total) {
+        atomicOr(wrapped, 1u);   // the host refuses a wrapped count
+    }
+    if (slot >= uint(prims.length()) || first_job + job_total > uint(jobs.length())) {
+        return;   // too little room this frame: the host grows the buffers and renders it again
+    }
     for (uint k = 0u; k < MAX_POLY_VERTS; k++) {
-        prims[t].v[k] = k < poly_count ? v[k] : ivec2(0);
+        prims[slot].v[k] = k < poly_count ? v[k] : ivec2(0);
     }
-    prims[t].depth_plane = vec4(depth_plane, 0.0);
-    prims[t].tile_rect = rect;
-    prims[t].count = poly_count;
-    prims[t].triangle = t;
-
-    uint binned = 0u;
-    for (int ty = rect.y; ty <= rect.w; ty++) {
-        for (int tx = rect.x; tx <= rect.z; tx++) {
-            atomicAdd(list_len[uint(ty) * view.tiles.x + uint(tx)], 1u);
-            binned++;
-        }
-    }
-    uint before = atomicAdd(binned_entries, binned);
-    if (before > 0xFFFFFFFFu - binned) {
-        atomicOr(binned_wrapped, 1u);   // the host refuses to size lists from a wrapped total
+    prims[slot].depth_plane = vec4(depth_plane, 0.0);
+    prims[slot].tile_rect = rect;
+    prims[slot].count = poly_count;
+    prims[slot].triangle = t;
+    // At most 2^20 tiles (a 16384-pixel square) / JOB_TILES iterations: far below the
+    // 65 535 at which llvmpipe's loop limiter would cut a loop short.
+    for (uint j = 0u; j < job_total; j++) {
+        jobs[first_job + j] = uvec2(slot, j * JOB_TILES);
     }
 }

@@ -1,7 +1,9 @@
 #version 460
-// Pass 6, shading: one invocation per pixel. Rebuilds the perspective-correct world
+// Pass 5, shading: one invocation per pixel. Rebuilds the perspective-correct world
 // position and normal of the visible triangle from its id (visibility-buffer shading),
 // renormalizes the normal, sums the Phong terms of every light and writes the color image.
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
 #include "lighting.glsl"
 
@@ -12,10 +14,9 @@ void main() {
     if (any(greaterThanEqual(pixel, view.extent))) {
         return;
     }
-    uvec4 vis = imageLoad(visibility, ivec2(pixel));
+    uint t = uint(visibility[pixel.y * view.extent.x + pixel.x]);   // the low word: triangle id
     vec3 color = scene.background.rgb;
-    if (vis.y != NO_TRIANGLE) {
-        uint t = vis.y;
+    if (t != NO_TRIANGLE) {
         XformedVertex a = xformed[indices[3u * t]];
         XformedVertex b = xformed[indices[3u * t + 1u]];
         XformedVertex c = xformed[indices[3u * t + 2u]];

@@ -1,6 +1,8 @@
 #version 460
 // Pass 1, vertex transform: one invocation per vertex writes its clip-space position,
 // world position and unit world normal.
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
 
 layout(local_size_x = LINEAR_WG) in;

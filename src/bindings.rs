@@ -44,13 +44,11 @@ pub static TARGETS: SetDesc = SetDesc {
     name: "targets",
     bindings: &[
         b(sc::B_XFORMED, Ty::STORAGE_BUFFER, "transformed vertices"),
-        b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "primitives"),
-        b(sc::B_LIST_LEN, Ty::STORAGE_BUFFER, "tile list lengths"),
-        b(sc::B_LIST_START, Ty::STORAGE_BUFFER, "tile list starts"),
-        b(sc::B_LIST_CURSOR, Ty::STORAGE_BUFFER, "tile list cursors"),
-        b(sc::B_LIST_ENTRIES, Ty::STORAGE_BUFFER, "tile list entries"),
-        b(sc::B_BINNING, Ty::STORAGE_BUFFER, "binning status"),
-        b(sc::B_VISIBILITY, Ty::STORAGE_IMAGE, "visibility image"),
+        b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
+        b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
+        b(sc::B_QUEUE, Ty::STORAGE_BUFFER, "raster queue"),
+        b(sc::B_VISIBILITY, Ty::STORAGE_BUFFER, "visibility"),
+        b(sc::B_COVERAGE, Ty::STORAGE_BUFFER, "coverage counts"),
         b(sc::B_COLOR, Ty::STORAGE_IMAGE, "color image"),
     ],
 };

@@ -141,33 +141,66 @@ impl ViewBuffer {
     }
 }
 
-/// The two images every GPU backend reads back: `rgba8ui` color and `rgba32ui`
-/// visibility (depth bits, triangle id, coverage count, unused).
+/// How a backend's visibility arrives in host memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum VisibilityLayout {
+    /// The pipeline backend's `rgba32ui` attachment: depth bits, triangle id, 0, 0.
+    Rgba32,
+    /// The compute path's buffer, one `(depth bits << 32) | triangle id` per pixel, with
+    /// the coverage counts in a buffer of their own.
+    Packed,
+}
+
+/// The host-visible copies of a GPU backend's color image (`rgba8ui`) and visibility.
 pub struct Readback {
     pub color: Buffer,
     pub visibility: Buffer,
+    pub coverage: Option<Buffer>,
+    layout: VisibilityLayout,
     width: u32,
     height: u32,
 }
 
 impl Readback {
-    pub fn new(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
+    /// For the pipeline backend: color and an `rgba32ui` visibility image.
+    pub fn image(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
         let pixels = width as u64 * height as u64;
         let dst = vk::BufferUsageFlags::TRANSFER_DST;
         Ok(Readback {
             color: Buffer::new(ctx, "color readback", pixels * 4, dst, Memory::Readback)?,
             visibility: Buffer::new(ctx, "visibility readback", pixels * 16, dst, Memory::Readback)?,
+            coverage: None,
+            layout: VisibilityLayout::Rgba32,
             width,
             height,
         })
     }
 
-    /// Fills `frame` from the two buffers, once the copies into them have completed,
-    /// reusing the frame's arrays.
+    /// For the compute path: color, packed visibility and coverage counts.
+    pub fn packed(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
+        let pixels = width as u64 * height as u64;
+        let dst = vk::BufferUsageFlags::TRANSFER_DST;
+        Ok(Readback {
+            color: Buffer::new(ctx, "color readback", pixels * 4, dst, Memory::Readback)?,
+            visibility: Buffer::new(ctx, "visibility readback", pixels * 8, dst, Memory::Readback)?,
+            coverage: Some(Buffer::new(ctx, "coverage readback", pixels * 4, dst, Memory::Readback)?),
+            layout: VisibilityLayout::Packed,
+            width,
+            height,
+        })
+    }
+
+    /// Fills `frame` from the buffers, once the copies into them have completed, reusing
+    /// the frame's arrays.
     pub fn fill(&self, frame: &mut Frame) -> Result<()> {
         let pixels = (self.width * self.height) as usize;
         let rgba = &self.color.mapped_bytes()?[..pixels * 4];
-        let vis = &self.visibility.mapped_bytes()?[..pixels * 16];
+        let stride = if self.layout == VisibilityLayout::Rgba32 { 16 } else { 8 };
+        let vis = &self.visibility.mapped_bytes()?[..pixels * stride];
+        let counts = match &self.coverage {
+            Some(c) => Some(&c.mapped_bytes()?[..pixels * 4]),
+            None => None,
+        };
         frame.width = self.width;
         frame.height = self.height;
         resize(&mut frame.rgb, pixels * 3);
@@ -177,6 +210,7 @@ impl Readback {
         const ROWS: usize = 64;
         let row = self.width as usize;
         let word = |bytes: &[u8], i: usize| u32::from_ne_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        let layout = self.layout;
         frame
             .rgb
             .par_chunks_mut(3 * row * ROWS)
@@ -189,10 +223,20 @@ impl Readback {
                 for i in 0..triangle.len() {
                     let p = first + i;
                     rgb[3 * i..3 * i + 3].copy_from_slice(&rgba[4 * p..4 * p + 3]);
-                    let id = word(vis, 16 * p + 4);
+                    let (depth_bits, id) = match layout {
+                        VisibilityLayout::Rgba32 => (word(vis, 16 * p), word(vis, 16 * p + 4)),
+                        VisibilityLayout::Packed => {
+                            let bytes: [u8; 8] = vis[8 * p..8 * p + 8].try_into().expect("8 bytes");
+                            let v = u64::from_ne_bytes(bytes);
+                            ((v >> 32) as u32, v as u32)
+                        }
+                    };
                     triangle[i] = id;
-                    depth[i] = if id == sc::NO_TRIANGLE { 1.0 } else { f32::from_bits(word(vis, 16 * p)) };
-                    coverage[i] = word(vis, 16 * p + 8);
+                    depth[i] = if id == sc::NO_TRIANGLE { 1.0 } else { f32::from_bits(depth_bits) };
+                    coverage[i] = match (layout, counts) {
+                        (VisibilityLayout::Packed, Some(c)) => word(c, 4 * p),
+                        _ => word(vis, 16 * p + 8),
+                    };
                 }
             });
         Ok(())

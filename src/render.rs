@@ -27,13 +27,21 @@ pub struct Frame {
 /// Book-keeping of one frame, for benchmarks and tests.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrameStats {
-    /// Times the frame was submitted: 2 when the tile lists were too small for it, were
-    /// grown, and the frame rendered again (compute backend only).
+    /// Times the frame was submitted: 2 when the tile path's buffers were too small for
+    /// it, were grown, and the frame rendered again (compute backend only).
     pub submissions: u32,
-    /// (triangle, tile) entries in the tile lists (compute and cpu backends).
-    pub list_entries: u64,
-    /// Capacity of the tile lists after the frame (compute backend only).
-    pub list_capacity: u64,
+    /// Primitives the compute backend's tile path rasterized (large triangles and
+    /// clipped polygons; the small ones setup rasterizes itself).
+    pub tile_prims: u64,
+    /// Jobs (up to `JOB_TILES` tiles of one primitive) of the tile path.
+    pub tile_jobs: u64,
+}
+
+impl FrameStats {
+    /// The same statistics with another submission count.
+    pub fn with_submissions(self, submissions: u32) -> FrameStats {
+        FrameStats { submissions, ..self }
+    }
 }
 
 impl Frame {

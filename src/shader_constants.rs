@@ -11,12 +11,17 @@ pub const TILE_SIZE: u32 = 16;
 pub const SUBPIXEL_BITS: u32 = 8;
 /// Largest convex polygon that near-plane and guard-band clipping can make of a triangle.
 pub const MAX_POLY_VERTS: u32 = 8;
-/// Primitives the raster workgroup stages in shared memory at a time.
-pub const RASTER_BATCH: u32 = 128;
-/// Threads per workgroup of the one-dimensional passes (transform, setup, scatter).
+/// Largest extent, in pixels, of a triangle that setup rasterizes itself (the small
+/// path): its snapped vertices span at most this many pixels in x and in y. Larger
+/// triangles, and every polygon that clipping made, take the tile path.
+pub const SMALL_PX: u32 = 32;
+/// Tiles one workgroup of the tile path rasterizes, one after another, for one primitive.
+pub const JOB_TILES: u32 = 32;
+/// Workgroups per row of an indirect dispatch: the smallest `maxComputeWorkGroupCount[0]`
+/// Vulkan allows, so the job index is the same on every device.
+pub const DISPATCH_ROW: u32 = 65535;
+/// Threads per workgroup of the one-dimensional passes (transform, setup).
 pub const LINEAR_WG: u32 = 64;
-/// Threads of the single workgroup that scans the tile counts.
-pub const SCAN_WG: u32 = 256;
 /// Workgroup shape of the shading pass.
 pub const SHADE_WG_X: u32 = 8;
 pub const SHADE_WG_Y: u32 = 8;
@@ -58,28 +63,27 @@ pub const B_VIEW_CONSTANTS: u32 = 0;
 
 /// Bindings of the targets set.
 pub const B_XFORMED: u32 = 0;
+/// The primitives of the tile path (large triangles and clipped polygons).
 pub const B_PRIMS: u32 = 1;
-/// Entries in each tile's list.
-pub const B_LIST_LEN: u32 = 2;
-/// Where each tile's list starts in `list_entries`.
-pub const B_LIST_START: u32 = 3;
-/// Each tile's next free slot, while the scatter fills the lists.
-pub const B_LIST_CURSOR: u32 = 4;
-/// All tiles' lists, one after another: triangle indices.
-pub const B_LIST_ENTRIES: u32 = 5;
-/// The binning status: entries counted, and whether that count wrapped.
-pub const B_BINNING: u32 = 6;
-pub const B_VISIBILITY: u32 = 7;
-pub const B_COLOR: u32 = 8;
+/// The tile path's jobs: (primitive, first tile) pairs.
+pub const B_JOBS: u32 = 2;
+/// The raster queue: counts of primitives and jobs, overflow flags, the indirect dispatch.
+pub const B_QUEUE: u32 = 3;
+/// Per pixel, the nearest (depth bits << 32 | triangle id), by 64-bit atomic minimum.
+pub const B_VISIBILITY: u32 = 4;
+/// Per pixel, how many primitives cover its centre.
+pub const B_COVERAGE: u32 = 5;
+pub const B_COLOR: u32 = 6;
 
 /// Every constant above, by the name the shaders see.
 pub const ALL: &[(&str, u32)] = &[
     ("TILE_SIZE", TILE_SIZE),
     ("SUBPIXEL_BITS", SUBPIXEL_BITS),
     ("MAX_POLY_VERTS", MAX_POLY_VERTS),
-    ("RASTER_BATCH", RASTER_BATCH),
+    ("SMALL_PX", SMALL_PX),
+    ("JOB_TILES", JOB_TILES),
+    ("DISPATCH_ROW", DISPATCH_ROW),
     ("LINEAR_WG", LINEAR_WG),
-    ("SCAN_WG", SCAN_WG),
     ("SHADE_WG_X", SHADE_WG_X),
     ("SHADE_WG_Y", SHADE_WG_Y),
     ("NO_TRIANGLE", NO_TRIANGLE),
@@ -102,11 +106,9 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_VIEW_CONSTANTS", B_VIEW_CONSTANTS),
     ("B_XFORMED", B_XFORMED),
     ("B_PRIMS", B_PRIMS),
-    ("B_LIST_LEN", B_LIST_LEN),
-    ("B_LIST_START", B_LIST_START),
-    ("B_LIST_CURSOR", B_LIST_CURSOR),
-    ("B_LIST_ENTRIES", B_LIST_ENTRIES),
-    ("B_BINNING", B_BINNING),
+    ("B_JOBS", B_JOBS),
+    ("B_QUEUE", B_QUEUE),
     ("B_VISIBILITY", B_VISIBILITY),
+    ("B_COVERAGE", B_COVERAGE),
     ("B_COLOR", B_COLOR),
 ];

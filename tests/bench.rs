@@ -60,7 +60,7 @@ fn bench_prints_json_of_the_documented_shape() {
         assert!(r["error"].is_null(), "{r}");
         let passes = r["passes_ms"].as_object().expect("passes_ms object");
         let expected: &[&str] = match r["backend"].as_str().unwrap() {
-            "compute" => &["transform", "setup", "scan", "scatter", "raster", "shade"],
+            "compute" => &["transform", "setup", "tiles", "shade"],
             "pipeline" => &["draw"],
             _ => &["transform", "setup", "raster", "shade"],
         };
@@ -81,7 +81,7 @@ fn bench_prints_json_of_the_documented_shape() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut rows = csv::Reader::from_reader(text.as_bytes());
     let header = rows.headers().unwrap().clone();
-    for column in ["scene", "backend", "median_ms", "over_budget", "raster_ms", "draw_ms"] {
+    for column in ["scene", "backend", "median_ms", "over_budget", "tiles_ms", "draw_ms"] {
         assert!(header.iter().any(|h| h == column), "{column} in {header:?}");
     }
     assert_eq!(rows.records().count(), 6);

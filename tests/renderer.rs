@@ -178,13 +178,13 @@ fn scenes_of_different_sizes_share_one_renderer() {
     assert_no_messages(&renderer);
 }
 
-/// A frame that bins more (triangle, tile) pairs than the tile lists hold is detected on
-/// the GPU, the lists grow, and the frame is rendered again: nothing is dropped.
+/// A frame that queues more tile-path work than the buffers hold is detected on the GPU,
+/// the buffers grow, and the frame is rendered again: nothing is dropped.
 #[test]
-fn tile_lists_grow_and_the_frame_is_rendered_again() {
+fn the_tile_path_grows_and_the_frame_is_rendered_again() {
     let _serial = one_at_a_time();
-    // 400 overlapping quads that each cover most of a 512x512 image: about 400 * 2 * 900
-    // tile entries, far more than a new renderer's lists hold.
+    // 400 overlapping quads that each cover most of a 512x512 image: 800 large triangles
+    // of some 500 tiles each, far more jobs than a new renderer holds.
     let mut scene = ambient_scene(512, 512);
     let mut mesh = Mesh::default();
     for i in 0..400u32 {
@@ -204,13 +204,13 @@ fn tile_lists_grow_and_the_frame_is_rendered_again() {
     let mut renderer = validated(Backend::Compute);
     let gpu_scene = renderer.upload(&scene).unwrap();
     let first = renderer.render(&gpu_scene, &view).unwrap();
-    assert_eq!(first.stats.submissions, 2, "the first frame overflowed the lists and was rendered again");
-    assert!(first.stats.list_entries > 300_000, "{:?}", first.stats);
-    assert!(first.stats.list_capacity >= first.stats.list_entries);
+    assert_eq!(first.stats.submissions, 2, "the first frame overflowed and was rendered again");
+    assert_eq!(first.stats.tile_prims, 800, "every triangle is large: {:?}", first.stats);
+    assert!(first.stats.tile_jobs > 10_000, "{:?}", first.stats);
     let second = renderer.render(&gpu_scene, &view).unwrap();
-    assert_eq!(second.stats.submissions, 1, "the grown lists are kept");
+    assert_eq!(second.stats.submissions, 1, "the grown buffers are kept");
+    assert_eq!(second.stats, first.stats.with_submissions(1));
     let cpu = tilelight::cpu::render(&scene);
-    assert_eq!(first.stats.list_entries, cpu.stats.list_entries, "both backends bin the same pairs");
     assert_eq!(first.triangle, cpu.triangle);
     assert_eq!(first.rgb, cpu.rgb);
     assert_eq!(second.triangle, cpu.triangle);

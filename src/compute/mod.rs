@@ -1,17 +1,20 @@
-//! The compute backend: tiled rasterization and per-pixel Phong shading, all in
-//! compute shaders. [`ComputeRenderer::render`] reads top to bottom as its passes:
+//! The compute backend: rasterization and per-pixel Phong shading, all in compute
+//! shaders. [`ComputeRenderer::record_and_submit`] reads top to bottom as its passes:
 //!
 //! 1. transform: vertices to clip and world space;
-//! 2. setup: clip, snap, cull, count triangles per tile;
-//! 3. scan: tile-list lengths to list starts;
-//! 4. scatter: triangle indices into the tile lists;
-//! 5. raster: one workgroup per tile, nearest triangle per pixel into the visibility image;
-//! 6. shade: Phong lighting per pixel from the visibility image into the color image;
+//! 2. setup: clip, snap, cull; a small triangle is rasterized right there (one invocation
+//!    walks its few pixels), a large one or a clipped polygon is queued as a primitive
+//!    with jobs of up to `JOB_TILES` tiles;
+//! 3. queue: the number of jobs becomes the tile path's indirect dispatch;
+//! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles;
+//! 5. shade: Phong lighting per pixel from the visibility buffer into the color image;
 //!
-//! then both images are copied to host memory, all in one submission. The tile lists keep
-//! their capacity from frame to frame; when setup counts more entries than they hold, the
-//! scatter and raster skip their work, the host grows the lists and renders the frame
-//! again, so no triangle is ever dropped. See ARCHITECTURE.md for the data between passes.
+//! then the image and the visibility are copied to host memory, all in one submission.
+//! Both raster paths record a hit as a 64-bit atomic minimum of (depth bits, triangle id)
+//! per pixel, so neither order nor path changes the result. The tile path's buffers keep
+//! their capacity from frame to frame; when setup queues more than they hold, the tile
+//! path does nothing, the host grows them and renders the frame again, so no triangle is
+//! ever dropped. See ARCHITECTURE.md for the data between passes.
 
 mod passes;
 mod targets;
@@ -30,8 +33,9 @@ use crate::vulkan::commands;
 use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, PipelineLayout, Timestamps};
 use targets::Targets;
 
-/// Tile-list entries a new renderer has room for before its first frame grows them.
-const INITIAL_LIST_CAPACITY: u64 = 1 << 16;
+/// Tile-path primitives and jobs a new renderer has room for before a frame grows them.
+const INITIAL_PRIMS: u64 = 1 << 10;
+const INITIAL_JOBS: u64 = 1 << 12;
 
 /// The device objects of the compute path (built once) and the targets it renders into
 /// (kept across frames).
@@ -40,9 +44,8 @@ pub struct ComputeRenderer {
     layout: PipelineLayout,
     transform: ComputePipeline,
     setup: ComputePipeline,
-    scan: ComputePipeline,
-    scatter: ComputePipeline,
-    raster: ComputePipeline,
+    queue: ComputePipeline,
+    tiles: ComputePipeline,
     shade: ComputePipeline,
     commands: Commands,
     timestamps: Timestamps,
@@ -67,14 +70,13 @@ impl ComputeRenderer {
         Ok(ComputeRenderer {
             transform: passes::transform::pipeline(ctx, &layout)?,
             setup: passes::setup::pipeline(ctx, &layout)?,
-            scan: passes::scan::pipeline(ctx, &layout)?,
-            scatter: passes::scatter::pipeline(ctx, &layout)?,
-            raster: passes::raster::pipeline(ctx, &layout)?,
+            queue: passes::queue::pipeline(ctx, &layout)?,
+            tiles: passes::tiles::pipeline(ctx, &layout)?,
             shade: passes::shade::pipeline(ctx, &layout)?,
             commands: Commands::new(ctx, "compute commands")?,
             timestamps: Timestamps::new(ctx, 8)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
-            targets: Targets::new(ctx, INITIAL_LIST_CAPACITY)?,
+            targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
             _target_pool: target_pool,
             target_set,
             layout,
@@ -91,43 +93,37 @@ impl ComputeRenderer {
     pub fn render(&mut self, scene: &VulkanScene, view: &View, frame: &mut Frame) -> Result<()> {
         self.ctx.check_extent(view.width, view.height)?;
         let constants = ViewConstants::new(view);
-        self.targets.prepare(constants.extent, scene.vertex_count(), scene.triangle_count())?;
+        self.targets.prepare(constants.extent, scene.vertex_count())?;
         self.view.write(&constants)?;
         let mut submissions = 0;
-        let entries = loop {
+        let status = loop {
             submissions += 1;
             self.targets.write_set(self.target_set)?;
             self.record_and_submit(scene, &constants)?;
-            let (entries, wrapped) = self.targets.binning()?;
-            if wrapped {
+            let status = self.targets.status()?;
+            if status.wrapped {
                 return Err(Error::TooLarge(format!(
-                    "the scene puts more than 2^32 (triangle, tile) pairs into the tile lists at {}x{}; \
-                     render a smaller image or fewer large triangles",
+                    "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
+                     large triangles",
                     view.width, view.height
                 )));
             }
-            if entries <= self.targets.list_capacity() {
-                break entries;
+            if self.targets.fits(&status) {
+                break status;
             }
             if submissions >= 2 {
-                return Err(Error::Internal(format!(
-                    "the tile lists were grown for {entries} entries and still overflowed"
-                )));
+                return Err(Error::Internal(format!("the tile path was grown for {status:?} and still overflowed")));
             }
-            self.targets.grow_lists(entries)?;
+            self.targets.grow(&status)?;
         };
         self.targets.readback()?.fill(frame)?;
         frame.timings.clear();
         frame.timings.extend(self.timestamps.read()?);
-        frame.stats = crate::render::FrameStats {
-            submissions,
-            list_entries: entries,
-            list_capacity: self.targets.list_capacity(),
-        };
+        frame.stats = crate::render::FrameStats { submissions, tile_prims: status.prims, tile_jobs: status.jobs };
         Ok(())
     }
 
-    /// The frame's one submission: clears, the six passes, the readback copies.
+    /// The frame's one submission: clears, the five passes, the readback copies.
     fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
         let rec = self.commands.begin()?;
@@ -135,7 +131,7 @@ impl ComputeRenderer {
         ts.reset(&rec);
         self.targets.record_clear(&rec)?;
         rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
-        let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_READ_WRITE);
+        let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_AND_INDIRECT);
         ts.mark(&rec, "start");
         passes::transform::record(&rec, &self.transform, vertices);
         pass_barrier();
@@ -143,15 +139,11 @@ impl ComputeRenderer {
         passes::setup::record(&rec, &self.setup, triangles);
         pass_barrier();
         ts.mark(&rec, "setup");
-        passes::scan::record(&rec, &self.scan);
+        passes::queue::record(&rec, &self.queue);
         pass_barrier();
-        ts.mark(&rec, "scan");
-        passes::scatter::record(&rec, &self.scatter, triangles);
+        passes::tiles::record(&rec, &self.tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
         pass_barrier();
-        ts.mark(&rec, "scatter");
-        passes::raster::record(&rec, &self.raster, view.tiles);
-        pass_barrier();
-        ts.mark(&rec, "raster");
+        ts.mark(&rec, "tiles");
         passes::shade::record(&rec, &self.shade, view.extent);
         ts.mark(&rec, "shade");
         self.targets.record_readback(&rec)?;

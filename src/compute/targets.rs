@@ -1,13 +1,12 @@
-//! The compute path's targets: the images and intermediate buffers its passes hand each
-//! other, and the target descriptor set (`bindings::TARGETS`) that points at them.
+//! The compute path's targets: the buffers and image its passes hand each other, and the
+//! target descriptor set (`bindings::TARGETS`) that points at them.
 //!
 //! They live across frames. Each group is reallocated only when it no longer fits:
-//! - per extent: the tile-list bookkeeping (one word per tile, three arrays), the
-//!   visibility and color images and their readback buffers;
-//! - per scene size: transformed vertices and primitives, grown to the largest scene
-//!   rendered so far;
-//! - per binning load: the tile-list entries, grown when a frame bins more
-//!   (triangle, tile) pairs than they hold (the frame is then rendered again).
+//! - per extent: the visibility and coverage buffers (one entry per pixel), the color
+//!   image, and the readback buffers of all three;
+//! - per scene size: the transformed vertices, grown to the largest scene so far;
+//! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
+//!   queues more than they hold (the frame is then rendered again).
 //!
 //! Any reallocation rewrites the target set; in the steady state nothing is created.
 
@@ -24,57 +23,62 @@ use crate::vulkan::commands::{self, Recorder};
 use crate::vulkan::{write_set, Buffer, Context, Image, Memory, Resource};
 
 const STORAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::STORAGE_BUFFER;
+const TRANSFER: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
+    vk::BufferUsageFlags::TRANSFER_DST.as_raw() | vk::BufferUsageFlags::TRANSFER_SRC.as_raw(),
+);
+/// Bytes of the queue buffer (`QueueBlock` in `common.glsl`): four counters, then the
+/// indirect dispatch at [`DISPATCH_OFFSET`].
+const QUEUE_BYTES: u64 = 32;
+pub const DISPATCH_OFFSET: u64 = 16;
 
-/// Images and buffers whose size follows the image extent.
+/// Buffers and images whose size follows the image extent.
 struct ExtentTargets {
     extent: [u32; 2],
-    list_len: Buffer,
-    list_start: Buffer,
-    list_cursor: Buffer,
-    visibility: Image,
+    visibility: Buffer,
+    coverage: Buffer,
     color: Image,
     readback: Readback,
-    /// The images are still `UNDEFINED`: the next frame moves them to `GENERAL`.
+    /// The color image is still `UNDEFINED`: the next frame moves it to `GENERAL`.
     fresh: bool,
 }
 
-/// Buffers whose size follows the scene: transformed vertices and primitives.
-struct SceneTargets {
-    vertices: u32,
-    triangles: u32,
-    xformed: Buffer,
-    prims: Buffer,
+/// What a frame queued for the tile path, read back after it completed.
+#[derive(Clone, Copy, Debug)]
+pub struct QueueStatus {
+    pub prims: u64,
+    pub jobs: u64,
+    pub wrapped: bool,
 }
 
 pub struct Targets {
     ctx: Arc<Context>,
     extent: Option<ExtentTargets>,
-    scene: Option<SceneTargets>,
-    list_entries: Buffer,
-    list_capacity: u64,
-    binning: Buffer,
-    binning_readback: Buffer,
+    /// Transformed vertices, and how many they hold.
+    xformed: Option<(Buffer, u32)>,
+    prims: Buffer,
+    jobs: Buffer,
+    queue: Buffer,
+    queue_readback: Buffer,
     /// Whether the set points at the current buffers.
     set_current: bool,
 }
 
 impl Targets {
-    /// Room for `list_capacity` tile-list entries to begin with; extent and scene targets
-    /// come with the first frame.
-    pub fn new(ctx: &Arc<Context>, list_capacity: u64) -> Result<Self> {
-        let transfer = vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC;
-        let list_entries = list_buffer(ctx, list_capacity)?;
+    /// Room for `prims` tile-path primitives and `jobs` jobs to begin with; extent and
+    /// scene targets come with the first frame.
+    pub fn new(ctx: &Arc<Context>, prims: u64, jobs: u64) -> Result<Self> {
+        let queue_usage = STORAGE | TRANSFER | vk::BufferUsageFlags::INDIRECT_BUFFER;
         Ok(Targets {
             ctx: ctx.clone(),
             extent: None,
-            scene: None,
-            list_capacity: list_entries.size / 4,
-            list_entries,
-            binning: Buffer::new(ctx, "binning status", 8, STORAGE | transfer, Memory::GpuOnly)?,
-            binning_readback: Buffer::new(
+            xformed: None,
+            prims: prim_buffer(ctx, prims)?,
+            jobs: job_buffer(ctx, jobs)?,
+            queue: Buffer::new(ctx, "raster queue", QUEUE_BYTES, queue_usage, Memory::GpuOnly)?,
+            queue_readback: Buffer::new(
                 ctx,
-                "binning readback",
-                8,
+                "raster queue readback",
+                16,
                 vk::BufferUsageFlags::TRANSFER_DST,
                 Memory::Readback,
             )?,
@@ -84,78 +88,73 @@ impl Targets {
 
     /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
     /// only what does not.
-    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, triangles: u32) -> Result<()> {
+    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32) -> Result<()> {
         let ctx = &self.ctx;
         if self.extent.as_ref().is_none_or(|t| t.extent != extent) {
             self.extent = None; // free the old ones first
-            let tiles = (extent[0].div_ceil(sc::TILE_SIZE) as u64) * (extent[1].div_ceil(sc::TILE_SIZE) as u64);
-            let gpu = |name: &str, usage| Buffer::new(ctx, name, tiles * 4, usage, Memory::GpuOnly);
+            self.set_current = false;
+            let pixels = extent[0] as u64 * extent[1] as u64;
             let vk_extent = vk::Extent2D { width: extent[0], height: extent[1] };
             let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
             self.extent = Some(ExtentTargets {
                 extent,
-                list_len: gpu("tile list lengths", STORAGE | vk::BufferUsageFlags::TRANSFER_DST)?,
-                list_start: gpu("tile list starts", STORAGE)?,
-                list_cursor: gpu("tile list cursors", STORAGE)?,
-                visibility: Image::new(ctx, "visibility", vk_extent, vk::Format::R32G32B32A32_UINT, usage)?,
+                visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
+                coverage: Buffer::new(ctx, "coverage counts", pixels * 4, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
-                readback: Readback::new(ctx, extent[0], extent[1])?,
+                readback: Readback::packed(ctx, extent[0], extent[1])?,
                 fresh: true,
             });
-            self.set_current = false;
         }
-        if self.scene.as_ref().is_none_or(|t| t.vertices < vertices || t.triangles < triangles) {
-            let (v, t) = self.scene.as_ref().map_or((0, 0), |s| (s.vertices, s.triangles));
-            let (vertices, triangles) = (vertices.max(v), triangles.max(t));
-            self.scene = None;
-            let size = |n: u32, each: usize| n as u64 * each as u64;
-            self.scene = Some(SceneTargets {
-                vertices,
-                triangles,
-                xformed: Buffer::new(
-                    ctx,
-                    "transformed vertices",
-                    size(vertices, std::mem::size_of::<XformedVertex>()),
-                    STORAGE,
-                    Memory::GpuOnly,
-                )?,
-                prims: Buffer::new(
-                    ctx,
-                    "primitives",
-                    size(triangles, std::mem::size_of::<Prim>()),
-                    STORAGE,
-                    Memory::GpuOnly,
-                )?,
-            });
+        if self.xformed.as_ref().is_none_or(|(_, n)| *n < vertices) {
+            self.xformed = None;
             self.set_current = false;
+            let size = vertices as u64 * std::mem::size_of::<XformedVertex>() as u64;
+            self.xformed = Some((Buffer::new(ctx, "transformed vertices", size, STORAGE, Memory::GpuOnly)?, vertices));
         }
         Ok(())
     }
 
-    /// Grows the tile lists to hold at least `entries`, with a quarter more for the
-    /// views that follow.
-    pub fn grow_lists(&mut self, entries: u64) -> Result<()> {
-        let limit = self.ctx.info().max_storage_buffer_range as u64 / 4;
-        if entries > limit {
-            return Err(Error::TooLarge(format!(
-                "the tile lists need {entries} entries, more than this device binds as one storage buffer \
-                 ({limit} entries); render a smaller image or fewer large triangles"
-            )));
-        }
-        let capacity = (entries + entries / 4).clamp(entries, limit);
-        // Free the old lists before allocating the new ones. From here on the set must be
-        // rewritten, whether or not the allocation succeeds.
+    /// Grows the tile path's buffers to hold what `status` queued, with a quarter more for
+    /// the views that follow.
+    pub fn grow(&mut self, status: &QueueStatus) -> Result<()> {
+        let limit = self.ctx.info().max_storage_buffer_range as u64;
+        let room = |needed: u64, each: u64, what: &str| -> Result<u64> {
+            if needed * each > limit {
+                return Err(Error::TooLarge(format!(
+                    "the tile path needs {needed} {what} ({} bytes), more than this device binds as one storage \
+                     buffer ({limit} bytes); render fewer large triangles or a smaller image",
+                    needed * each
+                )));
+            }
+            Ok((needed + needed / 4).min(limit / each))
+        };
+        // From here on the set must be rewritten, whether or not the allocations succeed.
         self.set_current = false;
-        self.list_entries = list_buffer(&self.ctx, 0)?;
-        self.list_capacity = self.list_entries.size / 4;
-        self.list_entries = list_buffer(&self.ctx, capacity)?;
-        self.list_capacity = self.list_entries.size / 4;
+        let prim_bytes = std::mem::size_of::<Prim>() as u64;
+        if status.prims > self.prim_capacity() {
+            let n = room(status.prims, prim_bytes, "primitives")?;
+            self.prims = prim_buffer(&self.ctx, 0)?;
+            self.prims = prim_buffer(&self.ctx, n)?;
+        }
+        if status.jobs > self.job_capacity() {
+            let n = room(status.jobs, 8, "jobs")?;
+            self.jobs = job_buffer(&self.ctx, 0)?;
+            self.jobs = job_buffer(&self.ctx, n)?;
+        }
         Ok(())
     }
 
-    /// Entries the tile lists hold (the shaders see the same number as the buffer's length).
-    pub fn list_capacity(&self) -> u64 {
-        self.list_capacity
+    /// Entries the buffers hold (the shaders see the same numbers as the buffers' lengths).
+    pub fn prim_capacity(&self) -> u64 {
+        self.prims.size / std::mem::size_of::<Prim>() as u64
+    }
+
+    pub fn job_capacity(&self) -> u64 {
+        self.jobs.size / 8
+    }
+
+    pub fn fits(&self, status: &QueueStatus) -> bool {
+        !status.wrapped && status.prims <= self.prim_capacity() && status.jobs <= self.job_capacity()
     }
 
     /// Points the target set at the current buffers, if any were reallocated.
@@ -163,7 +162,7 @@ impl Targets {
         if self.set_current {
             return Ok(());
         }
-        let (Some(e), Some(s)) = (&self.extent, &self.scene) else {
+        let (Some(e), Some((xformed, _))) = (&self.extent, &self.xformed) else {
             return Err(Error::Internal("targets written before they were prepared".into()));
         };
         let buffer = Resource::Buffer;
@@ -172,14 +171,12 @@ impl Targets {
             set,
             &bindings::TARGETS,
             &[
-                (sc::B_XFORMED, buffer(&s.xformed)),
-                (sc::B_PRIMS, buffer(&s.prims)),
-                (sc::B_LIST_LEN, buffer(&e.list_len)),
-                (sc::B_LIST_START, buffer(&e.list_start)),
-                (sc::B_LIST_CURSOR, buffer(&e.list_cursor)),
-                (sc::B_LIST_ENTRIES, buffer(&self.list_entries)),
-                (sc::B_BINNING, buffer(&self.binning)),
-                (sc::B_VISIBILITY, Resource::Image(&e.visibility)),
+                (sc::B_XFORMED, buffer(xformed)),
+                (sc::B_PRIMS, buffer(&self.prims)),
+                (sc::B_JOBS, buffer(&self.jobs)),
+                (sc::B_QUEUE, buffer(&self.queue)),
+                (sc::B_VISIBILITY, buffer(&e.visibility)),
+                (sc::B_COVERAGE, buffer(&e.coverage)),
                 (sc::B_COLOR, Resource::Image(&e.color)),
             ],
         )?;
@@ -187,61 +184,73 @@ impl Targets {
         Ok(())
     }
 
-    /// Records what comes before the first pass: new images into `GENERAL`, the tile-list
-    /// lengths and the binning status cleared.
+    fn extent_targets(&self) -> Result<&ExtentTargets> {
+        self.extent.as_ref().ok_or_else(|| Error::Internal("targets not prepared".into()))
+    }
+
+    /// Records what comes before the first pass: a new color image into `GENERAL`, the
+    /// visibility cleared to "nothing hit", coverage and the queue to zero.
     pub fn record_clear(&self, rec: &Recorder) -> Result<()> {
-        let e = self.extent.as_ref().ok_or_else(|| Error::Internal("targets not prepared".into()))?;
+        let e = self.extent_targets()?;
         if e.fresh {
-            for image in [&e.visibility, &e.color] {
-                let layouts = (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL);
-                rec.transition(image, layouts, commands::NOTHING, commands::COMPUTE_READ_WRITE);
-            }
+            let layouts = (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL);
+            rec.transition(&e.color, layouts, commands::NOTHING, commands::COMPUTE_READ_WRITE);
         }
-        rec.fill(&e.list_len, 0);
-        rec.fill(&self.binning, 0);
-        rec.barrier(commands::TRANSFER_WRITE, commands::COMPUTE_ANY);
+        rec.fill(&e.visibility, u32::MAX);
+        rec.fill(&e.coverage, 0);
+        rec.fill(&self.queue, 0);
+        rec.barrier(commands::TRANSFER_WRITE, commands::COMPUTE_AND_INDIRECT);
         Ok(())
     }
 
-    /// The frame's submission has completed: new images are in `GENERAL` now.
+    /// The buffer holding the tile path's indirect dispatch, at [`DISPATCH_OFFSET`].
+    pub fn queue(&self) -> &Buffer {
+        &self.queue
+    }
+
+    /// The frame's submission has completed: a new color image is in `GENERAL` now.
     pub fn submitted(&mut self) {
         if let Some(e) = self.extent.as_mut() {
             e.fresh = false;
         }
     }
 
-    /// Records the copies of both images and the binning status into host memory.
+    /// Records the copies of the color image, the visibility, the coverage counts and the
+    /// queue's counters into host memory.
     pub fn record_readback(&self, rec: &Recorder) -> Result<()> {
-        let e = self.extent.as_ref().ok_or_else(|| Error::Internal("targets not prepared".into()))?;
+        let e = self.extent_targets()?;
         let (general, transfer) = (vk::ImageLayout::GENERAL, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
-        for image in [&e.visibility, &e.color] {
-            rec.transition(image, (general, transfer), commands::COMPUTE_WRITE, commands::TRANSFER_READ);
-        }
+        rec.transition(&e.color, (general, transfer), commands::COMPUTE_WRITE, commands::TRANSFER_READ);
         rec.barrier(commands::COMPUTE_WRITE, commands::TRANSFER_READ);
-        rec.copy_image_to_buffer(&e.visibility, transfer, &e.readback.visibility);
         rec.copy_image_to_buffer(&e.color, transfer, &e.readback.color);
-        rec.copy_buffer(&self.binning, &self.binning_readback, 8);
-        // Back to GENERAL for the next frame's passes.
-        for image in [&e.visibility, &e.color] {
-            rec.transition(image, (transfer, general), commands::TRANSFER_READ, commands::COMPUTE_READ_WRITE);
+        rec.copy_buffer(&e.visibility, &e.readback.visibility, e.visibility.size);
+        if let Some(coverage) = &e.readback.coverage {
+            rec.copy_buffer(&e.coverage, coverage, e.coverage.size);
         }
+        rec.copy_buffer(&self.queue, &self.queue_readback, 16);
+        // Back to GENERAL for the next frame's shading.
+        rec.transition(&e.color, (transfer, general), commands::TRANSFER_READ, commands::COMPUTE_READ_WRITE);
         rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
         Ok(())
     }
 
-    /// (entries binned, whether that count wrapped), once the frame has completed.
-    pub fn binning(&self) -> Result<(u64, bool)> {
-        let [entries, wrapped] = self.binning_readback.read::<u32>(2)?[..] else {
-            return Err(Error::Internal("binning status is two words".into()));
+    /// What the frame queued for the tile path, once it has completed.
+    pub fn status(&self) -> Result<QueueStatus> {
+        let [prims, jobs, wrapped, _] = self.queue_readback.read::<u32>(4)?[..] else {
+            return Err(Error::Internal("the queue is four words".into()));
         };
-        Ok((entries as u64, wrapped != 0))
+        Ok(QueueStatus { prims: prims as u64, jobs: jobs as u64, wrapped: wrapped != 0 })
     }
 
     pub fn readback(&self) -> Result<&Readback> {
-        self.extent.as_ref().map(|e| &e.readback).ok_or_else(|| Error::Internal("targets not prepared".into()))
+        Ok(&self.extent_targets()?.readback)
     }
 }
 
-fn list_buffer(ctx: &Arc<Context>, entries: u64) -> Result<Buffer> {
-    Buffer::new(ctx, "tile list entries", entries * 4, STORAGE, Memory::GpuOnly)
+fn prim_buffer(ctx: &Arc<Context>, n: u64) -> Result<Buffer> {
+    Buffer::new(ctx, "tile-path primitives", n * std::mem::size_of::<Prim>() as u64, STORAGE, Memory::GpuOnly)
+}
+
+fn job_buffer(ctx: &Arc<Context>, n: u64) -> Result<Buffer> {
+    Buffer::new(ctx, "tile-path jobs", n * 8, STORAGE, Memory::GpuOnly)
 }

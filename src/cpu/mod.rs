@@ -106,7 +106,7 @@ pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
         .collect();
 
     lap("setup");
-    let (vis, list_entries) = raster::raster(&constants, &prims);
+    let vis = raster::raster(&constants, &prims);
     lap("raster");
     let rgb = shade::shade(scene, &constants, flat, &vertices, &vis);
     lap("shade");
@@ -119,7 +119,7 @@ pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
     frame.depth.extend(vis.iter().map(|v| if v.triangle == NO_TRIANGLE { 1.0 } else { f32::from_bits(v.depth) }));
     frame.coverage.clear();
     frame.coverage.extend(vis.iter().map(|v| v.coverage));
-    frame.stats = FrameStats { submissions: 0, list_entries, list_capacity: 0 };
+    frame.stats = FrameStats::default();
 }
 
 /// What the CPU rasterizer sees of one triangle at one pixel centre.

@@ -36,8 +36,7 @@ pub fn covers(prim: &Prim, px: i64, py: i64) -> bool {
     (0..n).all(|k| inside_edge(prim.verts[k], prim.verts[(k + 1) % n], px, py))
 }
 
-/// The visible triangle at every pixel, and the number of (triangle, tile) list entries.
-pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> (Vec<Visible>, u64) {
+pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> Vec<Visible> {
     let [width, height] = view.extent;
     let [tiles_x, tiles_y] = view.tiles;
     let mut lists: Vec<Vec<&Prim>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
@@ -76,8 +75,7 @@ pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> (Vec<Visible>, u6
             }
         }
     }
-    let entries = lists.iter().map(|l| l.len() as u64).sum();
-    (vis, entries)
+    vis
 }
 
 fn pixel(list: &[&Prim], x: u32, y: u32) -> Visible {

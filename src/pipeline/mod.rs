@@ -53,7 +53,7 @@ impl Targets {
         Ok(Targets {
             extent,
             framebuffer: Framebuffer::new(ctx, pass, &[&color, &visibility, &depth], extent)?,
-            readback: Readback::new(ctx, extent.width, extent.height)?,
+            readback: Readback::image(ctx, extent.width, extent.height)?,
             color,
             visibility,
             _depth: depth,

@@ -97,13 +97,15 @@ pub const COMPUTE_READ_WRITE: Access = (
     vk::PipelineStageFlags::COMPUTE_SHADER,
     vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
 );
-/// Everything a compute shader can do to memory, uniform reads included.
-pub const COMPUTE_ANY: Access = (
-    vk::PipelineStageFlags::COMPUTE_SHADER,
+/// What a compute shader reads and writes, and the indirect dispatch arguments it reads.
+pub const COMPUTE_AND_INDIRECT: Access = (
+    vk::PipelineStageFlags::from_raw(
+        vk::PipelineStageFlags::COMPUTE_SHADER.as_raw() | vk::PipelineStageFlags::DRAW_INDIRECT.as_raw(),
+    ),
     vk::AccessFlags::from_raw(
         vk::AccessFlags::SHADER_READ.as_raw()
             | vk::AccessFlags::SHADER_WRITE.as_raw()
-            | vk::AccessFlags::UNIFORM_READ.as_raw(),
+            | vk::AccessFlags::INDIRECT_COMMAND_READ.as_raw(),
     ),
 );
 pub const TRANSFER_WRITE: Access = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
@@ -211,6 +213,15 @@ impl Recorder<'_> {
     pub fn dispatch_threads(&self, pipeline: &ComputePipeline, threads: [u32; 3]) {
         let groups = std::array::from_fn(|i| threads[i].div_ceil(pipeline.local_size[i]));
         self.dispatch_groups(pipeline, groups);
+    }
+
+    /// Binds `pipeline` and dispatches the workgroup counts that `args` holds at `offset`
+    /// (written by an earlier pass, ordered before this by an indirect-read barrier).
+    pub fn dispatch_indirect(&self, pipeline: &ComputePipeline, args: &Buffer, offset: u64) {
+        unsafe {
+            self.ctx.device.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
+            self.ctx.device.cmd_dispatch_indirect(self.cmd, args.raw, offset);
+        }
     }
 
     fn dispatch_groups(&self, pipeline: &ComputePipeline, groups: [u32; 3]) {

@@ -202,6 +202,11 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
     let driver = driver_props.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let driver_name = driver_props.driver_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let features = unsafe { instance.get_physical_device_features(pd) };
+    let mut features12 = vk::PhysicalDeviceVulkan12Features::default();
+    if props.api_version >= vk::API_VERSION_1_2 {
+        let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features12);
+        unsafe { instance.get_physical_device_features2(pd, &mut features2) };
+    }
     let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
     // Prefer a family that does graphics too (the pipeline backend needs it; every
     // device with graphics has one), else any compute family.
@@ -217,6 +222,8 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         unusable = Some("has no compute queue".to_string());
     } else if features.shader_int64 == vk::FALSE {
         unusable = Some("lacks shaderInt64 (64-bit integer edge functions)".to_string());
+    } else if features12.shader_buffer_int64_atomics == vk::FALSE {
+        unusable = Some("lacks shaderBufferInt64Atomics (the raster's 64-bit atomic minimum)".to_string());
     }
     let timestamps =
         family.is_some_and(|f| families[f].timestamp_valid_bits > 0) && props.limits.timestamp_period > 0.0;
@@ -329,7 +336,11 @@ impl Context {
         let queue_info =
             [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         let features = vk::PhysicalDeviceFeatures::default().shader_int64(true);
-        let device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info).enabled_features(&features);
+        let mut features12 = vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(true);
+        let device_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .enabled_features(&features)
+            .push_next(&mut features12);
         let device = unsafe { instance.create_device(physical_device, &device_info, None) }.vk("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 

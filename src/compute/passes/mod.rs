@@ -1,10 +1,9 @@
-//! The six compute passes, one module each. Every module says what its pass reads and
+//! The compute passes, one module each. Every module says what its pass reads and
 //! writes, builds its pipeline (checking the shader's workgroup size against the host's),
-//! and records its dispatch, counted in threads.
+//! and records its dispatch, counted in threads (or read from the queue, for the tile path).
 
-pub mod raster;
-pub mod scan;
-pub mod scatter;
+pub mod queue;
 pub mod setup;
 pub mod shade;
+pub mod tiles;
 pub mod transform;

@@ -1,7 +1,8 @@
-//! Triangle setup and tile counting. Reads `xformed`, `indices`, `scene` and `view` constants; writes one
-//! `Prim` per triangle (the clipped, snapped polygon, its depth plane and tile rectangle,
-//! or `count = 0` when culled), adds to `list_len` for every tile of its rectangle, and
-//! sums the entries into the binning status. One invocation per triangle.
+//! Triangle setup and the small path. Reads `xformed`, `indices`, `objects`, `scene` and
+//! `view` constants. A triangle whose snapped vertices span at most `SMALL_PX` pixels is
+//! rasterized right here into `visibility` and `coverage`; any other (and every polygon
+//! left by clipping) becomes a `Prim` (snapped polygon, depth plane, tile rectangle) with
+//! its jobs, counted in the queue. One invocation per triangle.
 
 use std::sync::Arc;
 

@@ -1,4 +1,4 @@
-//! Shading. Reads `visibility`, `xformed`, `indices`, `tri_material`, `materials`,
+//! Shading. Reads `visibility` (the triangle id of each pixel), `xformed`, `indices`, `tri_material`, `materials`,
 //! `lights`, `scene` and `view` constants; writes the `color` image. One invocation per pixel.
 
 use std::sync::Arc;
