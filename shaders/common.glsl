@@ -21,7 +21,7 @@ struct ViewConstants {
     uvec2 extent;        // image width, height in pixels
     uvec2 tiles;         // tiles in x and y
     uint tile_total;     // tiles.x * tiles.y
-    uint pad0;
+    uint flags;          // VIEW_* bits
     uint pad1;
     uint pad2;
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
@@ -89,6 +89,13 @@ layout(set = SET_SCENE, binding = B_TRI_MATERIAL, std430) readonly buffer TriMat
 layout(set = SET_SCENE, binding = B_MATERIALS, std430) readonly buffer MaterialBlock { Material materials[]; };
 layout(set = SET_SCENE, binding = B_OBJECTS, std430) readonly buffer ObjectBlock { Object objects[]; };
 layout(set = SET_SCENE, binding = B_LIGHTS, std430) readonly buffer LightBlock { Light lights[]; };
+#ifdef SUBGROUP_LIGHTS
+// The same bytes as below, six vec4 to a light, for reading a light word by word.
+layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { vec4 ubo_light_words[6u * UBO_LIGHTS]; };
+#else
+layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { Light ubo_lights[UBO_LIGHTS]; };
+#endif
+layout(set = SET_SCENE, binding = B_INDEX_TEXELS) uniform usamplerBuffer index_texels;
 
 // The view set: camera and image size of the frame being rendered.
 layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };
@@ -113,6 +120,8 @@ layout(set = SET_TARGETS, binding = B_VISIBILITY, std430) buffer VisibilityBlock
 // Per pixel: primitives covering its centre, before the depth test.
 layout(set = SET_TARGETS, binding = B_COVERAGE, std430) buffer CoverageBlock { uint coverage[]; };
 layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out;
+// The same transformed vertices, three rgba32f texels each (clip, world, normal).
+layout(set = SET_TARGETS, binding = B_XFORMED_TEXELS) uniform samplerBuffer xformed_texels;
 
 // True when the tile path's buffers hold everything setup queued. When they do not, the
 // host grows them and renders the frame again; until then, the tile path does nothing.
@@ -120,13 +129,19 @@ bool queue_fits() {
     return wrapped == 0u && prim_count <= uint(prims.length()) && job_count <= uint(jobs.length());
 }
 
-// One hit at pixel `p`: counts it, and keeps it if it is the nearest so far (the atomic
+// One hit at pixel `p`: counts it (when coverage is counted), and keeps it if it is the nearest so far (the atomic
 // minimum of depth bits then id: ties go to the lower triangle index, whatever the order).
 // Depth is clamped at 0; a hit beyond the far plane (depth > 1) is counted, not kept.
 void record_hit(uint p, float depth, uint triangle) {
-    atomicAdd(coverage[p], 1u);
-    if (depth <= 1.0) {
-        atomicMin(visibility[p], (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(triangle));
+    if ((view.flags & VIEW_COUNT_COVERAGE) != 0u) {
+        atomicAdd(coverage[p], 1u);
+    }
+    uint64_t key = (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(triangle);
+    // A plain read first: when something nearer is already there (the common case under
+    // overdraw) the atomic, a compare-and-swap loop per lane on a CPU, is skipped. A stale
+    // read only lets a useless atomic through; the minimum is the same either way.
+    if (depth <= 1.0 && key < visibility[p]) {
+        atomicMin(visibility[p], key);
     }
 }
 #endif

@@ -51,6 +51,32 @@ vec3 phong_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
     return result;
 }
 
+#ifdef SUBGROUP_LIGHTS
+// Light l of the light block. Invocation i of the subgroup reads word min(i, 5) of it (one
+// gather for the subgroup) and shuffles hand each word to every invocation: on llvmpipe
+// six vpermd instead of a gather per field. Every invocation of the subgroup must be
+// active, and the subgroup at least six wide.
+Light block_light(uint l) {
+    vec4 mine = ubo_light_words[6u * l + min(gl_SubgroupInvocationID, 5u)];
+    vec4 head = subgroupShuffle(mine, 0u);
+    Light L;
+    L.kind = floatBitsToUint(head.x);
+    L.cos_cutoff = head.y;
+    L.exponent = head.z;
+    L.pad = head.w;
+    L.position = subgroupShuffle(mine, 1u);
+    L.direction = subgroupShuffle(mine, 2u);
+    L.ambient = subgroupShuffle(mine, 3u);
+    L.diffuse = subgroupShuffle(mine, 4u);
+    L.specular = subgroupShuffle(mine, 5u);
+    return L;
+}
+#else
+Light block_light(uint l) {
+    return ubo_lights[l];
+}
+#endif
+
 // The reflected intensity R at point p with normal n (need not be unit length), summed
 // over every light of the scene. Lighting is two-sided: a normal facing away from the eye
 // is flipped first.
@@ -61,7 +87,14 @@ vec3 shade_point(Material m, vec3 p, vec3 n) {
         n = -n;
     }
     vec3 color = vec3(0.0);
-    for (uint l = 0u; l < scene.light_count; l++) {
+    // The same sum, from the uniform block when every light fits in it, else from the
+    // storage buffer. Each loop's condition holds its case, so the loop not taken ends at
+    // once (llvmpipe skips code only at a loop edge, when no lane is active).
+    bool in_block = scene.light_count <= UBO_LIGHTS;
+    for (uint l = 0u; in_block && l < scene.light_count; l++) {
+        color += phong_light(block_light(l), m, p, n, v);
+    }
+    for (uint l = 0u; !in_block && l < scene.light_count; l++) {
         color += phong_light(lights[l], m, p, n, v);
     }
     return color;

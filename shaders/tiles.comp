@@ -25,31 +25,75 @@ void main() {
     uint last = raw < job_count ? min(first + JOB_TILES, tiles) : first;
     ivec2 tile = ivec2(rect.x + int(first % width), rect.y + int(first / width));
 
-    const int64_t one = int64_t(1u << SUBPIXEL_BITS);
+    // The edge functions e = A px + B py + C of the polygon's edges (a -> b: A = -dy,
+    // B = dx, C = dy a.x - dx a.y), exact in 64 bits within the guard band (|C| < 2^59),
+    // set up once per workgroup: inside the tile loop nothing is loaded from memory.
     uint n = prim.count;
-    for (uint i = first; i < last; i++) {
-        ivec2 pixel = tile * int(TILE_SIZE) + ivec2(gl_LocalInvocationID.xy);
-        int64_t px = int64_t(pixel.x) * one + one / 2;
-        int64_t py = int64_t(pixel.y) * one + one / 2;
+    int A[MAX_POLY_VERTS];
+    int B[MAX_POLY_VERTS];
+    int64_t C[MAX_POLY_VERTS];
+    bool top_left[MAX_POLY_VERTS];
+    for (uint k = 0u; k < MAX_POLY_VERTS; k++) {
+        ivec2 a = prim.v[k];
+        ivec2 b = prim.v[k + 1u == n ? 0u : min(k + 1u, MAX_POLY_VERTS - 1u)];
+        // |dx|, |dy| < 2^30 within the guard band: A and B fit 32 bits, their products
+        // with a pixel centre (< 2^22) are widening 32 x 32 -> 64-bit multiplies.
+        int dx = b.x - a.x;
+        int dy = b.y - a.y;
+        // Edges past the polygon's own are always inside.
+        A[k] = k < n ? -dy : 0;
+        B[k] = k < n ? dx : 0;
+        C[k] = k < n ? int64_t(dy) * int64_t(a.x) - int64_t(dx) * int64_t(a.y) : int64_t(1);
+        top_left[k] = (dy == 0 && dx > 0) || dy < 0;
+    }
+    ivec2 v0 = prim.v[0];
+    vec3 plane = prim.depth_plane.xyz;
+    uint triangle = prim.triangle;
+
+    const int one = int(1u << SUBPIXEL_BITS);
+    uint pixel_row = view.extent.x;
+    // Triangles (most primitives) test three edges; polygons left by clipping all eight
+    // slots (the padding is always inside). Each loop's condition holds the case, so for
+    // the other case its body is skipped at once: llvmpipe only skips code at a loop edge.
+    ivec3 tA = ivec3(A[0], A[1], A[2]);
+    ivec3 tB = ivec3(B[0], B[1], B[2]);
+    i64vec3 tC = i64vec3(C[0], C[1], C[2]);
+    bvec3 tTL = bvec3(top_left[0], top_left[1], top_left[2]);
+    ivec2 t = tile;
+    for (uint i = first; n == 3u && i < last; i++) {
+        ivec2 pixel = t * int(TILE_SIZE) + ivec2(gl_LocalInvocationID.xy);
+        int px = pixel.x * one + one / 2;
+        int py = pixel.y * one + one / 2;
+        i64vec3 e = i64vec3(tA) * int64_t(px) + i64vec3(tB) * int64_t(py) + tC;
+        bvec3 in3 = bvec3(e.x > 0 || (e.x == 0 && tTL.x), e.y > 0 || (e.y == 0 && tTL.y), e.z > 0 || (e.z == 0 && tTL.z));
+        if (all(in3) && all(lessThan(uvec2(pixel), view.extent))) {
+            vec2 rel = vec2(float(int64_t(px) - int64_t(v0.x)), float(int64_t(py) - int64_t(v0.y)));
+            precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
+            record_hit(uint(pixel.y) * pixel_row + uint(pixel.x), depth, triangle);
+        }
+        t.x++;
+        if (t.x > rect.z) {
+            t = ivec2(rect.x, t.y + 1);
+        }
+    }
+    t = tile;
+    for (uint i = first; n != 3u && i < last; i++) {
+        ivec2 pixel = t * int(TILE_SIZE) + ivec2(gl_LocalInvocationID.xy);
+        int px = pixel.x * one + one / 2;
+        int py = pixel.y * one + one / 2;
         bool inside = all(lessThan(uvec2(pixel), view.extent));
-        for (uint k = 0u; k < n; k++) {
-            ivec2 a = prim.v[k];
-            ivec2 b = prim.v[k + 1u == n ? 0u : k + 1u];
-            int64_t dx = int64_t(b.x) - int64_t(a.x);
-            int64_t dy = int64_t(b.y) - int64_t(a.y);
-            int64_t e = dx * (py - int64_t(a.y)) - dy * (px - int64_t(a.x));
-            bool top_left = (dy == 0 && dx > 0) || dy < 0;
-            inside = inside && (e > 0 || (e == 0 && top_left));
+        for (uint k = 0u; k < MAX_POLY_VERTS; k++) {
+            int64_t e = int64_t(A[k]) * int64_t(px) + int64_t(B[k]) * int64_t(py) + C[k];
+            inside = inside && (e > 0 || (e == 0 && top_left[k]));
         }
         if (inside) {
-            vec3 plane = prim.depth_plane.xyz;
-            vec2 rel = vec2(float(px - int64_t(prim.v[0].x)), float(py - int64_t(prim.v[0].y)));
+            vec2 rel = vec2(float(int64_t(px) - int64_t(v0.x)), float(int64_t(py) - int64_t(v0.y)));
             precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
-            record_hit(uint(pixel.y) * view.extent.x + uint(pixel.x), depth, prim.triangle);
+            record_hit(uint(pixel.y) * pixel_row + uint(pixel.x), depth, triangle);
         }
-        tile.x++;
-        if (tile.x > rect.z) {
-            tile = ivec2(rect.x, tile.y + 1);
+        t.x++;
+        if (t.x > rect.z) {
+            t = ivec2(rect.x, t.y + 1);
         }
     }
 }

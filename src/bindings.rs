@@ -30,6 +30,8 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_MATERIALS, Ty::STORAGE_BUFFER, "materials"),
         b(sc::B_OBJECTS, Ty::STORAGE_BUFFER, "objects"),
         b(sc::B_LIGHTS, Ty::STORAGE_BUFFER, "lights"),
+        b(sc::B_LIGHT_BLOCK, Ty::UNIFORM_BUFFER, "light block"),
+        b(sc::B_INDEX_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "indices as texels"),
     ],
 };
 
@@ -50,6 +52,7 @@ pub static TARGETS: SetDesc = SetDesc {
         b(sc::B_VISIBILITY, Ty::STORAGE_BUFFER, "visibility"),
         b(sc::B_COVERAGE, Ty::STORAGE_BUFFER, "coverage counts"),
         b(sc::B_COLOR, Ty::STORAGE_IMAGE, "color image"),
+        b(sc::B_XFORMED_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "transformed vertices as texels"),
     ],
 };
 

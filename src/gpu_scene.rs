@@ -16,7 +16,7 @@ use crate::render::Frame;
 use crate::scene::Scene;
 use crate::shader_constants as sc;
 use crate::vulkan::commands::{self, Recorder};
-use crate::vulkan::{write_set, Buffer, Commands, Context, DescriptorPool, Memory, Resource, SetLayout};
+use crate::vulkan::{write_set, Buffer, BufferView, Commands, Context, DescriptorPool, Memory, Resource, SetLayout};
 
 /// A scene uploaded to one renderer's device.
 pub struct VulkanScene {
@@ -28,6 +28,8 @@ pub struct VulkanScene {
     materials: Buffer,
     objects: Buffer,
     lights: Buffer,
+    light_block: Buffer,
+    index_texels: BufferView,
     _pool: DescriptorPool,
     /// The scene set (set 0), written once.
     pub set: vk::DescriptorSet,
@@ -62,15 +64,20 @@ impl VulkanScene {
         let s = &mut staging;
         let pool = DescriptorPool::new(ctx, "scene descriptors", &[(&bindings::SCENE, 1)])?;
         let set = pool.allocate(layout, "scene set")?;
+        let indices =
+            upload(ctx, &rec, s, "indices", &flat.indices, storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER)?;
+        let index_texels = indices.texel_view(vk::Format::R32_UINT, 4, "indices as texels")?;
         let uploaded = VulkanScene {
             constants,
             scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,
             vertices: upload(ctx, &rec, s, "vertices", &flat.vertices, storage)?,
-            indices: upload(ctx, &rec, s, "indices", &flat.indices, storage)?,
+            indices,
+            index_texels,
             tri_material: upload(ctx, &rec, s, "triangle materials", &flat.tri_material, storage)?,
             materials: upload(ctx, &rec, s, "materials", &flat.materials, storage)?,
             objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
             lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
+            light_block: upload(ctx, &rec, s, "light block", &light_block(&flat.lights), uniform)?,
             _pool: pool,
             set,
         };
@@ -98,6 +105,8 @@ impl VulkanScene {
                 (sc::B_MATERIALS, buffer(&self.materials)),
                 (sc::B_OBJECTS, buffer(&self.objects)),
                 (sc::B_LIGHTS, buffer(&self.lights)),
+                (sc::B_LIGHT_BLOCK, buffer(&self.light_block)),
+                (sc::B_INDEX_TEXELS, Resource::Texels(&self.index_texels)),
             ],
         )
     }
@@ -115,6 +124,14 @@ impl VulkanScene {
         let [r, g, b, _] = self.constants.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round_ties_even() as u32);
         [r, g, b, 255]
     }
+}
+
+/// The first `UBO_LIGHTS` lights, padded with zeros to the block's declared size.
+fn light_block(lights: &[crate::layout::Light]) -> Vec<crate::layout::Light> {
+    let mut block = vec![bytemuck::Zeroable::zeroed(); sc::UBO_LIGHTS as usize];
+    let n = lights.len().min(block.len());
+    block[..n].copy_from_slice(&lights[..n]);
+    block
 }
 
 /// The view constants of a renderer: one host-visible uniform buffer, written before

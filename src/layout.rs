@@ -44,7 +44,9 @@ pub struct ViewConstants {
     pub tiles: [u32; 2],
     /// `tiles[0] * tiles[1]`.
     pub tile_total: u32,
-    pub pad: [u32; 3],
+    /// `VIEW_*` bits.
+    pub flags: u32,
+    pub pad: [u32; 2],
     pub guard: [f32; 4],
 }
 
@@ -62,7 +64,8 @@ impl ViewConstants {
             extent: [width, height],
             tiles,
             tile_total: tiles[0] * tiles[1],
-            pad: [0; 3],
+            flags: 0,
+            pad: [0; 2],
             guard: [guard(width), guard(height), 0.0, 0.0],
         }
     }

@@ -14,8 +14,10 @@ pub struct Frame {
     pub triangle: Vec<u32>,
     /// NDC depth (0 at the near plane, 1 at the far plane) of the visible triangle; 1 for background.
     pub depth: Vec<f32>,
-    /// How many primitives cover each pixel centre, before the depth test (0 from the
-    /// pipeline backend, whose fixed-function raster does not report it).
+    /// How many primitives cover each pixel centre, before the depth test: from the cpu
+    /// backend always, from the compute backend when asked for
+    /// ([`Renderer::set_count_coverage`](crate::Renderer::set_count_coverage)), else 0 (the
+    /// pipeline backend's fixed-function raster cannot report it).
     pub coverage: Vec<u32>,
     /// Time per pass in milliseconds: GPU timestamps for the Vulkan backends (where the
     /// device has them), wall-clock time for the CPU backend.

@@ -141,6 +141,16 @@ impl Renderer {
         self.ctx.as_ref()
     }
 
+    /// Whether frames fill `Frame::coverage` (the primitives covering each pixel centre,
+    /// before the depth test). The compute backend pays one more atomic per covered pixel
+    /// for it, so it is off by default there (the counts are then 0); the cpu backend
+    /// always counts, the pipeline backend never can (0).
+    pub fn set_count_coverage(&mut self, on: bool) {
+        if let Inner::Compute(r) = &mut self.inner {
+            r.count_coverage = on;
+        }
+    }
+
     /// Validation messages recorded since the last call (none without a context).
     pub fn take_messages(&self) -> Vec<String> {
         self.ctx.as_ref().map(|c| c.take_messages()).unwrap_or_default()

@@ -16,7 +16,7 @@ pub const MAX_POLY_VERTS: u32 = 8;
 /// triangles, and every polygon that clipping made, take the tile path.
 pub const SMALL_PX: u32 = 32;
 /// Tiles one workgroup of the tile path rasterizes, one after another, for one primitive.
-pub const JOB_TILES: u32 = 32;
+pub const JOB_TILES: u32 = 256;
 /// Workgroups per row of an indirect dispatch: the smallest `maxComputeWorkGroupCount[0]`
 /// Vulkan allows, so the job index is the same on every device.
 pub const DISPATCH_ROW: u32 = 65535;
@@ -31,11 +31,20 @@ pub const NO_TRIANGLE: u32 = 0xFFFF_FFFF;
 /// so fixed-point coordinates stay below 2^29 and every edge function fits in 64 bits.
 pub const GUARD_BAND_PX: u32 = 1 << 20;
 
+/// Lights the uniform light block holds: 128 × 96 bytes = 12 KiB, within the 16 KiB every
+/// Vulkan device binds as one uniform buffer. A light read from a uniform buffer in a loop
+/// costs llvmpipe a gather; from a storage buffer, a masked scalar load per lane and field.
+pub const UBO_LIGHTS: u32 = 128;
+
 /// Light kinds, as stored in `Light::kind`.
 pub const LIGHT_AMBIENT: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;
 pub const LIGHT_SPOT: u32 = 2;
 pub const LIGHT_DIRECTIONAL: u32 = 3;
+
+/// `ViewConstants::flags` bit: count the primitives covering each pixel centre (costs
+/// one more atomic per covered pixel; off unless asked for).
+pub const VIEW_COUNT_COVERAGE: u32 = 1;
 
 /// `Object::flags.x` bit: cull triangles that show the camera their back.
 pub const OBJECT_CULL_BACK_FACES: u32 = 1;
@@ -57,6 +66,13 @@ pub const B_TRI_MATERIAL: u32 = 3;
 pub const B_MATERIALS: u32 = 4;
 pub const B_OBJECTS: u32 = 5;
 pub const B_LIGHTS: u32 = 6;
+/// The first `UBO_LIGHTS` lights again, as a uniform buffer: what the shading loops read
+/// when the scene has no more lights than that.
+pub const B_LIGHT_BLOCK: u32 = 7;
+/// The index buffer again, as a texel buffer (`r32ui`): how the shading pass reads it. A
+/// texel fetch is a branch-free gather on llvmpipe; a storage-buffer read at a per-pixel
+/// address is a masked scalar load per lane and word.
+pub const B_INDEX_TEXELS: u32 = 8;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
@@ -74,6 +90,9 @@ pub const B_VISIBILITY: u32 = 4;
 /// Per pixel, how many primitives cover its centre.
 pub const B_COVERAGE: u32 = 5;
 pub const B_COLOR: u32 = 6;
+/// The transformed vertices again, as a texel buffer (`rgba32f`, three texels each: clip,
+/// world, normal), for the shading pass.
+pub const B_XFORMED_TEXELS: u32 = 7;
 
 /// Every constant above, by the name the shaders see.
 pub const ALL: &[(&str, u32)] = &[
@@ -89,6 +108,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("NO_TRIANGLE", NO_TRIANGLE),
     ("GUARD_BAND_PX", GUARD_BAND_PX),
     ("OBJECT_CULL_BACK_FACES", OBJECT_CULL_BACK_FACES),
+    ("VIEW_COUNT_COVERAGE", VIEW_COUNT_COVERAGE),
     ("LIGHT_AMBIENT", LIGHT_AMBIENT),
     ("LIGHT_POINT", LIGHT_POINT),
     ("LIGHT_SPOT", LIGHT_SPOT),
@@ -103,6 +123,10 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_MATERIALS", B_MATERIALS),
     ("B_OBJECTS", B_OBJECTS),
     ("B_LIGHTS", B_LIGHTS),
+    ("B_LIGHT_BLOCK", B_LIGHT_BLOCK),
+    ("B_INDEX_TEXELS", B_INDEX_TEXELS),
+    ("B_XFORMED_TEXELS", B_XFORMED_TEXELS),
+    ("UBO_LIGHTS", UBO_LIGHTS),
     ("B_VIEW_CONSTANTS", B_VIEW_CONSTANTS),
     ("B_XFORMED", B_XFORMED),
     ("B_PRIMS", B_PRIMS),

@@ -184,7 +184,8 @@ fn scenes_of_different_sizes_share_one_renderer() {
 fn the_tile_path_grows_and_the_frame_is_rendered_again() {
     let _serial = one_at_a_time();
     // 400 overlapping quads that each cover most of a 512x512 image: 800 large triangles
-    // of some 500 tiles each, far more jobs than a new renderer holds.
+    // of some 500 tiles each: more primitives and jobs than a new renderer holds (256 and
+    // 1024).
     let mut scene = ambient_scene(512, 512);
     let mut mesh = Mesh::default();
     for i in 0..400u32 {
@@ -206,7 +207,7 @@ fn the_tile_path_grows_and_the_frame_is_rendered_again() {
     let first = renderer.render(&gpu_scene, &view).unwrap();
     assert_eq!(first.stats.submissions, 2, "the first frame overflowed and was rendered again");
     assert_eq!(first.stats.tile_prims, 800, "every triangle is large: {:?}", first.stats);
-    assert!(first.stats.tile_jobs > 10_000, "{:?}", first.stats);
+    assert!(first.stats.tile_jobs >= 1600, "two jobs or more each: {:?}", first.stats);
     let second = renderer.render(&gpu_scene, &view).unwrap();
     assert_eq!(second.stats.submissions, 1, "the grown buffers are kept");
     assert_eq!(second.stats, first.stats.with_submissions(1));

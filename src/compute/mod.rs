@@ -34,8 +34,8 @@ use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, Pipeline
 use targets::Targets;
 
 /// Tile-path primitives and jobs a new renderer has room for before a frame grows them.
-const INITIAL_PRIMS: u64 = 1 << 10;
-const INITIAL_JOBS: u64 = 1 << 12;
+const INITIAL_PRIMS: u64 = 1 << 8;
+const INITIAL_JOBS: u64 = 1 << 10;
 
 /// The device objects of the compute path (built once) and the targets it renders into
 /// (kept across frames).
@@ -53,6 +53,8 @@ pub struct ComputeRenderer {
     targets: Targets,
     _target_pool: DescriptorPool,
     target_set: vk::DescriptorSet,
+    /// Whether frames count the primitives covering each pixel (`Frame::coverage`).
+    pub count_coverage: bool,
 }
 
 impl ComputeRenderer {
@@ -79,6 +81,7 @@ impl ComputeRenderer {
             targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
             _target_pool: target_pool,
             target_set,
+            count_coverage: false,
             layout,
             ctx: ctx.clone(),
         })
@@ -92,7 +95,10 @@ impl ComputeRenderer {
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
     pub fn render(&mut self, scene: &VulkanScene, view: &View, frame: &mut Frame) -> Result<()> {
         self.ctx.check_extent(view.width, view.height)?;
-        let constants = ViewConstants::new(view);
+        let mut constants = ViewConstants::new(view);
+        if self.count_coverage {
+            constants.flags |= crate::shader_constants::VIEW_COUNT_COVERAGE;
+        }
         self.targets.prepare(constants.extent, scene.vertex_count())?;
         self.view.write(&constants)?;
         let mut submissions = 0;
@@ -129,7 +135,7 @@ impl ComputeRenderer {
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
         ts.reset(&rec);
-        self.targets.record_clear(&rec)?;
+        self.targets.record_clear(&rec, self.count_coverage)?;
         rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
         let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_AND_INDIRECT);
         ts.mark(&rec, "start");
@@ -146,7 +152,7 @@ impl ComputeRenderer {
         ts.mark(&rec, "tiles");
         passes::shade::record(&rec, &self.shade, view.extent);
         ts.mark(&rec, "shade");
-        self.targets.record_readback(&rec)?;
+        self.targets.record_readback(&rec, self.count_coverage)?;
         ts.mark(&rec, "readback");
         self.commands.submit_and_wait()?;
         self.targets.submitted();

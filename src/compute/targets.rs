@@ -20,7 +20,7 @@ use crate::gpu_scene::Readback;
 use crate::layout::{Prim, XformedVertex};
 use crate::shader_constants as sc;
 use crate::vulkan::commands::{self, Recorder};
-use crate::vulkan::{write_set, Buffer, Context, Image, Memory, Resource};
+use crate::vulkan::{write_set, Buffer, BufferView, Context, Image, Memory, Resource};
 
 const STORAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::STORAGE_BUFFER;
 const TRANSFER: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
@@ -53,8 +53,8 @@ pub struct QueueStatus {
 pub struct Targets {
     ctx: Arc<Context>,
     extent: Option<ExtentTargets>,
-    /// Transformed vertices, and how many they hold.
-    xformed: Option<(Buffer, u32)>,
+    /// Transformed vertices, their texel view, and how many they hold.
+    xformed: Option<(Buffer, BufferView, u32)>,
     prims: Buffer,
     jobs: Buffer,
     queue: Buffer,
@@ -105,11 +105,14 @@ impl Targets {
                 fresh: true,
             });
         }
-        if self.xformed.as_ref().is_none_or(|(_, n)| *n < vertices) {
+        if self.xformed.as_ref().is_none_or(|(_, _, n)| *n < vertices) {
             self.xformed = None;
             self.set_current = false;
             let size = vertices as u64 * std::mem::size_of::<XformedVertex>() as u64;
-            self.xformed = Some((Buffer::new(ctx, "transformed vertices", size, STORAGE, Memory::GpuOnly)?, vertices));
+            let usage = STORAGE | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+            let buffer = Buffer::new(ctx, "transformed vertices", size, usage, Memory::GpuOnly)?;
+            let view = buffer.texel_view(vk::Format::R32G32B32A32_SFLOAT, 16, "transformed vertices as texels")?;
+            self.xformed = Some((buffer, view, vertices));
         }
         Ok(())
     }
@@ -162,7 +165,7 @@ impl Targets {
         if self.set_current {
             return Ok(());
         }
-        let (Some(e), Some((xformed, _))) = (&self.extent, &self.xformed) else {
+        let (Some(e), Some((xformed, xformed_texels, _))) = (&self.extent, &self.xformed) else {
             return Err(Error::Internal("targets written before they were prepared".into()));
         };
         let buffer = Resource::Buffer;
@@ -178,6 +181,7 @@ impl Targets {
                 (sc::B_VISIBILITY, buffer(&e.visibility)),
                 (sc::B_COVERAGE, buffer(&e.coverage)),
                 (sc::B_COLOR, Resource::Image(&e.color)),
+                (sc::B_XFORMED_TEXELS, Resource::Texels(xformed_texels)),
             ],
         )?;
         self.set_current = true;
@@ -190,14 +194,16 @@ impl Targets {
 
     /// Records what comes before the first pass: a new color image into `GENERAL`, the
     /// visibility cleared to "nothing hit", coverage and the queue to zero.
-    pub fn record_clear(&self, rec: &Recorder) -> Result<()> {
+    pub fn record_clear(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
         let e = self.extent_targets()?;
         if e.fresh {
             let layouts = (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL);
             rec.transition(&e.color, layouts, commands::NOTHING, commands::COMPUTE_READ_WRITE);
         }
         rec.fill(&e.visibility, u32::MAX);
-        rec.fill(&e.coverage, 0);
+        if count_coverage {
+            rec.fill(&e.coverage, 0);
+        }
         rec.fill(&self.queue, 0);
         rec.barrier(commands::TRANSFER_WRITE, commands::COMPUTE_AND_INDIRECT);
         Ok(())
@@ -217,15 +223,17 @@ impl Targets {
 
     /// Records the copies of the color image, the visibility, the coverage counts and the
     /// queue's counters into host memory.
-    pub fn record_readback(&self, rec: &Recorder) -> Result<()> {
+    pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
         let e = self.extent_targets()?;
         let (general, transfer) = (vk::ImageLayout::GENERAL, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
         rec.transition(&e.color, (general, transfer), commands::COMPUTE_WRITE, commands::TRANSFER_READ);
         rec.barrier(commands::COMPUTE_WRITE, commands::TRANSFER_READ);
         rec.copy_image_to_buffer(&e.color, transfer, &e.readback.color);
         rec.copy_buffer(&e.visibility, &e.readback.visibility, e.visibility.size);
-        if let Some(coverage) = &e.readback.coverage {
-            rec.copy_buffer(&e.coverage, coverage, e.coverage.size);
+        match (&e.readback.coverage, count_coverage) {
+            (Some(coverage), true) => rec.copy_buffer(&e.coverage, coverage, e.coverage.size),
+            (Some(coverage), false) => rec.fill(coverage, 0),
+            _ => {}
         }
         rec.copy_buffer(&self.queue, &self.queue_readback, 16);
         // Back to GENERAL for the next frame's shading.

@@ -66,6 +66,11 @@ pub struct DeviceInfo {
     pub timestamp_bits: u32,
     pub max_workgroup_count: [u32; 3],
     pub max_storage_buffer_range: u32,
+    /// Invocations per subgroup, and whether compute shaders may shuffle within one.
+    pub subgroup_size: u32,
+    pub subgroup_shuffle: bool,
+    /// Texels a texel-buffer view may address (the shading pass reads through such views).
+    pub max_texel_buffer_elements: u32,
     pub max_image_dimension_2d: u32,
     /// The largest framebuffer (and viewport) the graphics pipeline can render.
     pub max_framebuffer: [u32; 2],
@@ -197,7 +202,8 @@ fn create_instance(entry: &ash::Entry, validation: bool, messages: &MessageLog) 
 fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceInfo {
     let props = unsafe { instance.get_physical_device_properties(pd) };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+    let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props).push_next(&mut subgroup);
     unsafe { instance.get_physical_device_properties2(pd, &mut props2) };
     let driver = driver_props.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let driver_name = driver_props.driver_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -242,6 +248,10 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         max_workgroup_count: props.limits.max_compute_work_group_count,
         max_storage_buffer_range: props.limits.max_storage_buffer_range,
         max_image_dimension_2d: props.limits.max_image_dimension2_d,
+        max_texel_buffer_elements: props.limits.max_texel_buffer_elements,
+        subgroup_size: subgroup.subgroup_size,
+        subgroup_shuffle: subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)
+            && subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::SHUFFLE),
         max_framebuffer: [
             props.limits.max_framebuffer_width.min(props.limits.max_viewport_dimensions[0]),
             props.limits.max_framebuffer_height.min(props.limits.max_viewport_dimensions[1]),

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{Buffer, Context, Image};
+use super::{Buffer, BufferView, Context, Image};
 use crate::error::{Error, Result, VkResultExt};
 
 /// One binding of a descriptor set.
@@ -50,6 +50,7 @@ impl SetDesc {
 pub enum Resource<'a> {
     Buffer(&'a Buffer),
     Image(&'a Image),
+    Texels(&'a BufferView),
 }
 
 /// A pool with room for `count` sets of each listed kind; pool sizes come from the tables.
@@ -113,27 +114,43 @@ impl Drop for SetLayout {
     }
 }
 
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Buffer,
+    Image,
+    Texels,
+}
+
 /// Writes every binding of `desc` into `set`. `resources` must name each binding of the
 /// table exactly once, with a buffer for buffer types and an image for image types.
 pub fn write_set(ctx: &Context, set: vk::DescriptorSet, desc: &SetDesc, resources: &[(u32, Resource)]) -> Result<()> {
     let mismatch = |message: String| Error::Internal(format!("descriptor set `{}`: {message}", desc.name));
     let mut buffer_infos = Vec::with_capacity(desc.bindings.len());
     let mut image_infos = Vec::with_capacity(desc.bindings.len());
+    let mut texel_views = Vec::with_capacity(desc.bindings.len());
     let mut order = Vec::with_capacity(desc.bindings.len());
     for b in desc.bindings {
         let mut given = resources.iter().filter(|(n, _)| *n == b.binding);
         let (Some((_, resource)), None) = (given.next(), given.next()) else {
             return Err(mismatch(format!("binding {} ({}) must be given exactly once", b.binding, b.what)));
         };
-        let is_image = matches!(b.ty, vk::DescriptorType::STORAGE_IMAGE | vk::DescriptorType::SAMPLED_IMAGE);
-        match (resource, is_image) {
-            (Resource::Buffer(buffer), false) => {
+        let kind = match b.ty {
+            vk::DescriptorType::STORAGE_IMAGE | vk::DescriptorType::SAMPLED_IMAGE => Kind::Image,
+            vk::DescriptorType::UNIFORM_TEXEL_BUFFER | vk::DescriptorType::STORAGE_TEXEL_BUFFER => Kind::Texels,
+            _ => Kind::Buffer,
+        };
+        match (resource, kind) {
+            (Resource::Buffer(buffer), Kind::Buffer) => {
                 buffer_infos.push([buffer.descriptor()]);
-                order.push((b, false, buffer_infos.len() - 1));
+                order.push((b, kind, buffer_infos.len() - 1));
             }
-            (Resource::Image(image), true) => {
+            (Resource::Image(image), Kind::Image) => {
                 image_infos.push([image.descriptor()]);
-                order.push((b, true, image_infos.len() - 1));
+                order.push((b, kind, image_infos.len() - 1));
+            }
+            (Resource::Texels(view), Kind::Texels) => {
+                texel_views.push([view.raw]);
+                order.push((b, kind, texel_views.len() - 1));
             }
             _ => return Err(mismatch(format!("binding {} ({}) given the wrong kind of resource", b.binding, b.what))),
         }
@@ -143,12 +160,12 @@ pub fn write_set(ctx: &Context, set: vk::DescriptorSet, desc: &SetDesc, resource
     }
     let writes: Vec<vk::WriteDescriptorSet> = order
         .iter()
-        .map(|&(b, image, i)| {
+        .map(|&(b, kind, i)| {
             let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(b.binding).descriptor_type(b.ty);
-            if image {
-                write.image_info(&image_infos[i])
-            } else {
-                write.buffer_info(&buffer_infos[i])
+            match kind {
+                Kind::Image => write.image_info(&image_infos[i]),
+                Kind::Buffer => write.buffer_info(&buffer_infos[i]),
+                Kind::Texels => write.texel_buffer_view(&texel_views[i]),
             }
         })
         .collect();

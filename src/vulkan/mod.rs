@@ -21,4 +21,4 @@ pub(crate) use commands::{Commands, Recorder, Timestamps};
 pub use context::{enumerate_devices, Context, ContextDesc, DeviceInfo, DeviceSelector};
 pub(crate) use descriptors::{write_set, BindingDesc, DescriptorPool, Resource, SetDesc, SetLayout};
 pub(crate) use pipeline::{ComputePipeline, PipelineLayout};
-pub(crate) use resources::{Buffer, Image, Memory};
+pub(crate) use resources::{Buffer, BufferView, Image, Memory};

@@ -132,6 +132,43 @@ impl Drop for Buffer {
     }
 }
 
+/// A texel-buffer view of a [`Buffer`]: the whole buffer seen as texels of one format.
+/// It must not outlive the buffer; its owner keeps the two together.
+pub struct BufferView {
+    ctx: Arc<Context>,
+    pub(super) raw: vk::BufferView,
+}
+
+impl Buffer {
+    /// A view of the whole buffer as `texels` texels of `format` (`bytes_per_texel` each),
+    /// for a `UNIFORM_TEXEL_BUFFER` descriptor. The buffer needs that usage.
+    pub fn texel_view(&self, format: vk::Format, bytes_per_texel: u64, name: &str) -> Result<BufferView> {
+        let texels = (self.size / bytes_per_texel).max(1);
+        let limit = self.ctx.info().max_texel_buffer_elements as u64;
+        if texels > limit {
+            return Err(Error::TooLarge(format!(
+                "`{}` needs {texels} texels, more than this device addresses through one texel buffer ({limit}); \
+                 render fewer triangles",
+                self.name
+            )));
+        }
+        let info = vk::BufferViewCreateInfo::default()
+            .buffer(self.raw)
+            .format(format)
+            .offset(0)
+            .range(texels * bytes_per_texel);
+        let raw = unsafe { self.ctx.device.create_buffer_view(&info, None) }.vk("vkCreateBufferView")?;
+        self.ctx.track(raw, name);
+        Ok(BufferView { ctx: self.ctx.clone(), raw })
+    }
+}
+
+impl Drop for BufferView {
+    fn drop(&mut self) {
+        unsafe { self.ctx.device.destroy_buffer_view(self.raw, None) };
+    }
+}
+
 /// A 2D image with its view. Layouts are the caller's: see [`Recorder::transition`](super::Recorder::transition).
 pub struct Image {
     ctx: Arc<Context>,

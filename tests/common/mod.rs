@@ -19,9 +19,11 @@ fn renderers() -> &'static Mutex<Vec<Renderer>> {
     RENDERERS.get_or_init(|| {
         let _ = env_logger::builder().is_test(true).try_init();
         let desc = ContextDesc { validation: true, device: None };
-        Mutex::new(
-            Renderer::for_backends(&Backend::ALL, &desc).expect("Vulkan context with validation, and all backends"),
-        )
+        let mut renderers =
+            Renderer::for_backends(&Backend::ALL, &desc).expect("Vulkan context with validation, and all backends");
+        // The raster tests check the coverage counts too.
+        renderers.iter_mut().for_each(|r| r.set_count_coverage(true));
+        Mutex::new(renderers)
     })
 }
 

@@ -8,8 +8,14 @@ use crate::shader_constants::{SHADE_WG_X, SHADE_WG_Y};
 use crate::vulkan::shader::spirv;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 
+/// The subgroup variant where the device's subgroups can shuffle and hold the six words
+/// of a light (and a workgroup holds whole subgroups), else the plain one.
 pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<ComputePipeline> {
-    ComputePipeline::new(ctx, "shade", spirv::SHADE_COMP, layout, [SHADE_WG_X, SHADE_WG_Y, 1])
+    let info = ctx.info();
+    let size = info.subgroup_size;
+    let subgroups = info.subgroup_shuffle && size >= 6 && (SHADE_WG_X * SHADE_WG_Y) % size == 0;
+    let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
+    ComputePipeline::new(ctx, "shade", spirv, layout, [SHADE_WG_X, SHADE_WG_Y, 1])
 }
 
 pub fn record(rec: &Recorder, pipeline: &ComputePipeline, extent: [u32; 2]) {

@@ -1,0 +1,58 @@
+// The body of the shading pass (shade.comp, shade_subgroup.comp): one invocation per
+// pixel. Rebuilds the perspective-correct world position and normal of the visible
+// triangle from its id (visibility-buffer shading), renormalizes the normal, sums the
+// Phong terms of every light and writes the color image.
+#ifndef SHADE_MAIN_GLSL
+#define SHADE_MAIN_GLSL
+#include "common.glsl"
+#include "lighting.glsl"
+
+layout(local_size_x = SHADE_WG_X, local_size_y = SHADE_WG_Y) in;
+
+void main() {
+    // Every invocation runs to the end, shading something, so that the whole subgroup
+    // takes part in the light loop (SUBGROUP_LIGHTS reads each light once per subgroup):
+    // off the image it shades the last pixel, on background triangle 0, and throws the
+    // color away.
+    uvec2 pixel = gl_GlobalInvocationID.xy;
+    bool on_image = all(lessThan(pixel, view.extent));
+    pixel = min(pixel, view.extent - 1u);
+    uint hit = uint(visibility[pixel.y * view.extent.x + pixel.x]);   // the low word: triangle id
+    vec3 color = scene.background.rgb;
+    if (scene.triangle_count > 0u) {   // the same for every invocation
+        uint t = hit != NO_TRIANGLE ? hit : 0u;
+        // Through texel buffers: on llvmpipe a fetch is a gather, a storage-buffer read at
+        // a per-pixel address a masked scalar load per lane.
+        uvec3 corner = uvec3(texelFetch(index_texels, int(3u * t)).x, texelFetch(index_texels, int(3u * t + 1u)).x,
+                             texelFetch(index_texels, int(3u * t + 2u)).x);
+        XformedVertex a, b, c;
+        a.world = texelFetch(xformed_texels, int(3u * corner.x + 1u));
+        a.normal = texelFetch(xformed_texels, int(3u * corner.x + 2u));
+        b.world = texelFetch(xformed_texels, int(3u * corner.y + 1u));
+        b.normal = texelFetch(xformed_texels, int(3u * corner.y + 2u));
+        c.world = texelFetch(xformed_texels, int(3u * corner.z + 1u));
+        c.normal = texelFetch(xformed_texels, int(3u * corner.z + 2u));
+        // Perspective-correct reconstruction: intersect the pixel's camera ray with the
+        // triangle's plane, then take barycentrics from sub-triangle areas around the hit.
+        // Every difference is of nearby points, so tiny triangles stay precise.
+        vec3 A = a.world.xyz, B = b.world.xyz, C = c.world.xyz;
+        vec3 N = cross(B - A, C - A);
+        vec3 dir = pixel_ray(pixel);
+        float denom = dot(N, dir);
+        // An edge-on triangle that still covered a pixel: its plane holds the ray, so
+        // any point of it will do; the centroid keeps the result finite.
+        vec3 p = denom != 0.0 ? view.eye.xyz + dir * (dot(N, A - view.eye.xyz) / denom) : (A + B + C) / 3.0;
+        vec3 bary = vec3(dot(N, cross(B - p, C - p)), dot(N, cross(C - p, A - p)), dot(N, cross(A - p, B - p)));
+        float sum = bary.x + bary.y + bary.z;
+        bary = sum != 0.0 ? bary / sum : vec3(1.0 / 3.0);
+
+        vec3 n = bary.x * a.normal.xyz + bary.y * b.normal.xyz + bary.z * c.normal.xyz;
+        vec3 lit = shade_point(materials[tri_material[t]], p, n);
+        color = hit != NO_TRIANGLE ? lit : color;
+    }
+    if (on_image) {
+        imageStore(color_out, ivec2(pixel), uvec4(quantize(color), 255u));
+    }
+}
+
+#endif
