@@ -414,3 +414,48 @@ fn closed_meshes_show_no_background_inside_their_silhouette() {
         }
     }
 }
+
+/// 200 000 tiny triangles (a few pixels each, some steep slivers) all inside one 16×16
+/// tile, at scattered depths: every one must reach the raster. No shader loop's trip count
+/// grows with the triangles per tile (llvmpipe cuts any loop off after 65 535 iterations),
+/// so compute and cpu agree exactly, ids and coverage counts.
+#[test]
+fn two_hundred_thousand_triangles_in_one_tile_match_the_cpu_backend() {
+    let (w, h) = (64u32, 64u32);
+    let mut scene = ambient_scene(w, h);
+    let materials: Vec<u32> =
+        (0..8).map(|i| flat_color(&mut scene, [(i % 2) as f32, ((i / 2) % 2) as f32, (i / 4) as f32])).collect();
+    let tan = (22.5f64).to_radians().tan();
+    let (half_y, half_x) = (5.0 * tan, 5.0 * tan);
+    let mut seed = 2024u32;
+    let mut rand = || {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f64 / (1u32 << 24) as f64
+    };
+    let mut mesh = Mesh::default();
+    let n = 200_000u32;
+    for k in 0..n {
+        // A corner inside the tile of pixels 16..32, the other two within a few pixels.
+        let (x, y) = (16.0 + 16.0 * rand(), 16.0 + 16.0 * rand());
+        let steep = k % 5 == 0;
+        let (dx, dy) = if steep { (0.3 * rand(), 4.0 * rand()) } else { (3.0 * rand(), 3.0 * rand()) };
+        let z = -(rand() as f32);
+        let corner = |sx: f64, sy: f64| {
+            let (sx, sy) = (sx.clamp(16.0, 31.99), sy.clamp(16.0, 31.99));
+            Vec3::new(world_at(sx, w, half_x), -world_at(sy, h, half_y), z)
+        };
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend([corner(x, y), corner(x + dx, y), corner(x, y + dy)]);
+        mesh.normals.extend([Vec3::Z; 3]);
+        mesh.indices.push([base, base + 1, base + 2]);
+        mesh.tri_material.push(materials[k as usize % materials.len()]);
+    }
+    scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
+    let gpu = render_with(Backend::Compute, &scene);
+    let cpu = render_with(Backend::Cpu, &scene);
+    let covered: u64 = cpu.coverage.iter().map(|&c| c as u64).sum();
+    assert!(covered > 100_000, "the triangles cover pixel centres: {covered}");
+    assert_eq!(gpu.coverage, cpu.coverage, "every triangle reached the raster");
+    assert_eq!(gpu.triangle, cpu.triangle);
+    assert_eq!(gpu.rgb, cpu.rgb);
+}
