@@ -78,7 +78,7 @@ void write_culled(uint t) {
 
 // The small path: one invocation walks the pixel centres of a triangle's bounding box
 // (at most SMALL_PX on a side). The vertices span at most SMALL_PX pixels, so every edge
-// function, evaluated relative to a vertex, stays below 2^28 in magnitude: exact in 32-bit
+// function, evaluated relative to a vertex, stays below 2^29 in magnitude: exact in 32-bit
 // integers, with the same top-left rule and depth plane as the tile path.
 void raster_small(uint t, ivec2 a, ivec2 b, ivec2 c, vec3 plane, ivec2 px_lo, ivec2 px_hi) {
     const int one = int(1u << SUBPIXEL_BITS);

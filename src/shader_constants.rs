@@ -12,9 +12,10 @@ pub const SUBPIXEL_BITS: u32 = 8;
 /// Largest convex polygon that near-plane and guard-band clipping can make of a triangle.
 pub const MAX_POLY_VERTS: u32 = 8;
 /// Largest extent, in pixels, of a triangle that setup rasterizes itself (the small
-/// path): its snapped vertices span at most this many pixels in x and in y. Larger
-/// triangles, and every polygon that clipping made, take the tile path.
-pub const SMALL_PX: u32 = 32;
+/// path): its snapped vertices span at most this many pixels in x and in y, so its edge
+/// functions stay below 2^29 and are exact in 32 bits (64 is the most that allows).
+/// Larger triangles, and every polygon that clipping made, take the tile path.
+pub const SMALL_PX: u32 = 64;
 /// Tiles one workgroup of the tile path rasterizes, one after another, for one primitive.
 pub const JOB_TILES: u32 = 256;
 /// Workgroups per row of an indirect dispatch: the smallest `maxComputeWorkGroupCount[0]`
