@@ -27,12 +27,10 @@ struct ViewConstants {
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
 };
 
-// An input vertex, in object space.
-struct Vertex {
+// An input vertex's position, in object space (its normal is in vertex_normals[]).
+struct VertexPosition {
     vec3 position;
     uint object;         // index into objects[]
-    vec3 normal;
-    float pad;
 };
 
 // A scene object: its model matrix and the matrix that carries its normals to world space.
@@ -40,13 +38,6 @@ struct Object {
     mat4 model;
     mat4 normal_matrix;  // inverse transpose of the model matrix's upper 3x3
     uvec4 flags;         // x: OBJECT_* bits
-};
-
-// A vertex after the transform pass.
-struct XformedVertex {
-    vec4 clip;           // clip-space position
-    vec4 world;          // xyz: world position
-    vec4 normal;         // xyz: unit world normal
 };
 
 // Phong material: k_a, k_d, k_s and shininess alpha.
@@ -83,7 +74,8 @@ struct Prim {
 
 // The scene set: what `Renderer::upload` puts on the device.
 layout(set = SET_SCENE, binding = B_SCENE_CONSTANTS) uniform SceneBlock { SceneConstants scene; };
-layout(set = SET_SCENE, binding = B_VERTICES, std430) readonly buffer VertexBlock { Vertex vertices[]; };
+layout(set = SET_SCENE, binding = B_VERTICES, std430) readonly buffer VertexBlock { VertexPosition vertices[]; };
+layout(set = SET_SCENE, binding = B_NORMALS, std430) readonly buffer NormalBlock { vec4 vertex_normals[]; };
 layout(set = SET_SCENE, binding = B_INDICES, std430) readonly buffer IndexBlock { uint indices[]; };
 layout(set = SET_SCENE, binding = B_TRI_MATERIAL, std430) readonly buffer TriMaterialBlock { uint tri_material[]; };
 layout(set = SET_SCENE, binding = B_MATERIALS, std430) readonly buffer MaterialBlock { Material materials[]; };
@@ -102,7 +94,11 @@ layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConst
 
 #ifdef STAGE_COMPUTE
 // The targets set: what the compute passes hand each other, sized for one extent.
-layout(set = SET_TARGETS, binding = B_XFORMED, std430) buffer XformedBlock { XformedVertex xformed[]; };
+// The transform pass's output, one entry per vertex: clip position, world position (w = 1)
+// and unit world normal (w = 0).
+layout(set = SET_TARGETS, binding = B_CLIP, std430) buffer ClipBlock { vec4 clip_positions[]; };
+layout(set = SET_TARGETS, binding = B_WORLD, std430) buffer WorldBlock { vec4 world_positions[]; };
+layout(set = SET_TARGETS, binding = B_NORMAL, std430) buffer NormalOutBlock { vec4 world_normals[]; };
 layout(set = SET_TARGETS, binding = B_PRIMS, std430) buffer PrimBlock { Prim prims[]; };
 // x: index into prims, y: the job's first tile in the primitive's tile rectangle (row-major).
 layout(set = SET_TARGETS, binding = B_JOBS, std430) buffer JobBlock { uvec2 jobs[]; };
@@ -120,8 +116,9 @@ layout(set = SET_TARGETS, binding = B_VISIBILITY, std430) buffer VisibilityBlock
 // Per pixel: primitives covering its centre, before the depth test.
 layout(set = SET_TARGETS, binding = B_COVERAGE, std430) buffer CoverageBlock { uint coverage[]; };
 layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out;
-// The same transformed vertices, three rgba32f texels each (clip, world, normal).
-layout(set = SET_TARGETS, binding = B_XFORMED_TEXELS) uniform samplerBuffer xformed_texels;
+// The same world positions and normals, read as texels by the shading pass.
+layout(set = SET_TARGETS, binding = B_WORLD_TEXELS) uniform samplerBuffer world_texels;
+layout(set = SET_TARGETS, binding = B_NORMAL_TEXELS) uniform samplerBuffer normal_texels;
 
 // True when the tile path's buffers hold everything setup queued. When they do not, the
 // host grows them and renders the frame again; until then, the tile path does nothing.

@@ -10,12 +10,13 @@ layout(location = 2) flat out uint out_triangle;
 layout(location = 3) flat out uint out_object;
 
 void main() {
-    Vertex v = vertices[indices[gl_VertexIndex]];
+    uint index = indices[gl_VertexIndex];
+    VertexPosition v = vertices[index];
     Object o = objects[v.object];
     precise vec4 world = transform_point(o.model, v.position);
     precise vec4 clip = transform_point(view.view_proj, world.xyz);
     out_world = world.xyz;
-    out_normal = normalize(mat3(o.normal_matrix) * v.normal);
+    out_normal = normalize(mat3(o.normal_matrix) * vertex_normals[index].xyz);
     out_triangle = uint(gl_VertexIndex) / 3u;
     out_object = v.object;
     // tilelight's NDC has +Y up; Vulkan's framebuffer y grows downward.

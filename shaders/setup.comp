@@ -126,7 +126,7 @@ void main() {
     }
     vec4 c[3];
     for (uint k = 0u; k < 3u; k++) {
-        c[k] = xformed[indices[3u * t + k]].clip;
+        c[k] = clip_positions[indices[3u * t + k]];
     }
 
     // Non-finite positions (from overflowing transforms) have no place on screen.

@@ -25,17 +25,15 @@ void main() {
         // a per-pixel address a masked scalar load per lane.
         uvec3 corner = uvec3(texelFetch(index_texels, int(3u * t)).x, texelFetch(index_texels, int(3u * t + 1u)).x,
                              texelFetch(index_texels, int(3u * t + 2u)).x);
-        XformedVertex a, b, c;
-        a.world = texelFetch(xformed_texels, int(3u * corner.x + 1u));
-        a.normal = texelFetch(xformed_texels, int(3u * corner.x + 2u));
-        b.world = texelFetch(xformed_texels, int(3u * corner.y + 1u));
-        b.normal = texelFetch(xformed_texels, int(3u * corner.y + 2u));
-        c.world = texelFetch(xformed_texels, int(3u * corner.z + 1u));
-        c.normal = texelFetch(xformed_texels, int(3u * corner.z + 2u));
+        vec3 A = texelFetch(world_texels, int(corner.x)).xyz;
+        vec3 B = texelFetch(world_texels, int(corner.y)).xyz;
+        vec3 C = texelFetch(world_texels, int(corner.z)).xyz;
+        vec3 na = texelFetch(normal_texels, int(corner.x)).xyz;
+        vec3 nb = texelFetch(normal_texels, int(corner.y)).xyz;
+        vec3 nc = texelFetch(normal_texels, int(corner.z)).xyz;
         // Perspective-correct reconstruction: intersect the pixel's camera ray with the
         // triangle's plane, then take barycentrics from sub-triangle areas around the hit.
         // Every difference is of nearby points, so tiny triangles stay precise.
-        vec3 A = a.world.xyz, B = b.world.xyz, C = c.world.xyz;
         vec3 N = cross(B - A, C - A);
         vec3 dir = pixel_ray(pixel);
         float denom = dot(N, dir);
@@ -46,7 +44,7 @@ void main() {
         float sum = bary.x + bary.y + bary.z;
         bary = sum != 0.0 ? bary / sum : vec3(1.0 / 3.0);
 
-        vec3 n = bary.x * a.normal.xyz + bary.y * b.normal.xyz + bary.z * c.normal.xyz;
+        vec3 n = bary.x * na + bary.y * nb + bary.z * nc;
         vec3 lit = shade_point(materials[tri_material[t]], p, n);
         color = hit != NO_TRIANGLE ? lit : color;
     }

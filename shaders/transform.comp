@@ -12,11 +12,11 @@ void main() {
     if (i >= scene.vertex_count) {
         return;
     }
-    Vertex v = vertices[i];
+    VertexPosition v = vertices[i];
     Object o = objects[v.object];
     precise vec4 world = transform_point(o.model, v.position);
-    vec3 normal = mat3(o.normal_matrix) * v.normal;
-    xformed[i].clip = transform_point(view.view_proj, world.xyz);
-    xformed[i].world = vec4(world.xyz, 1.0);
-    xformed[i].normal = vec4(normalize(normal), 0.0);
+    vec3 normal = mat3(o.normal_matrix) * vertex_normals[i].xyz;
+    clip_positions[i] = transform_point(view.view_proj, world.xyz);
+    world_positions[i] = vec4(world.xyz, 1.0);
+    world_normals[i] = vec4(normalize(normal), 0.0);
 }

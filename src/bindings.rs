@@ -24,7 +24,8 @@ pub static SCENE: SetDesc = SetDesc {
     name: "scene",
     bindings: &[
         b(sc::B_SCENE_CONSTANTS, Ty::UNIFORM_BUFFER, "scene constants"),
-        b(sc::B_VERTICES, Ty::STORAGE_BUFFER, "vertices"),
+        b(sc::B_VERTICES, Ty::STORAGE_BUFFER, "vertex positions"),
+        b(sc::B_NORMALS, Ty::STORAGE_BUFFER, "vertex normals"),
         b(sc::B_INDICES, Ty::STORAGE_BUFFER, "indices"),
         b(sc::B_TRI_MATERIAL, Ty::STORAGE_BUFFER, "triangle materials"),
         b(sc::B_MATERIALS, Ty::STORAGE_BUFFER, "materials"),
@@ -45,14 +46,17 @@ pub static TARGETS: SetDesc = SetDesc {
     set: sc::SET_TARGETS,
     name: "targets",
     bindings: &[
-        b(sc::B_XFORMED, Ty::STORAGE_BUFFER, "transformed vertices"),
+        b(sc::B_CLIP, Ty::STORAGE_BUFFER, "clip positions"),
         b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
         b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
         b(sc::B_QUEUE, Ty::STORAGE_BUFFER, "raster queue"),
         b(sc::B_VISIBILITY, Ty::STORAGE_BUFFER, "visibility"),
         b(sc::B_COVERAGE, Ty::STORAGE_BUFFER, "coverage counts"),
         b(sc::B_COLOR, Ty::STORAGE_IMAGE, "color image"),
-        b(sc::B_XFORMED_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "transformed vertices as texels"),
+        b(sc::B_WORLD, Ty::STORAGE_BUFFER, "world positions"),
+        b(sc::B_NORMAL, Ty::STORAGE_BUFFER, "world normals"),
+        b(sc::B_WORLD_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world positions as texels"),
+        b(sc::B_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world normals as texels"),
     ],
 };
 

@@ -23,6 +23,7 @@ pub struct VulkanScene {
     pub constants: SceneConstants,
     scene_constants: Buffer,
     vertices: Buffer,
+    normals: Buffer,
     indices: Buffer,
     tri_material: Buffer,
     materials: Buffer,
@@ -64,13 +65,23 @@ impl VulkanScene {
         let s = &mut staging;
         let pool = DescriptorPool::new(ctx, "scene descriptors", &[(&bindings::SCENE, 1)])?;
         let set = pool.allocate(layout, "scene set")?;
+        // Positions and normals apart: 16 bytes a vertex each, so ten million triangles keep
+        // every buffer under the 128 MiB a device may bind as one.
+        let positions: Vec<crate::layout::VertexPosition> = flat
+            .vertices
+            .iter()
+            .map(|v| crate::layout::VertexPosition { position: v.position, object: v.object })
+            .collect();
+        let normals: Vec<[f32; 4]> =
+            flat.vertices.iter().map(|v| [v.normal[0], v.normal[1], v.normal[2], 0.0]).collect();
         let indices =
             upload(ctx, &rec, s, "indices", &flat.indices, storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER)?;
         let index_texels = indices.texel_view(vk::Format::R32_UINT, 4, "indices as texels")?;
         let uploaded = VulkanScene {
             constants,
             scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,
-            vertices: upload(ctx, &rec, s, "vertices", &flat.vertices, storage)?,
+            vertices: upload(ctx, &rec, s, "vertex positions", &positions, storage)?,
+            normals: upload(ctx, &rec, s, "vertex normals", &normals, storage)?,
             indices,
             index_texels,
             tri_material: upload(ctx, &rec, s, "triangle materials", &flat.tri_material, storage)?,
@@ -100,6 +111,7 @@ impl VulkanScene {
             &[
                 (sc::B_SCENE_CONSTANTS, buffer(&self.scene_constants)),
                 (sc::B_VERTICES, buffer(&self.vertices)),
+                (sc::B_NORMALS, buffer(&self.normals)),
                 (sc::B_INDICES, buffer(&self.indices)),
                 (sc::B_TRI_MATERIAL, buffer(&self.tri_material)),
                 (sc::B_MATERIALS, buffer(&self.materials)),

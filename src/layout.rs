@@ -71,6 +71,17 @@ impl ViewConstants {
     }
 }
 
+/// A vertex's position and object, as the GPU reads it (`VertexPosition` in GLSL); its
+/// normal goes in a separate array of `[f32; 4]`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct VertexPosition {
+    pub position: [f32; 3],
+    pub object: u32,
+}
+
+/// A vertex as the host keeps it (position, object, normal). Uploaded as a
+/// [`VertexPosition`] and a normal.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Vertex {
@@ -87,14 +98,6 @@ pub struct Object {
     pub normal_matrix: [[f32; 4]; 4],
     /// x: `OBJECT_*` bits.
     pub flags: [u32; 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct XformedVertex {
-    pub clip: [f32; 4],
-    pub world: [f32; 4],
-    pub normal: [f32; 4],
 }
 
 #[repr(C)]
@@ -135,7 +138,7 @@ const _: () = assert!(std::mem::size_of::<SceneConstants>() == 32);
 const _: () = assert!(std::mem::size_of::<ViewConstants>() == 192);
 const _: () = assert!(std::mem::size_of::<Vertex>() == 32);
 const _: () = assert!(std::mem::size_of::<Object>() == 144);
-const _: () = assert!(std::mem::size_of::<XformedVertex>() == 48);
+const _: () = assert!(std::mem::size_of::<VertexPosition>() == 16);
 const _: () = assert!(std::mem::size_of::<Material>() == 48);
 const _: () = assert!(std::mem::size_of::<Light>() == 96);
 const _: () = assert!(std::mem::size_of::<Prim>() == 112);

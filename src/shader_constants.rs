@@ -74,12 +74,16 @@ pub const B_LIGHT_BLOCK: u32 = 7;
 /// texel fetch is a branch-free gather on llvmpipe; a storage-buffer read at a per-pixel
 /// address is a masked scalar load per lane and word.
 pub const B_INDEX_TEXELS: u32 = 8;
+/// Vertex normals (`vec4`, w unused), beside the positions in `B_VERTICES`.
+pub const B_NORMALS: u32 = 9;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
 
-/// Bindings of the targets set.
-pub const B_XFORMED: u32 = 0;
+/// Bindings of the targets set. The transformed vertices are three arrays of 16 bytes a
+/// vertex (clip position, world position, world normal), so that ten million triangles
+/// keep each under the 128 MiB a device may be limited to binding as one buffer.
+pub const B_CLIP: u32 = 0;
 /// The primitives of the tile path (large triangles and clipped polygons).
 pub const B_PRIMS: u32 = 1;
 /// The tile path's jobs: (primitive, first tile) pairs.
@@ -91,9 +95,11 @@ pub const B_VISIBILITY: u32 = 4;
 /// Per pixel, how many primitives cover its centre.
 pub const B_COVERAGE: u32 = 5;
 pub const B_COLOR: u32 = 6;
-/// The transformed vertices again, as a texel buffer (`rgba32f`, three texels each: clip,
-/// world, normal), for the shading pass.
-pub const B_XFORMED_TEXELS: u32 = 7;
+pub const B_WORLD: u32 = 7;
+pub const B_NORMAL: u32 = 8;
+/// World positions and normals again, as texel buffers (`rgba32f`), for the shading pass.
+pub const B_WORLD_TEXELS: u32 = 9;
+pub const B_NORMAL_TEXELS: u32 = 10;
 
 /// Every constant above, by the name the shaders see.
 pub const ALL: &[(&str, u32)] = &[
@@ -126,10 +132,14 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_LIGHTS", B_LIGHTS),
     ("B_LIGHT_BLOCK", B_LIGHT_BLOCK),
     ("B_INDEX_TEXELS", B_INDEX_TEXELS),
-    ("B_XFORMED_TEXELS", B_XFORMED_TEXELS),
+    ("B_WORLD", B_WORLD),
+    ("B_NORMAL", B_NORMAL),
+    ("B_WORLD_TEXELS", B_WORLD_TEXELS),
+    ("B_NORMAL_TEXELS", B_NORMAL_TEXELS),
+    ("B_NORMALS", B_NORMALS),
     ("UBO_LIGHTS", UBO_LIGHTS),
     ("B_VIEW_CONSTANTS", B_VIEW_CONSTANTS),
-    ("B_XFORMED", B_XFORMED),
+    ("B_CLIP", B_CLIP),
     ("B_PRIMS", B_PRIMS),
     ("B_JOBS", B_JOBS),
     ("B_QUEUE", B_QUEUE),

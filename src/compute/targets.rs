@@ -17,7 +17,7 @@ use ash::vk;
 use crate::bindings;
 use crate::error::{Error, Result};
 use crate::gpu_scene::Readback;
-use crate::layout::{Prim, XformedVertex};
+use crate::layout::Prim;
 use crate::shader_constants as sc;
 use crate::vulkan::commands::{self, Recorder};
 use crate::vulkan::{write_set, Buffer, BufferView, Context, Image, Memory, Resource};
@@ -42,6 +42,17 @@ struct ExtentTargets {
     fresh: bool,
 }
 
+/// The transform pass's output: clip positions, world positions and normals (16 bytes a
+/// vertex each), the last two also as texel buffers for the shading pass.
+struct Transformed {
+    vertices: u32,
+    clip: Buffer,
+    world: Buffer,
+    normal: Buffer,
+    world_texels: BufferView,
+    normal_texels: BufferView,
+}
+
 /// What a frame queued for the tile path, read back after it completed.
 #[derive(Clone, Copy, Debug)]
 pub struct QueueStatus {
@@ -53,8 +64,8 @@ pub struct QueueStatus {
 pub struct Targets {
     ctx: Arc<Context>,
     extent: Option<ExtentTargets>,
-    /// Transformed vertices, their texel view, and how many they hold.
-    xformed: Option<(Buffer, BufferView, u32)>,
+    /// Transformed vertices, and how many they hold.
+    xformed: Option<Transformed>,
     prims: Buffer,
     jobs: Buffer,
     queue: Buffer,
@@ -105,14 +116,22 @@ impl Targets {
                 fresh: true,
             });
         }
-        if self.xformed.as_ref().is_none_or(|(_, _, n)| *n < vertices) {
+        if self.xformed.as_ref().is_none_or(|t| t.vertices < vertices) {
             self.xformed = None;
             self.set_current = false;
-            let size = vertices as u64 * std::mem::size_of::<XformedVertex>() as u64;
-            let usage = STORAGE | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
-            let buffer = Buffer::new(ctx, "transformed vertices", size, usage, Memory::GpuOnly)?;
-            let view = buffer.texel_view(vk::Format::R32G32B32A32_SFLOAT, 16, "transformed vertices as texels")?;
-            self.xformed = Some((buffer, view, vertices));
+            let size = vertices as u64 * 16;
+            let texels = STORAGE | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+            let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
+            let world = Buffer::new(ctx, "world positions", size, texels, Memory::GpuOnly)?;
+            let normal = Buffer::new(ctx, "world normals", size, texels, Memory::GpuOnly)?;
+            self.xformed = Some(Transformed {
+                vertices,
+                clip: Buffer::new(ctx, "clip positions", size, STORAGE, Memory::GpuOnly)?,
+                world_texels: world.texel_view(rgba32f, 16, "world positions as texels")?,
+                normal_texels: normal.texel_view(rgba32f, 16, "world normals as texels")?,
+                world,
+                normal,
+            });
         }
         Ok(())
     }
@@ -165,7 +184,7 @@ impl Targets {
         if self.set_current {
             return Ok(());
         }
-        let (Some(e), Some((xformed, xformed_texels, _))) = (&self.extent, &self.xformed) else {
+        let (Some(e), Some(x)) = (&self.extent, &self.xformed) else {
             return Err(Error::Internal("targets written before they were prepared".into()));
         };
         let buffer = Resource::Buffer;
@@ -174,14 +193,17 @@ impl Targets {
             set,
             &bindings::TARGETS,
             &[
-                (sc::B_XFORMED, buffer(xformed)),
+                (sc::B_CLIP, buffer(&x.clip)),
+                (sc::B_WORLD, buffer(&x.world)),
+                (sc::B_NORMAL, buffer(&x.normal)),
+                (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
+                (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
                 (sc::B_PRIMS, buffer(&self.prims)),
                 (sc::B_JOBS, buffer(&self.jobs)),
                 (sc::B_QUEUE, buffer(&self.queue)),
                 (sc::B_VISIBILITY, buffer(&e.visibility)),
                 (sc::B_COVERAGE, buffer(&e.coverage)),
                 (sc::B_COLOR, Resource::Image(&e.color)),
-                (sc::B_XFORMED_TEXELS, Resource::Texels(xformed_texels)),
             ],
         )?;
         self.set_current = true;
