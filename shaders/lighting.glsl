@@ -88,8 +88,9 @@ vec3 shade_point(Material m, vec3 p, vec3 n) {
     }
     vec3 color = vec3(0.0);
     // The same sum, from the uniform block when every light fits in it, else from the
-    // storage buffer. Each loop's condition holds its case, so the loop not taken ends at
-    // once (llvmpipe skips code only at a loop edge, when no lane is active).
+    // storage buffer. Each loop's condition holds its case, so the loop not taken stops
+    // after one pass (llvmpipe predicates control flow and leaves a loop only at its back
+    // edge, once no lane is active: that pass still runs, with every lane masked off).
     bool in_block = scene.light_count <= UBO_LIGHTS;
     for (uint l = 0u; in_block && l < scene.light_count; l++) {
         color += phong_light(block_light(l), m, p, n, v);

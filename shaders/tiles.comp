@@ -53,8 +53,9 @@ void main() {
     const int one = int(1u << SUBPIXEL_BITS);
     uint pixel_row = view.extent.x;
     // Triangles (most primitives) test three edges; polygons left by clipping all eight
-    // slots (the padding is always inside). Each loop's condition holds the case, so for
-    // the other case its body is skipped at once: llvmpipe only skips code at a loop edge.
+    // slots (the padding is always inside). Each loop's condition holds the case, so the
+    // loop of the other case stops after one masked pass (llvmpipe predicates control
+    // flow and leaves a loop only at its back edge, once no lane is active).
     ivec3 tA = ivec3(A[0], A[1], A[2]);
     ivec3 tB = ivec3(B[0], B[1], B[2]);
     i64vec3 tC = i64vec3(C[0], C[1], C[2]);
