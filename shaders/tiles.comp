@@ -10,6 +10,14 @@
 
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
+// A covered centre (px, py) of `pixel`: the depth plane there, relative to vertex v0, and
+// the hit recorded.
+void record_pixel(ivec2 pixel, int px, int py, ivec2 v0, vec3 plane, uint triangle) {
+    vec2 rel = vec2(float(int64_t(px) - int64_t(v0.x)), float(int64_t(py) - int64_t(v0.y)));
+    precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
+    record_hit(uint(pixel.y) * view.extent.x + uint(pixel.x), depth, triangle);
+}
+
 void main() {
     // Dispatched indirectly for the queued jobs (rows of DISPATCH_ROW), only when they
     // fit; no early return keeps the loads below uniform.
@@ -51,7 +59,6 @@ void main() {
     uint triangle = prim.triangle;
 
     const int one = int(1u << SUBPIXEL_BITS);
-    uint pixel_row = view.extent.x;
     // Triangles (most primitives) test three edges; polygons left by clipping all eight
     // slots (the padding is always inside). Each loop's condition holds the case, so the
     // loop of the other case stops after one masked pass (llvmpipe predicates control
@@ -68,9 +75,7 @@ void main() {
         i64vec3 e = i64vec3(tA) * int64_t(px) + i64vec3(tB) * int64_t(py) + tC;
         bvec3 in3 = bvec3(e.x > 0 || (e.x == 0 && tTL.x), e.y > 0 || (e.y == 0 && tTL.y), e.z > 0 || (e.z == 0 && tTL.z));
         if (all(in3) && all(lessThan(uvec2(pixel), view.extent))) {
-            vec2 rel = vec2(float(int64_t(px) - int64_t(v0.x)), float(int64_t(py) - int64_t(v0.y)));
-            precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
-            record_hit(uint(pixel.y) * pixel_row + uint(pixel.x), depth, triangle);
+            record_pixel(pixel, px, py, v0, plane, triangle);
         }
         t.x++;
         if (t.x > rect.z) {
@@ -88,9 +93,7 @@ void main() {
             inside = inside && (e > 0 || (e == 0 && top_left[k]));
         }
         if (inside) {
-            vec2 rel = vec2(float(int64_t(px) - int64_t(v0.x)), float(int64_t(py) - int64_t(v0.y)));
-            precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
-            record_hit(uint(pixel.y) * pixel_row + uint(pixel.x), depth, triangle);
+            record_pixel(pixel, px, py, v0, plane, triangle);
         }
         t.x++;
         if (t.x > rect.z) {

@@ -193,27 +193,28 @@ pub struct Readback {
 impl Readback {
     /// For the pipeline backend: color and an `rgba32ui` visibility image.
     pub fn image(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
-        let pixels = width as u64 * height as u64;
-        let dst = vk::BufferUsageFlags::TRANSFER_DST;
-        Ok(Readback {
-            color: Buffer::new(ctx, "color readback", pixels * 4, dst, Memory::Readback)?,
-            visibility: Buffer::new(ctx, "visibility readback", pixels * 16, dst, Memory::Readback)?,
-            coverage: None,
-            layout: VisibilityLayout::Rgba32,
-            width,
-            height,
-        })
+        Readback::new(ctx, width, height, VisibilityLayout::Rgba32)
     }
 
     /// For the compute path: color, packed visibility and coverage counts.
     pub fn packed(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
+        Readback::new(ctx, width, height, VisibilityLayout::Packed)
+    }
+
+    fn new(ctx: &Arc<Context>, width: u32, height: u32, layout: VisibilityLayout) -> Result<Self> {
         let pixels = width as u64 * height as u64;
         let dst = vk::BufferUsageFlags::TRANSFER_DST;
+        let (stride, coverage) = match layout {
+            VisibilityLayout::Rgba32 => (16, None),
+            VisibilityLayout::Packed => {
+                (8, Some(Buffer::new(ctx, "coverage readback", pixels * 4, dst, Memory::Readback)?))
+            }
+        };
         Ok(Readback {
             color: Buffer::new(ctx, "color readback", pixels * 4, dst, Memory::Readback)?,
-            visibility: Buffer::new(ctx, "visibility readback", pixels * 8, dst, Memory::Readback)?,
-            coverage: Some(Buffer::new(ctx, "coverage readback", pixels * 4, dst, Memory::Readback)?),
-            layout: VisibilityLayout::Packed,
+            visibility: Buffer::new(ctx, "visibility readback", pixels * stride, dst, Memory::Readback)?,
+            coverage,
+            layout,
             width,
             height,
         })
