@@ -7,8 +7,8 @@
 //!
 //! It prints the time of each frame and, for the GPU backends, how many Vulkan objects
 //! and memory allocations the renderer had made: after the first frame neither changes
-//! (unless a later view bins more triangles into tiles than the lists' headroom holds,
-//! when the lists grow once).
+//! (unless a later view queues more large triangles than the tile path's headroom holds,
+//! when its buffers grow once).
 
 use std::path::PathBuf;
 use std::time::Instant;

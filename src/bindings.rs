@@ -8,7 +8,7 @@
 //! - [`VIEW`] (set 1): the view constants, one small host-written buffer per renderer,
 //!   rewritten every frame (its descriptor is written once).
 //! - [`TARGETS`] (set 2, compute only): images and intermediate buffers, rewritten only
-//!   when they are reallocated (a new extent, a larger scene, longer tile lists).
+//!   when they are reallocated (a new extent, a larger scene, a larger tile-path load).
 
 use ash::vk::DescriptorType as Ty;
 
