@@ -358,6 +358,14 @@ fn info(device: Option<DeviceSelector>) -> anyhow::Result<()> {
             d.api_version_string(),
             d.driver
         );
+        // What bounds the scenes it can render, and which shading variant it gets.
+        println!(
+            "   storage buffers up to {} MiB, images up to {}², subgroups of {}{}",
+            d.max_storage_buffer_range / (1 << 20),
+            d.max_image_dimension_2d,
+            d.subgroup_size,
+            if d.subgroup_shuffle { " with shuffles" } else { "" }
+        );
     }
     let picked = picked?;
     println!("picked: {}: {}", picked, devices[picked].name);
