@@ -52,7 +52,7 @@ struct Light {
     uint kind;           // LIGHT_AMBIENT, LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL
     float cos_cutoff;    // spot: cos(theta_max)
     float exponent;      // spot: e
-    float pad;
+    float range;         // point, spot: no light beyond this distance; 0: no limit
     vec4 position;       // point, spot: xyz
     vec4 direction;      // spot, directional: unit travel direction
     vec4 ambient;

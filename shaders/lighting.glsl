@@ -31,7 +31,8 @@ vec3 phong_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
         vec3 to_light = L.position.xyz - p;
         float dist2 = dot(to_light, to_light);
         i = to_light * inversesqrt(dist2);
-        scale = 1.0 / dist2;
+        // Beyond its range (docs/lighting-model.md) a light gives nothing.
+        scale = L.range > 0.0 && dist2 > L.range * L.range ? 0.0 : 1.0 / dist2;
         if (L.kind == LIGHT_SPOT) {
             float cos_theta = dot(L.direction.xyz, -i);
             scale = cos_theta < L.cos_cutoff ? 0.0 : scale * spot_factor(cos_theta, L.exponent);
@@ -63,7 +64,7 @@ Light block_light(uint l) {
     L.kind = floatBitsToUint(head.x);
     L.cos_cutoff = head.y;
     L.exponent = head.z;
-    L.pad = head.w;
+    L.range = head.w;
     L.position = subgroupShuffle(mine, 1u);
     L.direction = subgroupShuffle(mine, 2u);
     L.ambient = subgroupShuffle(mine, 3u);

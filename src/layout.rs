@@ -115,7 +115,8 @@ pub struct Light {
     pub kind: u32,
     pub cos_cutoff: f32,
     pub exponent: f32,
-    pub pad: f32,
+    /// Point and spot: no light beyond this distance; 0 for no limit.
+    pub range: f32,
     pub position: [f32; 4],
     pub direction: [f32; 4],
     pub ambient: [f32; 4],

@@ -98,6 +98,63 @@ fn point_light_falls_off_with_distance_squared(backend: Backend) {
 
 const SPOT_POS: DVec3 = DVec3::new(0.0, 0.0, 2.0);
 
+/// A point and a spot light with a `range`: inside it the model is unchanged, beyond it
+/// the light gives nothing, its ambient term included; a ranged light with no pixel in
+/// range changes nothing. Pixels within 1 % of a range's boundary are left out (there
+/// f32 and f64 may put the cut on different sides).
+fn a_light_gives_nothing_beyond_its_range(backend: Backend) {
+    let point = DVec3::new(0.3, 0.2, 1.0);
+    let spot = DVec3::new(-0.4, -0.3, 1.2);
+    let out = render_toml_with(
+        backend,
+        &plane_scene(
+            "ambient = [0.2, 0.2, 0.2]\ndiffuse = [0.7, 0.6, 0.5]\nspecular = [0.0, 0.0, 0.0]",
+            "[[light]]\ntype = \"ambient\"\nambient = [0.05, 0.05, 0.05]\n\
+             [[light]]\ntype = \"point\"\nposition = [0.3, 0.2, 1.0]\nrange = 1.4\n\
+             ambient = [0.5, 0.5, 0.5]\ndiffuse = [1.5, 1.5, 1.5]\n\
+             [[light]]\ntype = \"spot\"\nposition = [-0.4, -0.3, 1.2]\ndirection = [0.0, 0.0, -1.0]\n\
+             cutoff = 80.0\nrange = 1.6\ndiffuse = [1.2, 1.2, 1.2]\n\
+             [[light]]\ntype = \"point\"\nposition = [0.0, 0.0, 50.0]\nrange = 10.0\ndiffuse = [900.0, 0.0, 0.0]",
+        ),
+    );
+    let m = TestMaterial { ka: grey(0.2), kd: DVec3::new(0.7, 0.6, 0.5), ks: grey(0.0), alpha: 0.0 };
+    let near = |p: DVec3, at: DVec3, r: f64| ((p - at).length() - r).abs() < 0.01 * r;
+    let mut inside = [0, 0];
+    let mut outside = [0, 0];
+    let cam = camera();
+    for y in 0..H {
+        for x in 0..W {
+            let p = cam.hit_plane(x, y, DVec3::Z, 0.0).unwrap();
+            if near(p, point, 1.4) || near(p, spot, 1.6) {
+                continue;
+            }
+            let mut lights = vec![TestLight::Ambient { ia: grey(0.05) }];
+            for (k, (at, r)) in [(point, 1.4), (spot, 1.6)].into_iter().enumerate() {
+                if (p - at).length() <= r {
+                    inside[k] += 1;
+                    lights.push(if k == 0 {
+                        TestLight::Point { pos: point, ia: grey(0.5), id: grey(1.5), is: grey(0.0) }
+                    } else {
+                        TestLight::Spot {
+                            pos: spot,
+                            dir: DVec3::NEG_Z,
+                            cutoff_deg: 80.0,
+                            e: 0.0,
+                            ia: grey(0.0),
+                            id: grey(1.2),
+                            is: grey(0.0),
+                        }
+                    });
+                } else {
+                    outside[k] += 1;
+                }
+            }
+            assert_close(out.pixel(x, y), phong(p, DVec3::Z, cam.eye, m, &lights), &format!("pixel ({x}, {y})"));
+        }
+    }
+    assert!(inside.iter().chain(&outside).all(|&n| n > 100), "both sides of both ranges: {inside:?} {outside:?}");
+}
+
 fn spot_scene(backend: Backend, cutoff: f64, exponent: f64) -> (Frame, TestMaterial, [TestLight; 1]) {
     let out = render_toml_with(
         backend,
@@ -376,6 +433,7 @@ fn lit_sphere_matches_ray_sphere_shading(backend: Backend) {
 
 on_every_backend!(
     ambient_only,
+    a_light_gives_nothing_beyond_its_range,
     point_light_falls_off_with_distance_squared,
     spot_is_lit_inside_the_cone_and_black_outside,
     spot_exponent_shapes_the_profile,

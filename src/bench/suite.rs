@@ -382,11 +382,23 @@ fn object(mesh: Mesh, model: Mat4, cull_back_faces: bool) -> Object {
 }
 
 fn point_light(position: Vec3, intensity: Vec3) -> Light {
-    Light { kind: LightKind::Point { position }, ambient: Vec3::ZERO, diffuse: intensity, specular: intensity }
+    Light {
+        kind: LightKind::Point { position },
+        ambient: Vec3::ZERO,
+        diffuse: intensity,
+        specular: intensity,
+        range: None,
+    }
 }
 
 fn ambient_light(level: f32) -> Light {
-    Light { kind: LightKind::Ambient, ambient: Vec3::splat(level), diffuse: Vec3::ZERO, specular: Vec3::ZERO }
+    Light {
+        kind: LightKind::Ambient,
+        ambient: Vec3::splat(level),
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        range: None,
+    }
 }
 
 // ------------------------------------------------------- the field (medium) ---
@@ -672,8 +684,10 @@ fn field_lights(params: &FieldParams) -> Vec<Light> {
             let position = Vec3::new(lcg.range(x0, x1), y, lcg.range(z0, z1));
             let tint = Vec3::new(lcg.range(0.8, 1.0), lcg.range(0.8, 1.0), lcg.range(0.8, 1.0));
             let intensity = tint * per_light;
+            // Where the light has fallen below 1/512 of full scale (docs/lighting-model.md).
+            let range = Some((512.0 * (2.0 * intensity).max_element()).sqrt());
             if i % 2 == 0 {
-                point_light(position, intensity)
+                Light { range, ..point_light(position, intensity) }
             } else {
                 let aim = Vec3::new(lcg.range(-0.35, 0.35), -1.0, lcg.range(-0.35, 0.35)).normalize();
                 Light {
@@ -686,6 +700,7 @@ fn field_lights(params: &FieldParams) -> Vec<Light> {
                     ambient: Vec3::ZERO,
                     diffuse: intensity,
                     specular: intensity,
+                    range,
                 }
             }
         })
@@ -754,6 +769,7 @@ pub fn micro_grid(nx: u32, nz: u32) -> Scene {
             ambient: Vec3::ZERO,
             diffuse: Vec3::splat(0.5),
             specular: Vec3::splat(0.5),
+            range: None,
         },
         point_light(Vec3::new(4.0, 4.0, 2.0), Vec3::splat(6.0)),
     ];
@@ -833,6 +849,7 @@ pub fn large_with(quads: u32, singles: u32) -> Scene {
             ambient: Vec3::ZERO,
             diffuse: Vec3::splat(60.0),
             specular: Vec3::splat(60.0),
+            range: None,
         },
     ];
     scene

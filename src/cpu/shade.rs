@@ -82,10 +82,16 @@ fn shade_pixel(
             LightKind::Directional { direction } => (-direction.as_dvec3(), 1.0),
             LightKind::Point { position } => {
                 let to = position.as_dvec3() - p;
+                if beyond(light.range, to) {
+                    continue;
+                }
                 (to.normalize(), 1.0 / to.length_squared())
             }
             LightKind::Spot { position, direction, cutoff_deg, exponent } => {
                 let to = position.as_dvec3() - p;
+                if beyond(light.range, to) {
+                    continue;
+                }
                 let cos_theta = direction.as_dvec3().dot(-to.normalize());
                 let cos_cutoff = if cutoff_deg >= 180.0 { -2.0 } else { (cutoff_deg as f64).to_radians().cos() };
                 let factor = if cos_theta < cos_cutoff {
@@ -107,4 +113,10 @@ fn shade_pixel(
         }
     }
     total
+}
+
+/// Whether a point `to` away from a light lies beyond the light's range: then the light
+/// gives nothing there (docs/lighting-model.md).
+fn beyond(range: Option<f32>, to: DVec3) -> bool {
+    range.is_some_and(|r| to.length_squared() > r as f64 * r as f64)
 }

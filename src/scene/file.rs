@@ -66,6 +66,7 @@ struct LightDef {
     direction: Option<[f32; 3]>,
     cutoff: Option<f32>,
     exponent: Option<f32>,
+    range: Option<f32>,
     ambient: Option<[f32; 3]>,
     diffuse: Option<[f32; 3]>,
     specular: Option<[f32; 3]>,
@@ -275,8 +276,10 @@ impl At<'_> {
         let name = format!("{:?}", l.kind).to_lowercase();
         let allowed: &[&str] = match l.kind {
             LightType::Ambient => &["ambient"],
-            LightType::Point => &["position", "ambient", "diffuse", "specular"],
-            LightType::Spot => &["position", "direction", "cutoff", "exponent", "ambient", "diffuse", "specular"],
+            LightType::Point => &["position", "range", "ambient", "diffuse", "specular"],
+            LightType::Spot => {
+                &["position", "direction", "cutoff", "exponent", "range", "ambient", "diffuse", "specular"]
+            }
             LightType::Directional => &["direction", "ambient", "diffuse", "specular"],
         };
         let given = [
@@ -284,6 +287,7 @@ impl At<'_> {
             ("direction", l.direction.is_some()),
             ("cutoff", l.cutoff.is_some()),
             ("exponent", l.exponent.is_some()),
+            ("range", l.range.is_some()),
             ("diffuse", l.diffuse.is_some()),
             ("specular", l.specular.is_some()),
         ];
@@ -325,11 +329,17 @@ impl At<'_> {
                 }
             }
         };
+        if let Some(r) = l.range {
+            if !(r > 0.0 && r.is_finite()) {
+                return Err(self.err("range", format!("{r} is out of range; allowed: range > 0 (scene units)")));
+            }
+        }
         Ok(Light {
             kind,
             ambient: color("ambient", l.ambient)?,
             diffuse: color("diffuse", l.diffuse)?,
             specular: color("specular", l.specular)?,
+            range: l.range,
         })
     }
 
@@ -453,6 +463,8 @@ mod tests {
     fn out_of_range_values_are_rejected() {
         for (text, field) in [
             ("[[light]]\ntype = \"spot\"\nposition = [0,0,0]\ndirection = [0,-1,0]\ncutoff = 200\n", "cutoff"),
+            ("[[light]]\ntype = \"point\"\nposition = [0,0,0]\nrange = 0\n", "range"),
+            ("[[light]]\ntype = \"point\"\nposition = [0,0,0]\nrange = -2\n", "range"),
             ("[[object]]\nshape = \"cube\"\n[object.material]\ndiffuse = [1.5, 0, 0]\n", "material.diffuse"),
             ("[output]\nwidth = 0\n", "width"),
             ("[camera]\nnear = 1\nfar = 0.5\n", "far"),
@@ -468,6 +480,8 @@ mod tests {
     fn fields_foreign_to_a_light_type_are_rejected() {
         let e = error_of("[[light]]\ntype = \"point\"\nposition = [0,0,0]\ndirection = [0,1,0]\n");
         assert!(e.contains("point light has no `direction`"), "{e}");
+        let e = error_of("[[light]]\ntype = \"directional\"\ndirection = [0,1,0]\nrange = 3\n");
+        assert!(e.contains("directional light has no `range`"), "{e}");
     }
 
     #[test]

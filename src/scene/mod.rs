@@ -53,6 +53,9 @@ pub struct Light {
     pub ambient: Vec3,
     pub diffuse: Vec3,
     pub specular: Vec3,
+    /// Point and spot lights only: beyond this distance the light contributes nothing
+    /// (docs/lighting-model.md). `None`: it reaches everywhere.
+    pub range: Option<f32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -247,7 +250,7 @@ fn light_to_gpu(l: &Light) -> layout::Light {
         kind: sc::LIGHT_AMBIENT,
         cos_cutoff: -1.0,
         exponent: 0.0,
-        pad: 0.0,
+        range: l.range.unwrap_or(0.0),
         position: [0.0; 4],
         direction: [0.0; 4],
         ambient: l.ambient.extend(0.0).to_array(),

@@ -254,7 +254,13 @@ pub fn ambient_scene(width: u32, height: u32) -> Scene {
     Scene {
         width,
         height,
-        lights: vec![Light { kind: LightKind::Ambient, ambient: Vec3::ONE, diffuse: Vec3::ZERO, specular: Vec3::ZERO }],
+        lights: vec![Light {
+            kind: LightKind::Ambient,
+            ambient: Vec3::ONE,
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            range: None,
+        }],
         ..Scene::default()
     }
 }
