@@ -80,7 +80,12 @@ layout(set = SET_SCENE, binding = B_INDICES, std430) readonly buffer IndexBlock 
 layout(set = SET_SCENE, binding = B_TRI_MATERIAL, std430) readonly buffer TriMaterialBlock { uint tri_material[]; };
 layout(set = SET_SCENE, binding = B_MATERIALS, std430) readonly buffer MaterialBlock { Material materials[]; };
 layout(set = SET_SCENE, binding = B_OBJECTS, std430) readonly buffer ObjectBlock { Object objects[]; };
+#ifdef SUBGROUP_LIGHTS
+// The same bytes as a Light array, six vec4 to a light, for reading a light word by word.
+layout(set = SET_SCENE, binding = B_LIGHTS, std430) readonly buffer LightBlock { vec4 light_words[]; };
+#else
 layout(set = SET_SCENE, binding = B_LIGHTS, std430) readonly buffer LightBlock { Light lights[]; };
+#endif
 #ifdef SUBGROUP_LIGHTS
 // The same bytes as below, six vec4 to a light, for reading a light word by word.
 layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { vec4 ubo_light_words[6u * UBO_LIGHTS]; };
@@ -119,6 +124,10 @@ layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out
 // The same world positions and normals, read as texels by the shading pass.
 layout(set = SET_TARGETS, binding = B_WORLD_TEXELS) uniform samplerBuffer world_texels;
 layout(set = SET_TARGETS, binding = B_NORMAL_TEXELS) uniform samplerBuffer normal_texels;
+// Written by the light-culling pass: per tile the number of lights that can reach what it
+// shows (ALL_LIGHTS: use them all), and their indices, TILE_LIGHTS slots a tile.
+layout(set = SET_TARGETS, binding = B_TILE_LIGHT_COUNT, std430) buffer TileLightCountBlock { uint tile_light_count[]; };
+layout(set = SET_TARGETS, binding = B_TILE_LIGHTS, std430) buffer TileLightBlock { uint tile_lights[]; };
 
 // True when the tile path's buffers hold everything setup queued. When they do not, the
 // host grows them and renders the frame again; until then, the tile path does nothing.
@@ -133,11 +142,15 @@ void record_hit(uint p, float depth, uint triangle) {
     if ((view.flags & VIEW_COUNT_COVERAGE) != 0u) {
         atomicAdd(coverage[p], 1u);
     }
-    uint64_t key = (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(triangle);
-    // A plain read first: when something nearer is already there (the common case under
-    // overdraw) the atomic, a compare-and-swap loop per lane on a CPU, is skipped. A stale
-    // read only lets a useless atomic through; the minimum is the same either way.
-    if (depth <= 1.0 && key < visibility[p]) {
+    uint depth_bits = floatBitsToUint(depth);
+    uint64_t key = (uint64_t(depth_bits) << 32) | uint64_t(triangle);
+    // A plain read first: when something strictly nearer is already there (the common
+    // case under overdraw) the atomic, a compare-and-swap loop per lane on a CPU, is
+    // skipped. Only the depth word decides, and only when strictly nearer: whatever value
+    // a racing (even torn) read returns, its depth word was written by some hit, and the
+    // minimum can only be nearer still, so a skipped hit could never have won. Equal
+    // depths go to the atomic, which applies the id tie-break.
+    if (depth <= 1.0 && uint(visibility[p] >> 32) >= depth_bits) {
         atomicMin(visibility[p], key);
     }
 }

@@ -72,16 +72,38 @@ Light block_light(uint l) {
     L.specular = subgroupShuffle(mine, 5u);
     return L;
 }
+
+// Light l of the storage buffer, the same way.
+Light storage_light(uint l) {
+    vec4 mine = light_words[6u * l + min(gl_SubgroupInvocationID, 5u)];
+    vec4 head = subgroupShuffle(mine, 0u);
+    Light L;
+    L.kind = floatBitsToUint(head.x);
+    L.cos_cutoff = head.y;
+    L.exponent = head.z;
+    L.range = head.w;
+    L.position = subgroupShuffle(mine, 1u);
+    L.direction = subgroupShuffle(mine, 2u);
+    L.ambient = subgroupShuffle(mine, 3u);
+    L.diffuse = subgroupShuffle(mine, 4u);
+    L.specular = subgroupShuffle(mine, 5u);
+    return L;
+}
 #else
 Light block_light(uint l) {
     return ubo_lights[l];
+}
+
+Light storage_light(uint l) {
+    return lights[l];
 }
 #endif
 
 // The reflected intensity R at point p with normal n (need not be unit length), summed
 // over every light of the scene. Lighting is two-sided: a normal facing away from the eye
-// is flipped first.
-vec3 shade_point(Material m, vec3 p, vec3 n) {
+// is flipped first. `tile` is the screen tile whose light list (from the culling pass)
+// holds every light that can reach p, or ALL_LIGHTS to consider them all.
+vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
     vec3 v = normalize(view.eye.xyz - p);
     n = normalize(n);
     if (dot(n, v) < 0.0) {
@@ -92,13 +114,26 @@ vec3 shade_point(Material m, vec3 p, vec3 n) {
     // storage buffer. Each loop's condition holds its case, so the loop not taken stops
     // after one pass (llvmpipe predicates control flow and leaves a loop only at its back
     // edge, once no lane is active: that pass still runs, with every lane masked off).
+    // With more lights than the block holds, the tile's list when there is one: lights
+    // left out of it give nothing at p (they are beyond their range), so the sum is the same.
     bool in_block = scene.light_count <= UBO_LIGHTS;
+    uint listed = ALL_LIGHTS;
+#ifdef STAGE_COMPUTE
+    uint counted = tile_light_count[tile == ALL_LIGHTS ? 0u : tile];
+    listed = in_block || tile == ALL_LIGHTS ? ALL_LIGHTS : counted;
+#endif
+    bool every = !in_block && listed == ALL_LIGHTS;
     for (uint l = 0u; in_block && l < scene.light_count; l++) {
         color += phong_light(block_light(l), m, p, n, v);
     }
-    for (uint l = 0u; !in_block && l < scene.light_count; l++) {
-        color += phong_light(lights[l], m, p, n, v);
+    for (uint l = 0u; every && l < scene.light_count; l++) {
+        color += phong_light(storage_light(l), m, p, n, v);
     }
+#ifdef STAGE_COMPUTE
+    for (uint i = 0u; !every && !in_block && i < listed; i++) {
+        color += phong_light(storage_light(tile_lights[tile * TILE_LIGHTS + i]), m, p, n, v);
+    }
+#endif
     return color;
 }
 

@@ -19,7 +19,7 @@ void main() {
     if (!gl_FrontFacing && (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u) {
         discard;
     }
-    vec3 c = shade_point(materials[tri_material[triangle]], world, normal);
+    vec3 c = shade_point(materials[tri_material[triangle]], world, normal, ALL_LIGHTS);
     out_color = uvec4(quantize(c), 255u);
     out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, 0u, 0u);
 }

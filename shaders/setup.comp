@@ -272,7 +272,8 @@ void main() {
     if (first_job > 0xFFFFFFFFu - job_total) {
         atomicOr(wrapped, 1u);   // the host refuses a wrapped count
     }
-    if (slot >= uint(prims.length()) || first_job + job_total > uint(jobs.length())) {
+    uint job_room = uint(jobs.length());
+    if (slot >= uint(prims.length()) || job_total > job_room || first_job > job_room - job_total) {
         return;   // too little room this frame: the host grows the buffers and renders it again
     }
     for (uint k = 0u; k < MAX_POLY_VERTS; k++) {

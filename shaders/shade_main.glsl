@@ -45,7 +45,8 @@ void main() {
         bary = sum != 0.0 ? bary / sum : vec3(1.0 / 3.0);
 
         vec3 n = bary.x * na + bary.y * nb + bary.z * nc;
-        vec3 lit = shade_point(materials[tri_material[t]], p, n);
+        uvec2 tile_xy = pixel / TILE_SIZE;
+        vec3 lit = shade_point(materials[tri_material[t]], p, n, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
     }
     if (on_image) {

@@ -57,6 +57,8 @@ pub static TARGETS: SetDesc = SetDesc {
         b(sc::B_NORMAL, Ty::STORAGE_BUFFER, "world normals"),
         b(sc::B_WORLD_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world positions as texels"),
         b(sc::B_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world normals as texels"),
+        b(sc::B_TILE_LIGHT_COUNT, Ty::STORAGE_BUFFER, "tile light counts"),
+        b(sc::B_TILE_LIGHTS, Ty::STORAGE_BUFFER, "tile light lists"),
     ],
 };
 

@@ -21,6 +21,8 @@ use crate::vulkan::{write_set, Buffer, BufferView, Commands, Context, Descriptor
 /// A scene uploaded to one renderer's device.
 pub struct VulkanScene {
     pub constants: SceneConstants,
+    // Before the buffers: fields drop in order, and a view must not outlive its buffer.
+    index_texels: BufferView,
     scene_constants: Buffer,
     vertices: Buffer,
     normals: Buffer,
@@ -30,7 +32,6 @@ pub struct VulkanScene {
     objects: Buffer,
     lights: Buffer,
     light_block: Buffer,
-    index_texels: BufferView,
     _pool: DescriptorPool,
     /// The scene set (set 0), written once.
     pub set: vk::DescriptorSet,
@@ -55,7 +56,15 @@ fn upload<T: Pod>(
 impl VulkanScene {
     /// Flattens `scene`, uploads its arrays with one submission of `commands` (waiting for
     /// it), and writes the scene set, allocated with `layout`.
-    pub fn upload(ctx: &Arc<Context>, commands: &mut Commands, layout: &SetLayout, scene: &Scene) -> Result<Self> {
+    /// `reads_texels`: the renderer's shaders read the indices as texels (the compute path),
+    /// so they must all be addressable; otherwise the view only has to be valid.
+    pub fn upload(
+        ctx: &Arc<Context>,
+        commands: &mut Commands,
+        layout: &SetLayout,
+        scene: &Scene,
+        reads_texels: bool,
+    ) -> Result<Self> {
         let flat = scene.flatten();
         let constants = SceneConstants::new(scene, &flat);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -76,7 +85,11 @@ impl VulkanScene {
             flat.vertices.iter().map(|v| [v.normal[0], v.normal[1], v.normal[2], 0.0]).collect();
         let indices =
             upload(ctx, &rec, s, "indices", &flat.indices, storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER)?;
-        let index_texels = indices.texel_view(vk::Format::R32_UINT, 4, "indices as texels")?;
+        let index_texels = if reads_texels {
+            indices.texel_view(vk::Format::R32_UINT, 4, "indices as texels")?
+        } else {
+            indices.texel_view_prefix(vk::Format::R32_UINT, 4, "indices as texels")?
+        };
         let uploaded = VulkanScene {
             constants,
             scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,

@@ -100,6 +100,17 @@ pub const B_NORMAL: u32 = 8;
 /// World positions and normals again, as texel buffers (`rgba32f`), for the shading pass.
 pub const B_WORLD_TEXELS: u32 = 9;
 pub const B_NORMAL_TEXELS: u32 = 10;
+/// Per screen tile, how many lights reach what it shows (or `ALL_LIGHTS`), and which.
+pub const B_TILE_LIGHT_COUNT: u32 = 11;
+pub const B_TILE_LIGHTS: u32 = 12;
+
+/// Lights a tile's list holds; a tile reached by more shades with every light.
+pub const TILE_LIGHTS: u32 = 128;
+/// Most lights the culling pass looks at (its loop stays far below llvmpipe's 65 535
+/// iterations); with more, every tile considers every light.
+pub const CULL_MAX_LIGHTS: u32 = 16384;
+/// A tile light count meaning "no list: every light".
+pub const ALL_LIGHTS: u32 = 0xFFFF_FFFF;
 
 /// Every constant above, by the name the shaders see.
 pub const ALL: &[(&str, u32)] = &[
@@ -137,6 +148,11 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_WORLD_TEXELS", B_WORLD_TEXELS),
     ("B_NORMAL_TEXELS", B_NORMAL_TEXELS),
     ("B_NORMALS", B_NORMALS),
+    ("B_TILE_LIGHT_COUNT", B_TILE_LIGHT_COUNT),
+    ("B_TILE_LIGHTS", B_TILE_LIGHTS),
+    ("TILE_LIGHTS", TILE_LIGHTS),
+    ("ALL_LIGHTS", ALL_LIGHTS),
+    ("CULL_MAX_LIGHTS", CULL_MAX_LIGHTS),
     ("UBO_LIGHTS", UBO_LIGHTS),
     ("B_VIEW_CONSTANTS", B_VIEW_CONSTANTS),
     ("B_CLIP", B_CLIP),

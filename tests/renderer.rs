@@ -250,3 +250,61 @@ fn bad_views_are_clear_errors() {
         assert!(err.to_string().contains(expect), "{err}");
     }
 }
+
+/// A scene with no objects renders its background on every GPU backend, validation on.
+#[test]
+fn an_empty_scene_renders_its_background() {
+    let _serial = one_at_a_time();
+    let mut scene = ambient_scene(40, 30);
+    scene.background = Vec3::new(0.2, 0.4, 0.6);
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated(backend);
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        let frame = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        assert!(frame.rgb.chunks(3).all(|p| p == [51, 102, 153]), "{backend}");
+        assert!(frame.triangle.iter().all(|&t| t == tilelight::shader_constants::NO_TRIANGLE));
+        assert_no_messages(&renderer);
+    }
+}
+
+/// More lights than the uniform block holds, each with a range: the compute path culls
+/// them per tile, and must light every pixel as the cpu backend does, light by light.
+#[test]
+fn culled_ranged_lights_match_the_cpu_backend() {
+    let _serial = one_at_a_time();
+    let mut scene = small_scene();
+    scene.width = 96;
+    scene.height = 72;
+    let mut seed = 7u32;
+    let mut rand = || {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f32 / (1u32 << 24) as f32
+    };
+    for i in 0..300 {
+        let position = Vec3::new(6.0 * rand() - 3.0, 0.2 + 1.5 * rand(), 6.0 * rand() - 3.0);
+        let intensity = Vec3::new(rand(), rand(), rand()) * 0.3;
+        let kind = if i % 2 == 0 {
+            tilelight::scene::LightKind::Point { position }
+        } else {
+            tilelight::scene::LightKind::Spot { position, direction: Vec3::NEG_Y, cutoff_deg: 60.0, exponent: 2.0 }
+        };
+        scene.lights.push(tilelight::scene::Light {
+            kind,
+            ambient: Vec3::ZERO,
+            diffuse: intensity,
+            specular: intensity,
+            range: Some(0.3 + 1.2 * rand()),
+        });
+    }
+    assert!(scene.lights.len() > tilelight::shader_constants::UBO_LIGHTS as usize);
+    let mut renderer = validated(Backend::Compute);
+    let gpu_scene = renderer.upload(&scene).unwrap();
+    let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+    assert!(got.timings.iter().any(|(pass, _)| *pass == "cull"), "the culling pass ran: {:?}", got.timings);
+    let want = tilelight::cpu::render(&scene);
+    assert_eq!(got.triangle, want.triangle);
+    let over: Vec<usize> = (0..got.rgb.len()).filter(|&i| got.rgb[i].abs_diff(want.rgb[i]) > 1).collect();
+    // A pixel within rounding of a range's boundary may keep or lose that one light.
+    assert!(over.len() * 1000 < got.rgb.len(), "{} channels differ by more than 1/255", over.len());
+    assert_no_messages(&renderer);
+}

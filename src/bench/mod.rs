@@ -311,7 +311,7 @@ pub fn scene_files(paths: &[PathBuf]) -> impl ExactSizeIterator<Item = Result<Be
 
 /// The passes every result lists, in the order the backends run them.
 fn pass_columns(results: &[BenchResult]) -> Vec<String> {
-    const ORDER: [&str; 7] = ["transform", "setup", "tiles", "raster", "shade", "draw", "readback"];
+    const ORDER: [&str; 8] = ["transform", "setup", "tiles", "cull", "raster", "shade", "draw", "readback"];
     let mut names: Vec<String> = results.iter().flat_map(|r| r.passes_ms.keys().cloned()).collect();
     names.sort_by_key(|n| (ORDER.iter().position(|o| o == n).unwrap_or(ORDER.len()), n.clone()));
     names.dedup();

@@ -46,6 +46,7 @@ pub struct ComputeRenderer {
     setup: ComputePipeline,
     queue: ComputePipeline,
     tiles: ComputePipeline,
+    cull: ComputePipeline,
     shade: ComputePipeline,
     commands: Commands,
     timestamps: Timestamps,
@@ -74,9 +75,10 @@ impl ComputeRenderer {
             setup: passes::setup::pipeline(ctx, &layout)?,
             queue: passes::queue::pipeline(ctx, &layout)?,
             tiles: passes::tiles::pipeline(ctx, &layout)?,
+            cull: passes::cull::pipeline(ctx, &layout)?,
             shade: passes::shade::pipeline(ctx, &layout)?,
             commands: Commands::new(ctx, "compute commands")?,
-            timestamps: Timestamps::new(ctx, 8)?,
+            timestamps: Timestamps::new(ctx, 10)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
             targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
             _target_pool: target_pool,
@@ -89,7 +91,7 @@ impl ComputeRenderer {
 
     /// Uploads a scene for this renderer.
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
-        VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene)
+        VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
@@ -150,6 +152,11 @@ impl ComputeRenderer {
         passes::tiles::record(&rec, &self.tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "tiles");
+        if scene.constants.light_count > crate::shader_constants::UBO_LIGHTS {
+            passes::cull::record(&rec, &self.cull, view.tile_total);
+            pass_barrier();
+            ts.mark(&rec, "cull");
+        }
         passes::shade::record(&rec, &self.shade, view.extent);
         ts.mark(&rec, "shade");
         self.targets.record_readback(&rec, self.count_coverage)?;

@@ -36,6 +36,8 @@ struct ExtentTargets {
     extent: [u32; 2],
     visibility: Buffer,
     coverage: Buffer,
+    tile_light_count: Buffer,
+    tile_lights: Buffer,
     color: Image,
     readback: Readback,
     /// The color image is still `UNDEFINED`: the next frame moves it to `GENERAL`.
@@ -46,11 +48,12 @@ struct ExtentTargets {
 /// vertex each), the last two also as texel buffers for the shading pass.
 struct Transformed {
     vertices: u32,
+    // The views first: fields drop in order, and a view must not outlive its buffer.
+    world_texels: BufferView,
+    normal_texels: BufferView,
     clip: Buffer,
     world: Buffer,
     normal: Buffer,
-    world_texels: BufferView,
-    normal_texels: BufferView,
 }
 
 /// What a frame queued for the tile path, read back after it completed.
@@ -105,12 +108,21 @@ impl Targets {
             self.extent = None; // free the old ones first
             self.set_current = false;
             let pixels = extent[0] as u64 * extent[1] as u64;
+            let tiles = extent[0].div_ceil(sc::TILE_SIZE) as u64 * extent[1].div_ceil(sc::TILE_SIZE) as u64;
             let vk_extent = vk::Extent2D { width: extent[0], height: extent[1] };
             let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
             self.extent = Some(ExtentTargets {
                 extent,
                 visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 coverage: Buffer::new(ctx, "coverage counts", pixels * 4, STORAGE | TRANSFER, Memory::GpuOnly)?,
+                tile_light_count: Buffer::new(ctx, "tile light counts", tiles * 4, STORAGE, Memory::GpuOnly)?,
+                tile_lights: Buffer::new(
+                    ctx,
+                    "tile light lists",
+                    tiles * sc::TILE_LIGHTS as u64 * 4,
+                    STORAGE,
+                    Memory::GpuOnly,
+                )?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
                 readback: Readback::packed(ctx, extent[0], extent[1])?,
                 fresh: true,
@@ -119,7 +131,7 @@ impl Targets {
         if self.xformed.as_ref().is_none_or(|t| t.vertices < vertices) {
             self.xformed = None;
             self.set_current = false;
-            let size = vertices as u64 * 16;
+            let size = vertices.max(1) as u64 * 16; // at least one texel for the views
             let texels = STORAGE | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
             let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
             let world = Buffer::new(ctx, "world positions", size, texels, Memory::GpuOnly)?;
@@ -198,6 +210,8 @@ impl Targets {
                 (sc::B_NORMAL, buffer(&x.normal)),
                 (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
                 (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
+                (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
+                (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
                 (sc::B_PRIMS, buffer(&self.prims)),
                 (sc::B_JOBS, buffer(&self.jobs)),
                 (sc::B_QUEUE, buffer(&self.queue)),

@@ -106,7 +106,7 @@ impl PipelineRenderer {
 
     /// Uploads a scene for this renderer.
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
-        VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene)
+        VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, false)
     }
 
     pub fn render(&mut self, scene: &VulkanScene, view: &View, frame: &mut Frame) -> Result<()> {

@@ -143,8 +143,21 @@ impl Buffer {
     /// A view of the whole buffer as `texels` texels of `format` (`bytes_per_texel` each),
     /// for a `UNIFORM_TEXEL_BUFFER` descriptor. The buffer needs that usage.
     pub fn texel_view(&self, format: vk::Format, bytes_per_texel: u64, name: &str) -> Result<BufferView> {
-        let texels = (self.size / bytes_per_texel).max(1);
+        self.texel_view_of(format, bytes_per_texel, name, false)
+    }
+
+    /// Like [`Buffer::texel_view`], but a buffer beyond the device's texel limit gets a
+    /// view of its first texels only: for a binding a pipeline declares and never reads.
+    pub fn texel_view_prefix(&self, format: vk::Format, bytes_per_texel: u64, name: &str) -> Result<BufferView> {
+        self.texel_view_of(format, bytes_per_texel, name, true)
+    }
+
+    fn texel_view_of(&self, format: vk::Format, bytes_per_texel: u64, name: &str, prefix: bool) -> Result<BufferView> {
         let limit = self.ctx.info().max_texel_buffer_elements as u64;
+        let texels = if prefix { (self.size / bytes_per_texel).min(limit) } else { self.size / bytes_per_texel };
+        if texels == 0 {
+            return Err(Error::Internal(format!("`{}` is smaller than one texel", self.name)));
+        }
         if texels > limit {
             return Err(Error::TooLarge(format!(
                 "`{}` needs {texels} texels, more than this device addresses through one texel buffer ({limit}); \

@@ -2,6 +2,7 @@
 //! writes, builds its pipeline (checking the shader's workgroup size against the host's),
 //! and records its dispatch, counted in threads (or read from the queue, for the tile path).
 
+pub mod cull;
 pub mod queue;
 pub mod setup;
 pub mod shade;

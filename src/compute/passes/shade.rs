@@ -13,7 +13,9 @@ use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<ComputePipeline> {
     let info = ctx.info();
     let size = info.subgroup_size;
-    let subgroups = info.subgroup_shuffle && size >= 6 && (SHADE_WG_X * SHADE_WG_Y) % size == 0;
+    // Full subgroups are guaranteed only when the workgroup's x size is a multiple of the
+    // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one.
+    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG_X % size == 0;
     let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
     ComputePipeline::new(ctx, "shade", spirv, layout, [SHADE_WG_X, SHADE_WG_Y, 1])
 }
