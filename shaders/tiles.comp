@@ -34,7 +34,7 @@ void main() {
     ivec2 tile = ivec2(rect.x + int(first % width), rect.y + int(first / width));
 
     // The edge functions e = A px + B py + C of the polygon's edges (a -> b: A = -dy,
-    // B = dx, C = dy a.x - dx a.y), exact in 64 bits within the guard band (|C| < 2^59),
+    // B = dx, C = dy a.x - dx a.y), exact in 64 bits within the guard band (|C| < 2^59, far inside int64),
     // set up once per workgroup: inside the tile loop nothing is loaded from memory.
     uint n = prim.count;
     int A[MAX_POLY_VERTS];
