@@ -53,12 +53,11 @@ vec3 phong_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
 }
 
 #ifdef SUBGROUP_LIGHTS
-// Light l of the light block. Invocation i of the subgroup reads word min(i, 5) of it (one
-// gather for the subgroup) and shuffles hand each word to every invocation: on llvmpipe
-// six vpermd instead of a gather per field. Every invocation of the subgroup must be
-// active, and the subgroup at least six wide.
-Light block_light(uint l) {
-    vec4 mine = ubo_light_words[6u * l + min(gl_SubgroupInvocationID, 5u)];
+// A light handed round the subgroup: invocation i holds word min(i, 5) of it (one gather
+// for the subgroup) and shuffles give each word to every invocation: on llvmpipe six
+// vpermd instead of a gather per field. Every invocation of the subgroup must be active,
+// and the subgroup at least six wide.
+Light shuffled_light(vec4 mine) {
     vec4 head = subgroupShuffle(mine, 0u);
     Light L;
     L.kind = floatBitsToUint(head.x);
@@ -73,21 +72,14 @@ Light block_light(uint l) {
     return L;
 }
 
-// Light l of the storage buffer, the same way.
+// Light l of the light block.
+Light block_light(uint l) {
+    return shuffled_light(ubo_light_words[6u * l + min(gl_SubgroupInvocationID, 5u)]);
+}
+
+// Light l of the storage buffer.
 Light storage_light(uint l) {
-    vec4 mine = light_words[6u * l + min(gl_SubgroupInvocationID, 5u)];
-    vec4 head = subgroupShuffle(mine, 0u);
-    Light L;
-    L.kind = floatBitsToUint(head.x);
-    L.cos_cutoff = head.y;
-    L.exponent = head.z;
-    L.range = head.w;
-    L.position = subgroupShuffle(mine, 1u);
-    L.direction = subgroupShuffle(mine, 2u);
-    L.ambient = subgroupShuffle(mine, 3u);
-    L.diffuse = subgroupShuffle(mine, 4u);
-    L.specular = subgroupShuffle(mine, 5u);
-    return L;
+    return shuffled_light(light_words[6u * l + min(gl_SubgroupInvocationID, 5u)]);
 }
 #else
 Light block_light(uint l) {

@@ -53,6 +53,9 @@ pub enum Error {
     #[error("invalid view: {0}")]
     InvalidView(String),
 
+    #[error("invalid option: {0}")]
+    InvalidOption(String),
+
     #[error("buffer `{0}` is not host-visible, so the host cannot read or write it")]
     NotMapped(String),
 

@@ -156,7 +156,7 @@ where
     I: ExactSizeIterator<Item = Result<BenchScene>>,
 {
     if options.frames == 0 {
-        return Err(Error::InvalidView("--frames must be at least 1".into()));
+        return Err(Error::InvalidOption("frames must be at least 1".into()));
     }
     let (device, driver) = renderers
         .iter()

@@ -123,15 +123,25 @@ impl Recorder<'_> {
     /// A memory barrier from the accesses of `src` to those of `dst`.
     pub fn barrier(&self, src: Access, dst: Access) {
         let memory = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
+        self.pipeline_barrier(src, dst, &memory, &[]);
+    }
+
+    fn pipeline_barrier(
+        &self,
+        src: Access,
+        dst: Access,
+        memory: &[vk::MemoryBarrier],
+        images: &[vk::ImageMemoryBarrier],
+    ) {
         unsafe {
             self.ctx.device.cmd_pipeline_barrier(
                 self.cmd,
                 src.0,
                 dst.0,
                 vk::DependencyFlags::empty(),
-                &memory,
+                memory,
                 &[],
-                &[],
+                images,
             )
         };
     }
@@ -147,17 +157,7 @@ impl Recorder<'_> {
             .subresource_range(image.range())
             .src_access_mask(src.1)
             .dst_access_mask(dst.1);
-        unsafe {
-            self.ctx.device.cmd_pipeline_barrier(
-                self.cmd,
-                src.0,
-                dst.0,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[barrier],
-            )
-        };
+        self.pipeline_barrier(src, dst, &[], &[barrier]);
     }
 
     /// Sets every 32-bit word of `buffer` to `value`.
