@@ -11,6 +11,9 @@ struct SceneConstants {
     uint triangle_count;
     uint light_count;
     uint pad;
+    uvec4 light_first;   // the lights are grouped by kind: ambient from 0, directional
+                         // from x, point from y, spot from z to w
+    vec4 ambient;        // rgb: the ambient lights' summed intensity
 };
 
 // Constants of one view (camera and image size), written every frame.

@@ -3,8 +3,8 @@
 // one invocation per 16×16 screen tile lists the lights that can reach what the tile
 // shows. The visible points lie in the tile's frustum between the nearest and farthest
 // depth the raster kept there; a point or spot light with a range is listed only if its
-// sphere meets the world-space box around that slice. Lights without a range are always
-// listed. A tile that shows nothing lists none; one reached by more than TILE_LIGHTS
+// sphere meets the world-space box around that slice. Point and spot lights without a
+// range are always listed; directional lights are never (shading takes them all). A tile that shows nothing lists none; one reached by more than TILE_LIGHTS
 // lights keeps ALL_LIGHTS, and shading then considers every light.
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -53,20 +53,24 @@ void main() {
     box_lo -= margin;
     box_hi += margin;
 
+    // Only point and spot lights can have a range (directional lights are always shaded):
+    // the list holds the point lights that reach the tile, then the spot lights (the
+    // lights are grouped by kind), and the count word both counts.
     uint n = 0u;
+    uint points = 0u;
     bool overflow = false;
-    for (uint l = 0u; !empty && !too_many && l < scene.light_count; l++) {
+    for (uint l = scene.light_first.y; !empty && !too_many && l < scene.light_first.w; l++) {
         Light L = lights[l];
-        bool ranged = (L.kind == LIGHT_POINT || L.kind == LIGHT_SPOT) && L.range > 0.0;
         vec3 d = max(max(box_lo - L.position.xyz, L.position.xyz - box_hi), vec3(0.0));
-        bool reaches = !ranged || dot(d, d) <= L.range * L.range;
+        bool reaches = L.range <= 0.0 || dot(d, d) <= L.range * L.range;
         if (reaches && n < TILE_LIGHTS && real) {
             tile_lights[tile * TILE_LIGHTS + n] = l;
         }
         overflow = overflow || (reaches && n >= TILE_LIGHTS);
         n += reaches ? 1u : 0u;
+        points += reaches && l < scene.light_first.z ? 1u : 0u;
     }
     if (real) {
-        tile_light_count[tile] = too_many || overflow ? ALL_LIGHTS : (empty ? 0u : n);
+        tile_light_count[tile] = too_many || overflow ? ALL_LIGHTS : (empty ? 0u : points | ((n - points) << 16));
     }
 }

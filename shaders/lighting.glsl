@@ -21,28 +21,11 @@ float specular_factor(float r_dot_v, float alpha) {
     return c > 0.0 ? pow(c, alpha) : 0.0;
 }
 
-// R_a + R_d + R_s of light L at point p with unit normal n, unit view vector v.
-vec3 phong_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
-    vec3 i = vec3(0.0);      // unit vector from p toward the light
-    float scale = 1.0;       // falloff and spot factor: scale all three components
-    if (L.kind == LIGHT_DIRECTIONAL) {
-        i = -L.direction.xyz;
-    } else if (L.kind == LIGHT_POINT || L.kind == LIGHT_SPOT) {
-        vec3 to_light = L.position.xyz - p;
-        float dist2 = dot(to_light, to_light);
-        i = to_light * inversesqrt(dist2);
-        // Beyond its range (docs/lighting-model.md) a light gives nothing.
-        scale = L.range > 0.0 && dist2 > L.range * L.range ? 0.0 : 1.0 / dist2;
-        if (L.kind == LIGHT_SPOT) {
-            float cos_theta = dot(L.direction.xyz, -i);
-            scale = cos_theta < L.cos_cutoff ? 0.0 : scale * spot_factor(cos_theta, L.exponent);
-        }
-    }
-
+// R_a + R_d + R_s of light L at a point with unit normal n and unit view vector v, given
+// the unit vector i from the point toward the light and the factor (falloff and spot
+// profile) that scales all three components.
+vec3 phong_terms(Light L, Material m, vec3 n, vec3 v, vec3 i, float scale) {
     vec3 result = m.ambient.rgb * L.ambient.rgb * scale;
-    if (L.kind == LIGHT_AMBIENT) {
-        return result;
-    }
     float i_dot_n = dot(i, n);
     result += m.diffuse.rgb * L.diffuse.rgb * (scale * max(i_dot_n, 0.0));
     if (i_dot_n > 0.0) {
@@ -50,6 +33,34 @@ vec3 phong_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
         result += m.specular.rgb * L.specular.rgb * (scale * specular_factor(dot(r, v), m.specular.w));
     }
     return result;
+}
+
+// One function per kind of light, so that each kind's loop holds only its own code.
+// (Ambient lights are summed on the host: their whole part is k_a times the sum.)
+vec3 directional_light(Light L, Material m, vec3 n, vec3 v) {
+    return phong_terms(L, m, n, v, -L.direction.xyz, 1.0);
+}
+
+// A point light's direction toward p and its falloff, 0 beyond its range (docs/lighting-model.md).
+float point_falloff(Light L, vec3 p, out vec3 i) {
+    vec3 to_light = L.position.xyz - p;
+    float dist2 = dot(to_light, to_light);
+    i = to_light * inversesqrt(dist2);
+    return L.range > 0.0 && dist2 > L.range * L.range ? 0.0 : 1.0 / dist2;
+}
+
+vec3 point_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
+    vec3 i;
+    float scale = point_falloff(L, p, i);
+    return phong_terms(L, m, n, v, i, scale);
+}
+
+vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
+    vec3 i;
+    float scale = point_falloff(L, p, i);
+    float cos_theta = dot(L.direction.xyz, -i);
+    scale = cos_theta < L.cos_cutoff ? 0.0 : scale * spot_factor(cos_theta, L.exponent);
+    return phong_terms(L, m, n, v, i, scale);
 }
 
 #ifdef SUBGROUP_LIGHTS
@@ -91,41 +102,74 @@ Light storage_light(uint l) {
 }
 #endif
 
+// What the shading code was specialized for (src/compute/passes/shade.rs): the kinds of
+// light the scene has (KIND_* bits), and where its lights are read from (SOURCE_*). The
+// defaults suit any scene. A kind left out drops its loop from the shader altogether.
+layout(constant_id = SPEC_LIGHT_KINDS) const uint SHADE_LIGHT_KINDS = KINDS_ALL;
+layout(constant_id = SPEC_LIGHT_SOURCE) const uint SHADE_LIGHT_SOURCE = SOURCE_RUNTIME;
+
+// Light l of the scene, from the uniform block or from the storage buffer.
+Light scene_light(uint l, bool block) {
+    if (block) {
+        return block_light(l);
+    }
+    return storage_light(l);
+}
+
 // The reflected intensity R at point p with normal n (need not be unit length), summed
 // over every light of the scene. Lighting is two-sided: a normal facing away from the eye
 // is flipped first. `tile` is the screen tile whose light list (from the culling pass)
-// holds every light that can reach p, or ALL_LIGHTS to consider them all.
+// holds every point and spot light that can reach p, or ALL_LIGHTS to consider them all.
 vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
     vec3 v = normalize(view.eye.xyz - p);
     n = normalize(n);
     if (dot(n, v) < 0.0) {
         n = -n;
     }
-    vec3 color = vec3(0.0);
-    // The same sum, from the uniform block when every light fits in it, else from the
-    // storage buffer. Each loop's condition holds its case, so the loop not taken stops
-    // after one pass (llvmpipe predicates control flow and leaves a loop only at its back
-    // edge, once no lane is active: that pass still runs, with every lane masked off).
-    // With more lights than the block holds, the tile's list when there is one: lights
-    // left out of it give nothing at p (they are beyond their range), so the sum is the same.
-    bool in_block = scene.light_count <= UBO_LIGHTS;
-    uint listed = ALL_LIGHTS;
+    vec3 color = m.ambient.rgb * scene.ambient.rgb;
+    // Every light fits in the uniform block, or they are read from the storage buffer.
+    bool block = SHADE_LIGHT_SOURCE == SOURCE_BLOCK ||
+                 (SHADE_LIGHT_SOURCE == SOURCE_RUNTIME && scene.light_count <= UBO_LIGHTS);
+    uvec4 first = scene.light_first;
+    if ((SHADE_LIGHT_KINDS & KIND_DIRECTIONAL) != 0u) {
+        for (uint l = first.x; l < first.y; l++) {
+            color += directional_light(scene_light(l, block), m, n, v);
+        }
+    }
+    // Point and spot lights: all of them, or the tile's list when culling made one
+    // (lights left out of it are beyond their range at p, so the sum is the same).
+    uvec2 points = first.yz;
+    uvec2 spots = first.zw;
+    bool listed = false;
+    uint base = 0u;
 #ifdef STAGE_COMPUTE
-    uint counted = tile_light_count[tile == ALL_LIGHTS ? 0u : tile];
-    listed = in_block || tile == ALL_LIGHTS ? ALL_LIGHTS : counted;
+    if (!block && tile != ALL_LIGHTS) {
+        uint counted = tile_light_count[tile];
+        listed = counted != ALL_LIGHTS;
+        uint point_count = counted & 0xFFFFu;
+        points = listed ? uvec2(0u, point_count) : points;
+        spots = listed ? uvec2(point_count, point_count + (counted >> 16)) : spots;
+        base = tile * TILE_LIGHTS;
+    }
 #endif
-    bool every = !in_block && listed == ALL_LIGHTS;
-    for (uint l = 0u; in_block && l < scene.light_count; l++) {
-        color += phong_light(block_light(l), m, p, n, v);
-    }
-    for (uint l = 0u; every && l < scene.light_count; l++) {
-        color += phong_light(storage_light(l), m, p, n, v);
-    }
+    if ((SHADE_LIGHT_KINDS & KIND_POINT) != 0u) {
+        for (uint i = points.x; i < points.y; i++) {
+            uint l = i;
 #ifdef STAGE_COMPUTE
-    for (uint i = 0u; !every && !in_block && i < listed; i++) {
-        color += phong_light(storage_light(tile_lights[tile * TILE_LIGHTS + i]), m, p, n, v);
-    }
+            l = listed ? tile_lights[base + i] : i;
 #endif
+            color += point_light(scene_light(l, block), m, p, n, v);
+        }
+    }
+    if ((SHADE_LIGHT_KINDS & KIND_SPOT) != 0u) {
+        for (uint i = spots.x; i < spots.y; i++) {
+            uint l = i;
+#ifdef STAGE_COMPUTE
+            l = listed ? tile_lights[base + i] : i;
+#endif
+            color += spot_light(scene_light(l, block), m, p, n, v);
+        }
+    }
     return color;
 }
 

@@ -18,6 +18,12 @@ pub struct SceneConstants {
     pub triangle_count: u32,
     pub light_count: u32,
     pub pad: u32,
+    /// Where each kind's lights begin in the (kind-grouped) light array: directional,
+    /// point, spot, and the end of the spot lights. Ambient lights come first.
+    pub light_first: [u32; 4],
+    /// The sum of the ambient lights' intensities (rgb): their whole contribution is
+    /// `k_a` times it.
+    pub ambient: [f32; 4],
 }
 
 impl SceneConstants {
@@ -28,8 +34,26 @@ impl SceneConstants {
             triangle_count: flat.triangle_count() as u32,
             light_count: flat.lights.len() as u32,
             pad: 0,
+            light_first: light_first(&flat.lights),
+            ambient: ambient_sum(&flat.lights),
         }
     }
+}
+
+/// `SceneConstants::light_first` of kind-grouped lights.
+fn light_first(lights: &[Light]) -> [u32; 4] {
+    let first = |order: u32| lights.iter().take_while(|l| crate::scene::light_order(l.kind) < order).count() as u32;
+    [first(1), first(2), first(3), lights.len() as u32]
+}
+
+fn ambient_sum(lights: &[Light]) -> [f32; 4] {
+    let mut sum = [0.0f32; 4];
+    for l in lights.iter().filter(|l| l.kind == sc::LIGHT_AMBIENT) {
+        for k in 0..3 {
+            sum[k] += l.ambient[k];
+        }
+    }
+    sum
 }
 
 /// Constants of one view: the camera and the image size (`ViewConstants` in GLSL, std140).
@@ -135,7 +159,7 @@ pub struct Prim {
     pub pad: [u32; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<SceneConstants>() == 32);
+const _: () = assert!(std::mem::size_of::<SceneConstants>() == 64);
 const _: () = assert!(std::mem::size_of::<ViewConstants>() == 192);
 const _: () = assert!(std::mem::size_of::<Vertex>() == 32);
 const _: () = assert!(std::mem::size_of::<Object>() == 144);

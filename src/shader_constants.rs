@@ -43,6 +43,24 @@ pub const LIGHT_POINT: u32 = 1;
 pub const LIGHT_SPOT: u32 = 2;
 pub const LIGHT_DIRECTIONAL: u32 = 3;
 
+/// Specialization constants of the shading pass (`shaders/lighting.glsl`): which kinds of
+/// light the scene has, and where the lights are read from. A compute scene gets the
+/// variant that fits it, so that no loop runs for a kind it lacks (llvmpipe runs a loop's
+/// body once, masked, even when no lane enters it) and each loop holds only its kind's code.
+pub const SPEC_LIGHT_KINDS: u32 = 0;
+pub const SPEC_LIGHT_SOURCE: u32 = 1;
+/// Bits of `SPEC_LIGHT_KINDS`. Ambient lights need none: the scene constants carry their sum.
+pub const KIND_DIRECTIONAL: u32 = 1;
+pub const KIND_POINT: u32 = 2;
+pub const KIND_SPOT: u32 = 4;
+pub const KINDS_ALL: u32 = KIND_DIRECTIONAL | KIND_POINT | KIND_SPOT;
+/// Values of `SPEC_LIGHT_SOURCE`: chosen per draw from the light count (the graphics
+/// pipeline's default); the uniform light block (every light fits in it); the storage
+/// buffer, through each tile's light list where the culling pass made one.
+pub const SOURCE_RUNTIME: u32 = 0;
+pub const SOURCE_BLOCK: u32 = 1;
+pub const SOURCE_STORAGE: u32 = 2;
+
 /// `ViewConstants::flags` bit: count the primitives covering each pixel centre (costs
 /// one more atomic per covered pixel; off unless asked for).
 pub const VIEW_COUNT_COVERAGE: u32 = 1;
@@ -100,7 +118,9 @@ pub const B_NORMAL: u32 = 8;
 /// World positions and normals again, as texel buffers (`rgba32f`), for the shading pass.
 pub const B_WORLD_TEXELS: u32 = 9;
 pub const B_NORMAL_TEXELS: u32 = 10;
-/// Per screen tile, how many lights reach what it shows (or `ALL_LIGHTS`), and which.
+/// Per screen tile, how many lights reach what it shows (or `ALL_LIGHTS`), and which:
+/// the count word holds the point lights in its low 16 bits and the spot lights in its
+/// high 16; the list holds the point lights first.
 pub const B_TILE_LIGHT_COUNT: u32 = 11;
 pub const B_TILE_LIGHTS: u32 = 12;
 
@@ -131,6 +151,15 @@ pub const ALL: &[(&str, u32)] = &[
     ("LIGHT_POINT", LIGHT_POINT),
     ("LIGHT_SPOT", LIGHT_SPOT),
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
+    ("SPEC_LIGHT_KINDS", SPEC_LIGHT_KINDS),
+    ("SPEC_LIGHT_SOURCE", SPEC_LIGHT_SOURCE),
+    ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
+    ("KIND_POINT", KIND_POINT),
+    ("KIND_SPOT", KIND_SPOT),
+    ("KINDS_ALL", KINDS_ALL),
+    ("SOURCE_RUNTIME", SOURCE_RUNTIME),
+    ("SOURCE_BLOCK", SOURCE_BLOCK),
+    ("SOURCE_STORAGE", SOURCE_STORAGE),
     ("SET_SCENE", SET_SCENE),
     ("SET_VIEW", SET_VIEW),
     ("SET_TARGETS", SET_TARGETS),

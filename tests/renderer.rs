@@ -296,6 +296,10 @@ fn culled_ranged_lights_match_the_cpu_backend() {
             range: Some(0.3 + 1.2 * rand()),
         });
     }
+    // Lights without a range among them, and of the kinds culling never lists, out of
+    // kind order: the shader reads them grouped by kind.
+    scene.lights.insert(100, directional([0.3, -1.0, -0.2], 0.2));
+    scene.lights.insert(200, tilelight::scene::Light { range: None, ..scene.lights[201] });
     assert!(scene.lights.len() > tilelight::shader_constants::UBO_LIGHTS as usize);
     let mut renderer = validated(Backend::Compute);
     let gpu_scene = renderer.upload(&scene).unwrap();
@@ -307,4 +311,66 @@ fn culled_ranged_lights_match_the_cpu_backend() {
     // A pixel within rounding of a range's boundary may keep or lose that one light.
     assert!(over.len() * 1000 < got.rgb.len(), "{} channels differ by more than 1/255", over.len());
     assert_no_messages(&renderer);
+}
+
+fn directional(direction: [f32; 3], level: f32) -> tilelight::scene::Light {
+    tilelight::scene::Light {
+        kind: tilelight::scene::LightKind::Directional { direction: Vec3::from(direction).normalize() },
+        ambient: Vec3::splat(0.05),
+        diffuse: Vec3::splat(level),
+        specular: Vec3::splat(level),
+        range: None,
+    }
+}
+
+/// The compute path compiles its shading for the kinds of light a scene has (each kind
+/// its own loop, an absent kind none): every combination of kinds, given in an order that
+/// mixes them, lights every pixel as the cpu backend does, on both GPU backends.
+#[test]
+fn every_combination_of_light_kinds_matches_the_cpu_backend() {
+    use tilelight::scene::{Light, LightKind};
+    let _serial = one_at_a_time();
+    let point = Light {
+        kind: LightKind::Point { position: Vec3::new(2.0, 3.0, 2.0) },
+        ambient: Vec3::splat(0.02),
+        diffuse: Vec3::splat(6.0),
+        specular: Vec3::splat(6.0),
+        range: None,
+    };
+    let spot = Light {
+        kind: LightKind::Spot {
+            position: Vec3::new(-1.0, 3.0, 1.0),
+            direction: Vec3::new(0.3, -1.0, -0.3).normalize(),
+            cutoff_deg: 35.0,
+            exponent: 4.0,
+        },
+        ambient: Vec3::splat(0.02),
+        diffuse: Vec3::splat(9.0),
+        specular: Vec3::splat(9.0),
+        range: None,
+    };
+    let ambient = Light { kind: LightKind::Ambient, ambient: Vec3::new(0.1, 0.05, 0.0), ..point };
+    let mut renderers = [validated(Backend::Compute), validated(Backend::Pipeline)];
+    for kinds in 0..16u32 {
+        let mut scene = small_scene();
+        scene.lights.clear();
+        // Spot before point before directional before ambient: the reverse of the grouping.
+        for (bit, light) in [(4, spot), (2, point), (1, directional([-0.5, -1.0, -0.3], 0.3)), (8, ambient)] {
+            if kinds & bit != 0 {
+                scene.lights.push(light);
+                scene.lights.push(Light { diffuse: light.diffuse * 0.5, ..light });
+            }
+        }
+        let want = tilelight::cpu::render(&scene);
+        for renderer in &mut renderers {
+            let gpu_scene = renderer.upload(&scene).unwrap();
+            let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+            assert_eq!(got.triangle, want.triangle);
+            let worst = (0..got.rgb.len()).map(|i| got.rgb[i].abs_diff(want.rgb[i])).max().unwrap();
+            assert!(worst <= 1, "kinds {kinds:04b} on {}: off by {worst}/255", renderer.backend());
+        }
+    }
+    for renderer in &renderers {
+        assert_no_messages(renderer);
+    }
 }

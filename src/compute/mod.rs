@@ -19,6 +19,7 @@
 mod passes;
 mod targets;
 
+use std::collections::hash_map::{Entry, HashMap};
 use std::sync::Arc;
 
 use ash::vk;
@@ -47,7 +48,8 @@ pub struct ComputeRenderer {
     queue: ComputePipeline,
     tiles: ComputePipeline,
     cull: ComputePipeline,
-    shade: ComputePipeline,
+    /// One shading pipeline per variant an uploaded scene needed (made at upload).
+    shade: HashMap<passes::shade::Variant, ComputePipeline>,
     commands: Commands,
     timestamps: Timestamps,
     view: ViewBuffer,
@@ -76,7 +78,7 @@ impl ComputeRenderer {
             queue: passes::queue::pipeline(ctx, &layout)?,
             tiles: passes::tiles::pipeline(ctx, &layout)?,
             cull: passes::cull::pipeline(ctx, &layout)?,
-            shade: passes::shade::pipeline(ctx, &layout)?,
+            shade: HashMap::new(),
             commands: Commands::new(ctx, "compute commands")?,
             timestamps: Timestamps::new(ctx, 10)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
@@ -91,7 +93,13 @@ impl ComputeRenderer {
 
     /// Uploads a scene for this renderer.
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
-        VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)
+        let uploaded =
+            VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
+        let variant = passes::shade::Variant::of(&uploaded.constants);
+        if let Entry::Vacant(slot) = self.shade.entry(variant) {
+            slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?);
+        }
+        Ok(uploaded)
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
@@ -157,7 +165,11 @@ impl ComputeRenderer {
             pass_barrier();
             ts.mark(&rec, "cull");
         }
-        passes::shade::record(&rec, &self.shade, view.extent);
+        let shade = self
+            .shade
+            .get(&passes::shade::Variant::of(&scene.constants))
+            .ok_or_else(|| Error::Internal("a scene rendered by a compute renderer it was not uploaded to".into()))?;
+        passes::shade::record(&rec, shade, view.extent);
         ts.mark(&rec, "shade");
         self.targets.record_readback(&rec, self.count_coverage)?;
         ts.mark(&rec, "readback");

@@ -185,6 +185,7 @@ pub struct FlatScene {
     pub tri_material: Vec<u32>,
     pub materials: Vec<layout::Material>,
     pub objects: Vec<layout::Object>,
+    /// Grouped by kind: ambient, directional, point, then spot lights.
     pub lights: Vec<layout::Light>,
 }
 
@@ -211,6 +212,9 @@ impl Scene {
             lights: self.lights.iter().map(light_to_gpu).collect(),
             ..FlatScene::default()
         };
+        // Grouped by kind (see `light_order`), each group in scene order, so that shaders
+        // loop over one kind at a time.
+        flat.lights.sort_by_key(|l| light_order(l.kind));
         for (object_index, object) in self.objects.iter().enumerate() {
             let base = flat.vertices.len() as u32;
             let mesh = &object.mesh;
@@ -242,6 +246,16 @@ fn material_to_gpu(m: &Material) -> layout::Material {
         ambient: m.ambient.extend(0.0).to_array(),
         diffuse: m.diffuse.extend(0.0).to_array(),
         specular: m.specular.extend(m.shininess).to_array(),
+    }
+}
+
+/// Where lights of a kind come in a flattened scene: ambient, directional, point, spot.
+pub fn light_order(kind: u32) -> u32 {
+    match kind {
+        sc::LIGHT_AMBIENT => 0,
+        sc::LIGHT_DIRECTIONAL => 1,
+        sc::LIGHT_POINT => 2,
+        _ => 3,
     }
 }
 

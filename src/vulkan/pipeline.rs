@@ -73,6 +73,19 @@ impl ComputePipeline {
         layout: &PipelineLayout,
         expected: [u32; 3],
     ) -> Result<Self> {
+        Self::specialized(ctx, name, spirv, layout, expected, &[])
+    }
+
+    /// The same, with the shader's specialization constants `(constant_id, value)` set
+    /// (32-bit each); the others keep their defaults.
+    pub fn specialized(
+        ctx: &Arc<Context>,
+        name: &'static str,
+        spirv: &[u8],
+        layout: &PipelineLayout,
+        expected: [u32; 3],
+        constants: &[(u32, u32)],
+    ) -> Result<Self> {
         let words = shader::words(name, spirv)?;
         let local_size = shader::local_size(&words)
             .ok_or_else(|| Error::Shader { name: name.into(), message: "no LocalSize execution mode".into() })?;
@@ -85,10 +98,19 @@ impl ComputePipeline {
         let module_info = vk::ShaderModuleCreateInfo::default().code(&words);
         let module = unsafe { ctx.device.create_shader_module(&module_info, None) }.vk("vkCreateShaderModule")?;
         ctx.track(module, &format!("{name} shader"));
+        let size = std::mem::size_of::<u32>();
+        let entries: Vec<vk::SpecializationMapEntry> = (0..constants.len())
+            .map(|k| {
+                vk::SpecializationMapEntry::default().constant_id(constants[k].0).offset((k * size) as u32).size(size)
+            })
+            .collect();
+        let data: Vec<u8> = constants.iter().flat_map(|c| c.1.to_ne_bytes()).collect();
+        let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module)
-            .name(ENTRY);
+            .name(ENTRY)
+            .specialization_info(&specialization);
         let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw)];
         let result = unsafe { ctx.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) };
         unsafe { ctx.device.destroy_shader_module(module, None) };
