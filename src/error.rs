@@ -16,6 +16,23 @@ pub struct SceneError {
     pub message: String,
 }
 
+/// Something a scene file or a file it refers to got wrong that loading tolerates, with a
+/// documented fallback (an OBJ's missing material library, say): which file, where, what.
+/// Loading keeps them in [`Scene::warnings`](crate::scene::Scene::warnings); the command
+/// line prints each as `warning: …` on stderr.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Warning {
+    pub file: PathBuf,
+    pub line: Option<usize>,
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}{}: {}", self.file.display(), self.line.map(|l| format!(":{l}")).unwrap_or_default(), self.message)
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     #[error(transparent)]

@@ -40,6 +40,7 @@ struct SceneArgs {
 impl SceneArgs {
     fn load(&self) -> anyhow::Result<Scene> {
         let mut scene = tilelight::scene::load(&self.scene)?;
+        print_warnings(&scene);
         if let Some(w) = self.width {
             scene.width = w;
         }
@@ -146,9 +147,32 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain_text(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// The error and its causes on one line, each cause once (an error whose message
+/// already includes its cause's text does not repeat it).
+fn chain_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&cause);
+        }
+    }
+    text
+}
+
+/// What loading tolerated, on stderr, one `warning: FILE[:LINE]: MESSAGE` line each.
+fn print_warnings(scene: &Scene) {
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
     }
 }
 

@@ -152,3 +152,99 @@ fn without_a_driver_the_error_suggests_the_cpu_backend() {
     assert!(stderr.contains("mesa-vulkan-drivers") && stderr.contains("--backend cpu"), "{stderr}");
     assert!(!out.exists());
 }
+
+/// A tiny scene for the output tests, rendered by the cpu backend (no Vulkan needed).
+fn tiny_scene(dir: &std::path::Path) -> std::path::PathBuf {
+    let scene = dir.join("tiny.toml");
+    std::fs::write(
+        &scene,
+        "[output]\nwidth = 24\nheight = 16\n[[object]]\nshape = \"sphere\"\n[[light]]\ntype = \"ambient\"\nambient = [1, 1, 1]\n",
+    )
+    .unwrap();
+    scene
+}
+
+fn render_tiny_to(scene: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    tilelight().arg("render").arg(scene).args(["--backend", "cpu", "-o"]).arg(out).output().unwrap()
+}
+
+fn is_png(bytes: &[u8]) -> bool {
+    image::load_from_memory_with_format(bytes, image::ImageFormat::Png).is_ok_and(|i| i.width() == 24)
+}
+
+#[cfg(unix)]
+#[test]
+fn devices_and_fifos_are_written_into_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    // A full device: a clear error and a failing exit status.
+    let full = render_tiny_to(&scene, std::path::Path::new("/dev/full"));
+    let stderr = String::from_utf8_lossy(&full.stderr);
+    assert_eq!(full.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("/dev/full") && stderr.contains("No space left"), "{stderr}");
+    assert!(std::fs::metadata("/dev/full").unwrap().file_type().is_char_device());
+    // The null device takes the image and stays a device.
+    let null = render_tiny_to(&scene, std::path::Path::new("/dev/null"));
+    assert!(null.status.success(), "{}", String::from_utf8_lossy(&null.stderr));
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    // A FIFO: a reader gets the whole PNG, and the FIFO stays a FIFO.
+    let fifo = dir.path().join("pipe.png");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    let piped = render_tiny_to(&scene, &fifo);
+    assert!(piped.status.success(), "{}", String::from_utf8_lossy(&piped.stderr));
+    assert!(is_png(&reader.join().unwrap()));
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+    // `-` is standard output.
+    let stdout = render_tiny_to(&scene, std::path::Path::new("-"));
+    assert!(stdout.status.success() && is_png(&stdout.stdout));
+}
+
+#[cfg(unix)]
+#[test]
+fn links_are_followed_and_files_keep_their_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    let target = dir.path().join("target.png");
+    std::fs::write(&target, b"old").unwrap();
+    std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o640)).unwrap();
+    let link = dir.path().join("link.png");
+    std::os::unix::fs::symlink("target.png", &link).unwrap();
+    let out = render_tiny_to(&scene, &link);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+    assert!(is_png(&std::fs::read(&target).unwrap()), "the file it points to has the image");
+    assert_eq!(std::fs::metadata(&target).unwrap().permissions().mode() & 0o777, 0o640, "the file keeps its mode");
+    // A link to a file that does not exist yet: the file is made.
+    let dangling = dir.path().join("dangling.png");
+    std::os::unix::fs::symlink("made.png", &dangling).unwrap();
+    assert!(render_tiny_to(&scene, &dangling).status.success());
+    assert!(is_png(&std::fs::read(dir.path().join("made.png")).unwrap()));
+    // A directory is refused, and left alone.
+    let refused = render_tiny_to(&scene, dir.path());
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("is a directory"));
+}
+
+#[test]
+fn usage_errors_exit_with_2_and_other_errors_with_1() {
+    let usage = tilelight().args(["render", "--no-such-flag"]).output().unwrap();
+    assert_eq!(usage.status.code(), Some(2), "{}", String::from_utf8_lossy(&usage.stderr));
+    let missing = tilelight().args(["render", "no-such-scene.toml", "--backend", "cpu", "-o", "x.png"]).output().unwrap();
+    assert_eq!(missing.status.code(), Some(1));
+}
+
+#[test]
+fn a_value_missing_at_the_end_of_the_file_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("cut.toml");
+    std::fs::write(&scene, "[camera]\nfov_y = ").unwrap();
+    let out = render_tiny_to(&scene, &dir.path().join("out.png"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("cut.toml:2:") && stderr.contains("a value is expected"), "{stderr}");
+}

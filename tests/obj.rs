@@ -128,12 +128,113 @@ fn bad_obj_names_file_and_line() {
     assert!(e.contains("quads.obj:17:") && e.contains("66"), "{e}");
 }
 
+/// The warnings of a loaded scene, as the command line prints them.
+fn warnings(scene: &tilelight::scene::Scene) -> Vec<String> {
+    scene.warnings.iter().map(|w| w.to_string()).collect()
+}
+
+/// The material of the triangles nearest `x` (object space) of the quads mesh.
+fn material_at(scene: &tilelight::scene::Scene, x: f32) -> tilelight::scene::Material {
+    let mesh = &scene.objects[0].mesh;
+    let t = (0..mesh.indices.len())
+        .min_by(|&a, &b| {
+            let centre = |t: usize| mesh.indices[t].iter().map(|&i| mesh.positions[i as usize].x).sum::<f32>() / 3.0;
+            (centre(a) - x).abs().total_cmp(&(centre(b) - x).abs())
+        })
+        .unwrap();
+    scene.materials[mesh.tri_material[t] as usize]
+}
+
 #[test]
-fn unknown_usemtl_names_the_line() {
+fn unknown_usemtl_takes_the_default_material_with_a_warning() {
     let dir = tempfile::tempdir().unwrap();
     let path = write_files(dir.path(), &OBJ.replace("usemtl shiny_blue", "usemtl shiny_green"), MTL, SCENE);
+    let scene = tilelight::scene::load(&path).unwrap();
+    let w = warnings(&scene);
+    assert_eq!(w.len(), 1, "one warning for the mesh: {w:?}");
+    assert!(w[0].contains("quads.obj:16:") && w[0].contains("`shiny_green` (line 16)") && w[0].contains("default"), "{}", w[0]);
+    assert_eq!(material_at(&scene, 1.5), tilelight::scene::DEFAULT_MATERIAL, "the right quad");
+    assert_eq!(material_at(&scene, -1.5).ambient, glam::Vec3::new(0.9, 0.1, 0.1), "the left quad keeps red");
+    render(&scene);
+}
+
+#[test]
+fn usemtl_without_any_mtllib_takes_the_default_material_with_one_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_files(dir.path(), &OBJ.replace("mtllib materials.mtl\n", ""), MTL, SCENE);
+    let scene = tilelight::scene::load(&path).unwrap();
+    let w = warnings(&scene);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("names no mtllib") && w[0].contains("`red` (line 13)") && w[0].contains("`shiny_blue`"), "{}", w[0]);
+    assert!(scene.objects[0].mesh.tri_material.iter().all(|&m| scene.materials[m as usize] == tilelight::scene::DEFAULT_MATERIAL));
+    render(&scene);
+}
+
+#[test]
+fn a_missing_mtllib_file_is_a_warning_that_names_the_path_tried() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_files(dir.path(), &OBJ.replace("mtllib materials.mtl", "mtllib lost.mtl"), MTL, SCENE);
+    let scene = tilelight::scene::load(&path).unwrap();
+    let w = warnings(&scene);
+    assert_eq!(w.len(), 2, "the missing library, then the materials it would have defined: {w:?}");
+    let tried = dir.path().join("meshes").join("lost.mtl");
+    assert!(w[0].contains("quads.obj:2:") && w[0].contains(&tried.display().to_string()), "{}", w[0]);
+    assert!(w[1].contains("`red`") && w[1].contains("`shiny_blue`"), "{}", w[1]);
+    render(&scene);
+}
+
+#[test]
+fn the_command_line_prints_warnings_and_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_files(dir.path(), &OBJ.replace("mtllib materials.mtl\n", ""), MTL, SCENE);
+    let out = dir.path().join("out.png");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_tilelight"))
+        .args(["render", path.to_str().unwrap(), "--backend", "cpu", "-o", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("warning: ") && stderr.contains("quads.obj:13:"), "{stderr}");
+    assert!(out.is_file());
+}
+
+#[test]
+fn a_malformed_mtl_number_names_the_mtl_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_files(dir.path(), OBJ, &MTL.replace("Ns 20", "Ns twenty"), SCENE);
     let e = tilelight::scene::load(&path).unwrap_err().to_string();
-    assert!(e.contains("quads.obj:16:") && e.contains("shiny_green"), "{e}");
+    assert!(e.contains("materials.mtl:11:") && e.contains("`Ns`") && e.contains("twenty"), "{e}");
+    let path = write_files(dir.path(), OBJ, &MTL.replace("Kd 0.5 0.2 0.1", "Kd 0.5 0.2"), SCENE);
+    let e = tilelight::scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("materials.mtl:3:") && e.contains("`Kd`"), "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn meshes_must_be_regular_files_within_the_size_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_with = |mesh: &std::path::Path| {
+        let path = dir.path().join("scene.toml");
+        std::fs::write(&path, format!("[[object]]\nmesh = \"{}\"\n", mesh.display())).unwrap();
+        tilelight::scene::load(&path)
+    };
+    // A device that never ends, and a FIFO that would block: refused before any read.
+    let e = scene_with(std::path::Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+    let fifo = dir.path().join("pipe.obj");
+    assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let e = scene_with(&fifo).unwrap_err().to_string();
+    assert!(e.contains("pipe.obj") && e.contains("not a regular file"), "{e}");
+    // Over the limit (a sparse file: nothing is written).
+    let big = dir.path().join("big.obj");
+    std::fs::File::create(&big).unwrap().set_len(tilelight::scene::input::MAX_MESH_BYTES + 1).unwrap();
+    let e = scene_with(&big).unwrap_err().to_string();
+    assert!(e.contains("big.obj") && e.contains("largest allowed is 1073741824 bytes"), "{e}");
+    // A scene file is held to its own limit.
+    let big_scene = dir.path().join("big.toml");
+    std::fs::File::create(&big_scene).unwrap().set_len(tilelight::scene::input::MAX_TEXT_BYTES + 1).unwrap();
+    let e = tilelight::scene::load(&big_scene).unwrap_err().to_string();
+    assert!(e.contains("big.toml") && e.contains("largest allowed"), "{e}");
 }
 
 #[test]

@@ -112,11 +112,7 @@ struct MaterialDef {
 
 /// Reads and loads a scene file, with the meshes it names.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-        file: path.to_path_buf(),
-        line: None,
-        message: format!("cannot read scene file: {e}"),
-    })?;
+    let text = super::input::read_text(path, "scene file", super::input::MAX_TEXT_BYTES)?;
     parse(&text, path)
 }
 
@@ -125,9 +121,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
     let file: SceneFile = toml::from_str(text).map_err(|e| SceneError {
         file: path.to_path_buf(),
         line: e.span().map(|s| line_of(text, s.start)),
-        message: e.message().trim_end().to_string(),
+        message: toml_message(text, &e),
     })?;
-    let ctx = Ctx { text, path };
+    let ctx = Ctx::new(text, path);
     let mut scene = Scene::default();
 
     if let Some(output) = &file.output {
@@ -161,18 +157,42 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
+/// The TOML parser's message on one line, and a message where it gives none (a value
+/// missing at the very end of the file).
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(": ");
+    if !message.is_empty() {
+        return message;
+    }
+    let at_end = e.span().is_some_and(|s| text[s.start.min(text.len())..].trim().is_empty());
+    if at_end {
+        "the file ends where a value is expected (after `=`): give the value, e.g. a number, a string in quotes, \
+         or an array in brackets"
+            .into()
+    } else {
+        "invalid TOML here".into()
+    }
+}
+
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
 }
 
 struct Ctx<'a> {
-    text: &'a str,
     path: &'a Path,
+    /// Byte offsets of the text's line breaks, so that finding a table's line is a binary
+    /// search (counting from the start each time made loading quadratic in the tables).
+    breaks: Vec<usize>,
 }
 
 impl<'a> Ctx<'a> {
+    fn new(text: &str, path: &'a Path) -> Ctx<'a> {
+        Ctx { path, breaks: text.bytes().enumerate().filter(|&(_, b)| b == b'\n').map(|(i, _)| i).collect() }
+    }
+
     fn at<T>(&self, spanned: &Spanned<T>, table: &str) -> At<'a> {
-        At { path: self.path, line: line_of(self.text, spanned.span().start), table: table.to_string() }
+        let line = self.breaks.partition_point(|&b| b < spanned.span().start) + 1;
+        At { path: self.path, line, table: table.to_string() }
     }
 }
 

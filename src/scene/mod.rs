@@ -5,6 +5,7 @@
 //! into the flat arrays the GPU passes read (`layout.rs`).
 
 mod file;
+pub mod input;
 mod mesh;
 mod obj;
 
@@ -159,6 +160,8 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Every material of the scene; meshes refer to them by index.
     pub materials: Vec<Material>,
+    /// What loading the scene's files tolerated (see [`Warning`](crate::error::Warning)).
+    pub warnings: Vec<crate::error::Warning>,
 }
 
 impl Default for Scene {
@@ -171,6 +174,7 @@ impl Default for Scene {
             lights: Vec::new(),
             objects: Vec::new(),
             materials: Vec::new(),
+            warnings: Vec::new(),
         }
     }
 }

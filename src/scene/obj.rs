@@ -5,47 +5,87 @@
 //! Without `vn`, normals are smooth and area-weighted, averaged over faces that share a
 //! position (texture seams do not split them).
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::Path;
 
 use glam::Vec3;
 
-use super::{Material, Mesh, Scene, DEFAULT_MATERIAL};
-use crate::error::SceneError;
+use super::{input, Material, Mesh, Scene, DEFAULT_MATERIAL};
+use crate::error::{SceneError, Warning};
 
 pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
     let err = |line: Option<usize>, message: String| SceneError { file: path.to_path_buf(), line, message };
-    let text = std::fs::read_to_string(path).map_err(|e| err(None, format!("cannot read mesh: {e}")))?;
+    let text = input::read_text(path, "mesh", input::MAX_MESH_BYTES)?;
     // tobj's errors carry no position, so check the lines it would choke on first.
     check_lines(&text).map_err(|(line, message)| err(Some(line), message))?;
 
-    let options = tobj::LoadOptions { triangulate: true, single_index: false, ignore_lines: true, ignore_points: true };
-    let (models, materials) = tobj::load_obj(path, &options).map_err(|e| err(None, format!("invalid OBJ: {e}")))?;
-    let materials = match materials {
-        Ok(m) => m,
-        // No mtllib at all is fine: every face takes the default material.
-        Err(tobj::LoadError::GenericFailure) if !text.lines().any(|l| l.trim_start().starts_with("mtllib")) => {
-            Vec::new()
+    // Material libraries are read here, not by tobj: a missing one is a warning (its
+    // materials fall back to the default), a malformed one an error with its line.
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mtl_error: RefCell<Option<SceneError>> = RefCell::new(None);
+    let warnings: RefCell<Vec<Warning>> = RefCell::new(Vec::new());
+    let load_mtl = |name: &Path| -> tobj::MTLLoadResult {
+        let full = dir.join(name);
+        let line = keyword_lines(&text, "mtllib").find(|(_, rest)| Path::new(rest) == name).map(|(n, _)| n);
+        if !full.exists() {
+            warnings.borrow_mut().push(Warning {
+                file: path.to_path_buf(),
+                line,
+                message: format!(
+                    "mtllib `{}`: no such file (tried `{}`); the faces using its materials take the default material",
+                    name.display(),
+                    full.display()
+                ),
+            });
+            return Ok(Default::default());
         }
-        Err(e) => return Err(err(None, format!("cannot load the material library it names (mtllib): {e}"))),
+        let parsed = input::read_text(&full, "material library", input::MAX_TEXT_BYTES).and_then(|mtl| {
+            check_mtl_lines(&mtl).map_err(|(line, message)| SceneError { file: full.clone(), line: Some(line), message })?;
+            tobj::load_mtl_buf(&mut mtl.as_bytes()).map_err(|e| SceneError {
+                file: full.clone(),
+                line: None,
+                message: format!("invalid material library: {e}"),
+            })
+        });
+        parsed.map_err(|e| {
+            mtl_error.borrow_mut().get_or_insert(e);
+            tobj::LoadError::GenericFailure
+        })
     };
-    for (n, l) in text.lines().enumerate() {
-        if let Some(name) = l.trim_start().strip_prefix("usemtl") {
-            let name = name.trim();
-            if !materials.iter().any(|m| m.name == name) {
-                let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
-                return Err(err(
-                    Some(n + 1),
-                    format!("usemtl `{name}`: no such material in the mtllib; defined: {}", known.join(", ")),
-                ));
-            }
+    let options = tobj::LoadOptions { triangulate: true, single_index: false, ignore_lines: true, ignore_points: true };
+    let (models, materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, load_mtl)
+        .map_err(|e| err(None, format!("invalid OBJ: {e}")))?;
+    if let Some(e) = mtl_error.into_inner() {
+        return Err(e);
+    }
+    scene.warnings.extend(warnings.into_inner());
+    let materials = materials.map_err(|e| err(None, format!("cannot load its material libraries: {e}")))?;
+
+    // `usemtl` naming no material of the libraries: those faces take the default material.
+    let mut undefined: Vec<(String, usize)> = Vec::new();
+    for (line, name) in keyword_lines(&text, "usemtl") {
+        if !materials.iter().any(|m| m.name == name) && !undefined.iter().any(|(n, _)| n == name) {
+            undefined.push((name.to_string(), line));
         }
     }
-    let mtl_dir = path.parent().unwrap_or(Path::new(""));
+    if let Some(&(_, first)) = undefined.first() {
+        let names: Vec<String> = undefined.iter().map(|(n, l)| format!("`{n}` (line {l})")).collect();
+        let libraries = if keyword_lines(&text, "mtllib").next().is_none() { " (it names no mtllib)" } else { "" };
+        scene.warnings.push(Warning {
+            file: path.to_path_buf(),
+            line: Some(first),
+            message: format!(
+                "usemtl names materials that no material library defines{libraries}: {}; their faces take the \
+                 default material",
+                names.join(", ")
+            ),
+        });
+    }
     let mut material_ids = Vec::with_capacity(materials.len());
     for m in &materials {
         let material = convert_material(m).map_err(|message| SceneError {
-            file: mtl_dir.join(mtl_file_name(&text).unwrap_or_default()),
+            file: dir.join(mtl_file_name(&text).unwrap_or_default()),
             line: None,
             message: format!("material `{}`: {message}", m.name),
         })?;
@@ -107,6 +147,42 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
         return Err(err(None, "has no faces (`f` lines); a mesh needs at least one triangle".into()));
     }
     Ok(mesh)
+}
+
+/// The lines (1-based) that start with `keyword`, and the rest of each, trimmed.
+fn keyword_lines<'a>(text: &'a str, keyword: &'a str) -> impl Iterator<Item = (usize, &'a str)> + 'a {
+    text.lines().enumerate().filter_map(move |(n, l)| {
+        let rest = l.trim_start().strip_prefix(keyword)?;
+        (rest.is_empty() || rest.starts_with(char::is_whitespace)).then(|| (n + 1, rest.trim()))
+    })
+}
+
+/// Checks the numbers of an MTL file's `Ka Kd Ks Ke Tf Ns Ni d Tr illum` lines. Returns the
+/// first bad line (1-based) and what is wrong with it.
+fn check_mtl_lines(text: &str) -> Result<(), (usize, String)> {
+    for (n, raw) in text.lines().enumerate() {
+        let content = raw.split('#').next().unwrap_or("");
+        let mut words = content.split_whitespace();
+        let Some(keyword) = words.next() else {
+            continue;
+        };
+        let args: Vec<&str> = words.collect();
+        let (want, what) = match keyword {
+            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" => (3, "3 finite numbers (r g b)"),
+            "Ns" | "Ni" | "d" | "Tr" => (1, "a finite number"),
+            "illum" => (1, "an illumination model (an integer from 0 to 255)"),
+            _ => continue,
+        };
+        let number = |a: &&str| match keyword {
+            "illum" => a.parse::<u8>().is_ok(),
+            _ => a.parse::<f32>().is_ok_and(f32::is_finite),
+        };
+        let bad = args.len() < want || !args[..want].iter().all(number);
+        if bad {
+            return Err((n + 1, format!("`{keyword}` needs {what}, found `{}`", args.join(" "))));
+        }
+    }
+    Ok(())
 }
 
 fn mtl_file_name(obj: &str) -> Option<String> {
