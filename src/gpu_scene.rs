@@ -65,6 +65,7 @@ impl VulkanScene {
         scene: &Scene,
         reads_texels: bool,
     ) -> Result<Self> {
+        ctx.check_light_count(scene.lights.len())?;
         let flat = scene.flatten();
         let constants = SceneConstants::new(scene, &flat);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;

@@ -129,6 +129,11 @@ pub const TILE_LIGHTS: u32 = 128;
 /// Most lights the culling pass looks at (its loop stays far below llvmpipe's 65 535
 /// iterations); with more, every tile considers every light.
 pub const CULL_MAX_LIGHTS: u32 = 16384;
+/// Most lights a scene may have on a device that stops loops after a count (llvmpipe:
+/// 65 535 loop iterations per invocation, all loops together): shading with every light
+/// runs one iteration per light, plus at most one masked pass of each of its three
+/// light loops; the rest is margin. See `tests` below for every pass's worst case.
+pub const LOOP_LIMITED_MAX_LIGHTS: u32 = 65_000;
 /// A tile light count meaning "no list: every light".
 pub const ALL_LIGHTS: u32 = 0xFFFF_FFFF;
 
@@ -192,3 +197,56 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_COVERAGE", B_COVERAGE),
     ("B_COLOR", B_COLOR),
 ];
+
+/// The most loop iterations one invocation of each pass can run, from the constants
+/// above: each must stay below llvmpipe's limiter (`LLVMPIPE_LOOP_LIMIT`, all loops of an
+/// invocation counted together), or a loop would end early without a word. Counted from
+/// the shaders' loops; a loop no lane enters still costs one masked pass.
+#[cfg(test)]
+mod loop_budget {
+    use super::*;
+    use crate::vulkan::LLVMPIPE_LOOP_LIMIT;
+
+    /// Largest image side a device may offer (lavapipe's `maxImageDimension2D`); the
+    /// renderer checks every extent against the device's own.
+    const MAX_SIDE: u32 = 16384;
+
+    #[test]
+    fn setup_stays_below_the_limiter() {
+        let n = MAX_POLY_VERTS;
+        // Clip-space copy, two 3-vertex loops, 5 planes of clipping, snap, area, winding
+        // reversal, fan, bounding box, the Prim write.
+        let clipping = n + 3 + 3 + 5 * (1 + n) + n + n + n / 2 + n + n + n;
+        // A triangle covering every tile of the largest image queues that many jobs ...
+        let tiles = (MAX_SIDE / TILE_SIZE).pow(2);
+        let jobs = tiles.div_ceil(JOB_TILES);
+        // ... and a small one walks every pixel centre of its bounding box instead.
+        let small = (SMALL_PX + 1).pow(2);
+        let worst = clipping + jobs.max(small);
+        assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "setup: {worst}");
+    }
+
+    #[test]
+    fn the_tile_path_stays_below_the_limiter() {
+        // The edge set-up, then a job's tiles, each testing up to MAX_POLY_VERTS edges.
+        let worst = MAX_POLY_VERTS + JOB_TILES * (1 + MAX_POLY_VERTS);
+        assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "tiles: {worst}");
+    }
+
+    #[test]
+    fn culling_stays_below_the_limiter() {
+        // The tile's depths, the 8 frustum corners, the lights it looks at (none above
+        // CULL_MAX_LIGHTS: the tile then lists every light).
+        let worst = TILE_SIZE * (TILE_SIZE + 1) + 8 + CULL_MAX_LIGHTS;
+        assert!(worst < LLVMPIPE_LOOP_LIMIT / 2, "cull: {worst}");
+    }
+
+    #[test]
+    fn shading_stays_below_the_limiter() {
+        // Every light (no list), plus one masked pass of each of the three kind loops. A
+        // tile's list is at most TILE_LIGHTS long.
+        let worst = LOOP_LIMITED_MAX_LIGHTS + 3;
+        assert!(worst < LLVMPIPE_LOOP_LIMIT, "shade: {worst}");
+        assert!(TILE_LIGHTS < CULL_MAX_LIGHTS);
+    }
+}

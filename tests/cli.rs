@@ -235,7 +235,8 @@ fn links_are_followed_and_files_keep_their_mode() {
 fn usage_errors_exit_with_2_and_other_errors_with_1() {
     let usage = tilelight().args(["render", "--no-such-flag"]).output().unwrap();
     assert_eq!(usage.status.code(), Some(2), "{}", String::from_utf8_lossy(&usage.stderr));
-    let missing = tilelight().args(["render", "no-such-scene.toml", "--backend", "cpu", "-o", "x.png"]).output().unwrap();
+    let missing =
+        tilelight().args(["render", "no-such-scene.toml", "--backend", "cpu", "-o", "x.png"]).output().unwrap();
     assert_eq!(missing.status.code(), Some(1));
 }
 

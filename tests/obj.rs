@@ -152,7 +152,11 @@ fn unknown_usemtl_takes_the_default_material_with_a_warning() {
     let scene = tilelight::scene::load(&path).unwrap();
     let w = warnings(&scene);
     assert_eq!(w.len(), 1, "one warning for the mesh: {w:?}");
-    assert!(w[0].contains("quads.obj:16:") && w[0].contains("`shiny_green` (line 16)") && w[0].contains("default"), "{}", w[0]);
+    assert!(
+        w[0].contains("quads.obj:16:") && w[0].contains("`shiny_green` (line 16)") && w[0].contains("default"),
+        "{}",
+        w[0]
+    );
     assert_eq!(material_at(&scene, 1.5), tilelight::scene::DEFAULT_MATERIAL, "the right quad");
     assert_eq!(material_at(&scene, -1.5).ambient, glam::Vec3::new(0.9, 0.1, 0.1), "the left quad keeps red");
     render(&scene);
@@ -165,8 +169,16 @@ fn usemtl_without_any_mtllib_takes_the_default_material_with_one_warning() {
     let scene = tilelight::scene::load(&path).unwrap();
     let w = warnings(&scene);
     assert_eq!(w.len(), 1, "{w:?}");
-    assert!(w[0].contains("names no mtllib") && w[0].contains("`red` (line 13)") && w[0].contains("`shiny_blue`"), "{}", w[0]);
-    assert!(scene.objects[0].mesh.tri_material.iter().all(|&m| scene.materials[m as usize] == tilelight::scene::DEFAULT_MATERIAL));
+    assert!(
+        w[0].contains("names no mtllib") && w[0].contains("`red` (line 13)") && w[0].contains("`shiny_blue`"),
+        "{}",
+        w[0]
+    );
+    assert!(scene.objects[0]
+        .mesh
+        .tri_material
+        .iter()
+        .all(|&m| scene.materials[m as usize] == tilelight::scene::DEFAULT_MATERIAL));
     render(&scene);
 }
 

@@ -374,3 +374,66 @@ fn every_combination_of_light_kinds_matches_the_cpu_backend() {
         assert_no_messages(renderer);
     }
 }
+
+/// A 64×48 plane under `n` dim ranged point lights, as scene text (the file format, so
+/// that loading is tested at that size too).
+fn many_lights_text(n: usize) -> String {
+    let mut text = String::from(
+        "[output]\nwidth = 48\nheight = 32\n[camera]\neye = [0.0, 3.0, 3.0]\n[[object]]\nshape = \"plane\"\nscale = 3.0\n",
+    );
+    let mut seed = 11u32;
+    let mut rand = || {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f32 / (1u32 << 24) as f32
+    };
+    // About a tenth of the lights reach any point of the plane, adding up to ~0.5.
+    let intensity = 0.5 / (0.1 * n as f32) * 1.6;
+    for _ in 0..n {
+        let (x, z) = (6.0 * rand() - 3.0, 6.0 * rand() - 3.0);
+        text.push_str(&format!(
+            "[[light]]\ntype = \"point\"\nposition = [{x}, 1.0, {z}]\ndiffuse = [{intensity}, {intensity}, {intensity}]\n\
+             range = 1.5\n"
+        ));
+    }
+    text
+}
+
+/// Scene loading is linear in the lights (it was quadratic): 100 000 load at once.
+#[test]
+fn a_hundred_thousand_lights_load() {
+    let scene = tilelight::scene::parse(&many_lights_text(100_000), std::path::Path::new("many.toml")).unwrap();
+    assert_eq!(scene.lights.len(), 100_000);
+}
+
+/// More lights than the culling pass looks at: every pixel shades with every light, and
+/// must sum them all (llvmpipe stops loops after 65 535 iterations per invocation); more
+/// than that limit allows are refused on such a device, and the cpu backend renders them.
+#[test]
+fn lights_beyond_culling_sum_fully_and_beyond_the_loop_limit_are_refused() {
+    let _serial = one_at_a_time();
+    let path = std::path::Path::new("many.toml");
+    let scene = tilelight::scene::parse(&many_lights_text(20_000), path).unwrap();
+    assert!(scene.lights.len() > tilelight::shader_constants::CULL_MAX_LIGHTS as usize);
+    let want = tilelight::cpu::render(&scene);
+    assert!(want.rgb.iter().any(|&c| c > 60), "the lights add up to something visible");
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated(backend);
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        assert_eq!(got.triangle, want.triangle);
+        let over = (0..got.rgb.len()).filter(|&i| got.rgb[i].abs_diff(want.rgb[i]) > 1).count();
+        assert!(over * 1000 < got.rgb.len(), "{backend}: {over} channels differ by more than 1/255");
+        assert_no_messages(&renderer);
+    }
+    let limited = tilelight::shader_constants::LOOP_LIMITED_MAX_LIGHTS as usize;
+    let too_many = tilelight::scene::parse(&many_lights_text(limited + 1), path).unwrap();
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated(backend);
+        if renderer.context().unwrap().info().loop_iteration_limit.is_none() {
+            continue; // a device without the limiter renders them
+        }
+        let e = renderer.upload(&too_many).err().expect("refused").to_string();
+        assert!(e.contains(&format!("{} lights", limited + 1)) && e.contains("--backend cpu"), "{backend}: {e}");
+        assert_no_messages(&renderer);
+    }
+}

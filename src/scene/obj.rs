@@ -41,7 +41,11 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
             return Ok(Default::default());
         }
         let parsed = input::read_text(&full, "material library", input::MAX_TEXT_BYTES).and_then(|mtl| {
-            check_mtl_lines(&mtl).map_err(|(line, message)| SceneError { file: full.clone(), line: Some(line), message })?;
+            check_mtl_lines(&mtl).map_err(|(line, message)| SceneError {
+                file: full.clone(),
+                line: Some(line),
+                message,
+            })?;
             tobj::load_mtl_buf(&mut mtl.as_bytes()).map_err(|e| SceneError {
                 file: full.clone(),
                 line: None,

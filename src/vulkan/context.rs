@@ -40,6 +40,10 @@ impl std::str::FromStr for DeviceSelector {
     }
 }
 
+/// llvmpipe's loop limiter (`LP_MAX_TGSI_LOOP_ITERATIONS`): one counter per invocation,
+/// decremented at every loop back edge; at zero every loop exits.
+pub const LLVMPIPE_LOOP_LIMIT: u32 = 65_535;
+
 #[derive(Clone, Debug, Default)]
 pub struct ContextDesc {
     /// Enable VK_LAYER_KHRONOS_validation and record its messages.
@@ -74,6 +78,10 @@ pub struct DeviceInfo {
     pub max_image_dimension_2d: u32,
     /// The largest framebuffer (and viewport) the graphics pipeline can render.
     pub max_framebuffer: [u32; 2],
+    /// Loop iterations one shader invocation may run in all, where the driver silently
+    /// stops loops beyond a count: llvmpipe (lavapipe) ends every loop of an invocation
+    /// once 65 535 back edges have been taken, nested or not. `None`: no such limit.
+    pub loop_iteration_limit: Option<u32>,
 }
 
 impl DeviceInfo {
@@ -248,6 +256,7 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         max_workgroup_count: props.limits.max_compute_work_group_count,
         max_storage_buffer_range: props.limits.max_storage_buffer_range,
         max_image_dimension_2d: props.limits.max_image_dimension2_d,
+        loop_iteration_limit: (driver_props.driver_id == vk::DriverId::MESA_LLVMPIPE).then_some(LLVMPIPE_LOOP_LIMIT),
         max_texel_buffer_elements: props.limits.max_texel_buffer_elements,
         subgroup_size: subgroup.subgroup_size,
         subgroup_shuffle: subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)
@@ -457,6 +466,23 @@ impl Context {
             )));
         }
         Ok(())
+    }
+
+    /// Shading runs one loop iteration per light it considers, and with more than
+    /// `CULL_MAX_LIGHTS` lights it considers them all: where the driver stops loops after
+    /// a count, a scene may have at most `LOOP_LIMITED_MAX_LIGHTS` lights, or the sum
+    /// would silently lose the rest.
+    pub fn check_light_count(&self, lights: usize) -> Result<()> {
+        let max = crate::shader_constants::LOOP_LIMITED_MAX_LIGHTS;
+        match self.info.loop_iteration_limit {
+            Some(limit) if lights > max as usize => Err(Error::TooLarge(format!(
+                "the scene has {lights} lights; on {} a shader invocation runs at most {limit} loop iterations in all \
+                 (the driver ends longer loops silently), and shading takes one per light, so at most {max} lights \
+                 render here; use fewer lights, or `--backend cpu`",
+                self.info.name
+            ))),
+            _ => Ok(()),
+        }
     }
 
     /// Whether a format supports `features` with optimal tiling on this device.
