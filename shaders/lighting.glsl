@@ -175,7 +175,9 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
 
 // The stored pixel value: round(255 * clamp(R, 0, 1)), no gamma, ties to even. One
 // rounding of the product (floor(x + 0.5) would round twice: 0.7 * 255 = 178.49999 -> 179).
+// A NaN channel (possible only as 0 · ∞, a light exactly at the surface) is stored as 0.
 uvec3 quantize(vec3 c) {
+    c = mix(c, vec3(0.0), isnan(c));
     precise vec3 scaled = clamp(c, 0.0, 1.0) * 255.0;
     return uvec3(roundEven(scaled));
 }

@@ -1,8 +1,11 @@
 #version 460
 // The pipeline backend's fragment stage: the driver interpolates world position and
 // normal (perspective-correct), then the same lighting code as the compute shading pass.
+// A degenerate triangle (surface.glsl), whose interpolation is ill-conditioned, is
+// shaded from its corners by the rule every backend follows.
 #include "common.glsl"
 #include "lighting.glsl"
+#include "surface.glsl"
 
 layout(location = 0) in vec3 world;
 layout(location = 1) in vec3 normal;
@@ -19,7 +22,27 @@ void main() {
     if (!gl_FrontFacing && (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u) {
         discard;
     }
-    vec3 c = shade_point(materials[tri_material[triangle]], world, normal, ALL_LIGHTS);
+    vec3 corner[3];
+    vec3 corner_normal[3];
+    for (uint k = 0u; k < 3u; k++) {
+        uint index = indices[3u * triangle + k];
+        Object o = objects[vertices[index].object];
+        precise vec4 w = transform_point(o.model, vertices[index].position);
+        corner[k] = w.xyz;
+        corner_normal[k] = unit_or_zero(mat3(o.normal_matrix) * vertex_normals[index].xyz);
+    }
+    vec3 N = cross(corner[1] - corner[0], corner[2] - corner[0]);
+    bool degen = degenerate(corner[0], corner[1], corner[2], N);
+    vec3 p = world;
+    vec3 n = normal;
+    if (degen) {
+        vec3 bary;
+        uvec2 pixel = uvec2(gl_FragCoord.xy);
+        surface_point(corner[0], corner[1], corner[2], view.eye.xyz, pixel_ray(pixel), true, p, bary);
+        n = bary.x * corner_normal[0] + bary.y * corner_normal[1] + bary.z * corner_normal[2];
+    }
+    n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));
+    vec3 c = shade_point(materials[tri_material[triangle]], p, n, ALL_LIGHTS);
     out_color = uvec4(quantize(c), 255u);
     out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, 0u, 0u);
 }

@@ -6,6 +6,7 @@
 #define SHADE_MAIN_GLSL
 #include "common.glsl"
 #include "lighting.glsl"
+#include "surface.glsl"
 
 layout(local_size_x = SHADE_WG_X, local_size_y = SHADE_WG_Y) in;
 
@@ -32,19 +33,16 @@ void main() {
         vec3 nb = texelFetch(normal_texels, int(corner.y)).xyz;
         vec3 nc = texelFetch(normal_texels, int(corner.z)).xyz;
         // Perspective-correct reconstruction: intersect the pixel's camera ray with the
-        // triangle's plane, then take barycentrics from sub-triangle areas around the hit.
-        // Every difference is of nearby points, so tiny triangles stay precise.
+        // triangle's plane, then take barycentrics from sub-triangle areas around the hit
+        // (surface.glsl; a degenerate triangle is shaded as its longest edge). Every
+        // difference is of nearby points, so tiny triangles stay precise.
         vec3 N = cross(B - A, C - A);
-        vec3 dir = pixel_ray(pixel);
-        float denom = dot(N, dir);
-        // An edge-on triangle that still covered a pixel: its plane holds the ray, so
-        // any point of it will do; the centroid keeps the result finite.
-        vec3 p = denom != 0.0 ? view.eye.xyz + dir * (dot(N, A - view.eye.xyz) / denom) : (A + B + C) / 3.0;
-        vec3 bary = vec3(dot(N, cross(B - p, C - p)), dot(N, cross(C - p, A - p)), dot(N, cross(A - p, B - p)));
-        float sum = bary.x + bary.y + bary.z;
-        bary = sum != 0.0 ? bary / sum : vec3(1.0 / 3.0);
-
-        vec3 n = bary.x * na + bary.y * nb + bary.z * nc;
+        bool degen = degenerate(A, B, C, N);
+        vec3 p;
+        vec3 bary;
+        surface_point(A, B, C, view.eye.xyz, pixel_ray(pixel), degen, p, bary);
+        vec3 v = unit_or_zero(view.eye.xyz - p);
+        vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         vec3 lit = shade_point(materials[tri_material[t]], p, n, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;

@@ -459,3 +459,162 @@ fn two_hundred_thousand_triangles_in_one_tile_match_the_cpu_backend() {
     assert_eq!(gpu.triangle, cpu.triangle);
     assert_eq!(gpu.rgb, cpu.rgb);
 }
+
+/// A lit scene for the degenerate-triangle tests: default camera (eye at z = 5, fov 45°),
+/// a directional and a point light, one shiny material.
+fn lit_scene(width: u32, height: u32) -> Scene {
+    let mut scene = Scene { width, height, background: Vec3::new(0.1, 0.1, 0.15), ..Scene::default() };
+    scene.add_material(tilelight::scene::Material {
+        ambient: Vec3::new(0.2, 0.2, 0.2),
+        diffuse: Vec3::new(0.7, 0.5, 0.3),
+        specular: Vec3::new(0.4, 0.4, 0.4),
+        shininess: 16.0,
+    });
+    let light = |kind, level: f32| tilelight::scene::Light {
+        kind,
+        ambient: Vec3::splat(0.1),
+        diffuse: Vec3::splat(level),
+        specular: Vec3::splat(level),
+        range: None,
+    };
+    scene.lights = vec![
+        light(LightKind::Directional { direction: Vec3::new(-0.3, -0.4, -1.0).normalize() }, 0.6),
+        light(LightKind::Point { position: Vec3::new(1.0, 1.5, 3.0) }, 6.0),
+    ];
+    scene
+}
+
+/// The rule of docs/lighting-model.md, in f64, on the scene's own coordinates.
+fn is_degenerate([a, b, c]: [DVec3; 3]) -> bool {
+    let n = (b - a).cross(c - a);
+    let mut len2 = [(b - a).length_squared(), (c - b).length_squared(), (a - c).length_squared()];
+    len2.sort_by(f64::total_cmp);
+    n.length_squared() <= 1e-8 * len2[0] * len2[1]
+}
+
+/// Slivers within 1e-4 of a line, thick enough after snapping to cover a pixel centre now
+/// and then, plus triangles with two and three coincident corners, all with random unit
+/// vertex normals: every backend shades each covered pixel by the degenerate-triangle rule
+/// (as its longest edge), so they agree, and no pixel is NaN-black.
+#[test]
+fn degenerate_triangles_shade_alike_on_every_backend() {
+    let (w, h) = (256u32, 192u32);
+    let mut scene = lit_scene(w, h);
+    let tan = (22.5f64).to_radians().tan();
+    let half_y = 5.0 * tan;
+    let px = 2.0 * half_y / h as f64; // world units per pixel at z = 0
+    let mut seed = 99u32;
+    let mut rand = || {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f64 / (1u32 << 24) as f64
+    };
+    let mut mesh = Mesh::default();
+    let mut unit = |r: &mut dyn FnMut() -> f64| {
+        let v = DVec3::new(r() - 0.5, r() - 0.5, r() + 0.2).normalize();
+        v.as_vec3()
+    };
+    for k in 0..4000 {
+        let centre =
+            DVec3::new((rand() - 0.5) * 2.2 * half_y * w as f64 / h as f64, (rand() - 0.5) * 2.2 * half_y, -rand());
+        let angle = rand() * std::f64::consts::TAU;
+        let along = DVec3::new(angle.cos(), angle.sin(), 0.3 * (rand() - 0.5)).normalize();
+        let across = DVec3::new(-angle.sin(), angle.cos(), 0.0);
+        let length = (40.0 + 120.0 * rand()) * px;
+        // The third corner off the line by s · length / 4: the largest sine, at that
+        // corner, is then about s (1e-5 .. 8e-5).
+        let s = 1e-5 + 7e-5 * rand();
+        let corners = match k % 10 {
+            0 => [centre, centre + along * length, centre + along * length], // two coincident
+            1 => [centre, centre, centre],                                   // three coincident
+            _ => [centre, centre + along * length, centre + along * (0.5 * length) + across * (s * length / 4.0)],
+        };
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend(corners.map(|c| c.as_vec3()));
+        for _ in 0..3 {
+            mesh.normals.push(unit(&mut rand));
+        }
+        mesh.indices.push([base, base + 1, base + 2]);
+        mesh.tri_material.push(0);
+    }
+    scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
+    let cpu = render_with(Backend::Cpu, &scene);
+    let compute = render_with(Backend::Compute, &scene);
+    let pipeline = render_with(Backend::Pipeline, &scene);
+    let covered: Vec<usize> = (0..cpu.triangle.len()).filter(|&i| cpu.triangle[i] != u32::MAX).collect();
+    assert!(
+        covered.iter().all(|&i| is_degenerate(triangle_world(&scene, cpu.triangle[i]))),
+        "every covering triangle is degenerate by the rule"
+    );
+    assert!(covered.len() >= 50, "the slivers cover pixel centres: {}", covered.len());
+    assert_eq!(compute.triangle, cpu.triangle);
+    let worst =
+        |a: &Frame, b: &Frame, i: usize| (0..3).map(|k| a.rgb[3 * i + k].abs_diff(b.rgb[3 * i + k])).max().unwrap();
+    for &i in &covered {
+        assert!(
+            worst(&compute, &cpu, i) <= 1,
+            "pixel {i}: compute {:?} cpu {:?}",
+            compute.pixel(i as u32 % w, i as u32 / w),
+            cpu.pixel(i as u32 % w, i as u32 / w)
+        );
+        if pipeline.triangle[i] == cpu.triangle[i] {
+            assert!(
+                worst(&pipeline, &cpu, i) <= 1,
+                "pixel {i}: pipeline {:?} cpu {:?}",
+                pipeline.pixel(i as u32 % w, i as u32 / w),
+                cpu.pixel(i as u32 % w, i as u32 / w)
+            );
+        }
+    }
+    // Lit, not NaN-black: the ambient term alone is 0.2 · 0.1 + 0.2 · 0.1.
+    assert!(covered.iter().all(|&i| cpu.rgb[3 * i..3 * i + 3].iter().all(|&c| c >= 9)));
+}
+
+/// Vertex normals of zero length: the interpolated normal has no direction, so the
+/// triangle's own normal shades it, on every backend, as the formula says.
+#[test]
+fn zero_length_vertex_normals_shade_with_the_triangle_normal() {
+    let (w, h) = (64u32, 48u32);
+    let mut scene = lit_scene(w, h);
+    // A quad facing the camera, tilted about y; every vertex normal zero.
+    let corners =
+        [Vec3::new(-1.5, -1.0, 0.3), Vec3::new(1.5, -1.0, -0.3), Vec3::new(1.5, 1.0, -0.3), Vec3::new(-1.5, 1.0, 0.3)];
+    let mesh = Mesh {
+        positions: corners.to_vec(),
+        normals: vec![Vec3::ZERO; 4],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        tri_material: vec![0, 0],
+    };
+    scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
+    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize().as_dvec3();
+    let cam = TestCamera::new([0.0, 0.0, 5.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, w, h);
+    let m = TestMaterial { ka: DVec3::splat(0.2), kd: DVec3::new(0.7, 0.5, 0.3), ks: DVec3::splat(0.4), alpha: 16.0 };
+    let lights = [
+        TestLight::Directional {
+            dir: DVec3::new(-0.3, -0.4, -1.0),
+            ia: DVec3::splat(0.1),
+            id: DVec3::splat(0.6),
+            is: DVec3::splat(0.6),
+        },
+        TestLight::Point {
+            pos: DVec3::new(1.0, 1.5, 3.0),
+            ia: DVec3::splat(0.1),
+            id: DVec3::splat(6.0),
+            is: DVec3::splat(6.0),
+        },
+    ];
+    for backend in [Backend::Compute, Backend::Pipeline, Backend::Cpu] {
+        let out = render_with(backend, &scene);
+        let mut checked = 0;
+        for y in 0..h {
+            for x in 0..w {
+                if !interior(&out, x, y) {
+                    continue;
+                }
+                let p = cam.hit_plane(x, y, n, n.dot(corners[0].as_dvec3())).unwrap();
+                assert_close(out.pixel(x, y), phong(p, n, cam.eye, m, &lights), &format!("{backend} ({x}, {y})"));
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{backend}: {checked} pixels");
+    }
+}

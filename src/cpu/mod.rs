@@ -11,6 +11,7 @@
 mod raster;
 mod setup;
 mod shade;
+mod surface;
 
 use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;

@@ -4,6 +4,7 @@ use glam::{DMat4, DVec3, DVec4, Mat4};
 use rayon::prelude::*;
 
 use super::raster::Visible;
+use super::surface;
 use super::Transformed;
 use crate::layout::ViewConstants;
 use crate::scene::{FlatScene, LightKind, Scene};
@@ -52,21 +53,19 @@ fn shade_pixel(
     height: u32,
 ) -> DVec3 {
     let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize]);
-    // The pixel's camera ray meets the triangle's plane; barycentrics from sub-areas.
+    // The pixel's camera ray meets the triangle (surface.rs: its plane, or for a
+    // degenerate triangle its longest edge), and the corners' weights there.
     let ndc_x = (x as f64 + 0.5) / width as f64 * 2.0 - 1.0;
     let ndc_y = 1.0 - (y as f64 + 0.5) / height as f64 * 2.0;
     let near = *inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
     let dir = near.truncate() / near.w - eye;
     let [pa, pb, pc] = [a.world, b.world, c.world].map(|v| v.as_dvec3());
-    let n = (pb - pa).cross(pc - pa);
-    let denom = n.dot(dir);
-    let p = if denom != 0.0 { eye + dir * (n.dot(pa - eye) / denom) } else { (pa + pb + pc) / 3.0 };
-    let bary = DVec3::new(n.dot((pb - p).cross(pc - p)), n.dot((pc - p).cross(pa - p)), n.dot((pa - p).cross(pb - p)));
-    let sum = bary.x + bary.y + bary.z;
-    let bary = if sum != 0.0 { bary / sum } else { DVec3::splat(1.0 / 3.0) };
-    let normal =
-        (bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3()).normalize();
-    let v = (eye - p).normalize();
+    let tri_n = (pb - pa).cross(pc - pa);
+    let degen = surface::degenerate(pa, pb, pc, tri_n);
+    let (p, bary) = surface::surface_point(pa, pb, pc, eye, dir, degen);
+    let v = (eye - p).normalize_or_zero();
+    let interpolated = bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3();
+    let normal = surface::shading_normal(interpolated, tri_n, degen, v);
     let normal = if normal.dot(v) < 0.0 { -normal } else { normal };
     let m = scene.materials[flat.tri_material[t] as usize];
     let (ka, kd, ks, alpha) = (m.ambient.as_dvec3(), m.diffuse.as_dvec3(), m.specular.as_dvec3(), m.shininess as f64);

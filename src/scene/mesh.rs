@@ -103,7 +103,7 @@ impl Mesh {
                 normals[i as usize] += weighted;
             }
         }
-        normals.iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect()
+        normals.iter().map(|n| n.normalize_or_zero()).collect()
     }
 
     /// The same surface with flat face normals: every triangle gets its own three vertices.
@@ -111,7 +111,7 @@ impl Mesh {
         let mut flat = Mesh::default();
         for (t, &material) in self.indices.iter().zip(&self.tri_material) {
             let [a, b, c] = t.map(|i| self.positions[i as usize]);
-            let n = (b - a).cross(c - a).try_normalize().unwrap_or(Vec3::Y);
+            let n = (b - a).cross(c - a).normalize_or_zero();
             let base = flat.positions.len() as u32;
             flat.positions.extend([a, b, c]);
             flat.normals.extend([n; 3]);

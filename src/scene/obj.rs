@@ -126,7 +126,7 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
         let smooth: Vec<Vec3> = if has_normals {
             Vec::new()
         } else {
-            positions.iter().map(|p| smooth_normals.get(&key(*p)).copied().unwrap_or(Vec3::Y)).collect()
+            positions.iter().map(|p| smooth_normals.get(&key(*p)).copied().unwrap_or(Vec3::ZERO)).collect()
         };
 
         // One mesh vertex per distinct (position, normal) pair of this model.
@@ -137,7 +137,7 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
             let id = *remap.entry((pi, ni)).or_insert_with(|| {
                 let normal = if has_normals { file_normals[ni as usize] } else { smooth[pi as usize] };
                 mesh.positions.push(positions[pi as usize]);
-                mesh.normals.push(normal.try_normalize().unwrap_or(Vec3::Y));
+                mesh.normals.push(normal.normalize_or_zero());
                 (mesh.positions.len() - 1) as u32
             });
             corners.push(id);
