@@ -159,6 +159,7 @@ impl Renderer {
     /// Puts the scene's geometry, materials and lights on the device, once. Its camera and
     /// output size are not part of it: they come with each [`View`].
     pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene> {
+        crate::scene::limits::check_scene(scene).map_err(crate::Error::TooLarge)?;
         let data = match &mut self.inner {
             Inner::Compute(r) => SceneData::Vulkan(Box::new(r.upload(scene)?)),
             Inner::Pipeline(r) => SceneData::Vulkan(Box::new(r.upload(scene)?)),

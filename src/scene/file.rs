@@ -11,7 +11,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, DEFAULT_MATERIAL};
+use super::{limits, obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, DEFAULT_MATERIAL};
 use crate::error::SceneError;
 
 /// Largest image side accepted, in pixels.
@@ -280,6 +280,9 @@ impl At<'_> {
         if cam.far <= cam.near {
             return Err(self.err("far", format!("{} must be greater than near ({})", cam.far, cam.near)));
         }
+        limits::check_depth_range(&cam).map_err(|e| self.err(if c.far.is_some() { "far" } else { "near" }, e))?;
+        limits::check_point("is", cam.eye).map_err(|e| self.err("eye", e))?;
+        limits::check_point("is", cam.target).map_err(|e| self.err("target", e))?;
         let view = cam.target - cam.eye;
         if view.length_squared() < 1e-20 {
             return Err(self.err("target", "equals eye; the camera needs a direction to look in"));
@@ -353,6 +356,9 @@ impl At<'_> {
             if !(r > 0.0 && r.is_finite()) {
                 return Err(self.err("range", format!("{r} is out of range; allowed: range > 0 (scene units)")));
             }
+        }
+        if let LightKind::Point { position } | LightKind::Spot { position, .. } = kind {
+            limits::check_point("is", position).map_err(|e| self.err("position", e))?;
         }
         Ok(Light {
             kind,
@@ -434,11 +440,9 @@ impl At<'_> {
         // Rotate about X, then Y, then Z: R = Rz · Ry · Rx.
         let r = rotate * (std::f32::consts::PI / 180.0);
         let rotation = Quat::from_euler(EulerRot::ZYX, r.z, r.y, r.x);
-        Ok(Object {
-            mesh,
-            model: Mat4::from_scale_rotation_translation(scale, rotation, translate),
-            cull_back_faces: o.cull_back_faces.unwrap_or(false),
-        })
+        let model = Mat4::from_scale_rotation_translation(scale, rotation, translate);
+        limits::check_object(&mesh, &model).map_err(|e| self.err("", e))?;
+        Ok(Object { mesh, model, cull_back_faces: o.cull_back_faces.unwrap_or(false) })
     }
 }
 

@@ -6,6 +6,7 @@
 
 mod file;
 pub mod input;
+pub mod limits;
 mod mesh;
 mod obj;
 
@@ -57,6 +58,16 @@ pub struct Light {
     /// Point and spot lights only: beyond this distance the light contributes nothing
     /// (docs/lighting-model.md). `None`: it reaches everywhere.
     pub range: Option<f32>,
+}
+
+impl Light {
+    /// Where a point or spot light stands; `None` for the others.
+    pub fn position(&self) -> Option<Vec3> {
+        match self.kind {
+            LightKind::Point { position } | LightKind::Spot { position, .. } => Some(position),
+            _ => None,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,6 +144,10 @@ impl View {
         if !(c.near > 0.0 && c.near.is_finite() && c.far > c.near && c.far.is_finite()) {
             return bad(format!("near {} and far {}; allowed: 0 < near < far, both finite", c.near, c.far));
         }
+        limits::check_depth_range(c).map_err(crate::Error::InvalidView)?;
+        limits::check_point("camera eye", c.eye).map_err(crate::Error::InvalidView)?;
+        limits::check_point("camera target", c.target).map_err(crate::Error::InvalidView)?;
+        limits::check_pixel_pitch(c, self.height).map_err(crate::Error::InvalidView)?;
         Ok(())
     }
 }

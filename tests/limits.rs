@@ -1,0 +1,106 @@
+//! Limits from the arithmetic (src/scene/limits.rs): a scene or view on the far side of one
+//! is refused before rendering, naming the limit; on the near side it renders right, with
+//! compute and cpu agreeing.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use tilelight::backend::Backend;
+use tilelight::scene::limits::{MAX_COORDINATE, MAX_DEPTH_RATIO};
+use tilelight::scene::{Scene, View};
+
+fn sphere_scene(camera: &str, object: &str) -> String {
+    format!(
+        "[output]\nwidth = 64\nheight = 48\n[camera]\n{camera}\n[[object]]\nshape = \"sphere\"\n{object}\n\
+         [[light]]\ntype = \"ambient\"\nambient = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"directional\"\n\
+         direction = [-0.3, -0.5, -1.0]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [0.5, 0.5, 0.5]\n"
+    )
+}
+
+fn load(text: &str) -> Result<Scene, String> {
+    tilelight::scene::parse(text, std::path::Path::new("limit.toml")).map_err(|e| e.to_string())
+}
+
+/// Renders on compute and cpu: the sphere is there and the two agree within 1/255.
+fn renders_right(scene: &Scene) {
+    let cpu = render_with(Backend::Cpu, scene);
+    let compute = render_with(Backend::Compute, scene);
+    let hit = cpu.triangle.iter().filter(|&&t| t != u32::MAX).count();
+    assert!(hit > 200, "the sphere is in view: {hit} pixels");
+    assert_eq!(compute.triangle, cpu.triangle);
+    let worst = (0..cpu.rgb.len()).map(|i| cpu.rgb[i].abs_diff(compute.rgb[i])).max().unwrap();
+    assert!(worst <= 1, "compute and cpu differ by {worst}/255");
+    let lit = cpu.rgb.chunks(3).zip(&cpu.triangle).filter(|(c, &t)| t != u32::MAX && c.iter().any(|&v| v > 40)).count();
+    assert!(2 * lit > hit, "lit, not black: {lit} of {hit}");
+}
+
+fn validated_renderer(backend: Backend) -> tilelight::Renderer {
+    tilelight::Renderer::new(&tilelight::RendererOptions { backend, validation: backend != Backend::Cpu, device: None })
+        .unwrap()
+}
+
+#[test]
+fn far_over_near_up_to_2_to_the_20() {
+    let at_limit = format!("eye = [0.0, 0.0, 4.0]\nnear = 0.001\nfar = {}", 0.001 * MAX_DEPTH_RATIO);
+    renders_right(&load(&sphere_scene(&at_limit, "")).unwrap());
+    let beyond = "eye = [0.0, 0.0, 4.0]\nnear = 1e-7\nfar = 100.0";
+    let e = load(&sphere_scene(beyond, "")).unwrap_err();
+    assert!(e.contains("limit.toml:4:") && e.contains("far / near") && e.contains("2^20"), "{e}");
+}
+
+#[test]
+fn world_coordinates_up_to_2_to_the_30() {
+    // A sphere of radius 2^27 seen from 4 radii: every coordinate within the limit.
+    let r = (1u64 << 27) as f32;
+    let near_side = sphere_scene(
+        &format!("eye = [0.0, 0.0, {}]\nnear = {}\nfar = {}", 4.0 * r, 0.5 * r, 8.0 * r),
+        &format!("scale = {r}"),
+    );
+    renders_right(&load(&near_side).unwrap());
+    for (object, what) in
+        [("translate = [0.0, 0.0, 2e10]", "object coordinates of 1e10 and more"), ("scale = 1e38", "a scale of 1e38")]
+    {
+        let e = load(&sphere_scene("eye = [0.0, 0.0, 4.0]", object)).unwrap_err();
+        assert!(
+            e.contains("object[0]") && e.contains("2^30") && e.contains(&MAX_COORDINATE.to_string()),
+            "{what}: {e}"
+        );
+    }
+    let e = load(&sphere_scene("eye = [0.0, 0.0, 4e9]\nfar = 1e10\nnear = 1e5", "")).unwrap_err();
+    assert!(e.contains("camera.eye") && e.contains("2^30"), "{e}");
+    // Scenes made in code meet the same check at upload, on every backend.
+    let mut scene = load(&sphere_scene("eye = [0.0, 0.0, 4.0]", "")).unwrap();
+    scene.objects[0].model = glam::Mat4::from_scale(Vec3::splat(1e38));
+    for backend in [Backend::Cpu, Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated_renderer(backend);
+        let e = renderer.upload(&scene).err().expect("refused").to_string();
+        assert!(e.contains("object 0") && e.contains("2^30"), "{backend}: {e}");
+        assert!(renderer.take_messages().is_empty());
+    }
+}
+
+#[test]
+fn pixel_rays_must_be_resolvable_in_f32() {
+    // The camera backs off as the field of view narrows, so the sphere fills the view.
+    let camera = |fov: f64| {
+        let d = 1.5 / (fov.to_radians() / 2.0).tan();
+        format!("eye = [0.3, 0.2, {d}]\nfov_y = {fov}\nnear = {}\nfar = {}", d * 0.5, d * 2.0)
+    };
+    renders_right(&load(&sphere_scene(&camera(0.01), "")).unwrap());
+    for fov in [0.001, 1e-6] {
+        let scene = load(&sphere_scene(&camera(fov), "")).unwrap();
+        let e = View::of(&scene).check().unwrap_err().to_string();
+        assert!(e.contains("2^-20") && e.contains("fov_y"), "fov {fov}: {e}");
+        for backend in [Backend::Cpu, Backend::Compute] {
+            let mut renderer = validated_renderer(backend);
+            let gpu_scene = renderer.upload(&scene).unwrap();
+            assert!(renderer.render(&gpu_scene, &View::of(&scene)).is_err(), "{backend}: fov {fov} refused");
+            assert!(renderer.take_messages().is_empty());
+        }
+    }
+    // The fov_y of 1e-20 of the reliability report: refused as well.
+    let mut view = View::of(&load(&sphere_scene("eye = [0.0, 0.0, 4.0]", "")).unwrap());
+    view.camera.fov_y_deg = 1e-20;
+    assert!(view.check().unwrap_err().to_string().contains("2^-20"));
+}
