@@ -57,9 +57,13 @@ pub enum Error {
     #[error("{call} failed: {result}")]
     Vulkan { call: &'static str, result: vk::Result },
 
-    #[error("GPU memory for `{what}`: {source}")]
+    #[error(
+        "GPU memory for `{what}` ({size} bytes asked for; the device's largest memory heap has {heap} bytes): {source}"
+    )]
     Allocation {
         what: String,
+        size: u64,
+        heap: u64,
         #[source]
         source: gpu_allocator::AllocationError,
     },

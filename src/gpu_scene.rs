@@ -66,6 +66,7 @@ impl VulkanScene {
         reads_texels: bool,
     ) -> Result<Self> {
         ctx.check_light_count(scene.lights.len())?;
+        ctx.check_scene_size(scene.vertex_count() as u64, scene.triangle_count() as u64, reads_texels)?;
         let flat = scene.flatten();
         let constants = SceneConstants::new(scene, &flat);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;

@@ -390,6 +390,15 @@ fn info(device: Option<DeviceSelector>) -> anyhow::Result<()> {
             d.subgroup_size,
             if d.subgroup_shuffle { " with shuffles" } else { "" }
         );
+        println!(
+            "   allocations up to {} MiB, largest memory heap {} MiB{}",
+            d.max_allocation_size >> 20,
+            d.largest_heap >> 20,
+            match d.loop_iteration_limit {
+                Some(n) => format!(", loops stop after {n} iterations per invocation"),
+                None => String::new(),
+            }
+        );
     }
     let picked = picked?;
     println!("picked: {}: {}", picked, devices[picked].name);

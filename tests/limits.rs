@@ -104,3 +104,36 @@ fn pixel_rays_must_be_resolvable_in_f32() {
     view.camera.fov_y_deg = 1e-20;
     assert!(view.check().unwrap_err().to_string().contains("2^-20"));
 }
+
+/// The device's buffer limits, checked before any GPU work: a scene whose arrays exceed
+/// what the device binds as one storage buffer, and an image whose per-pixel buffers or
+/// attachments exceed what it binds or allocates at once, are refused with the limit.
+#[test]
+fn device_buffer_limits_are_checked_up_front() {
+    let mut compute = validated_renderer(Backend::Compute);
+    let info = compute.context().unwrap().info().clone();
+    // A sphere of 4096 segments: 16.8 M triangles.
+    let scene = load(&sphere_scene("eye = [0.0, 0.0, 4.0]", "segments = 4096")).unwrap();
+    let max_triangles = (info.max_storage_buffer_range as u64 / 12).min(info.max_texel_buffer_elements as u64 / 3);
+    if (scene.triangle_count() as u64) > max_triangles {
+        let e = compute.upload(&scene).err().expect("refused").to_string();
+        assert!(e.contains(&format!("at most {max_triangles} triangles")) && e.contains("--backend cpu"), "{e}");
+    }
+    // The largest image side every backend accepts, 16384²: per-pixel buffers of 8 bytes
+    // (2 GiB) beyond a 128 MiB binding, or attachments beyond one allocation.
+    let small = load(&sphere_scene("eye = [0.0, 0.0, 4.0]", "")).unwrap();
+    let view = View { width: 16384, height: 16384, ..View::of(&small) };
+    if 8 * view.pixels() > info.max_storage_buffer_range as u64 {
+        let gpu_scene = compute.upload(&small).unwrap();
+        let e = compute.render(&gpu_scene, &view).err().expect("refused").to_string();
+        assert!(e.contains("visibility") && e.contains(&info.max_storage_buffer_range.to_string()), "{e}");
+    }
+    let mut pipeline = validated_renderer(Backend::Pipeline);
+    if 16 * view.pixels() > info.max_allocation_size {
+        let gpu_scene = pipeline.upload(&small).unwrap();
+        let e = pipeline.render(&gpu_scene, &view).err().expect("refused").to_string();
+        assert!(e.contains("16384x16384") && e.contains("render a smaller image"), "{e}");
+    }
+    let messages = [compute.take_messages(), pipeline.take_messages()].concat();
+    assert!(messages.is_empty(), "{messages:#?}");
+}

@@ -219,6 +219,10 @@ impl Scene {
         self.objects.iter().map(|o| o.mesh.indices.len()).sum()
     }
 
+    pub fn vertex_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.positions.len()).sum()
+    }
+
     /// Adds a material and returns its index.
     pub fn add_material(&mut self, material: Material) -> u32 {
         self.materials.push(material);

@@ -82,6 +82,10 @@ pub struct DeviceInfo {
     /// stops loops beyond a count: llvmpipe (lavapipe) ends every loop of an invocation
     /// once 65 535 back edges have been taken, nested or not. `None`: no such limit.
     pub loop_iteration_limit: Option<u32>,
+    /// The largest single memory allocation (`maxMemoryAllocationSize`).
+    pub max_allocation_size: u64,
+    /// The size of the device's largest memory heap.
+    pub largest_heap: u64,
 }
 
 impl DeviceInfo {
@@ -211,7 +215,11 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
     let props = unsafe { instance.get_physical_device_properties(pd) };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
     let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props).push_next(&mut subgroup);
+    let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default()
+        .push_next(&mut driver_props)
+        .push_next(&mut subgroup)
+        .push_next(&mut maintenance3);
     unsafe { instance.get_physical_device_properties2(pd, &mut props2) };
     let driver = driver_props.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let driver_name = driver_props.driver_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -256,6 +264,11 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         max_workgroup_count: props.limits.max_compute_work_group_count,
         max_storage_buffer_range: props.limits.max_storage_buffer_range,
         max_image_dimension_2d: props.limits.max_image_dimension2_d,
+        max_allocation_size: maintenance3.max_memory_allocation_size,
+        largest_heap: {
+            let memory = unsafe { instance.get_physical_device_memory_properties(pd) };
+            memory.memory_heaps[..memory.memory_heap_count as usize].iter().map(|h| h.size).max().unwrap_or(0)
+        },
         loop_iteration_limit: (driver_props.driver_id == vk::DriverId::MESA_LLVMPIPE).then_some(LLVMPIPE_LOOP_LIMIT),
         max_texel_buffer_elements: props.limits.max_texel_buffer_elements,
         subgroup_size: subgroup.subgroup_size,
@@ -373,7 +386,7 @@ impl Context {
         })
         .map_err(|source| {
             unsafe { device.destroy_device(None) };
-            Error::Allocation { what: "allocator".into(), source }
+            Error::Allocation { what: "allocator".into(), size: 0, heap: 0, source }
         })?;
         let namer = Namer::new(debug_utils.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &device)));
         namer.name(device.handle(), &format!("tilelight device ({})", info.name));
@@ -483,6 +496,63 @@ impl Context {
             ))),
             _ => Ok(()),
         }
+    }
+
+    /// The scene's arrays fit the buffers this device binds: 16 bytes a vertex per array,
+    /// 12 bytes a triangle of indices, each in one storage buffer of at most
+    /// `maxStorageBufferRange` bytes, and (for the compute path, which reads indices as
+    /// texels) three texels a triangle within `maxTexelBufferElements`.
+    pub fn check_scene_size(&self, vertices: u64, triangles: u64, reads_texels: bool) -> Result<()> {
+        let range = self.info.max_storage_buffer_range as u64;
+        let texels = self.info.max_texel_buffer_elements as u64;
+        let max_triangles = if reads_texels { (range / 12).min(texels / 3) } else { range / 12 };
+        let max_vertices = range / 16;
+        if triangles > max_triangles || vertices > max_vertices {
+            return Err(Error::TooLarge(format!(
+                "the scene has {triangles} triangles and {vertices} vertices; {} keeps them in buffers of at most \
+                 {range} bytes (12 bytes a triangle, 16 a vertex), so it renders at most {max_triangles} triangles \
+                 and {max_vertices} vertices; use fewer (a coarser mesh), or `--backend cpu`",
+                self.info.name
+            )));
+        }
+        Ok(())
+    }
+
+    /// An image of `extent` in `format` for `usage` is within what the device creates:
+    /// its format's largest extent and resource size (checked before `vkCreateImage`).
+    pub fn check_image(
+        &self,
+        name: &str,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<()> {
+        let props = unsafe {
+            self.instance.get_physical_device_image_format_properties(
+                self.physical_device,
+                format,
+                vk::ImageType::TYPE_2D,
+                vk::ImageTiling::OPTIMAL,
+                usage,
+                vk::ImageCreateFlags::empty(),
+            )
+        }
+        .vk("vkGetPhysicalDeviceImageFormatProperties")?;
+        let texel = match format {
+            vk::Format::R32G32B32A32_UINT | vk::Format::R32G32B32A32_SFLOAT => 16,
+            vk::Format::R32G32_UINT | vk::Format::R32G32_SFLOAT => 8,
+            _ => 4,
+        };
+        let bytes = extent.width as u64 * extent.height as u64 * texel;
+        let max = props.max_extent;
+        if extent.width > max.width || extent.height > max.height || bytes > props.max_resource_size {
+            return Err(Error::TooLarge(format!(
+                "`{name}` is a {}x{} image of {bytes} bytes; this device makes images of this format up to {}x{} and \
+                 {} bytes: render a smaller image",
+                extent.width, extent.height, max.width, max.height, props.max_resource_size
+            )));
+        }
+        Ok(())
     }
 
     /// Whether a format supports `features` with optimal tiling on this device.

@@ -45,8 +45,21 @@ fn allocate(
         linear,
         allocation_scheme: AllocationScheme::GpuAllocatorManaged,
     };
+    let (size, info) = (requirements.size, ctx.info());
+    if size > info.max_allocation_size {
+        return Err(Error::TooLarge(format!(
+            "`{name}` needs {size} bytes in one allocation; this device allows at most {} \
+             (maxMemoryAllocationSize): render a smaller image or fewer triangles",
+            info.max_allocation_size
+        )));
+    }
     ctx.count_allocation();
-    ctx.allocator().allocate(&desc).map_err(|source| Error::Allocation { what: name.to_string(), source })
+    ctx.allocator().allocate(&desc).map_err(|source| Error::Allocation {
+        what: name.to_string(),
+        size,
+        heap: info.largest_heap,
+        source,
+    })
 }
 
 pub struct Buffer {
@@ -200,6 +213,7 @@ impl Image {
         format: vk::Format,
         usage: vk::ImageUsageFlags,
     ) -> Result<Self> {
+        ctx.check_image(name, extent, format, usage)?;
         let device = &ctx.device;
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
