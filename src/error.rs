@@ -58,6 +58,19 @@ pub enum Error {
     Vulkan { call: &'static str, result: vk::Result },
 
     #[error(
+        "the GPU did not finish the frame within {} s (the frame timeout; `--timeout` sets it): the device may be \
+         hung; this renderer can no longer be used",
+        .0.as_secs_f64()
+    )]
+    Timeout(std::time::Duration),
+
+    #[error("the Vulkan device was lost ({0}): the driver or GPU failed; this renderer can no longer be used")]
+    DeviceLost(String),
+
+    #[error("{call} failed: out of {} memory", if *.host { "host" } else { "device" })]
+    OutOfMemory { call: &'static str, host: bool },
+
+    #[error(
         "GPU memory for `{what}` ({size} bytes asked for; the device's largest memory heap has {heap} bytes): {source}"
     )]
     Allocation {
@@ -109,6 +122,11 @@ pub trait VkResultExt<T> {
 
 impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
     fn vk(self, call: &'static str) -> Result<T> {
-        self.map_err(|result| Error::Vulkan { call, result })
+        self.map_err(|result| match result {
+            vk::Result::ERROR_DEVICE_LOST => Error::DeviceLost(call.into()),
+            vk::Result::ERROR_OUT_OF_HOST_MEMORY => Error::OutOfMemory { call, host: true },
+            vk::Result::ERROR_OUT_OF_DEVICE_MEMORY => Error::OutOfMemory { call, host: false },
+            result => Error::Vulkan { call, result },
+        })
     }
 }

@@ -35,6 +35,9 @@ struct SceneArgs {
     /// Enable the Khronos validation layers; any message they report is an error.
     #[arg(long)]
     validation: bool,
+    /// Seconds a frame may take on the device before it is an error (a hung device).
+    #[arg(long, default_value_t = tilelight::vulkan::DEFAULT_FRAME_TIMEOUT.as_secs_f64(), value_parser = parse_seconds)]
+    timeout: f64,
 }
 
 impl SceneArgs {
@@ -127,6 +130,9 @@ enum Command {
         /// Enable the Khronos validation layers; any message they report is an error.
         #[arg(long)]
         validation: bool,
+        /// Seconds a frame may take on the device before it is an error (a hung device).
+        #[arg(long, default_value_t = tilelight::vulkan::DEFAULT_FRAME_TIMEOUT.as_secs_f64(), value_parser = parse_seconds)]
+        timeout: f64,
     },
     /// List the Vulkan devices and the one `render` would pick.
     Info {
@@ -176,6 +182,14 @@ fn print_warnings(scene: &Scene) {
     }
 }
 
+/// A positive, finite number of seconds.
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s.is_finite() && s < 1e9 => Ok(s),
+        _ => Err(format!("`{text}` is not a number of seconds; allowed: a positive number, e.g. 600 or 0.5")),
+    }
+}
+
 fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
     // Renderers share one context, so its messages are taken once.
     let messages = renderers.iter().find(|r| r.context().is_some()).map(|r| r.take_messages()).unwrap_or_default();
@@ -190,6 +204,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render { args, output, backend, timings } => {
             let scene = args.load()?;
             let mut renderers = Renderer::for_backends(&[backend], &args.context_desc())?;
+            renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
             let image = render_once(&mut renderers[0], &scene)
                 .with_context(|| format!("rendering {}", args.scene.display()))?;
             check_validation(&renderers)?;
@@ -218,6 +233,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let tolerances = Tolerances { max_coverage_diff, max_color_diff, max_share_over_one };
             let scene = args.load()?;
             let mut renderers = Renderer::for_backends(&backends, &args.context_desc())?;
+            renderers.iter().for_each(|r| r.set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout)));
             let mut images = Vec::new();
             for renderer in &mut renderers {
                 let b = renderer.backend();
@@ -276,6 +292,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             plot,
             device,
             validation,
+            timeout,
         } => {
             if scenes.is_empty() && suite.is_none() {
                 bail!("bench needs scene files or `--suite standard`");
@@ -291,6 +308,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             let options = tilelight::bench::BenchOptions { frames, warmup, max_seconds };
             let mut renderers = Renderer::for_backends(&backends, &ContextDesc { validation, device })?;
+            renderers.iter().for_each(|r| r.set_frame_timeout(std::time::Duration::from_secs_f64(timeout)));
             let report = match suite {
                 Some(Suite::Standard) => bench(&mut renderers, tilelight::bench::standard_suite(), &options)?,
                 None => bench(&mut renderers, tilelight::bench::scene_files(&scenes), &options)?,

@@ -151,6 +151,19 @@ impl Renderer {
         }
     }
 
+    /// How long a frame (or an upload) may take on the device before it fails with
+    /// [`Error::Timeout`](crate::Error::Timeout); [`DEFAULT_FRAME_TIMEOUT`](crate::vulkan::DEFAULT_FRAME_TIMEOUT)
+    /// unless set. Renderers made together by [`Renderer::for_backends`] share it. After
+    /// a timeout the device may still be busy: the next frame (or dropping the renderer)
+    /// first waits for that work, again up to the timeout; if it never finishes, the device
+    /// is treated as lost, every later frame fails, and the Vulkan objects are left to the
+    /// process's exit. The cpu backend has no device and no timeout.
+    pub fn set_frame_timeout(&self, timeout: std::time::Duration) {
+        if let Some(ctx) = &self.ctx {
+            ctx.set_frame_timeout(timeout);
+        }
+    }
+
     /// Validation messages recorded since the last call (none without a context).
     pub fn take_messages(&self) -> Vec<String> {
         self.ctx.as_ref().map(|c| c.take_messages()).unwrap_or_default()
@@ -185,6 +198,11 @@ impl Renderer {
     /// (on the host, only small per-frame vectors such as the pass timings, and the cpu
     /// backend's own work arrays).
     pub fn render_into(&mut self, scene: &GpuScene, view: &View, frame: &mut Frame) -> Result<()> {
+        if let Some(ctx) = &self.ctx {
+            // A frame that timed out may still use the targets: wait for it (up to the
+            // frame timeout) before anything touches them.
+            ctx.settle()?;
+        }
         if scene.owner != self.id {
             return Err(Error::Internal(
                 "this scene was uploaded by another renderer; upload it with the one that renders it".into(),

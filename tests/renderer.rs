@@ -437,3 +437,26 @@ fn lights_beyond_culling_sum_fully_and_beyond_the_loop_limit_are_refused() {
         assert_no_messages(&renderer);
     }
 }
+
+/// A frame that does not finish within the frame timeout is an error that says so, not a
+/// hang. The device may still be busy with it: the next frame waits for that work first,
+/// and, the device being fine, renders correctly.
+#[test]
+fn a_frame_past_its_timeout_is_a_clear_error() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let want = tilelight::cpu::render(&scene);
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let renderer_options = RendererOptions { backend, validation: true, device: None };
+        let mut renderer = Renderer::new(&renderer_options).unwrap();
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        renderer.set_frame_timeout(std::time::Duration::from_nanos(1));
+        let e = renderer.render(&gpu_scene, &View::of(&scene)).err().expect("timed out").to_string();
+        assert!(e.contains("did not finish the frame within") && e.contains("--timeout"), "{backend}: {e}");
+        renderer.set_frame_timeout(std::time::Duration::from_secs(60));
+        let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        assert_eq!(got.triangle, want.triangle, "{backend}: the next frame is right");
+        let messages = renderer.take_messages();
+        assert!(messages.is_empty(), "{messages:#?}");
+    }
+}

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::{Buffer, ComputePipeline, Context, Image, PipelineLayout};
-use crate::error::{Result, VkResultExt};
+use crate::error::{Error, Result, VkResultExt};
 
 /// A command pool with one primary command buffer and a fence, reused per submission.
 pub struct Commands {
@@ -49,6 +49,7 @@ impl Commands {
 
     /// Resets the pool and starts recording.
     pub fn begin(&mut self) -> Result<Recorder<'_>> {
+        self.check_not_lost()?;
         let device = &self.ctx.device;
         unsafe {
             device.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty()).vk("vkResetCommandPool")?;
@@ -59,15 +60,44 @@ impl Commands {
     }
 
     /// Ends, submits and waits for the command buffer to finish.
+    /// After a timeout the command buffer may still be pending: it must be neither reset
+    /// nor submitted again before it finishes.
+    /// A submission whose wait timed out is waited for again (up to the frame timeout)
+    /// before the pool is reset.
+    fn check_not_lost(&mut self) -> Result<()> {
+        self.ctx.settle()?;
+        if self.in_flight {
+            unsafe { self.ctx.device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
+            self.in_flight = false;
+        }
+        Ok(())
+    }
+
     pub fn submit_and_wait(&mut self) -> Result<()> {
         let device = &self.ctx.device;
         unsafe { device.end_command_buffer(self.cmd) }.vk("vkEndCommandBuffer")?;
         self.ctx.submit(self.cmd, self.fence)?;
         self.in_flight = true;
-        if let Err(e) = unsafe { device.wait_for_fences(&[self.fence], true, u64::MAX) }.vk("vkWaitForFences") {
-            // The work may still run: let it finish before anything it uses is freed.
-            self.ctx.wait_idle();
-            return Err(e);
+        let timeout = self.ctx.frame_timeout();
+        let wait =
+            unsafe { device.wait_for_fences(&[self.fence], true, timeout.as_nanos().min(u64::MAX as u128) as u64) };
+        match wait {
+            Ok(()) => {}
+            Err(vk::Result::TIMEOUT) => {
+                // The work may still run, or never end: nothing it uses may be reused or
+                // freed before its fence signals (Context::settle).
+                self.ctx.set_pending(self.fence);
+                return Err(Error::Timeout(timeout));
+            }
+            Err(vk::Result::ERROR_DEVICE_LOST) => {
+                self.ctx.mark_lost();
+                return Err(Error::DeviceLost("vkWaitForFences".into()));
+            }
+            Err(result) => {
+                // The work may still run: let it finish before anything it uses is freed.
+                self.ctx.wait_idle();
+                return Err(Error::Vulkan { call: "vkWaitForFences", result });
+            }
         }
         self.in_flight = false;
         unsafe { device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
@@ -77,6 +107,9 @@ impl Commands {
 
 impl Drop for Commands {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         // Normally the fence was waited on in submit_and_wait. If that wait failed, the
         // work may still run: wait for the whole device before freeing its commands.
         if self.in_flight {
@@ -360,6 +393,9 @@ impl Timestamps {
 
 impl Drop for Timestamps {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         if let Some(pool) = self.pool {
             unsafe { self.ctx.device.destroy_query_pool(pool, None) };
         }

@@ -10,7 +10,7 @@
 
 use std::ffi::{c_char, CStr};
 use std::mem::ManuallyDrop;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 use ash::vk;
@@ -136,8 +136,23 @@ pub struct Context {
     /// Vulkan objects created through this context, and memory allocations made.
     objects_created: AtomicU64,
     allocations_made: AtomicU64,
+    /// Bytes of device memory held by live allocations made through this context.
+    bytes_in_use: AtomicU64,
     allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// How long a frame's fence is waited for, in nanoseconds.
+    frame_timeout_ns: AtomicU64,
+    /// The fence of a submission whose wait timed out: its work may still run, so
+    /// nothing may be reused or destroyed before it signals ([`Context::settle`]).
+    pending: Mutex<Option<vk::Fence>>,
+    /// Set when the device was lost, or a pending submission never finished: the device
+    /// may still use everything, so nothing is destroyed from then on (it is leaked).
+    lost: AtomicBool,
 }
+
+/// How long a frame may take before it is an error, unless set otherwise
+/// ([`Context::set_frame_timeout`]): ten minutes, well above any frame the benchmark
+/// suite takes on lavapipe (the slowest, 1 024 lights on the pipeline backend, ~2 min).
+pub const DEFAULT_FRAME_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
 
 fn load_entry() -> Result<ash::Entry> {
     // SAFETY: loading the system's Vulkan loader; nothing else is loaded under that name.
@@ -408,8 +423,76 @@ impl Context {
             queue_lock: Mutex::new(()),
             objects_created: AtomicU64::new(0),
             allocations_made: AtomicU64::new(0),
+            bytes_in_use: AtomicU64::new(0),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            frame_timeout_ns: AtomicU64::new(DEFAULT_FRAME_TIMEOUT.as_nanos() as u64),
+            pending: Mutex::new(None),
+            lost: AtomicBool::new(false),
         })
+    }
+
+    /// How long [`Commands::submit_and_wait`](super::Commands::submit_and_wait) waits
+    /// for a frame before giving up with [`Error::Timeout`].
+    pub fn set_frame_timeout(&self, timeout: std::time::Duration) {
+        self.frame_timeout_ns.store(timeout.as_nanos().min(u64::MAX as u128) as u64, Ordering::Relaxed);
+    }
+
+    pub fn frame_timeout(&self) -> std::time::Duration {
+        std::time::Duration::from_nanos(self.frame_timeout_ns.load(Ordering::Relaxed))
+    }
+
+    /// The device was lost, or work on it never finished: from now on every object is
+    /// leaked rather than destroyed under work that may still run, and every frame fails.
+    pub(super) fn mark_lost(&self) {
+        self.lost.store(true, Ordering::Relaxed);
+    }
+
+    /// A submission's wait timed out: its fence signals when its work is done.
+    pub(super) fn set_pending(&self, fence: vk::Fence) {
+        *self.pending.lock().unwrap_or_else(|p| p.into_inner()) = Some(fence);
+    }
+
+    /// Waits, up to the frame timeout, for a submission whose wait timed out earlier:
+    /// afterwards its resources may be reused. A device still busy after that is
+    /// [`Error::Timeout`] again; a lost one [`Error::DeviceLost`].
+    pub fn settle(&self) -> Result<()> {
+        if self.is_lost() {
+            return Err(Error::DeviceLost(format!("{}: an earlier frame never finished", self.info.name)));
+        }
+        let mut pending = self.pending.lock().unwrap_or_else(|p| p.into_inner());
+        let Some(fence) = *pending else {
+            return Ok(());
+        };
+        let timeout = self.frame_timeout();
+        match unsafe { self.device.wait_for_fences(&[fence], true, timeout.as_nanos().min(u64::MAX as u128) as u64) } {
+            Ok(()) => {
+                *pending = None;
+                Ok(())
+            }
+            Err(vk::Result::TIMEOUT) => Err(Error::Timeout(timeout)),
+            Err(vk::Result::ERROR_DEVICE_LOST) => {
+                self.mark_lost();
+                Err(Error::DeviceLost("vkWaitForFences".into()))
+            }
+            Err(result) => Err(Error::Vulkan { call: "vkWaitForFences", result }),
+        }
+    }
+
+    /// Whether objects may be destroyed now: no submission is pending (after waiting for
+    /// one up to the frame timeout). If one never finishes, the device is marked lost.
+    pub(super) fn ready_to_destroy(&self) -> bool {
+        match self.settle() {
+            Ok(()) => true,
+            Err(_) => {
+                self.mark_lost();
+                false
+            }
+        }
+    }
+
+    /// Whether [`mark_lost`](Self::mark_lost) happened.
+    pub fn is_lost(&self) -> bool {
+        self.lost.load(Ordering::Relaxed)
     }
 
     /// The chosen device: name, driver, limits.
@@ -438,6 +521,31 @@ impl Context {
 
     pub(super) fn count_allocation(&self) {
         self.allocations_made.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Takes `size` bytes of the device's largest heap for an allocation, or says what is
+    /// in use when they do not fit. Drivers that back device memory with host memory
+    /// (lavapipe) overcommit beyond the heap they report; this keeps every device to it.
+    pub(super) fn reserve_bytes(&self, name: &str, size: u64) -> Result<()> {
+        let heap = self.info.largest_heap;
+        let before = self.bytes_in_use.fetch_add(size, Ordering::Relaxed);
+        if before + size > heap {
+            self.bytes_in_use.fetch_sub(size, Ordering::Relaxed);
+            return Err(Error::TooLarge(format!(
+                "out of device memory: `{name}` needs {size} bytes, {before} are in use, and the device's largest \
+                 memory heap has {heap} bytes: render a smaller image or fewer triangles"
+            )));
+        }
+        Ok(())
+    }
+
+    pub(super) fn release_bytes(&self, size: u64) {
+        self.bytes_in_use.fetch_sub(size, Ordering::Relaxed);
+    }
+
+    /// Bytes of device memory this context's live allocations hold.
+    pub fn bytes_in_use(&self) -> u64 {
+        self.bytes_in_use.load(Ordering::Relaxed)
     }
 
     /// Submits one command buffer, signalling `fence` when it completes.
@@ -564,6 +672,9 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        if self.is_lost() {
+            return; // see mark_lost: the device, its memory and the instance are leaked
+        }
         unsafe {
             let _ = self.device.device_wait_idle();
             ManuallyDrop::drop(&mut self.allocator);

@@ -88,6 +88,9 @@ impl DescriptorPool {
 
 impl Drop for DescriptorPool {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_descriptor_pool(self.raw, None) };
     }
 }
@@ -110,6 +113,9 @@ impl SetLayout {
 
 impl Drop for SetLayout {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_descriptor_set_layout(self.raw, None) };
     }
 }

@@ -102,6 +102,9 @@ impl RenderPass {
 
 impl Drop for RenderPass {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_render_pass(self.raw, None) };
     }
 }
@@ -128,6 +131,9 @@ impl Framebuffer {
 
 impl Drop for Framebuffer {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_framebuffer(self.raw, None) };
     }
 }
@@ -221,6 +227,9 @@ impl GraphicsPipeline {
 
 impl Drop for GraphicsPipeline {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_pipeline(self.raw, None) };
     }
 }

@@ -18,7 +18,9 @@ pub(crate) mod resources;
 pub(crate) mod shader;
 
 pub(crate) use commands::{Commands, Recorder, Timestamps};
-pub use context::{enumerate_devices, Context, ContextDesc, DeviceInfo, DeviceSelector, LLVMPIPE_LOOP_LIMIT};
+pub use context::{
+    enumerate_devices, Context, ContextDesc, DeviceInfo, DeviceSelector, DEFAULT_FRAME_TIMEOUT, LLVMPIPE_LOOP_LIMIT,
+};
 pub(crate) use descriptors::{write_set, BindingDesc, DescriptorPool, Resource, SetDesc, SetLayout};
 pub(crate) use pipeline::{ComputePipeline, PipelineLayout};
 pub(crate) use resources::{Buffer, BufferView, Image, Memory};

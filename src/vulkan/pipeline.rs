@@ -50,6 +50,9 @@ impl PipelineLayout {
 
 impl Drop for PipelineLayout {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_pipeline_layout(self.raw, None) };
     }
 }
@@ -122,6 +125,9 @@ impl ComputePipeline {
 
 impl Drop for ComputePipeline {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_pipeline(self.raw, None) };
     }
 }

@@ -53,12 +53,11 @@ fn allocate(
             info.max_allocation_size
         )));
     }
+    ctx.reserve_bytes(name, size)?;
     ctx.count_allocation();
-    ctx.allocator().allocate(&desc).map_err(|source| Error::Allocation {
-        what: name.to_string(),
-        size,
-        heap: info.largest_heap,
-        source,
+    ctx.allocator().allocate(&desc).map_err(|source| {
+        ctx.release_bytes(size);
+        Error::Allocation { what: name.to_string(), size, heap: info.largest_heap, source }
     })
 }
 
@@ -138,7 +137,11 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         if let Some(allocation) = self.allocation.take() {
+            self.ctx.release_bytes(allocation.size());
             let _ = self.ctx.allocator().free(allocation);
         }
         unsafe { self.ctx.device.destroy_buffer(self.raw, None) };
@@ -191,6 +194,9 @@ impl Buffer {
 
 impl Drop for BufferView {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe { self.ctx.device.destroy_buffer_view(self.raw, None) };
     }
 }
@@ -275,14 +281,53 @@ impl Image {
 
 impl Drop for Image {
     fn drop(&mut self) {
+        if !self.ctx.ready_to_destroy() {
+            return; // the device is hung or lost and may still use it: leaked
+        }
         unsafe {
             if self.view != vk::ImageView::null() {
                 self.ctx.device.destroy_image_view(self.view, None);
             }
         }
         if let Some(allocation) = self.allocation.take() {
+            self.ctx.release_bytes(allocation.size());
             let _ = self.ctx.allocator().free(allocation);
         }
         unsafe { self.ctx.device.destroy_image(self.raw, None) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Asking for more device memory than the device's heap holds ends in an error that
+    /// says so, with the size asked for and the heap's; and a single allocation beyond
+    /// `maxMemoryAllocationSize` is refused before it is tried.
+    #[test]
+    fn out_of_memory_is_a_clear_error() {
+        let ctx = Arc::new(Context::new(&crate::vulkan::ContextDesc { validation: true, device: None }).unwrap());
+        let info = ctx.info().clone();
+        let usage = vk::BufferUsageFlags::TRANSFER_DST;
+        let e = Buffer::new(&ctx, "too big", info.max_allocation_size + 1, usage, Memory::GpuOnly).err().unwrap();
+        let text = e.to_string();
+        assert!(text.contains("too big") && text.contains(&info.max_allocation_size.to_string()), "{text}");
+        // Allocations of up to half the largest heap each, until the heap is exhausted.
+        let piece = (info.largest_heap / 2).min(info.max_allocation_size);
+        let mut held = Vec::new();
+        let error =
+            (0..8).find_map(|k| match Buffer::new(&ctx, &format!("piece {k}"), piece, usage, Memory::GpuOnly) {
+                Ok(b) => {
+                    held.push(b);
+                    None
+                }
+                Err(e) => Some(e),
+            });
+        let text = error.expect("the heap runs out").to_string();
+        assert!(text.contains(&piece.to_string()) && text.contains(&info.largest_heap.to_string()), "{text}");
+        assert!(held.len() <= 2, "no more than the heap was handed out: {} pieces of {piece}", held.len());
+        drop(held);
+        assert_eq!(ctx.bytes_in_use(), 0, "freed memory is returned");
+        assert!(ctx.take_messages().is_empty(), "{:?}", ctx.take_messages());
     }
 }
