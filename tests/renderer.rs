@@ -460,3 +460,24 @@ fn a_frame_past_its_timeout_is_a_clear_error() {
         assert!(messages.is_empty(), "{messages:#?}");
     }
 }
+
+/// Everything a renderer made is destroyed with it: after a few frames on each backend,
+/// dropping the scene and the renderer leaves the validation layer's object tracker
+/// nothing to report when the device and instance are destroyed.
+#[test]
+fn nothing_is_left_alive_at_exit() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = Renderer::new(&RendererOptions { backend, validation: true, device: None }).unwrap();
+        let log = renderer.context().unwrap().message_log();
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        for _ in 0..3 {
+            renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        }
+        drop(gpu_scene);
+        drop(renderer);
+        let messages = log.messages();
+        assert!(messages.is_empty(), "{backend}: reported at teardown:\n{}", messages.join("\n"));
+    }
+}

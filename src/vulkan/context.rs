@@ -569,6 +569,13 @@ impl Context {
     }
 
     /// Warnings and errors reported by the validation layers since the last call.
+    /// A handle on the message log that outlives the context: what the validation layers
+    /// report while the device and instance are destroyed (objects left alive) lands
+    /// there too.
+    pub fn message_log(&self) -> MessageLog {
+        (*self.messages).clone()
+    }
+
     pub fn take_messages(&self) -> Vec<String> {
         self.messages.take()
     }

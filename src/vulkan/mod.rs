@@ -11,6 +11,7 @@
 pub(crate) mod commands;
 pub mod context;
 pub(crate) mod debug;
+pub use debug::MessageLog;
 pub(crate) mod descriptors;
 pub(crate) mod graphics;
 pub(crate) mod pipeline;
