@@ -49,9 +49,7 @@ fn light_first(lights: &[Light]) -> [u32; 4] {
 fn ambient_sum(lights: &[Light]) -> [f32; 4] {
     let mut sum = [0.0f32; 4];
     for l in lights.iter().filter(|l| l.kind == sc::LIGHT_AMBIENT) {
-        for k in 0..3 {
-            sum[k] += l.ambient[k];
-        }
+        sum.iter_mut().zip(l.ambient).for_each(|(s, a)| *s += a);
     }
     sum
 }

@@ -152,7 +152,7 @@ impl Renderer {
     }
 
     /// How long a frame (or an upload) may take on the device before it fails with
-    /// [`Error::Timeout`](crate::Error::Timeout); [`DEFAULT_FRAME_TIMEOUT`](crate::vulkan::DEFAULT_FRAME_TIMEOUT)
+    /// [`crate::Error::Timeout`]; [`DEFAULT_FRAME_TIMEOUT`](crate::vulkan::DEFAULT_FRAME_TIMEOUT)
     /// unless set. Renderers made together by [`Renderer::for_backends`] share it. After
     /// a timeout the device may still be busy: the next frame (or dropping the renderer)
     /// first waits for that work, again up to the timeout; if it never finishes, the device

@@ -247,6 +247,6 @@ mod loop_budget {
         // tile's list is at most TILE_LIGHTS long.
         let worst = LOOP_LIMITED_MAX_LIGHTS + 3;
         assert!(worst < LLVMPIPE_LOOP_LIMIT, "shade: {worst}");
-        assert!(TILE_LIGHTS < CULL_MAX_LIGHTS);
+        const { assert!(TILE_LIGHTS < CULL_MAX_LIGHTS) };
     }
 }

@@ -509,7 +509,7 @@ fn degenerate_triangles_shade_alike_on_every_backend() {
         (seed >> 8) as f64 / (1u32 << 24) as f64
     };
     let mut mesh = Mesh::default();
-    let mut unit = |r: &mut dyn FnMut() -> f64| {
+    let unit = |r: &mut dyn FnMut() -> f64| {
         let v = DVec3::new(r() - 0.5, r() - 0.5, r() + 0.2).normalize();
         v.as_vec3()
     };

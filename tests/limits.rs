@@ -125,13 +125,15 @@ fn device_buffer_limits_are_checked_up_front() {
     let view = View { width: 16384, height: 16384, ..View::of(&small) };
     if 8 * view.pixels() > info.max_storage_buffer_range as u64 {
         let gpu_scene = compute.upload(&small).unwrap();
-        let e = compute.render(&gpu_scene, &view).err().expect("refused").to_string();
+        let Err(e) = compute.render(&gpu_scene, &view) else { panic!("compute rendered 16384²") };
+        let e = e.to_string();
         assert!(e.contains("visibility") && e.contains(&info.max_storage_buffer_range.to_string()), "{e}");
     }
     let mut pipeline = validated_renderer(Backend::Pipeline);
     if 16 * view.pixels() > info.max_allocation_size {
         let gpu_scene = pipeline.upload(&small).unwrap();
-        let e = pipeline.render(&gpu_scene, &view).err().expect("refused").to_string();
+        let Err(e) = pipeline.render(&gpu_scene, &view) else { panic!("pipeline rendered 16384²") };
+        let e = e.to_string();
         assert!(e.contains("16384x16384") && e.contains("render a smaller image"), "{e}");
     }
     let messages = [compute.take_messages(), pipeline.take_messages()].concat();

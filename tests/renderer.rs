@@ -451,7 +451,8 @@ fn a_frame_past_its_timeout_is_a_clear_error() {
         let mut renderer = Renderer::new(&renderer_options).unwrap();
         let gpu_scene = renderer.upload(&scene).unwrap();
         renderer.set_frame_timeout(std::time::Duration::from_nanos(1));
-        let e = renderer.render(&gpu_scene, &View::of(&scene)).err().expect("timed out").to_string();
+        let Err(e) = renderer.render(&gpu_scene, &View::of(&scene)) else { panic!("{backend}: no timeout") };
+        let e = e.to_string();
         assert!(e.contains("did not finish the frame within") && e.contains("--timeout"), "{backend}: {e}");
         renderer.set_frame_timeout(std::time::Duration::from_secs(60));
         let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();

@@ -38,7 +38,7 @@ pub fn surface_point(a: DVec3, b: DVec3, c: DVec3, eye: DVec3, dir: DVec3, degen
     };
     let u = q - p0;
     let uu = u.length_squared();
-    if !(uu > 0.0) {
+    if uu.is_nan() || uu <= 0.0 {
         return (a, DVec3::splat(1.0 / 3.0));
     }
     let w = p0 - eye;

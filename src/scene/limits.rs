@@ -38,7 +38,7 @@ pub fn check_depth_range(camera: &Camera) -> Result<(), String> {
 pub fn check_pixel_pitch(camera: &Camera, height: u32) -> Result<(), String> {
     let pitch = 2.0 * camera.near * (camera.fov_y_deg.to_radians() / 2.0).tan() / height as f32;
     let scale = camera.eye.abs().max_element().max(camera.near);
-    if !(pitch >= MIN_PIXEL_PITCH * scale) {
+    if pitch.is_nan() || pitch < MIN_PIXEL_PITCH * scale {
         return Err(format!(
             "a pixel spans {pitch:.3e} on the near plane (2 · near · tan(fov_y / 2) / height, with near {}, fov_y {}°, \
              height {height}), under 2^-20 of the eye's coordinates ({scale:.3e}): f32 cannot aim the pixel rays; \
@@ -51,7 +51,7 @@ pub fn check_pixel_pitch(camera: &Camera, height: u32) -> Result<(), String> {
 
 /// A world-space point within [`MAX_COORDINATE`].
 pub fn check_point(what: &str, p: Vec3) -> Result<(), String> {
-    if !(p.abs().max_element() <= MAX_COORDINATE) {
+    if !p.is_finite() || p.abs().max_element() > MAX_COORDINATE {
         return Err(format!(
             "{what} {p} is beyond the largest world coordinate, ±{MAX_COORDINATE} (2^30): shading's f32 products \
              would overflow; scale the scene down"

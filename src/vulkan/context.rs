@@ -431,8 +431,8 @@ impl Context {
         })
     }
 
-    /// How long [`Commands::submit_and_wait`](super::Commands::submit_and_wait) waits
-    /// for a frame before giving up with [`Error::Timeout`].
+    /// How long a frame's submission is waited for before it gives up with
+    /// [`Error::Timeout`].
     pub fn set_frame_timeout(&self, timeout: std::time::Duration) {
         self.frame_timeout_ns.store(timeout.as_nanos().min(u64::MAX as u128) as u64, Ordering::Relaxed);
     }
@@ -490,7 +490,7 @@ impl Context {
         }
     }
 
-    /// Whether [`mark_lost`](Self::mark_lost) happened.
+    /// Whether the device was lost, or work on it never finished.
     pub fn is_lost(&self) -> bool {
         self.lost.load(Ordering::Relaxed)
     }
