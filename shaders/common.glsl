@@ -181,8 +181,13 @@ vec2 pixel_centre_ndc(uvec2 pixel) {
 // Index of this invocation in a one-dimensional pass. Large passes are dispatched as a
 // 2D grid of workgroups (maxComputeWorkGroupCount[0] may be as low as 65535), rows first.
 #ifdef STAGE_COMPUTE
+// The host dispatches a one-dimensional pass in rows of DISPATCH_ROW workgroups of
+// LINEAR_WG invocations (Recorder::dispatch_linear). Only constants and the workgroup and
+// local ids go in: lavapipe computed the row stride from gl_NumWorkGroups and
+// gl_WorkGroupSize as 65 535 instead of 65 535 · 64, and passes past 4 194 240
+// invocations (ten million triangles) lost everything after the first row.
 uint linear_index() {
-    return gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;
+    return (gl_WorkGroupID.y * DISPATCH_ROW + gl_WorkGroupID.x) * LINEAR_WG + gl_LocalInvocationID.x;
 }
 #endif
 

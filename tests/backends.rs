@@ -618,3 +618,27 @@ fn zero_length_vertex_normals_shade_with_the_triangle_normal() {
         assert!(checked > 500, "{backend}: {checked} pixels");
     }
 }
+
+/// Ten million triangles (the benchmark's largest scaling scene, a grid of spheres at
+/// 1920×1080): the compute path keeps every array within the device's binding limits and
+/// draws exactly what the cpu backend draws.
+#[test]
+fn ten_million_triangles_render_as_on_the_cpu() {
+    let scene = tilelight::bench::suite::scaling_triangles(10_000_000);
+    assert!(scene.triangle_count() >= 9_900_000, "{}", scene.triangle_count());
+    let cpu = render_with(Backend::Cpu, &scene);
+    let compute = render_with(Backend::Compute, &scene);
+    let covered = cpu.triangle.iter().filter(|&&t| t != u32::MAX).count();
+    assert!(covered * 2 > cpu.triangle.len(), "the spheres fill the image: {covered}");
+    let differ: Vec<usize> = (0..cpu.triangle.len()).filter(|&i| compute.triangle[i] != cpu.triangle[i]).collect();
+    let first: Vec<(usize, u32, u32)> =
+        differ.iter().take(5).map(|&i| (i, compute.triangle[i], cpu.triangle[i])).collect();
+    assert!(differ.is_empty(), "{} pixels differ in triangle id, e.g. (pixel, compute, cpu) {first:?}", differ.len());
+    // Colors: within 1/255 but for a handful of pixels (6 of 2 073 600 when this was
+    // written), where a triangle a fraction of a pixel across near a sphere's pole leaves
+    // f32 barycentrics less precise than the cpu backend's f64.
+    let off =
+        (0..cpu.triangle.len()).filter(|&i| (0..3).any(|k| cpu.rgb[3 * i + k].abs_diff(compute.rgb[3 * i + k]) > 1));
+    let off = off.count();
+    assert!(off * 100_000 < cpu.triangle.len(), "{off} pixels differ by more than 1/255");
+}

@@ -233,12 +233,13 @@ impl Recorder<'_> {
     }
 
     /// Binds `pipeline` and dispatches `count` invocations of a one-dimensional pass (its
-    /// shader indexes with `linear_index()`): a row of workgroups while the device's limit
-    /// allows, a 2D grid of them beyond.
+    /// shader indexes with `linear_index()` in `common.glsl`): rows of `DISPATCH_ROW`
+    /// workgroups (the smallest `maxComputeWorkGroupCount[0]` Vulkan allows), as many rows
+    /// as needed.
     pub fn dispatch_linear(&self, pipeline: &ComputePipeline, count: u32) {
+        let row = crate::shader_constants::DISPATCH_ROW;
         let groups = count.div_ceil(pipeline.local_size[0]).max(1);
-        let max_x = self.ctx.info().max_workgroup_count[0].max(1);
-        let (x, y) = if groups <= max_x { (groups, 1) } else { (max_x, groups.div_ceil(max_x)) };
+        let (x, y) = if groups <= row { (groups, 1) } else { (row, groups.div_ceil(row)) };
         self.dispatch_groups(pipeline, [x, y, 1]);
     }
 
