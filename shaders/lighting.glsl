@@ -116,6 +116,16 @@ Light scene_light(uint l, bool block) {
     return storage_light(l);
 }
 
+// The light at position i of a tile's list (starting at `base`), or light i itself when
+// there is no list.
+uint listed_light(uint i, bool listed, uint base) {
+#ifdef STAGE_COMPUTE
+    return listed ? tile_lights[base + i] : i;
+#else
+    return i;
+#endif
+}
+
 // The reflected intensity R at point p with normal n (need not be unit length), summed
 // over every light of the scene. Lighting is two-sided: a normal facing away from the eye
 // is flipped first. `tile` is the screen tile whose light list (from the culling pass)
@@ -154,20 +164,12 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
 #endif
     if ((SHADE_LIGHT_KINDS & KIND_POINT) != 0u) {
         for (uint i = points.x; i < points.y; i++) {
-            uint l = i;
-#ifdef STAGE_COMPUTE
-            l = listed ? tile_lights[base + i] : i;
-#endif
-            color += point_light(scene_light(l, block), m, p, n, v);
+            color += point_light(scene_light(listed_light(i, listed, base), block), m, p, n, v);
         }
     }
     if ((SHADE_LIGHT_KINDS & KIND_SPOT) != 0u) {
         for (uint i = spots.x; i < spots.y; i++) {
-            uint l = i;
-#ifdef STAGE_COMPUTE
-            l = listed ? tile_lights[base + i] : i;
-#endif
-            color += spot_light(scene_light(l, block), m, p, n, v);
+            color += spot_light(scene_light(listed_light(i, listed, base), block), m, p, n, v);
         }
     }
     return color;

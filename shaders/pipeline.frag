@@ -11,6 +11,7 @@ layout(location = 0) in vec3 world;
 layout(location = 1) in vec3 normal;
 layout(location = 2) flat in uint triangle;
 layout(location = 3) flat in uint object;
+layout(location = 4) flat in vec3 triangle_normal;   // zero: a degenerate triangle
 
 layout(location = 0) out uvec4 out_color;
 // Same layout as the compute visibility image; the coverage count is not known here.
@@ -22,23 +23,19 @@ void main() {
     if (!gl_FrontFacing && (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u) {
         discard;
     }
-    vec3 corner[3];
-    vec3 corner_normal[3];
-    for (uint k = 0u; k < 3u; k++) {
-        uint index = indices[3u * triangle + k];
-        Object o = objects[vertices[index].object];
-        precise vec4 w = transform_point(o.model, vertices[index].position);
-        corner[k] = w.xyz;
-        corner_normal[k] = unit_or_zero(mat3(o.normal_matrix) * vertex_normals[index].xyz);
-    }
-    vec3 N = cross(corner[1] - corner[0], corner[2] - corner[0]);
-    bool degen = degenerate(corner[0], corner[1], corner[2], N);
+    vec3 N = triangle_normal;
+    bool degen = all(equal(N, vec3(0.0)));
     vec3 p = world;
     vec3 n = normal;
     if (degen) {
-        vec3 bary;
-        uvec2 pixel = uvec2(gl_FragCoord.xy);
-        surface_point(corner[0], corner[1], corner[2], view.eye.xyz, pixel_ray(pixel), true, p, bary);
+        // Rare: the corners are read only here (interpolation is ill-conditioned).
+        vec3 corner[3];
+        vec3 corner_normal[3];
+        for (uint k = 0u; k < 3u; k++) {
+            vertex_world(indices[3u * triangle + k], corner[k], corner_normal[k]);
+        }
+        vec3 bary;   // (N, zero here, is not used for a degenerate triangle)
+        surface_point(corner[0], corner[1], corner[2], N, view.eye.xyz, pixel_ray(uvec2(gl_FragCoord.xy)), true, p, bary);
         n = bary.x * corner_normal[0] + bary.y * corner_normal[1] + bary.z * corner_normal[2];
     }
     n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));

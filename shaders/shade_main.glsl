@@ -40,7 +40,7 @@ void main() {
         bool degen = degenerate(A, B, C, N);
         vec3 p;
         vec3 bary;
-        surface_point(A, B, C, view.eye.xyz, pixel_ray(pixel), degen, p, bary);
+        surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel), degen, p, bary);
         vec3 v = unit_or_zero(view.eye.xyz - p);
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;

@@ -11,6 +11,15 @@ vec3 unit_or_zero(vec3 n) {
     return !isinf(r) && !isnan(r) && r > 0.0 ? n * r : vec3(0.0);
 }
 
+// World position and unit (or zero) world normal of vertex `index`: one arithmetic for
+// the compute transform pass and the graphics pipeline's stages.
+void vertex_world(uint index, out vec3 world, out vec3 normal) {
+    Object o = objects[vertices[index].object];
+    precise vec4 w = transform_point(o.model, vertices[index].position);
+    world = w.xyz;
+    normal = unit_or_zero(mat3(o.normal_matrix) * vertex_normals[index].xyz);
+}
+
 // A triangle is degenerate when its corners are within 1e-4 of a line: the sine of the
 // angle between its two shortest edges (the largest sine of its three angles) is at most
 // 1e-4, which also covers coincident corners; or its normal is not finite.
@@ -27,8 +36,8 @@ bool degenerate(vec3 A, vec3 B, vec3 C, vec3 N) {
 // sub-triangles around that point. A degenerate one is treated as its longest edge: the
 // point of that segment nearest the ray, weighted between the segment's two ends (the
 // third corner gets 0); three coincident corners are that point, a third each.
-void surface_point(vec3 A, vec3 B, vec3 C, vec3 eye, vec3 dir, bool degen, out vec3 p, out vec3 bary) {
-    vec3 N = cross(B - A, C - A);
+// N is the triangle's normal, (B − A) × (C − A).
+void surface_point(vec3 A, vec3 B, vec3 C, vec3 N, vec3 eye, vec3 dir, bool degen, out vec3 p, out vec3 bary) {
     if (!degen) {
         float denom = dot(N, dir);
         // An edge-on triangle that still covered a pixel: its plane holds the ray, so
@@ -78,7 +87,8 @@ void surface_point(vec3 A, vec3 B, vec3 C, vec3 eye, vec3 dir, bool degen, out v
 // else the triangle's own normal N, else, for a degenerate triangle, the direction v
 // toward the eye. The caller flips it toward the eye (two-sided lighting).
 vec3 shading_normal(vec3 n, vec3 N, bool degen, vec3 v) {
-    if (dot(n, n) > 1e-12 && !isinf(dot(n, n)) && !isnan(dot(n, n))) {
+    float n2 = dot(n, n);
+    if (n2 > 1e-12 && !isinf(n2)) {   // false for NaN too
         return normalize(n);
     }
     return degen ? v : unit_or_zero(N);

@@ -13,12 +13,11 @@ void main() {
     if (i >= scene.vertex_count) {
         return;
     }
-    VertexPosition v = vertices[i];
-    Object o = objects[v.object];
-    precise vec4 world = transform_point(o.model, v.position);
-    vec3 normal = mat3(o.normal_matrix) * vertex_normals[i].xyz;
-    clip_positions[i] = transform_point(view.view_proj, world.xyz);
-    world_positions[i] = vec4(world.xyz, 1.0);
     // A normal without direction (zero, or not finite) stays zero (docs/lighting-model.md).
-    world_normals[i] = vec4(unit_or_zero(normal), 0.0);
+    vec3 world;
+    vec3 normal;
+    vertex_world(i, world, normal);
+    clip_positions[i] = transform_point(view.view_proj, world);
+    world_positions[i] = vec4(world, 1.0);
+    world_normals[i] = vec4(normal, 0.0);
 }

@@ -62,7 +62,7 @@ fn shade_pixel(
     let [pa, pb, pc] = [a.world, b.world, c.world].map(|v| v.as_dvec3());
     let tri_n = (pb - pa).cross(pc - pa);
     let degen = surface::degenerate(pa, pb, pc, tri_n);
-    let (p, bary) = surface::surface_point(pa, pb, pc, eye, dir, degen);
+    let (p, bary) = surface::surface_point(pa, pb, pc, tri_n, eye, dir, degen);
     let v = (eye - p).normalize_or_zero();
     let interpolated = bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3();
     let normal = surface::shading_normal(interpolated, tri_n, degen, v);

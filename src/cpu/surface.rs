@@ -19,8 +19,8 @@ pub fn degenerate(a: DVec3, b: DVec3, c: DVec3, n: DVec3) -> bool {
 /// plane and sub-triangle areas for a regular triangle; for a degenerate one the point of
 /// its longest edge nearest the ray, weighted between that edge's ends (three coincident
 /// corners: that point, a third each).
-pub fn surface_point(a: DVec3, b: DVec3, c: DVec3, eye: DVec3, dir: DVec3, degen: bool) -> (DVec3, DVec3) {
-    let n = (b - a).cross(c - a);
+/// `n` is the triangle's normal, `(b − a) × (c − a)`.
+pub fn surface_point(a: DVec3, b: DVec3, c: DVec3, n: DVec3, eye: DVec3, dir: DVec3, degen: bool) -> (DVec3, DVec3) {
     if !degen {
         let denom = n.dot(dir);
         let p = if denom != 0.0 { eye + dir * (n.dot(a - eye) / denom) } else { (a + b + c) / 3.0 };

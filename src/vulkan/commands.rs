@@ -49,7 +49,7 @@ impl Commands {
 
     /// Resets the pool and starts recording.
     pub fn begin(&mut self) -> Result<Recorder<'_>> {
-        self.check_not_lost()?;
+        self.settle_pending()?;
         let device = &self.ctx.device;
         unsafe {
             device.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty()).vk("vkResetCommandPool")?;
@@ -64,7 +64,7 @@ impl Commands {
     /// nor submitted again before it finishes.
     /// A submission whose wait timed out is waited for again (up to the frame timeout)
     /// before the pool is reset.
-    fn check_not_lost(&mut self) -> Result<()> {
+    fn settle_pending(&mut self) -> Result<()> {
         self.ctx.settle()?;
         if self.in_flight {
             unsafe { self.ctx.device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
