@@ -243,9 +243,10 @@ mod loop_budget {
 
     #[test]
     fn shading_stays_below_the_limiter() {
-        // Every light (no list), plus one masked pass of each of the three kind loops. A
+        // Every light (no list), plus one masked pass of each of the three kind loops, plus
+        // (the pipeline's fragment stage) the three corners of a degenerate triangle. A
         // tile's list is at most TILE_LIGHTS long.
-        let worst = LOOP_LIMITED_MAX_LIGHTS + 3;
+        let worst = LOOP_LIMITED_MAX_LIGHTS + 3 + 3;
         assert!(worst < LLVMPIPE_LOOP_LIMIT, "shade: {worst}");
         const { assert!(TILE_LIGHTS < CULL_MAX_LIGHTS) };
     }
