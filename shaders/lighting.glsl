@@ -127,15 +127,12 @@ uint listed_light(uint i, bool listed, uint base) {
 }
 
 // The reflected intensity R at point p with normal n (need not be unit length), summed
-// over every light of the scene. Lighting is two-sided: a normal facing away from the eye
-// is flipped first. `tile` is the screen tile whose light list (from the culling pass)
+// over every light of the scene. n is already on the lit side (surface.glsl,
+// shading_normal: lighting is two-sided). `tile` is the screen tile whose light list (from the culling pass)
 // holds every point and spot light that can reach p, or ALL_LIGHTS to consider them all.
 vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
     vec3 v = normalize(view.eye.xyz - p);
     n = normalize(n);
-    if (dot(n, v) < 0.0) {
-        n = -n;
-    }
     vec3 color = m.ambient.rgb * scene.ambient.rgb;
     // Every light fits in the uniform block, or they are read from the storage buffer.
     bool block = SHADE_LIGHT_SOURCE == SOURCE_BLOCK ||

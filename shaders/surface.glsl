@@ -85,13 +85,17 @@ void surface_point(vec3 A, vec3 B, vec3 C, vec3 N, vec3 eye, vec3 dir, bool dege
 // The unit shading normal at a point with interpolated normal n (from unit vertex normals,
 // zero where a vertex's was zero): n itself where it has a direction (length over 1e-6),
 // else the triangle's own normal N, else, for a degenerate triangle, the direction v
-// toward the eye. The caller flips it toward the eye (two-sided lighting).
+// toward the eye. Lighting is two-sided: the side of the triangle the eye sees is lit,
+// so the normal is flipped onto it, the side its own normal N points to when turned toward
+// the eye (v for a degenerate triangle). The sign of n · v would decide the same for most
+// pixels, but it is ill-conditioned along every silhouette, where n · v is near 0;
+// N · v is near 0 only for a triangle seen edge-on, and n · N (nearly ±1) almost never.
 vec3 shading_normal(vec3 n, vec3 N, bool degen, vec3 v) {
     float n2 = dot(n, n);
-    if (n2 > 1e-12 && !isinf(n2)) {   // false for NaN too
-        return normalize(n);
-    }
-    return degen ? v : unit_or_zero(N);
+    vec3 unit = n2 > 1e-12 && !isinf(n2) ? normalize(n)   // false for NaN too
+                                         : (degen ? v : unit_or_zero(N));
+    vec3 side = degen ? v : (dot(N, v) < 0.0 ? -N : N);
+    return dot(unit, side) < 0.0 ? -unit : unit;
 }
 
 #endif

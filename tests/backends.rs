@@ -619,6 +619,74 @@ fn zero_length_vertex_normals_shade_with_the_triangle_normal() {
     }
 }
 
+/// Two-sided lighting lights the side of the triangle the eye sees: the shading normal is
+/// flipped onto it by the triangle's own normal, not by its own sign against the view
+/// vector (which is ill-conditioned along every silhouette). A quad facing the camera has
+/// vertex normals that lean so far that they face away from the eye over its lower part.
+/// Wound either way, or with the normals reversed, it shades the same, by the formula with
+/// the leaning normal turned to the camera's side.
+#[test]
+fn two_sided_lighting_lights_the_side_the_eye_sees() {
+    let (w, h) = (64u32, 48u32);
+    let lean = Vec3::new(0.0, -0.99, 0.14).normalize();
+    let corners =
+        [Vec3::new(-1.5, -1.8, 0.0), Vec3::new(1.5, -1.8, 0.0), Vec3::new(1.5, 1.8, 0.0), Vec3::new(-1.5, 1.8, 0.0)];
+    let cam = TestCamera::new([0.0, 0.0, 5.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, w, h);
+    let m = TestMaterial { ka: DVec3::splat(0.2), kd: DVec3::new(0.7, 0.5, 0.3), ks: DVec3::splat(0.4), alpha: 16.0 };
+    let lights = [
+        TestLight::Directional {
+            dir: DVec3::new(-0.3, -0.4, -1.0),
+            ia: DVec3::splat(0.1),
+            id: DVec3::splat(0.6),
+            is: DVec3::splat(0.6),
+        },
+        TestLight::Point {
+            pos: DVec3::new(1.0, 1.5, 3.0),
+            ia: DVec3::splat(0.1),
+            id: DVec3::splat(6.0),
+            is: DVec3::splat(6.0),
+        },
+    ];
+    let cases = [
+        ("wound toward the eye", [[0, 1, 2], [0, 2, 3]], lean),
+        ("wound away from the eye", [[0, 2, 1], [0, 3, 2]], lean),
+        ("normals reversed", [[0, 1, 2], [0, 2, 3]], -lean),
+    ];
+    for (case, indices, normal) in cases {
+        let mut scene = lit_scene(w, h);
+        let mesh = Mesh {
+            positions: corners.to_vec(),
+            normals: vec![normal; 4],
+            indices: indices.to_vec(),
+            tri_material: vec![0, 0],
+        };
+        scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
+        for backend in [Backend::Compute, Backend::Pipeline, Backend::Cpu] {
+            let out = render_with(backend, &scene);
+            let (mut checked, mut old_rule_differs) = (0, 0);
+            for y in 0..h {
+                for x in 0..w {
+                    if !interior(&out, x, y) {
+                        continue;
+                    }
+                    let p = cam.hit_plane(x, y, DVec3::Z, 0.0).unwrap();
+                    // The eye is on the +z side, where `lean` points.
+                    let expected = phong_lit_side(p, lean.as_dvec3(), cam.eye, m, &lights);
+                    assert_close(out.pixel(x, y), expected, &format!("{case}, {backend} ({x}, {y})"));
+                    // What flipping by the normal's own sign against the view vector gives.
+                    let by_view = phong(p, lean.as_dvec3(), cam.eye, m, &lights);
+                    if quantize(by_view).iter().zip(quantize(expected)).any(|(&a, b)| a.abs_diff(b) > 2) {
+                        old_rule_differs += 1;
+                    }
+                    checked += 1;
+                }
+            }
+            assert!(checked > 1000, "{case}, {backend}: {checked} pixels");
+            assert!(old_rule_differs > 200, "{case}, {backend}: the rules differ on only {old_rule_differs} pixels");
+        }
+    }
+}
+
 /// Ten million triangles (the benchmark's largest scaling scene, a grid of spheres at
 /// 1920×1080): the compute path keeps every array within the device's binding limits and
 /// draws exactly what the cpu backend draws.

@@ -66,7 +66,6 @@ fn shade_pixel(
     let v = (eye - p).normalize_or_zero();
     let interpolated = bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3();
     let normal = surface::shading_normal(interpolated, tri_n, degen, v);
-    let normal = if normal.dot(v) < 0.0 { -normal } else { normal };
     let m = scene.materials[flat.tri_material[t] as usize];
     let (ka, kd, ks, alpha) = (m.ambient.as_dvec3(), m.diffuse.as_dvec3(), m.specular.as_dvec3(), m.shininess as f64);
 

@@ -53,14 +53,28 @@ pub fn surface_point(a: DVec3, b: DVec3, c: DVec3, n: DVec3, eye: DVec3, dir: DV
 }
 
 /// The unit shading normal from the interpolated normal `n`: `n` where it has a direction
-/// (length over 1e-6), else the triangle's normal `tri_n`, else (degenerate) `v`.
+/// (length over 1e-6), else the triangle's normal `tri_n`, else (degenerate) `v`; flipped
+/// onto the side of the triangle the eye sees (`tri_n` turned toward `v`, or `v` itself for a
+/// degenerate triangle), which is the side two-sided lighting lights.
 pub fn shading_normal(n: DVec3, tri_n: DVec3, degen: bool, v: DVec3) -> DVec3 {
     let n2 = n.length_squared();
-    if n2 > 1e-12 && n2.is_finite() {
+    let unit = if n2 > 1e-12 && n2.is_finite() {
         n / n2.sqrt()
     } else if degen {
         v
     } else {
         tri_n.normalize_or_zero()
+    };
+    let side = if degen {
+        v
+    } else if tri_n.dot(v) < 0.0 {
+        -tri_n
+    } else {
+        tri_n
+    };
+    if unit.dot(side) < 0.0 {
+        -unit
+    } else {
+        unit
     }
 }

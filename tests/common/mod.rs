@@ -198,10 +198,17 @@ pub enum TestLight {
 }
 
 /// docs/lighting-model.md, written out again in f64: the sum over lights of R_a + R_d + R_s
-/// at point p with normal n (flipped toward the eye, as lighting is two-sided).
+/// at point p of a surface whose own normal is n, flipped toward the eye (lighting is
+/// two-sided, and the lit side is the one the eye sees).
 pub fn phong(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLight]) -> DVec3 {
+    let n = if n.dot(eye - p) < 0.0 { -n } else { n };
+    phong_lit_side(p, n, eye, m, lights)
+}
+
+/// The same sum with the shading normal n taken as it is (already on the lit side).
+pub fn phong_lit_side(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLight]) -> DVec3 {
     let v = (eye - p).normalize();
-    let n = if n.dot(v) < 0.0 { -n.normalize() } else { n.normalize() };
+    let n = n.normalize();
     let mut total = DVec3::ZERO;
     for light in lights {
         let (i, scale, ia, id, is) = match *light {
