@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use tilelight::backend::Backend;
 use tilelight::scene::limits::{MAX_COORDINATE, MAX_DEPTH_RATIO};
 use tilelight::scene::{Scene, View};
@@ -138,4 +138,40 @@ fn device_buffer_limits_are_checked_up_front() {
     }
     let messages = [compute.take_messages(), pipeline.take_messages()].concat();
     assert!(messages.is_empty(), "{messages:#?}");
+}
+
+/// The largest image, 16384², renders on the cpu backend (the GPU backends refuse it on
+/// lavapipe, above): a plane filling the view under a point light, every pixel covered
+/// and a grid of pixels, corners included, as the formula says at the ray's hit point.
+#[test]
+fn the_largest_image_renders_on_the_cpu_backend() {
+    let side = tilelight::scene::MAX_EXTENT;
+    let mut scene = parse(
+        "[camera]\neye = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 45.0\n\
+         [[object]]\nshape = \"plane\"\nrotate = [90.0, 0.0, 0.0]\nscale = 2.0\n\
+         [object.material]\nambient = [0.1, 0.1, 0.1]\ndiffuse = [0.8, 0.6, 0.4]\nspecular = [0.5, 0.5, 0.5]\nshininess = 8.0\n\
+         [[light]]\ntype = \"point\"\nposition = [0.5, 0.25, 1.5]\nambient = [0.5, 0.5, 0.5]\n\
+         diffuse = [2.0, 2.0, 2.0]\nspecular = [1.0, 1.0, 1.0]\n",
+    );
+    (scene.width, scene.height) = (side, side);
+    let start = std::time::Instant::now();
+    let out = render_with(Backend::Cpu, &scene);
+    eprintln!("16384² on cpu: {:.1} s", start.elapsed().as_secs_f64());
+    assert_eq!((out.width, out.height, out.rgb.len()), (side, side, 3 * side as usize * side as usize));
+    assert!(out.triangle.iter().all(|&t| t != u32::MAX), "a pixel missed the plane");
+    let cam = TestCamera::new([0.0, 0.0, 3.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, side, side);
+    let m = TestMaterial { ka: DVec3::splat(0.1), kd: DVec3::new(0.8, 0.6, 0.4), ks: DVec3::splat(0.5), alpha: 8.0 };
+    let lights = [TestLight::Point {
+        pos: DVec3::new(0.5, 0.25, 1.5),
+        ia: DVec3::splat(0.5),
+        id: DVec3::splat(2.0),
+        is: DVec3::splat(1.0),
+    }];
+    let samples: Vec<u32> = (0..side).step_by(127).chain([side - 1]).collect();
+    for &y in &samples {
+        for &x in &samples {
+            let p = cam.hit_plane(x, y, DVec3::Z, 0.0).unwrap();
+            assert_close(out.pixel(x, y), phong(p, DVec3::Z, cam.eye, m, &lights), &format!("pixel ({x}, {y})"));
+        }
+    }
 }
