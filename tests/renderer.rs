@@ -462,6 +462,39 @@ fn a_frame_past_its_timeout_is_a_clear_error() {
     }
 }
 
+/// A lost device (`VK_ERROR_DEVICE_LOST` from a frame's fence wait; lavapipe never loses
+/// its device, so the loss is injected into the wait): that frame is an error that says so,
+/// every later frame too, and dropping the renderer and its scene afterwards neither
+/// destroys objects the device may still use nor crashes. Nothing is reported.
+#[test]
+fn a_lost_device_is_a_clear_error_for_every_later_frame() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = Renderer::new(&RendererOptions { backend, validation: true, device: None }).unwrap();
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        renderer.context().unwrap().inject_device_lost();
+        let Err(e) = renderer.render(&gpu_scene, &View::of(&scene)) else { panic!("{backend}: no error") };
+        let e = e.to_string();
+        assert!(
+            e.contains("device was lost (vkWaitForFences)") && e.contains("can no longer be used"),
+            "{backend}: {e}"
+        );
+        assert!(renderer.context().unwrap().is_lost());
+        for _ in 0..2 {
+            let Err(e) = renderer.render(&gpu_scene, &View::of(&scene)) else { panic!("{backend}: rendered after") };
+            assert!(e.to_string().contains("lost, or hung, at an earlier frame"), "{backend}: {e}");
+        }
+        let Err(e) = renderer.upload(&scene) else { panic!("{backend}: uploaded after the loss") };
+        assert!(e.to_string().contains("device was lost"), "{backend}: {e}");
+        let messages = renderer.take_messages();
+        assert!(messages.is_empty(), "{messages:#?}");
+        drop(gpu_scene);
+        drop(renderer);
+    }
+}
+
 /// Everything a renderer made is destroyed with it: after a few frames on each backend,
 /// dropping the scene and the renderer leaves the validation layer's object tracker
 /// nothing to report when the device and instance are destroyed.

@@ -79,8 +79,11 @@ impl Commands {
         self.ctx.submit(self.cmd, self.fence)?;
         self.in_flight = true;
         let timeout = self.ctx.frame_timeout();
-        let wait =
+        let mut wait =
             unsafe { device.wait_for_fences(&[self.fence], true, timeout.as_nanos().min(u64::MAX as u128) as u64) };
+        if wait.is_ok() && self.ctx.take_injected_loss() {
+            wait = Err(vk::Result::ERROR_DEVICE_LOST);
+        }
         match wait {
             Ok(()) => {}
             Err(vk::Result::TIMEOUT) => {

@@ -147,6 +147,9 @@ pub struct Context {
     /// Set when the device was lost, or a pending submission never finished: the device
     /// may still use everything, so nothing is destroyed from then on (it is leaked).
     lost: AtomicBool,
+    /// Set by [`Context::inject_device_lost`]: the next frame's fence wait reports
+    /// `VK_ERROR_DEVICE_LOST`.
+    inject_lost: AtomicBool,
 }
 
 /// How long a frame may take before it is an error, unless set otherwise
@@ -428,6 +431,7 @@ impl Context {
             frame_timeout_ns: AtomicU64::new(DEFAULT_FRAME_TIMEOUT.as_nanos() as u64),
             pending: Mutex::new(None),
             lost: AtomicBool::new(false),
+            inject_lost: AtomicBool::new(false),
         })
     }
 
@@ -457,7 +461,7 @@ impl Context {
     /// [`Error::Timeout`] again; a lost one [`Error::DeviceLost`].
     pub fn settle(&self) -> Result<()> {
         if self.is_lost() {
-            return Err(Error::DeviceLost(format!("{}: an earlier frame never finished", self.info.name)));
+            return Err(Error::DeviceLost(format!("{}: lost, or hung, at an earlier frame", self.info.name)));
         }
         let mut pending = self.pending.lock().unwrap_or_else(|p| p.into_inner());
         let Some(fence) = *pending else {
@@ -488,6 +492,19 @@ impl Context {
                 false
             }
         }
+    }
+
+    /// For tests of what follows a lost device, which lavapipe never loses: the next
+    /// frame's fence wait, once its work is done, reports `VK_ERROR_DEVICE_LOST` as a
+    /// failing driver or GPU would, and the renderer handles it as it would a real loss.
+    #[doc(hidden)]
+    pub fn inject_device_lost(&self) {
+        self.inject_lost.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether a loss was injected for the wait that is about to happen (and clears it).
+    pub(super) fn take_injected_loss(&self) -> bool {
+        self.inject_lost.swap(false, Ordering::Relaxed)
     }
 
     /// Whether the device was lost, or work on it never finished.
