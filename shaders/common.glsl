@@ -131,6 +131,10 @@ layout(set = SET_TARGETS, binding = B_NORMAL_TEXELS) uniform samplerBuffer norma
 // shows (ALL_LIGHTS: use them all), and their indices, TILE_LIGHTS slots a tile.
 layout(set = SET_TARGETS, binding = B_TILE_LIGHT_COUNT, std430) buffer TileLightCountBlock { uint tile_light_count[]; };
 layout(set = SET_TARGETS, binding = B_TILE_LIGHTS, std430) buffer TileLightBlock { uint tile_lights[]; };
+// Written by the shading pass when the view asks (VIEW_SURFACE, VIEW_HDR): per pixel the
+// eye depth's bits and the packed normal; the unclamped linear color, three floats.
+layout(set = SET_TARGETS, binding = B_SURFACE, std430) buffer SurfaceBlock { uvec2 surface[]; };
+layout(set = SET_TARGETS, binding = B_HDR, std430) buffer HdrBlock { float hdr_color[]; };
 
 // True when the tile path's buffers hold everything setup queued. When they do not, the
 // host grows them and renders the frame again; until then, the tile path does nothing.

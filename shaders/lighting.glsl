@@ -172,13 +172,32 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
     return color;
 }
 
-// The stored pixel value: round(255 * clamp(R, 0, 1)), no gamma, ties to even. One
-// rounding of the product (floor(x + 0.5) would round twice: 0.7 * 255 = 178.49999 -> 179).
+// The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1].
+vec3 srgb_encode(vec3 c) {
+    return mix(1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, 12.92 * c, lessThanEqual(c, vec3(0.0031308)));
+}
+
+// The stored pixel value: round(255 * clamp(R, 0, 1)), no gamma unless the view asks for
+// the sRGB curve (applied to the clamped value), ties to even. One rounding of the product
+// (floor(x + 0.5) would round twice: 0.7 * 255 = 178.49999 -> 179).
 // A NaN channel (possible only as 0 · ∞, a light exactly at the surface) is stored as 0.
 uvec3 quantize(vec3 c) {
-    c = mix(c, vec3(0.0), isnan(c));
-    precise vec3 scaled = clamp(c, 0.0, 1.0) * 255.0;
+    c = clamp(mix(c, vec3(0.0), isnan(c)), 0.0, 1.0);
+    if ((view.flags & VIEW_SRGB) != 0u) {
+        c = srgb_encode(c);
+    }
+    precise vec3 scaled = c * 255.0;
     return uvec3(roundEven(scaled));
+}
+
+// Eye depth: distance from the eye along the camera's viewing direction (clip w).
+float eye_depth(vec3 p) {
+    return (view.view_proj * vec4(p, 1.0)).w;
+}
+
+// A unit normal as the normals image stores it: 0.5 n + 0.5 in unorm bytes (rgb; a = 0).
+uint pack_normal(vec3 n) {
+    return packUnorm4x8(vec4(0.5 * n + 0.5, 0.0));
 }
 
 #endif

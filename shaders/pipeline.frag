@@ -14,7 +14,8 @@ layout(location = 3) flat in uint object;
 layout(location = 4) flat in vec3 triangle_normal;   // zero: a degenerate triangle
 
 layout(location = 0) out uvec4 out_color;
-// Same layout as the compute visibility image; the coverage count is not known here.
+// NDC depth bits and triangle id, as in the compute visibility buffer, then the eye
+// depth's bits and the packed normal, as in its surface buffer.
 layout(location = 1) out uvec4 out_visibility;
 
 void main() {
@@ -41,5 +42,5 @@ void main() {
     n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));
     vec3 c = shade_point(materials[tri_material[triangle]], p, n, ALL_LIGHTS);
     out_color = uvec4(quantize(c), 255u);
-    out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, 0u, 0u);
+    out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, floatBitsToUint(eye_depth(p)), pack_normal(n));
 }

@@ -20,6 +20,8 @@ void main() {
     pixel = min(pixel, view.extent - 1u);
     uint hit = uint(visibility[pixel.y * view.extent.x + pixel.x]);   // the low word: triangle id
     vec3 color = scene.background.rgb;
+    float depth = 0.0;
+    uint normal = 0u;
     if (scene.triangle_count > 0u) {   // the same for every invocation
         uint t = hit != NO_TRIANGLE ? hit : 0u;
         // Through texel buffers: on llvmpipe a fetch is a gather, a storage-buffer read at
@@ -46,9 +48,21 @@ void main() {
         uvec2 tile_xy = pixel / TILE_SIZE;
         vec3 lit = shade_point(materials[tri_material[t]], p, n, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
+        depth = hit != NO_TRIANGLE ? eye_depth(p) : 0.0;
+        normal = hit != NO_TRIANGLE ? pack_normal(n) : 0u;
     }
     if (on_image) {
         imageStore(color_out, ivec2(pixel), uvec4(quantize(color), 255u));
+        uint index = pixel.y * view.extent.x + pixel.x;
+        if ((view.flags & VIEW_SURFACE) != 0u) {
+            surface[index] = uvec2(floatBitsToUint(depth), normal);
+        }
+        if ((view.flags & VIEW_HDR) != 0u) {
+            color = mix(color, vec3(0.0), isnan(color));
+            hdr_color[3u * index] = color.r;
+            hdr_color[3u * index + 1u] = color.g;
+            hdr_color[3u * index + 2u] = color.b;
+        }
     }
 }
 

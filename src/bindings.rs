@@ -59,6 +59,8 @@ pub static TARGETS: SetDesc = SetDesc {
         b(sc::B_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world normals as texels"),
         b(sc::B_TILE_LIGHT_COUNT, Ty::STORAGE_BUFFER, "tile light counts"),
         b(sc::B_TILE_LIGHTS, Ty::STORAGE_BUFFER, "tile light lists"),
+        b(sc::B_SURFACE, Ty::STORAGE_BUFFER, "eye depth and normals"),
+        b(sc::B_HDR, Ty::STORAGE_BUFFER, "linear color"),
     ],
 };
 

@@ -48,6 +48,10 @@ pub enum Error {
     #[error("{0}")]
     NoDevice(String),
 
+    /// Something this backend does not make (the message names what, and which backend does).
+    #[error("{0}")]
+    Unsupported(String),
+
     #[error(
         "the Khronos validation layer was requested but is not installed \
          (`apt-get install vulkan-validationlayers`)"

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use crate::bindings;
 use crate::error::Result;
 use crate::layout::SceneConstants;
-use crate::render::Frame;
+use crate::render::{Frame, FrameOutputs};
 use crate::scene::Scene;
 use crate::shader_constants as sc;
 use crate::vulkan::commands::{self, Recorder};
@@ -147,8 +147,12 @@ impl VulkanScene {
     }
 
     /// The background as the shaders quantize it: one rounding of the f32 product, ties to even.
-    pub fn background_rgba8(&self) -> [u32; 4] {
-        let [r, g, b, _] = self.constants.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round_ties_even() as u32);
+    pub fn background_rgba8(&self, srgb: bool) -> [u32; 4] {
+        // Linear: the f32 product, as the compute path's shader rounds it.
+        let [r, g, b, _] = self.constants.background.map(|c| match srgb {
+            true => crate::render::quantize_channel(c as f64, true) as u32,
+            false => (c.clamp(0.0, 1.0) * 255.0).round_ties_even() as u32,
+        });
         [r, g, b, 255]
     }
 }
@@ -188,51 +192,73 @@ impl ViewBuffer {
 /// How a backend's visibility arrives in host memory.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum VisibilityLayout {
-    /// The pipeline backend's `rgba32ui` attachment: depth bits, triangle id, 0, 0.
+    /// The pipeline backend's `rgba32ui` attachment: depth bits, triangle id, eye depth
+    /// bits, packed normal.
     Rgba32,
     /// The compute path's buffer, one `(depth bits << 32) | triangle id` per pixel, with
-    /// the coverage counts in a buffer of their own.
+    /// the coverage counts, eye depth and normals in buffers of their own.
     Packed,
 }
 
-/// The host-visible copies of a GPU backend's color image (`rgba8ui`) and visibility.
+/// The host-visible copies of a GPU backend's color image (`rgba8ui`), its visibility, and
+/// whatever else its frames were asked for.
 pub struct Readback {
     pub color: Buffer,
     pub visibility: Buffer,
     pub coverage: Option<Buffer>,
+    /// The compute path's eye depth and packed normal, two words a pixel (when asked for).
+    pub surface: Option<Buffer>,
+    /// The compute path's linear color, three floats a pixel (when asked for).
+    pub hdr: Option<Buffer>,
+    outputs: FrameOutputs,
     layout: VisibilityLayout,
     width: u32,
     height: u32,
 }
 
 impl Readback {
-    /// For the pipeline backend: color and an `rgba32ui` visibility image.
-    pub fn image(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
-        Readback::new(ctx, width, height, VisibilityLayout::Rgba32)
+    /// For the pipeline backend: color and an `rgba32ui` visibility image (which carries
+    /// the eye depth and normals too).
+    pub fn image(ctx: &Arc<Context>, width: u32, height: u32, outputs: FrameOutputs) -> Result<Self> {
+        Readback::new(ctx, width, height, VisibilityLayout::Rgba32, outputs)
     }
 
-    /// For the compute path: color, packed visibility and coverage counts.
-    pub fn packed(ctx: &Arc<Context>, width: u32, height: u32) -> Result<Self> {
-        Readback::new(ctx, width, height, VisibilityLayout::Packed)
+    /// For the compute path: color, packed visibility, coverage counts, and the outputs asked for.
+    pub fn packed(ctx: &Arc<Context>, width: u32, height: u32, outputs: FrameOutputs) -> Result<Self> {
+        Readback::new(ctx, width, height, VisibilityLayout::Packed, outputs)
     }
 
-    fn new(ctx: &Arc<Context>, width: u32, height: u32, layout: VisibilityLayout) -> Result<Self> {
+    fn new(
+        ctx: &Arc<Context>,
+        width: u32,
+        height: u32,
+        layout: VisibilityLayout,
+        outputs: FrameOutputs,
+    ) -> Result<Self> {
         let pixels = width as u64 * height as u64;
         let dst = vk::BufferUsageFlags::TRANSFER_DST;
-        let (stride, coverage) = match layout {
-            VisibilityLayout::Rgba32 => (16, None),
-            VisibilityLayout::Packed => {
-                (8, Some(Buffer::new(ctx, "coverage readback", pixels * 4, dst, Memory::Readback)?))
-            }
-        };
+        let readback = |name: &str, bytes: u64| Buffer::new(ctx, name, pixels * bytes, dst, Memory::Readback);
+        let packed = layout == VisibilityLayout::Packed;
         Ok(Readback {
-            color: Buffer::new(ctx, "color readback", pixels * 4, dst, Memory::Readback)?,
-            visibility: Buffer::new(ctx, "visibility readback", pixels * stride, dst, Memory::Readback)?,
-            coverage,
+            color: readback("color readback", 4)?,
+            visibility: readback("visibility readback", if packed { 8 } else { 16 })?,
+            coverage: if packed { Some(readback("coverage readback", 4)?) } else { None },
+            surface: if packed && outputs.surface {
+                Some(readback("eye depth and normals readback", 8)?)
+            } else {
+                None
+            },
+            hdr: if packed && outputs.hdr { Some(readback("linear color readback", 12)?) } else { None },
+            outputs,
             layout,
             width,
             height,
         })
+    }
+
+    /// What these buffers were made for: the outputs and the extent.
+    pub fn fits(&self, width: u32, height: u32, outputs: FrameOutputs) -> bool {
+        (self.width, self.height, self.outputs) == (width, height, outputs)
     }
 
     /// Fills `frame` from the buffers, once the copies into them have completed, reusing
@@ -242,16 +268,17 @@ impl Readback {
         let rgba = &self.color.mapped_bytes()?[..pixels * 4];
         let stride = if self.layout == VisibilityLayout::Rgba32 { 16 } else { 8 };
         let vis = &self.visibility.mapped_bytes()?[..pixels * stride];
-        let counts = match &self.coverage {
-            Some(c) => Some(&c.mapped_bytes()?[..pixels * 4]),
-            None => None,
-        };
+        let counts = mapped(&self.coverage, pixels * 4)?;
+        let surface = mapped(&self.surface, pixels * 8)?;
         frame.width = self.width;
         frame.height = self.height;
         resize(&mut frame.rgb, pixels * 3);
         resize(&mut frame.triangle, pixels);
         resize(&mut frame.depth, pixels);
         resize(&mut frame.coverage, pixels);
+        let with_surface = self.outputs.surface;
+        resize(&mut frame.eye_depth, if with_surface { pixels } else { 0 });
+        resize(&mut frame.normals, if with_surface { 3 * pixels } else { 0 });
         const ROWS: usize = 64;
         let row = self.width as usize;
         let word = |bytes: &[u8], i: usize| u32::from_ne_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
@@ -278,14 +305,41 @@ impl Readback {
                     };
                     triangle[i] = id;
                     depth[i] = if id == sc::NO_TRIANGLE { 1.0 } else { f32::from_bits(depth_bits) };
-                    coverage[i] = match (layout, counts) {
-                        (VisibilityLayout::Packed, Some(c)) => word(c, 4 * p),
-                        _ => word(vis, 16 * p + 8),
-                    };
+                    coverage[i] = counts.map_or(0, |c| word(c, 4 * p));
                 }
             });
+        if with_surface {
+            // Eye depth bits and the packed normal: the visibility image's last two words
+            // (pipeline), or the surface buffer (compute).
+            let (words, stride, offset) = match (layout, surface) {
+                (VisibilityLayout::Rgba32, _) => (vis, 16, 8),
+                (VisibilityLayout::Packed, Some(s)) => (s, 8, 0),
+                (VisibilityLayout::Packed, None) => return Err(crate::Error::Internal("no surface readback".into())),
+            };
+            let triangle = &frame.triangle;
+            frame.eye_depth.par_iter_mut().zip(frame.normals.par_chunks_mut(3)).enumerate().for_each(
+                |(p, (depth, normal))| {
+                    let hit = triangle[p] != sc::NO_TRIANGLE;
+                    *depth = if hit { f32::from_bits(word(words, stride * p + offset)) } else { 0.0 };
+                    let packed = if hit { word(words, stride * p + offset + 4).to_le_bytes() } else { [0; 4] };
+                    normal.copy_from_slice(&packed[..3]);
+                },
+            );
+        }
+        frame.hdr.clear();
+        if let Some(hdr) = &self.hdr {
+            frame.hdr.extend_from_slice(bytemuck::cast_slice(&hdr.mapped_bytes()?[..pixels * 12]));
+        }
         Ok(())
     }
+}
+
+/// The first `len` bytes of a host-visible buffer, if there is one.
+fn mapped(buffer: &Option<Buffer>, len: usize) -> Result<Option<&[u8]>> {
+    Ok(match buffer {
+        Some(b) => Some(&b.mapped_bytes()?[..len]),
+        None => None,
+    })
 }
 
 fn resize<T: Copy + Default>(v: &mut Vec<T>, len: usize) {

@@ -31,6 +31,6 @@ pub mod shader_constants;
 pub mod vulkan;
 
 pub use error::{Error, Result, SceneError};
-pub use render::{Frame, FrameStats};
+pub use render::{Frame, FrameOutputs, FrameStats};
 pub use renderer::{GpuScene, Renderer, RendererOptions};
 pub use scene::View;

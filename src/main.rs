@@ -58,6 +58,90 @@ impl SceneArgs {
     }
 }
 
+/// What `render` writes besides the color PNG (docs: README, "Outputs").
+#[derive(clap::Args)]
+struct ImageArgs {
+    /// Encode the color PNG with the sRGB transfer curve (default: the spec's linear values).
+    #[arg(long)]
+    srgb: bool,
+    /// Write the unclamped linear color as 32-bit float RGB OpenEXR (compute and cpu backends).
+    #[arg(long, value_name = "OUT.exr")]
+    hdr: Option<PathBuf>,
+    /// Write the eye depth (distance along the viewing direction; 0: background) as a
+    /// one-channel (`Z`) 32-bit float OpenEXR.
+    #[arg(long, value_name = "OUT.exr")]
+    depth: Option<PathBuf>,
+    /// Write the world-space shading normals as a PNG of 0.5·n + 0.5 (black: background).
+    #[arg(long, value_name = "OUT.png")]
+    normals: Option<PathBuf>,
+    /// Write object ids as a 16-bit grey PNG: 0 background, k for the k-th [[object]].
+    #[arg(long, value_name = "OUT.png")]
+    object_ids: Option<PathBuf>,
+    /// Write material ids as a 16-bit grey PNG: 0 background, 1 + the material's index.
+    #[arg(long, value_name = "OUT.png")]
+    material_ids: Option<PathBuf>,
+    /// Write the coverage mask as an 8-bit grey PNG: 255 where a triangle is visible.
+    #[arg(long, value_name = "OUT.png")]
+    mask: Option<PathBuf>,
+}
+
+impl ImageArgs {
+    fn outputs(&self) -> tilelight::FrameOutputs {
+        tilelight::FrameOutputs {
+            surface: self.depth.is_some() || self.normals.is_some(),
+            hdr: self.hdr.is_some(),
+            srgb: self.srgb,
+        }
+    }
+
+    /// Every file to write with `color` as the color PNG: the flag that names it and the path.
+    fn paths<'a>(&'a self, color: &'a std::path::Path) -> Vec<(&'static str, &'a std::path::Path)> {
+        let named = [
+            ("--output", Some(color)),
+            ("--hdr", self.hdr.as_deref()),
+            ("--depth", self.depth.as_deref()),
+            ("--normals", self.normals.as_deref()),
+            ("--object-ids", self.object_ids.as_deref()),
+            ("--material-ids", self.material_ids.as_deref()),
+            ("--mask", self.mask.as_deref()),
+        ];
+        named.into_iter().filter_map(|(flag, path)| path.map(|p| (flag, p))).collect()
+    }
+
+    /// Two outputs may not name one file (except `-`, which only one may name either).
+    fn check(&self, color: &std::path::Path) -> anyhow::Result<()> {
+        let paths = self.paths(color);
+        for (i, (flag, path)) in paths.iter().enumerate() {
+            if let Some((other, _)) = paths[..i].iter().find(|(_, p)| p == path) {
+                bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
+            }
+        }
+        Ok(())
+    }
+
+    /// Encodes every output first, then writes them, so that an encoding error writes nothing.
+    fn write(&self, color: &std::path::Path, frame: &Frame, scene: &Scene) -> anyhow::Result<()> {
+        use tilelight::output as out;
+        let mut files = Vec::new();
+        for (flag, path) in self.paths(color) {
+            let bytes = match flag {
+                "--output" => out::encode_png(frame, path)?,
+                "--hdr" => out::encode_hdr_exr(path, frame)?,
+                "--depth" => out::encode_depth_exr(path, frame)?,
+                "--normals" => out::encode_normals_png(path, frame)?,
+                "--object-ids" => out::encode_id_png(path, frame, &scene.triangle_objects(), "object")?,
+                "--material-ids" => out::encode_id_png(path, frame, &scene.triangle_materials(), "material")?,
+                _ => out::encode_mask_png(path, frame)?,
+            };
+            files.push((path, bytes));
+        }
+        for (path, bytes) in files {
+            out::write_file(path, &bytes)?;
+        }
+        Ok(())
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene file to a PNG image.
@@ -74,6 +158,8 @@ enum Command {
         /// Print the GPU time of each pass.
         #[arg(long)]
         timings: bool,
+        #[command(flatten)]
+        images: ImageArgs,
     },
     /// Render a scene with several backends and report how they differ, pixel by pixel.
     Compare {
@@ -201,14 +287,16 @@ fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Render { args, output, backend, timings } => {
+        Command::Render { args, output, backend, timings, images } => {
+            images.check(&output)?;
             let scene = args.load()?;
             let mut renderers = Renderer::for_backends(&[backend], &args.context_desc())?;
             renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
+            renderers[0].set_outputs(images.outputs())?;
             let image = render_once(&mut renderers[0], &scene)
                 .with_context(|| format!("rendering {}", args.scene.display()))?;
             check_validation(&renderers)?;
-            tilelight::output::write_png(&output, &image)?;
+            images.write(&output, &image, &scene)?;
             if timings {
                 println!(
                     "{backend}: {} triangles, {} lights, {}x{} pixels",

@@ -1,5 +1,5 @@
-//! PNG output (and any other file tilelight writes). A file appears whole or not at all:
-//! the image is encoded in memory, written to a temporary file beside the target, then
+//! Image output: the color PNG, and the extra outputs (OpenEXR depth and linear color,
+//! normals PNG, 16-bit id PNGs, coverage mask). A file appears whole or not at all: the image is encoded in memory, written to a temporary file beside the target, then
 //! renamed over it. Standard output (`-`), FIFOs and devices are written straight into
 //! (see [`write_file`]).
 
@@ -10,6 +10,7 @@ use image::ImageEncoder;
 
 use crate::error::{Error, Result};
 use crate::render::Frame;
+use crate::shader_constants::NO_TRIANGLE;
 
 pub fn encode_png(image: &Frame, path: &Path) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
@@ -21,6 +22,88 @@ pub fn encode_png(image: &Frame, path: &Path) -> Result<Vec<u8>> {
 
 pub fn write_png(path: &Path, image: &Frame) -> Result<()> {
     write_file(path, &encode_png(image, path)?)
+}
+
+/// A PNG of `width × height` pixels of the given color type.
+fn png(path: &Path, bytes: &[u8], width: u32, height: u32, color: image::ExtendedColorType) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(bytes, width, height, color)
+        .map_err(|source| Error::Encode { path: path.to_path_buf(), source })?;
+    Ok(out)
+}
+
+fn missing(path: &Path, what: &str) -> Error {
+    Error::Internal(format!("{}: the frame has no {what} (the renderer was not asked for it)", path.display()))
+}
+
+/// The world-space normals as an RGB8 PNG of `0.5 · n + 0.5` (black: background).
+pub fn encode_normals_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    if frame.normals.len() != 3 * frame.triangle.len() {
+        return Err(missing(path, "normals"));
+    }
+    png(path, &frame.normals, frame.width, frame.height, image::ExtendedColorType::Rgb8)
+}
+
+/// The coverage mask as an 8-bit grey PNG: 255 where a triangle is visible, 0 elsewhere.
+pub fn encode_mask_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    let mask: Vec<u8> = frame.triangle.iter().map(|&t| if t == NO_TRIANGLE { 0 } else { 255 }).collect();
+    png(path, &mask, frame.width, frame.height, image::ExtendedColorType::L8)
+}
+
+/// A 16-bit grey PNG of per-pixel ids: 0 for the background, else `1 + owner[triangle]`
+/// (`owner` maps each triangle to its object, or to its material). `what` names the ids
+/// in the error when there are too many for 16 bits.
+pub fn encode_id_png(path: &Path, frame: &Frame, owner: &[u32], what: &str) -> Result<Vec<u8>> {
+    let count = owner.iter().max().map_or(0, |&m| m as u64 + 1);
+    if count > u16::MAX as u64 {
+        return Err(Error::TooLarge(format!(
+            "{}: the scene has {count} {what}s; a 16-bit id image holds ids 1 to 65535",
+            path.display()
+        )));
+    }
+    let ids: Vec<u16> =
+        frame.triangle.iter().map(|&t| if t == NO_TRIANGLE { 0 } else { 1 + owner[t as usize] as u16 }).collect();
+    // The encoder takes 16-bit samples as bytes in native order.
+    png(path, bytemuck::cast_slice(&ids), frame.width, frame.height, image::ExtendedColorType::L16)
+}
+
+/// OpenEXR of 32-bit float channels named `names`, one `Vec` of samples each (row-major,
+/// row 0 at the top), in one layer named `layer`, losslessly compressed (ZIP).
+fn encode_exr(path: &Path, width: u32, height: u32, layer: &str, channels: Vec<(&str, Vec<f32>)>) -> Result<Vec<u8>> {
+    use exr::prelude::*;
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> =
+        channels.into_iter().map(|(name, samples)| AnyChannel::new(name, FlatSamples::F32(samples))).collect();
+    let layer = Layer::new(
+        (width as usize, height as usize),
+        LayerAttributes::named(layer),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    let mut out = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer).write().to_buffered(&mut out).map_err(|e| crate::error::Error::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    Ok(out.into_inner())
+}
+
+/// The eye depth as a one-channel 32-bit float OpenEXR (channel `Z`; 0 for the background).
+pub fn encode_depth_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    if frame.eye_depth.len() != frame.triangle.len() {
+        return Err(missing(path, "eye depth"));
+    }
+    encode_exr(path, frame.width, frame.height, "depth", vec![("Z", frame.eye_depth.clone())])
+}
+
+/// The unclamped linear color as a 32-bit float RGB OpenEXR.
+pub fn encode_hdr_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    if frame.hdr.len() != 3 * frame.triangle.len() {
+        return Err(missing(path, "linear color"));
+    }
+    let channel = |k: usize| frame.hdr.iter().skip(k).step_by(3).copied().collect::<Vec<f32>>();
+    let channels = vec![("R", channel(0)), ("G", channel(1)), ("B", channel(2))];
+    encode_exr(path, frame.width, frame.height, "color", channels)
 }
 
 /// Writes `bytes` to `path`:

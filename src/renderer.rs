@@ -35,7 +35,7 @@ use crate::cpu::CpuScene;
 use crate::error::{Error, Result};
 use crate::gpu_scene::VulkanScene;
 use crate::pipeline::PipelineRenderer;
-use crate::render::Frame;
+use crate::render::{Frame, FrameOutputs};
 use crate::scene::{Scene, View};
 use crate::vulkan::{Context, ContextDesc, DeviceSelector};
 
@@ -68,6 +68,7 @@ pub struct Renderer {
     backend: Backend,
     ctx: Option<Arc<Context>>,
     inner: Inner,
+    outputs: FrameOutputs,
 }
 
 enum SceneData {
@@ -118,7 +119,13 @@ impl Renderer {
             Backend::Cpu => Inner::Cpu,
         };
         let ctx = if backend.needs_vulkan() { ctx.cloned() } else { None };
-        Ok(Renderer { id: NEXT_ID.fetch_add(1, Ordering::Relaxed), backend, ctx, inner })
+        Ok(Renderer {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            backend,
+            ctx,
+            inner,
+            outputs: FrameOutputs::default(),
+        })
     }
 
     /// One renderer per backend, the GPU ones sharing one Vulkan context (made only if a
@@ -149,6 +156,25 @@ impl Renderer {
         if let Inner::Compute(r) = &mut self.inner {
             r.count_coverage = on;
         }
+    }
+
+    /// What the following frames produce besides the color image: eye depth and normals,
+    /// the linear float color, the sRGB curve. The pipeline backend has no float color
+    /// target, so asking it for `hdr` fails. Targets for them are made at the next frame.
+    pub fn set_outputs(&mut self, outputs: FrameOutputs) -> Result<()> {
+        if outputs.hdr && self.backend == Backend::Pipeline {
+            return Err(Error::Unsupported(
+                "the pipeline backend does not make the linear float color (--hdr); use the compute or cpu backend"
+                    .into(),
+            ));
+        }
+        self.outputs = outputs;
+        Ok(())
+    }
+
+    /// What frames produce besides the color image ([`Renderer::set_outputs`]).
+    pub fn outputs(&self) -> FrameOutputs {
+        self.outputs
     }
 
     /// How long a frame (or an upload) may take on the device before it fails with
@@ -210,10 +236,10 @@ impl Renderer {
         }
         view.check()?;
         match (&mut self.inner, &scene.data) {
-            (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, frame),
-            (Inner::Pipeline(r), SceneData::Vulkan(s)) => r.render(s, view, frame),
+            (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),
+            (Inner::Pipeline(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),
             (Inner::Cpu, SceneData::Cpu(s)) => {
-                crate::cpu::render_view(s, view, frame);
+                crate::cpu::render_view_with(s, view, self.outputs, frame);
                 Ok(())
             }
             _ => Err(Error::Internal("scene and renderer backends differ".into())),

@@ -64,6 +64,14 @@ pub const SOURCE_STORAGE: u32 = 2;
 /// `ViewConstants::flags` bit: count the primitives covering each pixel centre (costs
 /// one more atomic per covered pixel; off unless asked for).
 pub const VIEW_COUNT_COVERAGE: u32 = 1;
+/// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
+/// (`B_SURFACE`).
+pub const VIEW_SURFACE: u32 = 2;
+/// `ViewConstants::flags` bit: the shading pass writes each pixel's unclamped linear
+/// color as three floats (`B_HDR`).
+pub const VIEW_HDR: u32 = 4;
+/// `ViewConstants::flags` bit: the stored 8-bit color is sRGB-encoded (else linear).
+pub const VIEW_SRGB: u32 = 8;
 
 /// `Object::flags.x` bit: cull triangles that show the camera their back.
 pub const OBJECT_CULL_BACK_FACES: u32 = 1;
@@ -123,6 +131,11 @@ pub const B_NORMAL_TEXELS: u32 = 10;
 /// high 16; the list holds the point lights first.
 pub const B_TILE_LIGHT_COUNT: u32 = 11;
 pub const B_TILE_LIGHTS: u32 = 12;
+/// Per pixel, when the view asks for it (`VIEW_SURFACE`): the eye depth's float bits and
+/// the world normal as `0.5 n + 0.5` in four unorm bytes (0 for the background).
+pub const B_SURFACE: u32 = 13;
+/// Per pixel, when the view asks for it (`VIEW_HDR`): the linear color, three floats.
+pub const B_HDR: u32 = 14;
 
 /// Lights a tile's list holds; a tile reached by more shades with every light.
 pub const TILE_LIGHTS: u32 = 128;
@@ -152,6 +165,9 @@ pub const ALL: &[(&str, u32)] = &[
     ("GUARD_BAND_PX", GUARD_BAND_PX),
     ("OBJECT_CULL_BACK_FACES", OBJECT_CULL_BACK_FACES),
     ("VIEW_COUNT_COVERAGE", VIEW_COUNT_COVERAGE),
+    ("VIEW_SURFACE", VIEW_SURFACE),
+    ("VIEW_HDR", VIEW_HDR),
+    ("VIEW_SRGB", VIEW_SRGB),
     ("LIGHT_AMBIENT", LIGHT_AMBIENT),
     ("LIGHT_POINT", LIGHT_POINT),
     ("LIGHT_SPOT", LIGHT_SPOT),
@@ -184,6 +200,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_NORMALS", B_NORMALS),
     ("B_TILE_LIGHT_COUNT", B_TILE_LIGHT_COUNT),
     ("B_TILE_LIGHTS", B_TILE_LIGHTS),
+    ("B_SURFACE", B_SURFACE),
+    ("B_HDR", B_HDR),
     ("TILE_LIGHTS", TILE_LIGHTS),
     ("ALL_LIGHTS", ALL_LIGHTS),
     ("CULL_MAX_LIGHTS", CULL_MAX_LIGHTS),

@@ -28,7 +28,7 @@ use crate::bindings;
 use crate::error::{Error, Result};
 use crate::gpu_scene::{ViewBuffer, VulkanScene};
 use crate::layout::ViewConstants;
-use crate::render::Frame;
+use crate::render::{Frame, FrameOutputs};
 use crate::scene::View;
 use crate::vulkan::commands;
 use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, PipelineLayout, Timestamps};
@@ -103,13 +103,14 @@ impl ComputeRenderer {
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
-    pub fn render(&mut self, scene: &VulkanScene, view: &View, frame: &mut Frame) -> Result<()> {
+    pub fn render(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) -> Result<()> {
         self.ctx.check_extent(view.width, view.height)?;
         let mut constants = ViewConstants::new(view);
+        constants.flags |= outputs.view_flags();
         if self.count_coverage {
             constants.flags |= crate::shader_constants::VIEW_COUNT_COVERAGE;
         }
-        self.targets.prepare(constants.extent, scene.vertex_count())?;
+        self.targets.prepare(constants.extent, scene.vertex_count(), outputs)?;
         self.view.write(&constants)?;
         let mut submissions = 0;
         let status = loop {

@@ -2,8 +2,9 @@
 //! target descriptor set (`bindings::TARGETS`) that points at them.
 //!
 //! They live across frames. Each group is reallocated only when it no longer fits:
-//! - per extent: the visibility and coverage buffers (one entry per pixel), the color
-//!   image, and the readback buffers of all three;
+//! - per extent and outputs: the visibility and coverage buffers (one entry per pixel),
+//!   the color image, the eye depth and normals and the linear color when frames ask for
+//!   them (else placeholders of one word), and the readback buffers of them all;
 //! - per scene size: the transformed vertices, grown to the largest scene so far;
 //! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
 //!   queues more than they hold (the frame is then rendered again).
@@ -18,6 +19,7 @@ use crate::bindings;
 use crate::error::{Error, Result};
 use crate::gpu_scene::Readback;
 use crate::layout::Prim;
+use crate::render::FrameOutputs;
 use crate::shader_constants as sc;
 use crate::vulkan::commands::{self, Recorder};
 use crate::vulkan::{write_set, Buffer, BufferView, Context, Image, Memory, Resource};
@@ -34,8 +36,11 @@ pub const DISPATCH_OFFSET: u64 = 16;
 /// Buffers and images whose size follows the image extent.
 struct ExtentTargets {
     extent: [u32; 2],
+    outputs: FrameOutputs,
     visibility: Buffer,
     coverage: Buffer,
+    surface: Buffer,
+    hdr: Buffer,
     tile_light_count: Buffer,
     tile_lights: Buffer,
     color: Image,
@@ -102,19 +107,29 @@ impl Targets {
 
     /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
     /// only what does not.
-    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32) -> Result<()> {
+    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, outputs: FrameOutputs) -> Result<()> {
         let ctx = &self.ctx;
-        if self.extent.as_ref().is_none_or(|t| t.extent != extent) {
+        if self.extent.as_ref().is_none_or(|t| t.extent != extent || t.outputs != outputs) {
             self.extent = None; // free the old ones first
             self.set_current = false;
             let pixels = extent[0] as u64 * extent[1] as u64;
             let tiles = extent[0].div_ceil(sc::TILE_SIZE) as u64 * extent[1].div_ceil(sc::TILE_SIZE) as u64;
             let vk_extent = vk::Extent2D { width: extent[0], height: extent[1] };
             let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+            let per_pixel = |asked: bool, bytes: u64| if asked { pixels * bytes } else { 4 };
             self.extent = Some(ExtentTargets {
                 extent,
+                outputs,
                 visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 coverage: Buffer::new(ctx, "coverage counts", pixels * 4, STORAGE | TRANSFER, Memory::GpuOnly)?,
+                surface: Buffer::new(
+                    ctx,
+                    "eye depth and normals",
+                    per_pixel(outputs.surface, 8),
+                    STORAGE | TRANSFER,
+                    Memory::GpuOnly,
+                )?,
+                hdr: Buffer::new(ctx, "linear color", per_pixel(outputs.hdr, 12), STORAGE | TRANSFER, Memory::GpuOnly)?,
                 tile_light_count: Buffer::new(ctx, "tile light counts", tiles * 4, STORAGE, Memory::GpuOnly)?,
                 tile_lights: Buffer::new(
                     ctx,
@@ -124,7 +139,7 @@ impl Targets {
                     Memory::GpuOnly,
                 )?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
-                readback: Readback::packed(ctx, extent[0], extent[1])?,
+                readback: Readback::packed(ctx, extent[0], extent[1], outputs)?,
                 fresh: true,
             });
         }
@@ -218,6 +233,8 @@ impl Targets {
                 (sc::B_VISIBILITY, buffer(&e.visibility)),
                 (sc::B_COVERAGE, buffer(&e.coverage)),
                 (sc::B_COLOR, Resource::Image(&e.color)),
+                (sc::B_SURFACE, buffer(&e.surface)),
+                (sc::B_HDR, buffer(&e.hdr)),
             ],
         )?;
         self.set_current = true;
@@ -270,6 +287,12 @@ impl Targets {
             (Some(coverage), true) => rec.copy_buffer(&e.coverage, coverage, e.coverage.size),
             (Some(coverage), false) => rec.fill(coverage, 0),
             _ => {}
+        }
+        if let Some(surface) = &e.readback.surface {
+            rec.copy_buffer(&e.surface, surface, e.surface.size);
+        }
+        if let Some(hdr) = &e.readback.hdr {
+            rec.copy_buffer(&e.hdr, hdr, e.hdr.size);
         }
         rec.copy_buffer(&self.queue, &self.queue_readback, 16);
         // Back to GENERAL for the next frame's shading.

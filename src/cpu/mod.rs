@@ -17,7 +17,7 @@ use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;
 
 use crate::layout::ViewConstants;
-use crate::render::{Frame, FrameStats};
+use crate::render::{Frame, FrameOutputs, FrameStats};
 use crate::scene::{normal_matrix, FlatScene, Scene, View};
 use crate::shader_constants::NO_TRIANGLE;
 
@@ -86,6 +86,11 @@ pub fn render(scene: &Scene) -> Frame {
 
 /// Renders `view` of a prepared scene into `frame`. Never fails: there is no device to lose.
 pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
+    render_view_with(prepared, view, FrameOutputs::default(), frame)
+}
+
+/// [`render_view`], making `outputs` too.
+pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) {
     let (scene, flat) = (&prepared.scene, &prepared.flat);
     let mut clock = std::time::Instant::now();
     frame.timings.clear();
@@ -109,11 +114,14 @@ pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
     lap("setup");
     let vis = raster::raster(&constants, &prims);
     lap("raster");
-    let rgb = shade::shade(scene, &constants, flat, &vertices, &vis);
+    let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs);
     lap("shade");
     frame.width = view.width;
     frame.height = view.height;
-    frame.rgb = rgb;
+    frame.rgb = shaded.rgb;
+    frame.eye_depth = shaded.eye_depth;
+    frame.normals = shaded.normals;
+    frame.hdr = shaded.hdr;
     frame.triangle.clear();
     frame.triangle.extend(vis.iter().map(|v| v.triangle));
     frame.depth.clear();

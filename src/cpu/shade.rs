@@ -7,8 +7,17 @@ use super::raster::Visible;
 use super::surface;
 use super::Transformed;
 use crate::layout::ViewConstants;
+use crate::render::{encode_normal, quantize_channel, FrameOutputs};
 use crate::scene::{FlatScene, LightKind, Scene};
 use crate::shader_constants::NO_TRIANGLE;
+
+/// What the shading pass makes: the 8-bit color, and the outputs asked for (else empty).
+pub struct Shaded {
+    pub rgb: Vec<u8>,
+    pub eye_depth: Vec<f32>,
+    pub normals: Vec<u8>,
+    pub hdr: Vec<f32>,
+}
 
 pub fn shade(
     scene: &Scene,
@@ -16,27 +25,52 @@ pub fn shade(
     flat: &FlatScene,
     vertices: &[Transformed],
     vis: &[Visible],
-) -> Vec<u8> {
+    outputs: FrameOutputs,
+) -> Shaded {
     let [width, height] = view.extent;
-    let inv_view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4().inverse();
+    let view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4();
+    let inv_view_proj = view_proj.inverse();
     let eye = glam::Vec3::from_slice(&view.eye[..3]).as_dvec3();
     let background = scene.background.as_dvec3();
-    vis.par_iter()
+    let rows: Vec<Shaded> = vis
+        .par_chunks(width as usize)
         .enumerate()
-        .flat_map_iter(|(i, v)| {
-            let (x, y) = (i as u32 % width, i as u32 / width);
-            let color = if v.triangle == NO_TRIANGLE {
-                background
-            } else {
-                shade_pixel(scene, flat, vertices, &inv_view_proj, eye, v.triangle as usize, x, y, width, height)
-            };
-            quantize(color)
+        .map(|(y, row)| {
+            let mut out =
+                Shaded { rgb: Vec::with_capacity(3 * row.len()), eye_depth: vec![], normals: vec![], hdr: vec![] };
+            for (x, v) in row.iter().enumerate() {
+                let (color, surface) = if v.triangle == NO_TRIANGLE {
+                    (background, None)
+                } else {
+                    let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
+                    let (color, p, n) = shade_pixel(scene, flat, vertices, &inv_view_proj, eye, t, x, y, width, height);
+                    (color, Some((p, n)))
+                };
+                out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
+                if outputs.surface {
+                    let (depth, normal) = match surface {
+                        // Eye depth: clip w, the distance along the viewing direction.
+                        Some((p, n)) => ((view_proj * p.extend(1.0)).w as f32, encode_normal(n.to_array())),
+                        None => (0.0, [0; 3]),
+                    };
+                    out.eye_depth.push(depth);
+                    out.normals.extend(normal);
+                }
+                if outputs.hdr {
+                    out.hdr.extend(color.to_array().map(|c| if c.is_nan() { 0.0 } else { c as f32 }));
+                }
+            }
+            out
         })
-        .collect()
-}
-
-pub fn quantize(c: DVec3) -> [u8; 3] {
-    c.to_array().map(|v| (v.clamp(0.0, 1.0) * 255.0).round_ties_even() as u8)
+        .collect();
+    let mut all = Shaded { rgb: Vec::with_capacity(vis.len() * 3), eye_depth: vec![], normals: vec![], hdr: vec![] };
+    for row in rows {
+        all.rgb.extend_from_slice(&row.rgb);
+        all.eye_depth.extend_from_slice(&row.eye_depth);
+        all.normals.extend_from_slice(&row.normals);
+        all.hdr.extend_from_slice(&row.hdr);
+    }
+    all
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -51,7 +85,7 @@ fn shade_pixel(
     y: u32,
     width: u32,
     height: u32,
-) -> DVec3 {
+) -> (DVec3, DVec3, DVec3) {
     let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize]);
     // The pixel's camera ray meets the triangle (surface.rs: its plane, or for a
     // degenerate triangle its longest edge), and the corners' weights there.
@@ -110,7 +144,7 @@ fn shade_pixel(
             total += ks * is * (scale * f);
         }
     }
-    total
+    (total, p, normal)
 }
 
 /// Whether a point `to` away from a light lies beyond the light's range: then the light

@@ -20,7 +20,7 @@ use crate::bindings;
 use crate::error::{Error, Result};
 use crate::gpu_scene::{Readback, ViewBuffer, VulkanScene};
 use crate::layout::ViewConstants;
-use crate::render::{Frame, FrameStats};
+use crate::render::{Frame, FrameOutputs, FrameStats};
 use crate::scene::View;
 use crate::shader_constants as sc;
 use crate::vulkan::commands;
@@ -34,7 +34,6 @@ const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
 /// The attachments and readback buffers of one extent.
 struct Targets {
-    extent: vk::Extent2D,
     // The framebuffer goes first: it refers to the images' views.
     framebuffer: Framebuffer,
     color: Image,
@@ -44,16 +43,15 @@ struct Targets {
 }
 
 impl Targets {
-    fn new(ctx: &Arc<Context>, pass: &RenderPass, extent: vk::Extent2D) -> Result<Self> {
+    fn new(ctx: &Arc<Context>, pass: &RenderPass, extent: vk::Extent2D, outputs: FrameOutputs) -> Result<Self> {
         let attachment = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
         let color = Image::new(ctx, "pipeline color", extent, COLOR_FORMAT, attachment)?;
         let visibility = Image::new(ctx, "pipeline visibility", extent, VISIBILITY_FORMAT, attachment)?;
         let depth =
             Image::new(ctx, "pipeline depth", extent, DEPTH_FORMAT, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT)?;
         Ok(Targets {
-            extent,
             framebuffer: Framebuffer::new(ctx, pass, &[&color, &visibility, &depth], extent)?,
-            readback: Readback::image(ctx, extent.width, extent.height)?,
+            readback: Readback::image(ctx, extent.width, extent.height, outputs)?,
             color,
             visibility,
             _depth: depth,
@@ -109,7 +107,7 @@ impl PipelineRenderer {
         VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, false)
     }
 
-    pub fn render(&mut self, scene: &VulkanScene, view: &View, frame: &mut Frame) -> Result<()> {
+    pub fn render(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) -> Result<()> {
         let ctx = &self.ctx;
         ctx.check_extent(view.width, view.height)?;
         let [max_w, max_h] = ctx.info().max_framebuffer;
@@ -122,14 +120,16 @@ impl PipelineRenderer {
             )));
         }
         let extent = vk::Extent2D { width: view.width, height: view.height };
-        if self.targets.as_ref().is_none_or(|t| t.extent != extent) {
+        if self.targets.as_ref().is_none_or(|t| !t.readback.fits(extent.width, extent.height, outputs)) {
             self.targets = None; // free the old ones first
-            self.targets = Some(Targets::new(ctx, &self.pass, extent)?);
+            self.targets = Some(Targets::new(ctx, &self.pass, extent, outputs)?);
         }
         let targets = self.targets.as_ref().expect("just made");
-        self.view.write(&ViewConstants::new(view))?;
+        let mut constants = ViewConstants::new(view);
+        constants.flags |= outputs.view_flags();
+        self.view.write(&constants)?;
 
-        let background = scene.background_rgba8();
+        let background = scene.background_rgba8(outputs.srgb);
         let clears = [
             vk::ClearValue { color: vk::ClearColorValue { uint32: background } },
             vk::ClearValue { color: vk::ClearColorValue { uint32: [1.0f32.to_bits(), sc::NO_TRIANGLE, 0, 0] } },

@@ -229,6 +229,19 @@ impl Scene {
         (self.materials.len() - 1) as u32
     }
 
+    /// The object (its index in `objects`, the scene file's order) of each triangle, in
+    /// the order frames number triangles ([`crate::Frame::triangle`]).
+    pub fn triangle_objects(&self) -> Vec<u32> {
+        (self.objects.iter().enumerate())
+            .flat_map(|(i, o)| std::iter::repeat_n(i as u32, o.mesh.indices.len()))
+            .collect()
+    }
+
+    /// The material (its index in `materials`) of each triangle, numbered as frames do.
+    pub fn triangle_materials(&self) -> Vec<u32> {
+        self.objects.iter().flat_map(|o| o.mesh.tri_material.iter().copied()).collect()
+    }
+
     pub fn flatten(&self) -> FlatScene {
         let mut flat = FlatScene {
             materials: self.materials.iter().map(material_to_gpu).collect(),

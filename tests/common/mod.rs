@@ -46,6 +46,22 @@ pub fn render_with(backend: Backend, scene: &Scene) -> Frame {
     out
 }
 
+/// [`render_with`], with the renderer asked for `outputs` for this one frame.
+pub fn render_outputs(backend: Backend, scene: &Scene, outputs: tilelight::FrameOutputs) -> Frame {
+    let mut renderers = renderers().lock().unwrap_or_else(|p| p.into_inner());
+    take_messages(&renderers);
+    let renderer = renderers.iter_mut().find(|r| r.backend() == backend).expect("a renderer per backend");
+    renderer.set_outputs(outputs).expect("outputs this backend makes");
+    let gpu_scene = renderer.upload(scene).expect("upload");
+    let out = renderer.render(&gpu_scene, &View::of(scene));
+    renderer.set_outputs(tilelight::FrameOutputs::default()).unwrap();
+    drop(gpu_scene);
+    let out = out.expect("render");
+    let messages = take_messages(&renderers);
+    assert!(messages.is_empty(), "{backend}: validation messages:\n{}", messages.join("\n"));
+    out
+}
+
 /// The device the tests run on: its name and driver.
 pub fn device_driver() -> String {
     let renderers = renderers().lock().unwrap_or_else(|p| p.into_inner());

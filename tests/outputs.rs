@@ -1,0 +1,380 @@
+//! The outputs beside the color image (eye depth, normals, object and material ids, the
+//! coverage mask, the linear float color) and the sRGB encoding, on every backend that
+//! makes them, against the geometry and the formulas computed here.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+use glam::DVec3;
+use tilelight::backend::Backend;
+use tilelight::FrameOutputs;
+
+const W: u32 = 64;
+const H: u32 = 48;
+
+/// A plane through the origin, tilted 30° about x (normal (0, sin 30°, cos 30°)), seen from
+/// z = 3; a sphere of radius 0.5 in front of it at (0.6, 0, 1); one point light.
+fn scene_text(extra: &str) -> String {
+    format!(
+        r#"
+        [output]
+        width = {W}
+        height = {H}
+        background = [0.1, 0.2, 0.3]
+        [camera]
+        eye = [0.0, 0.0, 3.0]
+        target = [0.0, 0.0, 0.0]
+        fov_y = 45.0
+        [[object]]
+        shape = "plane"
+        rotate = [60.0, 0.0, 0.0]
+        scale = 4.0
+        [object.material]
+        ambient = [0.2, 0.3, 0.4]
+        diffuse = [0.5, 0.5, 0.5]
+        [[object]]
+        shape = "sphere"
+        segments = 96
+        translate = [0.6, 0.0, 1.0]
+        scale = 0.5
+        [object.material]
+        ambient = [0.4, 0.3, 0.2]
+        diffuse = [0.9, 0.9, 0.9]
+        {extra}
+        [[light]]
+        type = "ambient"
+        ambient = [0.5, 0.5, 0.5]
+        "#
+    )
+}
+
+fn camera() -> TestCamera {
+    TestCamera::new([0.0, 0.0, 3.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, W, H)
+}
+
+const SPHERE: DVec3 = DVec3::new(0.6, 0.0, 1.0);
+const RADIUS: f64 = 0.5;
+
+fn plane_normal() -> DVec3 {
+    DVec3::new(0.0, 30f64.to_radians().sin(), 30f64.to_radians().cos())
+}
+
+/// What pixel (x, y) sees, from the geometry: the sphere (with its normal), the plane, or nothing.
+fn seen(x: u32, y: u32) -> Option<(usize, DVec3, DVec3)> {
+    let cam = camera();
+    if let Some(p) = cam.hit_sphere(x, y, SPHERE, RADIUS) {
+        return Some((1, p, (p - SPHERE) / RADIUS));
+    }
+    cam.hit_plane(x, y, plane_normal(), 0.0)
+        .filter(|p| p.x.abs() < 3.9 && p.y.abs() < 3.4)
+        .map(|p| (0, p, plane_normal()))
+}
+
+/// Pixels whose 3×3 neighbourhood sees the same object (away from the sphere's outline,
+/// where the tessellated silhouette and the true sphere differ).
+fn inside(x: u32, y: u32) -> Option<(usize, DVec3, DVec3)> {
+    let here = seen(x, y)?;
+    let same = (-1i32..=1).all(|dy| {
+        (-1i32..=1).all(|dx| {
+            let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+            (0..W as i32).contains(&nx)
+                && (0..H as i32).contains(&ny)
+                && seen(nx as u32, ny as u32).map(|s| s.0) == Some(here.0)
+        })
+    });
+    same.then_some(here)
+}
+
+const SURFACE: FrameOutputs = FrameOutputs { surface: true, hdr: false, srgb: false };
+
+#[test]
+fn eye_depth_is_the_distance_along_the_viewing_direction() {
+    let scene = parse(&scene_text(""));
+    let cam = camera();
+    for backend in Backend::ALL {
+        let out = render_outputs(backend, &scene, SURFACE);
+        assert_eq!(out.eye_depth.len(), (W * H) as usize);
+        let mut checked = [0; 2];
+        for y in 0..H {
+            for x in 0..W {
+                let depth = out.eye_depth[out.index(x, y)];
+                if out.triangle_at(x, y).is_none() {
+                    assert_eq!(depth, 0.0, "{backend} ({x}, {y}): background");
+                    continue;
+                }
+                let Some((object, p, _)) = inside(x, y) else { continue };
+                let along = |p: DVec3| (p - cam.eye).dot(cam.forward);
+                let want = along(p);
+                if object == 0 {
+                    // The plane: exact, up to f32.
+                    assert!(
+                        (depth as f64 - want).abs() <= 1e-5 * want,
+                        "{backend} ({x}, {y}): {depth}, expected {want}"
+                    );
+                } else {
+                    // The tessellated sphere (96 × 48 segments) lies between the sphere and
+                    // the one through its triangles' circumcircles, within 0.05 rad of every corner.
+                    let Some(inner) = cam.hit_sphere(x, y, SPHERE, RADIUS * 0.05f64.cos()) else { continue };
+                    let (near, far) = (want - 1e-5, along(inner) + 1e-5);
+                    assert!(
+                        (near..=far).contains(&(depth as f64)),
+                        "{backend} ({x}, {y}): {depth}, not in {near}..{far}"
+                    );
+                }
+                checked[object] += 1;
+            }
+        }
+        assert!(checked[0] > 500 && checked[1] > 100, "{backend}: {checked:?}");
+    }
+}
+
+#[test]
+fn normals_are_world_space_and_encoded_as_half_n_plus_half() {
+    let scene = parse(&scene_text(""));
+    let encode = |n: DVec3| n.to_array().map(|c| ((0.5 * c + 0.5) * 255.0).round() as i32);
+    for backend in Backend::ALL {
+        let out = render_outputs(backend, &scene, SURFACE);
+        assert_eq!(out.normals.len(), 3 * (W * H) as usize);
+        let mut checked = [0; 2];
+        for y in 0..H {
+            for x in 0..W {
+                let i = out.index(x, y);
+                let got = [0, 1, 2].map(|k| out.normals[3 * i + k] as i32);
+                if out.triangle_at(x, y).is_none() {
+                    assert_eq!(got, [0; 3], "{backend} ({x}, {y}): background");
+                    continue;
+                }
+                let Some((object, _, n)) = inside(x, y) else { continue };
+                // The face's normal exactly (one rounding step); the sphere's interpolated
+                // vertex normals within a few steps of the true normal.
+                let tolerance = if object == 0 { 1 } else { 3 };
+                let want = encode(n);
+                assert!(
+                    got.iter().zip(want).all(|(g, w)| (g - w).abs() <= tolerance),
+                    "{backend} ({x}, {y}): normal {got:?}, expected {want:?} (n = {n:?})"
+                );
+                checked[object] += 1;
+            }
+        }
+        assert!(checked[0] > 500 && checked[1] > 100, "{backend}: {checked:?}");
+    }
+}
+
+/// The sRGB curve, written here from IEC 61966-2-1.
+fn srgb(c: f64) -> f64 {
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+#[test]
+fn srgb_encodes_the_clamped_linear_value() {
+    // Ambient light only: the plane is k_a · I_a = (0.1, 0.15, 0.2), the sphere (0.2,
+    // 0.15, 0.1), the background (0.1, 0.2, 0.3); in sRGB 89, 108, 124 and so on.
+    let scene = parse(&scene_text(""));
+    let outputs = FrameOutputs { srgb: true, ..FrameOutputs::default() };
+    for backend in Backend::ALL {
+        let out = render_outputs(backend, &scene, outputs);
+        let linear = render_with(backend, &scene);
+        let mut checked = 0;
+        for y in 0..H {
+            for x in 0..W {
+                let expected = match inside(x, y) {
+                    Some((0, ..)) => DVec3::new(0.1, 0.15, 0.2),
+                    Some(_) => DVec3::new(0.2, 0.15, 0.1),
+                    None if linear.triangle_at(x, y).is_none() => DVec3::new(0.1, 0.2, 0.3),
+                    None => continue,
+                };
+                let want = expected.to_array().map(|c| (srgb(c) * 255.0).round() as i32);
+                let got = out.pixel(x, y).map(|c| c as i32);
+                assert!(
+                    got.iter().zip(want).all(|(g, w)| (g - w).abs() <= 1),
+                    "{backend} ({x}, {y}): {got:?}, expected {want:?}"
+                );
+                // And without --srgb the spec's linear values.
+                assert_close(linear.pixel(x, y), expected, &format!("{backend} linear ({x}, {y})"));
+                checked += 1;
+            }
+        }
+        assert!(checked > 2000, "{backend}: {checked}");
+    }
+    assert_eq!((srgb(0.1) * 255.0).round(), 89.0);
+}
+
+#[test]
+fn hdr_is_the_unclamped_linear_color() {
+    // A point light bright enough to overexpose the plane: R above 1 where the 8-bit image
+    // holds 255.
+    let light = "[[light]]\ntype = \"point\"\nposition = [0.0, 0.5, 1.5]\ndiffuse = [6.0, 6.0, 6.0]";
+    let scene = parse(&scene_text(light));
+    let cam = camera();
+    let m = |o: usize| TestMaterial {
+        ka: if o == 0 { DVec3::new(0.2, 0.3, 0.4) } else { DVec3::new(0.4, 0.3, 0.2) },
+        kd: DVec3::splat(if o == 0 { 0.5 } else { 0.9 }),
+        ks: DVec3::ZERO,
+        alpha: 0.0,
+    };
+    let lights = [
+        TestLight::Ambient { ia: DVec3::splat(0.5) },
+        TestLight::Point { pos: DVec3::new(0.0, 0.5, 1.5), ia: DVec3::ZERO, id: DVec3::splat(6.0), is: DVec3::ZERO },
+    ];
+    for backend in [Backend::Compute, Backend::Cpu] {
+        let out = render_outputs(backend, &scene, FrameOutputs { hdr: true, ..FrameOutputs::default() });
+        assert_eq!(out.hdr.len(), 3 * (W * H) as usize);
+        let (mut checked, mut over_one) = (0, 0);
+        for y in 0..H {
+            for x in 0..W {
+                let i = out.index(x, y);
+                let got = DVec3::new(out.hdr[3 * i] as f64, out.hdr[3 * i + 1] as f64, out.hdr[3 * i + 2] as f64);
+                if out.triangle_at(x, y).is_none() {
+                    assert!(
+                        (got - DVec3::new(0.1, 0.2, 0.3)).abs().max_element() < 1e-6,
+                        "{backend}: background {got}"
+                    );
+                    continue;
+                }
+                let Some((0, p, n)) = inside(x, y) else { continue };
+                let want = phong(p, n, cam.eye, m(0), &lights);
+                assert!(
+                    (got - want).abs().max_element() <= 1e-4 * want.max_element().max(1.0),
+                    "{backend} ({x}, {y}): {got} vs {want}"
+                );
+                assert_close(out.pixel(x, y), want, &format!("{backend} 8-bit ({x}, {y})"));
+                if want.min_element() > 1.05 {
+                    over_one += 1;
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 500 && over_one > 20, "{backend}: {checked} checked, {over_one} over 1");
+    }
+}
+
+#[test]
+fn the_pipeline_backend_refuses_hdr_clearly() {
+    let mut r = tilelight::Renderer::new(&tilelight::RendererOptions {
+        backend: Backend::Pipeline,
+        validation: true,
+        device: None,
+    })
+    .unwrap();
+    let e = r.set_outputs(FrameOutputs { hdr: true, ..FrameOutputs::default() }).unwrap_err().to_string();
+    assert!(e.contains("--hdr") && e.contains("compute or cpu"), "{e}");
+}
+
+fn tilelight() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tilelight"))
+}
+
+fn decode(path: &Path) -> image::DynamicImage {
+    image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// One `render` writes every output: ids as 16-bit PNGs that match the objects and
+/// materials the geometry puts at each pixel, the mask, depth as a one-channel OpenEXR,
+/// normals and the color as PNGs, all the same size.
+#[test]
+fn render_writes_every_output_and_the_ids_match_the_objects() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, scene_text("")).unwrap();
+    let file = |name: &str| dir.path().join(name);
+    for backend in ["compute", "pipeline", "cpu"] {
+        let status = tilelight()
+            .arg("render")
+            .arg(&scene)
+            .args(["--backend", backend, "--validation", "-o"])
+            .arg(file("color.png"))
+            .arg("--depth")
+            .arg(file("depth.exr"))
+            .arg("--normals")
+            .arg(file("normals.png"))
+            .arg("--object-ids")
+            .arg(file("objects.png"))
+            .arg("--material-ids")
+            .arg(file("materials.png"))
+            .arg("--mask")
+            .arg(file("mask.png"))
+            .output()
+            .unwrap();
+        assert!(status.status.success(), "{backend}: {}", String::from_utf8_lossy(&status.stderr));
+        let objects = decode(&file("objects.png")).into_luma16();
+        let materials = decode(&file("materials.png")).into_luma16();
+        let mask = decode(&file("mask.png")).into_luma8();
+        assert_eq!(objects.dimensions(), (W, H));
+        assert_eq!(decode(&file("normals.png")).into_rgb8().dimensions(), (W, H));
+        assert_eq!(decode(&file("color.png")).into_rgb8().dimensions(), (W, H));
+        // The plane's material and the sphere's, numbered by the scene's material list.
+        let parsed = parse(&scene_text(""));
+        let material_of = |object: usize| 1 + parsed.objects[object].mesh.tri_material[0] as u16;
+        assert_ne!(material_of(0), material_of(1));
+        let mut checked = 0;
+        for y in 0..H {
+            for x in 0..W {
+                let (o, m, k) = (objects.get_pixel(x, y)[0], materials.get_pixel(x, y)[0], mask.get_pixel(x, y)[0]);
+                assert_eq!(k == 255, o != 0, "{backend} ({x}, {y}): mask {k}, object {o}");
+                assert!(k == 0 || k == 255);
+                match inside(x, y) {
+                    Some((object, ..)) => {
+                        assert_eq!(o as usize, object + 1, "{backend} ({x}, {y})");
+                        assert_eq!(m, material_of(object), "{backend} ({x}, {y})");
+                        checked += 1;
+                    }
+                    None if seen(x, y).is_none() => assert_eq!((o, m, k), (0, 0, 0), "{backend} ({x}, {y})"),
+                    None => {}
+                }
+            }
+        }
+        assert!(checked > 2000, "{backend}: {checked}");
+        let depth = read_exr_z(&file("depth.exr"));
+        assert_eq!(depth.len(), (W * H) as usize);
+        let centre = depth[(H / 2 * W + W / 4) as usize];
+        let cam = camera();
+        let p = cam.hit_plane(W / 4, H / 2, plane_normal(), 0.0).unwrap();
+        assert!((centre as f64 - (p - cam.eye).dot(cam.forward)).abs() < 1e-4, "{backend}: depth {centre}");
+    }
+}
+
+/// The one channel, `Z`, of a depth OpenEXR.
+fn read_exr_z(path: &Path) -> Vec<f32> {
+    use exr::prelude::*;
+    let image = read_all_flat_layers_from_file(path).unwrap();
+    let layer = &image.layer_data[0];
+    assert_eq!(layer.channel_data.list.len(), 1);
+    assert_eq!(layer.channel_data.list[0].name, Text::from("Z"));
+    match &layer.channel_data.list[0].sample_data {
+        FlatSamples::F32(v) => v.clone(),
+        other => panic!("not f32: {other:?}"),
+    }
+}
+
+#[test]
+fn two_outputs_naming_one_file_are_refused_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, scene_text("")).unwrap();
+    let out = dir.path().join("a.png");
+    let run = tilelight().arg("render").arg(&scene).arg("-o").arg(&out).arg("--mask").arg(&out).output().unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("--output and --mask both name"), "{err}");
+    assert!(!out.exists());
+    // The pipeline backend and --hdr: an error, and nothing written.
+    let run = tilelight()
+        .arg("render")
+        .arg(&scene)
+        .args(["--backend", "pipeline", "-o"])
+        .arg(&out)
+        .arg("--hdr")
+        .arg(dir.path().join("h.exr"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("does not make the linear float color"));
+    assert!(!out.exists() && !dir.path().join("h.exr").exists());
+}
