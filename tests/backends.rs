@@ -484,6 +484,18 @@ fn lit_scene(width: u32, height: u32) -> Scene {
     scene
 }
 
+/// `lit_scene`'s material and lights, written again for the formula.
+fn lit_scene_model() -> (TestMaterial, [TestLight; 2]) {
+    let m = TestMaterial { ka: DVec3::splat(0.2), kd: DVec3::new(0.7, 0.5, 0.3), ks: DVec3::splat(0.4), alpha: 16.0 };
+    let light = |level: f64| (DVec3::splat(0.1), DVec3::splat(level), DVec3::splat(level));
+    let ((ia, id, is), (pa, pd, ps)) = (light(0.6), light(6.0));
+    let lights = [
+        TestLight::Directional { dir: DVec3::new(-0.3, -0.4, -1.0), ia, id, is },
+        TestLight::Point { pos: DVec3::new(1.0, 1.5, 3.0), ia: pa, id: pd, is: ps },
+    ];
+    (m, lights)
+}
+
 /// The rule of docs/lighting-model.md, in f64, on the scene's own coordinates.
 fn is_degenerate([a, b, c]: [DVec3; 3]) -> bool {
     let n = (b - a).cross(c - a);
@@ -587,21 +599,7 @@ fn zero_length_vertex_normals_shade_with_the_triangle_normal() {
     scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
     let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize().as_dvec3();
     let cam = TestCamera::new([0.0, 0.0, 5.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, w, h);
-    let m = TestMaterial { ka: DVec3::splat(0.2), kd: DVec3::new(0.7, 0.5, 0.3), ks: DVec3::splat(0.4), alpha: 16.0 };
-    let lights = [
-        TestLight::Directional {
-            dir: DVec3::new(-0.3, -0.4, -1.0),
-            ia: DVec3::splat(0.1),
-            id: DVec3::splat(0.6),
-            is: DVec3::splat(0.6),
-        },
-        TestLight::Point {
-            pos: DVec3::new(1.0, 1.5, 3.0),
-            ia: DVec3::splat(0.1),
-            id: DVec3::splat(6.0),
-            is: DVec3::splat(6.0),
-        },
-    ];
+    let (m, lights) = lit_scene_model();
     for backend in [Backend::Compute, Backend::Pipeline, Backend::Cpu] {
         let out = render_with(backend, &scene);
         let mut checked = 0;
@@ -632,21 +630,7 @@ fn two_sided_lighting_lights_the_side_the_eye_sees() {
     let corners =
         [Vec3::new(-1.5, -1.8, 0.0), Vec3::new(1.5, -1.8, 0.0), Vec3::new(1.5, 1.8, 0.0), Vec3::new(-1.5, 1.8, 0.0)];
     let cam = TestCamera::new([0.0, 0.0, 5.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, w, h);
-    let m = TestMaterial { ka: DVec3::splat(0.2), kd: DVec3::new(0.7, 0.5, 0.3), ks: DVec3::splat(0.4), alpha: 16.0 };
-    let lights = [
-        TestLight::Directional {
-            dir: DVec3::new(-0.3, -0.4, -1.0),
-            ia: DVec3::splat(0.1),
-            id: DVec3::splat(0.6),
-            is: DVec3::splat(0.6),
-        },
-        TestLight::Point {
-            pos: DVec3::new(1.0, 1.5, 3.0),
-            ia: DVec3::splat(0.1),
-            id: DVec3::splat(6.0),
-            is: DVec3::splat(6.0),
-        },
-    ];
+    let (m, lights) = lit_scene_model();
     let cases = [
         ("wound toward the eye", [[0, 1, 2], [0, 2, 3]], lean),
         ("wound away from the eye", [[0, 2, 1], [0, 3, 2]], lean),
