@@ -10,7 +10,7 @@ struct SceneConstants {
     uint vertex_count;
     uint triangle_count;
     uint light_count;
-    uint pad;
+    uint flags;          // SCENE_* bits
     uvec4 light_first;   // the lights are grouped by kind: ambient from 0, directional
                          // from x, point from y, spot from z to w
     vec4 ambient;        // rgb: the ambient lights' summed intensity

@@ -21,16 +21,35 @@ float specular_factor(float r_dot_v, float alpha) {
     return c > 0.0 ? pow(c, alpha) : 0.0;
 }
 
+// Which form the specular term takes (src/compute/passes/shade.rs specializes it per
+// scene; the graphics pipeline reads the scene's flag).
+layout(constant_id = SPEC_REFLECTION) const uint SHADE_REFLECTION = REFLECTION_RUNTIME;
+
+bool blinn_phong() {
+    return SHADE_REFLECTION == REFLECTION_BLINN_PHONG ||
+           (SHADE_REFLECTION == REFLECTION_RUNTIME && (scene.flags & SCENE_BLINN_PHONG) != 0u);
+}
+
 // R_a + R_d + R_s of light L at a point with unit normal n and unit view vector v, given
 // the unit vector i from the point toward the light and the factor (falloff and spot
-// profile) that scales all three components.
+// profile) that scales all three components. The specular cosine is r · v (Phong, r the
+// mirror direction of i) or n · h (Blinn–Phong, h the unit halfway vector of i and v; 0
+// where i = −v and there is no halfway direction).
 vec3 phong_terms(Light L, Material m, vec3 n, vec3 v, vec3 i, float scale) {
     vec3 result = m.ambient.rgb * L.ambient.rgb * scale;
     float i_dot_n = dot(i, n);
     result += m.diffuse.rgb * L.diffuse.rgb * (scale * max(i_dot_n, 0.0));
     if (i_dot_n > 0.0) {
-        vec3 r = 2.0 * i_dot_n * n - i;
-        result += m.specular.rgb * L.specular.rgb * (scale * specular_factor(dot(r, v), m.specular.w));
+        float cosine;
+        if (blinn_phong()) {
+            vec3 h = i + v;
+            float h2 = dot(h, h);
+            cosine = h2 > 0.0 ? dot(n, h) * inversesqrt(h2) : 0.0;
+        } else {
+            vec3 r = 2.0 * i_dot_n * n - i;
+            cosine = dot(r, v);
+        }
+        result += m.specular.rgb * L.specular.rgb * (scale * specular_factor(cosine, m.specular.w));
     }
     return result;
 }

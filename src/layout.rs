@@ -17,7 +17,8 @@ pub struct SceneConstants {
     pub vertex_count: u32,
     pub triangle_count: u32,
     pub light_count: u32,
-    pub pad: u32,
+    /// `SCENE_*` bits.
+    pub flags: u32,
     /// Where each kind's lights begin in the (kind-grouped) light array: directional,
     /// point, spot, and the end of the spot lights. Ambient lights come first.
     pub light_first: [u32; 4],
@@ -33,7 +34,10 @@ impl SceneConstants {
             vertex_count: flat.vertices.len() as u32,
             triangle_count: flat.triangle_count() as u32,
             light_count: flat.lights.len() as u32,
-            pad: 0,
+            flags: match scene.reflection {
+                crate::scene::Reflection::Phong => 0,
+                crate::scene::Reflection::BlinnPhong => crate::shader_constants::SCENE_BLINN_PHONG,
+            },
             light_first: light_first(&flat.lights),
             ambient: ambient_sum(&flat.lights),
         }

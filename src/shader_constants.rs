@@ -49,6 +49,15 @@ pub const LIGHT_DIRECTIONAL: u32 = 3;
 /// body once, masked, even when no lane enters it) and each loop holds only its kind's code.
 pub const SPEC_LIGHT_KINDS: u32 = 0;
 pub const SPEC_LIGHT_SOURCE: u32 = 1;
+/// Which reflection model the specular term uses (`REFLECTION_*`).
+pub const SPEC_REFLECTION: u32 = 2;
+/// Values of `SPEC_REFLECTION`: read from the scene constants (the graphics pipeline's
+/// default), Phong (`r · v`), Blinn–Phong (`n · h`).
+pub const REFLECTION_RUNTIME: u32 = 0;
+pub const REFLECTION_PHONG: u32 = 1;
+pub const REFLECTION_BLINN_PHONG: u32 = 2;
+/// `SceneConstants::flags` bit: the scene asks for Blinn–Phong reflection.
+pub const SCENE_BLINN_PHONG: u32 = 1;
 /// Bits of `SPEC_LIGHT_KINDS`. Ambient lights need none: the scene constants carry their sum.
 pub const KIND_DIRECTIONAL: u32 = 1;
 pub const KIND_POINT: u32 = 2;
@@ -174,6 +183,11 @@ pub const ALL: &[(&str, u32)] = &[
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
     ("SPEC_LIGHT_KINDS", SPEC_LIGHT_KINDS),
     ("SPEC_LIGHT_SOURCE", SPEC_LIGHT_SOURCE),
+    ("SPEC_REFLECTION", SPEC_REFLECTION),
+    ("REFLECTION_RUNTIME", REFLECTION_RUNTIME),
+    ("REFLECTION_PHONG", REFLECTION_PHONG),
+    ("REFLECTION_BLINN_PHONG", REFLECTION_BLINN_PHONG),
+    ("SCENE_BLINN_PHONG", SCENE_BLINN_PHONG),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),
     ("KIND_SPOT", KIND_SPOT),

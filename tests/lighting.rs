@@ -431,7 +431,38 @@ fn lit_sphere_matches_ray_sphere_shading(backend: Backend) {
     assert!(checked > 300, "only {checked} pixels checked");
 }
 
+/// `reflection = "blinn-phong"`: the specular term is max(n · h, 0)^α with the halfway
+/// vector h of i and v, pixel by pixel on the plane under a point light; and it is not
+/// Phong's (the highlight is wider for the same α), so the check tells the two apart.
+fn blinn_phong_uses_the_halfway_vector(backend: Backend) {
+    let material = "ambient = [0.1, 0.1, 0.1]\ndiffuse = [0.3, 0.2, 0.1]\nspecular = [0.9, 0.9, 0.9]\nshininess = 24.0";
+    let light = "[[light]]\ntype = \"point\"\nposition = [0.8, -0.4, 1.2]\ndiffuse = [1.5, 1.5, 1.5]\nspecular = [2.0, 2.0, 2.0]";
+    let out = render_toml_with(backend, &format!("reflection = \"blinn-phong\"\n{}", plane_scene(material, light)));
+    let m = TestMaterial { ka: grey(0.1), kd: DVec3::new(0.3, 0.2, 0.1), ks: grey(0.9), alpha: 24.0 };
+    let pos = DVec3::new(0.8, -0.4, 1.2);
+    let lights = [TestLight::Point { pos, ia: grey(0.0), id: grey(1.5), is: grey(2.0) }];
+    let cam = camera();
+    let mut unlike_phong = 0;
+    for y in 0..H {
+        for x in 0..W {
+            let p = cam.hit_plane(x, y, DVec3::Z, 0.0).unwrap();
+            let want = blinn_phong(p, DVec3::Z, cam.eye, m, &lights);
+            assert_close(out.pixel(x, y), want, &format!("pixel ({x}, {y})"));
+            let phong = quantize(phong(p, DVec3::Z, cam.eye, m, &lights));
+            if quantize(want).iter().zip(phong).any(|(&a, b)| a.abs_diff(b) > 3) {
+                unlike_phong += 1;
+            }
+        }
+    }
+    assert!(unlike_phong > 500, "Blinn–Phong and Phong differ on only {unlike_phong} pixels");
+    // Phong stays the default: the same scene without the key is Phong's.
+    let default = render_toml_with(backend, &plane_scene(material, light));
+    let p = cam.hit_plane(W / 2, H / 2, DVec3::Z, 0.0).unwrap();
+    assert_close(default.pixel(W / 2, H / 2), phong(p, DVec3::Z, cam.eye, m, &lights), "default is Phong");
+}
+
 on_every_backend!(
+    blinn_phong_uses_the_halfway_vector,
     ambient_only,
     a_light_gives_nothing_beyond_its_range,
     point_light_falls_off_with_distance_squared,

@@ -8,7 +8,7 @@ use super::surface;
 use super::Transformed;
 use crate::layout::ViewConstants;
 use crate::render::{encode_normal, quantize_channel, FrameOutputs};
-use crate::scene::{FlatScene, LightKind, Scene};
+use crate::scene::{FlatScene, LightKind, Reflection, Scene};
 use crate::shader_constants::NO_TRIANGLE;
 
 /// What the shading pass makes: the 8-bit color, and the outputs asked for (else empty).
@@ -139,8 +139,11 @@ fn shade_pixel(
         let i_dot_n = i.dot(normal);
         total += ka * ia * scale + kd * id * (scale * i_dot_n.max(0.0));
         if i_dot_n > 0.0 {
-            let r = 2.0 * i_dot_n * normal - i;
-            let f = if alpha == 0.0 { 1.0 } else { r.dot(v).max(0.0).powf(alpha) };
+            let cosine = match scene.reflection {
+                Reflection::Phong => (2.0 * i_dot_n * normal - i).dot(v),
+                Reflection::BlinnPhong => normal.dot((i + v).normalize_or_zero()),
+            };
+            let f = if alpha == 0.0 { 1.0 } else { cosine.max(0.0).powf(alpha) };
             total += ks * is * (scale * f);
         }
     }

@@ -21,12 +21,21 @@ const MAX_SEGMENTS: u32 = 4096;
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
+    /// `"phong"` (the default) or `"blinn-phong"`.
+    reflection: Option<Spanned<ReflectionDef>>,
     output: Option<Spanned<OutputDef>>,
     camera: Option<Spanned<CameraDef>>,
     #[serde(default)]
     light: Vec<Spanned<LightDef>>,
     #[serde(default)]
     object: Vec<Spanned<ObjectDef>>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum ReflectionDef {
+    Phong,
+    BlinnPhong,
 }
 
 #[derive(Deserialize)]
@@ -125,6 +134,12 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
     })?;
     let ctx = Ctx::new(text, path);
     let mut scene = Scene::default();
+    if let Some(reflection) = &file.reflection {
+        scene.reflection = match reflection.get_ref() {
+            ReflectionDef::Phong => super::Reflection::Phong,
+            ReflectionDef::BlinnPhong => super::Reflection::BlinnPhong,
+        };
+    }
 
     if let Some(output) = &file.output {
         let at = ctx.at(output, "output");
@@ -461,6 +476,16 @@ mod tests {
 
     fn error_of(text: &str) -> String {
         parse(text, Path::new("scene.toml")).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn reflection_is_phong_unless_asked_and_a_wrong_one_names_the_choices() {
+        let at = Path::new("scene.toml");
+        assert_eq!(parse("", at).unwrap().reflection, super::super::Reflection::Phong);
+        let blinn = parse("reflection = \"blinn-phong\"\n[camera]\neye = [0, 0, 5]\n", at).unwrap();
+        assert_eq!(blinn.reflection, super::super::Reflection::BlinnPhong);
+        let e = error_of("reflection = \"blinn\"\n");
+        assert!(e.starts_with("scene.toml:1:") && e.contains("`phong`") && e.contains("`blinn-phong`"), "{e}");
     }
 
     #[test]

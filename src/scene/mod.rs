@@ -177,6 +177,19 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// What loading the scene's files tolerated (see [`Warning`](crate::error::Warning)).
     pub warnings: Vec<crate::error::Warning>,
+    /// The specular term's form (docs/lighting-model.md): Phong, the spec's model, unless
+    /// the scene asks for Blinn–Phong.
+    pub reflection: Reflection,
+}
+
+/// The form of the specular term.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Reflection {
+    /// `max(r · v, 0)^α`, with `r` the mirror direction of the light: the lecture's model.
+    #[default]
+    Phong,
+    /// `max(n · h, 0)^α`, with `h` the unit halfway vector between the light and the eye.
+    BlinnPhong,
 }
 
 impl Default for Scene {
@@ -190,6 +203,7 @@ impl Default for Scene {
             objects: Vec::new(),
             materials: Vec::new(),
             warnings: Vec::new(),
+            reflection: Reflection::Phong,
         }
     }
 }

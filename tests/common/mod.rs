@@ -223,6 +223,17 @@ pub fn phong(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLigh
 
 /// The same sum with the shading normal n taken as it is (already on the lit side).
 pub fn phong_lit_side(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLight]) -> DVec3 {
+    reflected(p, n, eye, m, lights, false)
+}
+
+/// [`phong`] with the Blinn–Phong specular term: `max(n · h, 0)^α`, `h` the unit halfway
+/// vector of the light direction and the view vector.
+pub fn blinn_phong(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLight]) -> DVec3 {
+    let n = if n.dot(eye - p) < 0.0 { -n } else { n };
+    reflected(p, n, eye, m, lights, true)
+}
+
+fn reflected(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &[TestLight], blinn: bool) -> DVec3 {
     let v = (eye - p).normalize();
     let n = n.normalize();
     let mut total = DVec3::ZERO;
@@ -255,8 +266,8 @@ pub fn phong_lit_side(p: DVec3, n: DVec3, eye: DVec3, m: TestMaterial, lights: &
         total += m.ka * ia * scale;
         total += m.kd * id * scale * i_dot_n.max(0.0);
         if i_dot_n > 0.0 {
-            let r = 2.0 * i_dot_n * n - i;
-            let f = if m.alpha == 0.0 { 1.0 } else { r.dot(v).max(0.0).powf(m.alpha) };
+            let cosine = if blinn { n.dot((i + v).normalize()) } else { (2.0 * i_dot_n * n - i).dot(v) };
+            let f = if m.alpha == 0.0 { 1.0 } else { cosine.max(0.0).powf(m.alpha) };
             total += m.ks * is * scale * f;
         }
     }

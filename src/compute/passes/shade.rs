@@ -6,8 +6,8 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::layout::SceneConstants;
 use crate::shader_constants::{
-    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, SHADE_WG_X, SHADE_WG_Y, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS,
-    SPEC_LIGHT_SOURCE, UBO_LIGHTS,
+    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG, SHADE_WG_X,
+    SHADE_WG_Y, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, UBO_LIGHTS,
 };
 use crate::vulkan::shader::spirv;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
@@ -18,6 +18,7 @@ use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 pub struct Variant {
     kinds: u32,
     source: u32,
+    reflection: u32,
 }
 
 impl Variant {
@@ -29,6 +30,11 @@ impl Variant {
                 | kind(KIND_POINT, point, spot)
                 | kind(KIND_SPOT, spot, end),
             source: if constants.light_count <= UBO_LIGHTS { SOURCE_BLOCK } else { SOURCE_STORAGE },
+            reflection: if constants.flags & SCENE_BLINN_PHONG != 0 {
+                REFLECTION_BLINN_PHONG
+            } else {
+                REFLECTION_PHONG
+            },
         }
     }
 }
@@ -43,7 +49,8 @@ pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -
     // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one.
     let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG_X % size == 0;
     let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
-    let constants = [(SPEC_LIGHT_KINDS, variant.kinds), (SPEC_LIGHT_SOURCE, variant.source)];
+    let constants =
+        [(SPEC_LIGHT_KINDS, variant.kinds), (SPEC_LIGHT_SOURCE, variant.source), (SPEC_REFLECTION, variant.reflection)];
     ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG_X, SHADE_WG_Y, 1], &constants)
 }
 
