@@ -48,6 +48,10 @@ pub enum Error {
     #[error("{0}")]
     NoDevice(String),
 
+    /// A request that cannot be carried out as given (an output path pattern, say).
+    #[error("{0}")]
+    Usage(String),
+
     /// Something this backend does not make (the message names what, and which backend does).
     #[error("{0}")]
     Unsupported(String),

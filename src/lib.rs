@@ -14,6 +14,7 @@
 //! See [`renderer`] for what lives how long.
 
 pub mod backend;
+pub mod batch;
 pub mod bench;
 pub mod bindings;
 pub mod compare;

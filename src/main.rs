@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context as _};
 use clap::{Parser, Subcommand};
 use tilelight::backend::Backend;
+use tilelight::batch::{BatchView, OutputPattern};
 use tilelight::compare::Tolerances;
 use tilelight::scene::{Scene, View};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
@@ -108,38 +109,85 @@ impl ImageArgs {
         named.into_iter().filter_map(|(flag, path)| path.map(|p| (flag, p))).collect()
     }
 
-    /// Two outputs may not name one file (except `-`, which only one may name either).
-    fn check(&self, color: &std::path::Path) -> anyhow::Result<()> {
-        let paths = self.paths(color);
-        for (i, (flag, path)) in paths.iter().enumerate() {
-            if let Some((other, _)) = paths[..i].iter().find(|(_, p)| p == path) {
-                bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
+    /// The output paths as patterns, checked for a batch of `views`: with more than one
+    /// view each must name every view's file differently, and no two outputs may name one
+    /// file.
+    fn patterns(
+        &self,
+        color: &std::path::Path,
+        views: &[BatchView],
+    ) -> anyhow::Result<Vec<(&'static str, OutputPattern)>> {
+        let mut patterns = Vec::new();
+        for (flag, path) in self.paths(color) {
+            let text = path.to_str().with_context(|| format!("{flag}: the path is not UTF-8"))?;
+            let pattern = OutputPattern::new(text).with_context(|| flag.to_string())?;
+            if views.len() > 1 && !pattern.varies() {
+                bail!(
+                    "{flag} `{text}`: the batch has {} views, which would all write this one file; put {{name}} or \
+                     {{index:04}} in the path",
+                    views.len()
+                );
+            }
+            patterns.push((flag, pattern));
+        }
+        for view in views {
+            let paths: Vec<_> = patterns
+                .iter()
+                .map(|(f, p)| p.expand(&view.name, view.index).map(|path| (*f, path)))
+                .collect::<Result<_, _>>()?;
+            for (i, (flag, path)) in paths.iter().enumerate() {
+                if let Some((other, _)) = paths[..i].iter().find(|(_, p)| p == path) {
+                    bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
+                }
             }
         }
-        Ok(())
+        Ok(patterns)
     }
 
-    /// Encodes every output first, then writes them, so that an encoding error writes nothing.
-    fn write(&self, color: &std::path::Path, frame: &Frame, scene: &Scene) -> anyhow::Result<()> {
+    /// Encodes every output of one view first, then writes them, so that an encoding error
+    /// writes nothing.
+    fn write(
+        &self,
+        patterns: &[(&'static str, OutputPattern)],
+        view: &BatchView,
+        frame: &Frame,
+        owners: &Owners,
+    ) -> anyhow::Result<()> {
         use tilelight::output as out;
         let mut files = Vec::new();
-        for (flag, path) in self.paths(color) {
-            let bytes = match flag {
-                "--output" => out::encode_png(frame, path)?,
-                "--hdr" => out::encode_hdr_exr(path, frame)?,
-                "--depth" => out::encode_depth_exr(path, frame)?,
-                "--normals" => out::encode_normals_png(path, frame)?,
-                "--object-ids" => out::encode_id_png(path, frame, &scene.triangle_objects(), "object")?,
-                "--material-ids" => out::encode_id_png(path, frame, &scene.triangle_materials(), "material")?,
-                _ => out::encode_mask_png(path, frame)?,
+        for (flag, pattern) in patterns {
+            let path = pattern.expand(&view.name, view.index)?;
+            let bytes = match *flag {
+                "--output" => out::encode_png(frame, &path)?,
+                "--hdr" => out::encode_hdr_exr(&path, frame)?,
+                "--depth" => out::encode_depth_exr(&path, frame)?,
+                "--normals" => out::encode_normals_png(&path, frame)?,
+                "--object-ids" => out::encode_id_png(&path, frame, &owners.objects, "object")?,
+                "--material-ids" => out::encode_id_png(&path, frame, &owners.materials, "material")?,
+                _ => out::encode_mask_png(&path, frame)?,
             };
             files.push((path, bytes));
         }
         for (path, bytes) in files {
-            out::write_file(path, &bytes)?;
+            out::write_file(&path, &bytes)?;
         }
         Ok(())
     }
+
+    /// The triangle-to-object and triangle-to-material maps the id outputs need (empty
+    /// when not asked for), made once for the whole batch.
+    fn owners(&self, scene: &Scene) -> Owners {
+        Owners {
+            objects: if self.object_ids.is_some() { scene.triangle_objects() } else { Vec::new() },
+            materials: if self.material_ids.is_some() { scene.triangle_materials() } else { Vec::new() },
+        }
+    }
+}
+
+/// Per triangle, its object and its material (for the id outputs).
+struct Owners {
+    objects: Vec<u32>,
+    materials: Vec<u32>,
 }
 
 #[derive(Subcommand)]
@@ -148,9 +196,21 @@ enum Command {
     Render {
         #[command(flatten)]
         args: SceneArgs,
-        /// Where to write the PNG. Nothing is written if the render fails.
+        /// Where to write the PNG. Nothing is written if the render fails. With several
+        /// views, a pattern: `{name}` is the view's name, `{index}` or `{index:04}` its index.
         #[arg(short, long)]
         output: PathBuf,
+        /// Add N views orbiting the first camera's target, at its distance and height.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        turntable: u32,
+        /// Render only the views whose index is K modulo N (0 <= K < N), to split one batch
+        /// over N processes or machines.
+        #[arg(long, value_name = "K/N", default_value = "0/1")]
+        shard: tilelight::batch::Shard,
+        /// Go on with the other views when one fails; the exit status is then the number
+        /// of views that failed (at most 125).
+        #[arg(long)]
+        keep_going: bool,
         /// compute (tiled compute shaders), pipeline (Vulkan's graphics pipeline) or cpu
         /// (the reference renderer, no Vulkan needed).
         #[arg(long, default_value = "compute")]
@@ -234,10 +294,56 @@ enum Suite {
     Standard,
 }
 
+/// With `--keep-going`, how many views failed (each already reported): the exit status.
+#[derive(Debug)]
+struct ViewsFailed(usize);
+
+impl std::fmt::Display for ViewsFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} views failed", self.0)
+    }
+}
+
+impl std::error::Error for ViewsFailed {}
+
+/// A progress bar of views on stderr: views done, views per second, time left. Hidden
+/// when stderr is not a terminal (a log file, a batch job's output).
+fn views_progress(views: usize) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if views < 2 || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(views as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{pos}/{len} views [{bar:30}] {per_sec}, {eta} left")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Frame) {
+    println!(
+        "{backend}: view `{}`, {} triangles, {} lights, {}x{} pixels",
+        view.name,
+        scene.triangle_count(),
+        scene.lights.len(),
+        frame.width,
+        frame.height
+    );
+    for (pass, ms) in &frame.timings {
+        println!("{pass:>10}: {ms:8.3} ms");
+    }
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<ViewsFailed>().is_some() => {
+            let failed = e.downcast_ref::<ViewsFailed>().map_or(1, |f| f.0);
+            ExitCode::from(failed.min(125) as u8)
+        }
         Err(e) => {
             eprintln!("error: {}", chain_text(&e));
             ExitCode::FAILURE
@@ -287,27 +393,49 @@ fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Render { args, output, backend, timings, images } => {
-            images.check(&output)?;
+        Command::Render { args, output, backend, timings, images, turntable, shard, keep_going } => {
             let scene = args.load()?;
+            let views = tilelight::batch::views(&scene, turntable);
+            let patterns = images.patterns(&output, &views)?;
+            let batch = views.len() > 1;
+            let views: Vec<BatchView> = views.into_iter().filter(|v| shard.contains(v.index)).collect();
             let mut renderers = Renderer::for_backends(&[backend], &args.context_desc())?;
             renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
             renderers[0].set_outputs(images.outputs())?;
-            let image = render_once(&mut renderers[0], &scene)
-                .with_context(|| format!("rendering {}", args.scene.display()))?;
-            check_validation(&renderers)?;
-            images.write(&output, &image, &scene)?;
-            if timings {
-                println!(
-                    "{backend}: {} triangles, {} lights, {}x{} pixels",
-                    scene.triangle_count(),
-                    scene.lights.len(),
-                    image.width,
-                    image.height
-                );
-                for (pass, ms) in &image.timings {
-                    println!("{pass:>10}: {ms:8.3} ms");
+            let gpu_scene =
+                renderers[0].upload(&scene).with_context(|| format!("uploading {}", args.scene.display()))?;
+            let owners = images.owners(&scene);
+            let bar = views_progress(views.len());
+            let mut frame = Frame::default();
+            let mut failed = Vec::new();
+            for view in &views {
+                let result = renderers[0]
+                    .render_into(&gpu_scene, &view.view, &mut frame)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|()| check_validation(&renderers))
+                    .and_then(|()| images.write(&patterns, view, &frame, &owners));
+                bar.inc(1);
+                let Err(e) = result else {
+                    if timings {
+                        print_timings(backend, &scene, view, &frame);
+                    }
+                    continue;
+                };
+                if !batch {
+                    bar.finish_and_clear();
+                    return Err(e.context(format!("rendering {}", args.scene.display())));
                 }
+                bar.suspend(|| eprintln!("error: view `{}` (index {}): {}", view.name, view.index, chain_text(&e)));
+                failed.push(view.name.clone());
+                if !keep_going {
+                    bar.finish_and_clear();
+                    bail!("stopped at view `{}`; --keep-going renders the other views", view.name);
+                }
+            }
+            bar.finish_and_clear();
+            if !failed.is_empty() {
+                eprintln!("error: {} of {} views failed: {}", failed.len(), views.len(), failed.join(", "));
+                return Err(ViewsFailed(failed.len()).into());
             }
             Ok(())
         }

@@ -18,13 +18,14 @@ use crate::error::SceneError;
 pub const MAX_EXTENT: u32 = 16384;
 const MAX_SEGMENTS: u32 = 4096;
 
+/// The scene file, with `C` one `[camera]` table or a `[[camera]]` array of them.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SceneFile {
+struct SceneFile<C> {
     /// `"phong"` (the default) or `"blinn-phong"`.
     reflection: Option<Spanned<ReflectionDef>>,
     output: Option<Spanned<OutputDef>>,
-    camera: Option<Spanned<CameraDef>>,
+    camera: Option<C>,
     #[serde(default)]
     light: Vec<Spanned<LightDef>>,
     #[serde(default)]
@@ -49,6 +50,8 @@ struct OutputDef {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraDef {
+    /// The view's name, for output file names (`{name}`).
+    name: Option<String>,
     eye: Option<[f32; 3]>,
     target: Option<[f32; 3]>,
     up: Option<[f32; 3]>,
@@ -127,11 +130,33 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 
 /// Parses scene text; `path` names the file in errors and anchors relative mesh paths.
 pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
-    let file: SceneFile = toml::from_str(text).map_err(|e| SceneError {
+    let toml_error = |e: toml::de::Error| SceneError {
         file: path.to_path_buf(),
         line: e.span().map(|s| line_of(text, s.start)),
         message: toml_message(text, &e),
-    })?;
+    };
+    // `[camera]` is one table, `[[camera]]` an array of them: look first, then read the
+    // file with the field of that shape, so that every error keeps its line.
+    #[derive(Deserialize)]
+    struct Shape {
+        camera: Option<toml::Value>,
+    }
+    let several = matches!(toml::from_str::<Shape>(text).map_err(toml_error)?.camera, Some(toml::Value::Array(_)));
+    let (file, cameras): (SceneFile<()>, Vec<Spanned<CameraDef>>) = if several {
+        let f: SceneFile<Vec<Spanned<CameraDef>>> = toml::from_str(text).map_err(toml_error)?;
+        let cameras = f.camera.unwrap_or_default();
+        (
+            SceneFile { camera: None, reflection: f.reflection, output: f.output, light: f.light, object: f.object },
+            cameras,
+        )
+    } else {
+        let f: SceneFile<Spanned<CameraDef>> = toml::from_str(text).map_err(toml_error)?;
+        let cameras = f.camera.into_iter().collect();
+        (
+            SceneFile { camera: None, reflection: f.reflection, output: f.output, light: f.light, object: f.object },
+            cameras,
+        )
+    };
     let ctx = Ctx::new(text, path);
     let mut scene = Scene::default();
     if let Some(reflection) = &file.reflection {
@@ -155,8 +180,26 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         }
     }
 
-    if let Some(camera) = &file.camera {
-        scene.camera = ctx.at(camera, "camera").camera(camera.get_ref())?;
+    for (i, camera) in cameras.iter().enumerate() {
+        let table = if several { format!("camera[{i}]") } else { "camera".to_string() };
+        let at = ctx.at(camera, &table);
+        let view = at.camera(camera.get_ref())?;
+        let name = match &camera.get_ref().name {
+            Some(name) => at.view_name(name)?,
+            None if cameras.len() == 1 => "camera".to_string(),
+            None => {
+                return Err(
+                    at.err("name", "missing; each of several cameras needs a name (for `{name}` in output paths)")
+                )
+            }
+        };
+        if let Some(first) = scene.views.iter().position(|v| v.name == name) {
+            return Err(at.err("name", format!("`{name}` is already the name of camera[{first}]; names must differ")));
+        }
+        if i == 0 {
+            scene.camera = view;
+        }
+        scene.views.push(super::NamedCamera { name, camera: view });
     }
 
     for (i, light) in file.light.iter().enumerate() {
@@ -261,6 +304,18 @@ impl At<'_> {
         } else {
             Err(self.err(field, format!("{v} is out of range; allowed: 1 to {MAX_EXTENT} pixels")))
         }
+    }
+
+    /// A view name: what `{name}` puts into an output path, so one path component.
+    fn view_name(&self, name: &str) -> Result<String, SceneError> {
+        let bad = name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\', '\0']);
+        if bad || name.chars().any(char::is_control) {
+            return Err(self.err(
+                "name",
+                format!("{name:?} cannot be part of a file name; allowed: a non-empty name without `/`, `\\` or control characters, not `.` or `..`"),
+            ));
+        }
+        Ok(name.to_string())
     }
 
     fn camera(&self, c: &CameraDef) -> Result<Camera, SceneError> {

@@ -180,6 +180,17 @@ pub struct Scene {
     /// The specular term's form (docs/lighting-model.md): Phong, the spec's model, unless
     /// the scene asks for Blinn–Phong.
     pub reflection: Reflection,
+    /// The scene file's cameras in order, each with its name (`[[camera]]`); one
+    /// `[camera]` is named `camera` unless it says otherwise. Empty for a scene made in
+    /// code, which has only `camera`. `camera` is the first of them.
+    pub views: Vec<NamedCamera>,
+}
+
+/// A camera with the name that output paths use for its view (`{name}`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedCamera {
+    pub name: String,
+    pub camera: Camera,
 }
 
 /// The form of the specular term.
@@ -204,6 +215,7 @@ impl Default for Scene {
             materials: Vec::new(),
             warnings: Vec::new(),
             reflection: Reflection::Phong,
+            views: Vec::new(),
         }
     }
 }
