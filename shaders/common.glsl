@@ -25,7 +25,7 @@ struct ViewConstants {
     uvec2 tiles;         // tiles in x and y
     uint tile_total;     // tiles.x * tiles.y
     uint flags;          // VIEW_* bits
-    uint pad1;
+    uint ssaa;           // samples a pixel along each axis: extent is ssaa times the image's
     uint pad2;
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
 };
@@ -135,6 +135,14 @@ layout(set = SET_TARGETS, binding = B_TILE_LIGHTS, std430) buffer TileLightBlock
 // eye depth's bits and the packed normal; the unclamped linear color, three floats.
 layout(set = SET_TARGETS, binding = B_SURFACE, std430) buffer SurfaceBlock { uvec2 surface[]; };
 layout(set = SET_TARGETS, binding = B_HDR, std430) buffer HdrBlock { float hdr_color[]; };
+// Written by the SSAA resolve pass, per image pixel (the extent divided by view.ssaa): the
+// quantized color (rgba8 in a word), and the visibility, coverage and surface of the sample
+// nearest the pixel centre; the filtered linear color when asked (VIEW_RESOLVE_HDR).
+layout(set = SET_TARGETS, binding = B_RESOLVED_COLOR, std430) buffer ResolvedColorBlock { uint resolved_color[]; };
+layout(set = SET_TARGETS, binding = B_RESOLVED_VISIBILITY, std430) buffer ResolvedVisibilityBlock { uint64_t resolved_visibility[]; };
+layout(set = SET_TARGETS, binding = B_RESOLVED_COVERAGE, std430) buffer ResolvedCoverageBlock { uint resolved_coverage[]; };
+layout(set = SET_TARGETS, binding = B_RESOLVED_SURFACE, std430) buffer ResolvedSurfaceBlock { uvec2 resolved_surface[]; };
+layout(set = SET_TARGETS, binding = B_RESOLVED_HDR, std430) buffer ResolvedHdrBlock { float resolved_hdr[]; };
 
 // True when the tile path's buffers hold everything setup queued. When they do not, the
 // host grows them and renders the frame again; until then, the tile path does nothing.

@@ -61,6 +61,11 @@ pub static TARGETS: SetDesc = SetDesc {
         b(sc::B_TILE_LIGHTS, Ty::STORAGE_BUFFER, "tile light lists"),
         b(sc::B_SURFACE, Ty::STORAGE_BUFFER, "eye depth and normals"),
         b(sc::B_HDR, Ty::STORAGE_BUFFER, "linear color"),
+        b(sc::B_RESOLVED_COLOR, Ty::STORAGE_BUFFER, "resolved color"),
+        b(sc::B_RESOLVED_VISIBILITY, Ty::STORAGE_BUFFER, "resolved visibility"),
+        b(sc::B_RESOLVED_COVERAGE, Ty::STORAGE_BUFFER, "resolved coverage counts"),
+        b(sc::B_RESOLVED_SURFACE, Ty::STORAGE_BUFFER, "resolved eye depth and normals"),
+        b(sc::B_RESOLVED_HDR, Ty::STORAGE_BUFFER, "resolved linear color"),
     ],
 };
 

@@ -72,7 +72,10 @@ pub struct ViewConstants {
     pub tile_total: u32,
     /// `VIEW_*` bits.
     pub flags: u32,
-    pub pad: [u32; 2],
+    /// Samples a pixel along each axis (SSAA): `extent` is then N times the image's size,
+    /// and the resolve pass filters each N×N block into one pixel. 1 without SSAA.
+    pub ssaa: u32,
+    pub pad: u32,
     pub guard: [f32; 4],
 }
 
@@ -91,7 +94,8 @@ impl ViewConstants {
             tiles,
             tile_total: tiles[0] * tiles[1],
             flags: 0,
-            pad: [0; 2],
+            ssaa: 1,
+            pad: 0,
             guard: [guard(width), guard(height), 0.0, 0.0],
         }
     }

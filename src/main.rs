@@ -62,6 +62,10 @@ impl SceneArgs {
 /// What `render` writes besides the color PNG (docs: README, "Outputs").
 #[derive(clap::Args)]
 struct ImageArgs {
+    /// Anti-aliasing: N×N samples a pixel (1 to 4), box-filtered in linear color; depth,
+    /// normals and ids take the sample nearest the pixel centre (compute and cpu backends).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4))]
+    ssaa: u32,
     /// Encode the color PNG with the sRGB transfer curve (default: the spec's linear values).
     #[arg(long)]
     srgb: bool,
@@ -402,6 +406,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let mut renderers = Renderer::for_backends(&[backend], &args.context_desc())?;
             renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
             renderers[0].set_outputs(images.outputs())?;
+            renderers[0].set_ssaa(images.ssaa)?;
             let gpu_scene =
                 renderers[0].upload(&scene).with_context(|| format!("uploading {}", args.scene.display()))?;
             let owners = images.owners(&scene);

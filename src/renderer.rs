@@ -69,6 +69,7 @@ pub struct Renderer {
     ctx: Option<Arc<Context>>,
     inner: Inner,
     outputs: FrameOutputs,
+    ssaa: u32,
 }
 
 enum SceneData {
@@ -125,6 +126,7 @@ impl Renderer {
             ctx,
             inner,
             outputs: FrameOutputs::default(),
+            ssaa: 1,
         })
     }
 
@@ -169,6 +171,29 @@ impl Renderer {
             ));
         }
         self.outputs = outputs;
+        Ok(())
+    }
+
+    /// Samples a pixel along each axis (SSAA), 1 to 4; 1 (one sample at the pixel centre)
+    /// unless set. With N > 1 the frame renders N×N samples a pixel, on a regular grid at
+    /// the centres of the pixel's N×N sub-squares, and a resolve pass box-filters their
+    /// linear colors before quantizing; the triangle id, depths, normal and coverage count
+    /// are the sample nearest the pixel centre's (sample (N/2, N/2) of the block), never
+    /// averaged. The pipeline backend has no linear color to filter, so asking it for
+    /// N > 1 fails.
+    pub fn set_ssaa(&mut self, n: u32) -> Result<()> {
+        let max = crate::shader_constants::MAX_SSAA;
+        if !(1..=max).contains(&n) {
+            return Err(Error::Usage(format!("--ssaa {n}: allowed 1 to {max} samples a pixel along each axis")));
+        }
+        if n > 1 && self.backend == Backend::Pipeline {
+            return Err(Error::Unsupported(
+                "the pipeline backend does not do SSAA (--ssaa): it has no linear color to filter; use the compute or \
+                 cpu backend"
+                    .into(),
+            ));
+        }
+        self.ssaa = n;
         Ok(())
     }
 
@@ -235,15 +260,25 @@ impl Renderer {
             ));
         }
         view.check()?;
-        match (&mut self.inner, &scene.data) {
-            (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),
+        let n = self.ssaa;
+        let result = match (&mut self.inner, &scene.data) {
+            (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, n, frame),
             (Inner::Pipeline(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),
             (Inner::Cpu, SceneData::Cpu(s)) => {
-                crate::cpu::render_view_with(s, view, self.outputs, frame);
+                crate::cpu::render_view_ssaa(s, view, self.outputs, n, frame);
                 Ok(())
             }
             _ => Err(Error::Internal("scene and renderer backends differ".into())),
-        }
+        };
+        // Limits met at the samples' size say so.
+        result.map_err(|e| match e {
+            Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
+                "{what} (with --ssaa {n} the passes render {n}x{n} samples a pixel: {}x{})",
+                view.width * n,
+                view.height * n
+            )),
+            e => e,
+        })
     }
 }
 

@@ -81,6 +81,13 @@ pub const VIEW_SURFACE: u32 = 2;
 pub const VIEW_HDR: u32 = 4;
 /// `ViewConstants::flags` bit: the stored 8-bit color is sRGB-encoded (else linear).
 pub const VIEW_SRGB: u32 = 8;
+/// `ViewConstants::flags` bit: the SSAA resolve pass writes the filtered linear color
+/// (`B_RESOLVED_HDR`).
+pub const VIEW_RESOLVE_HDR: u32 = 16;
+/// Most samples a pixel along each axis (`--ssaa`).
+pub const MAX_SSAA: u32 = 4;
+/// Workgroup size of the resolve pass.
+pub const RESOLVE_WG: u32 = 8;
 
 /// `Object::flags.x` bit: cull triangles that show the camera their back.
 pub const OBJECT_CULL_BACK_FACES: u32 = 1;
@@ -145,6 +152,13 @@ pub const B_TILE_LIGHTS: u32 = 12;
 pub const B_SURFACE: u32 = 13;
 /// Per pixel, when the view asks for it (`VIEW_HDR`): the linear color, three floats.
 pub const B_HDR: u32 = 14;
+/// The SSAA resolve pass's outputs, per image pixel: the quantized color (rgba8 in a
+/// word), and the visibility, coverage counts, surface and linear color of the image.
+pub const B_RESOLVED_COLOR: u32 = 15;
+pub const B_RESOLVED_VISIBILITY: u32 = 16;
+pub const B_RESOLVED_COVERAGE: u32 = 17;
+pub const B_RESOLVED_SURFACE: u32 = 18;
+pub const B_RESOLVED_HDR: u32 = 19;
 
 /// Lights a tile's list holds; a tile reached by more shades with every light.
 pub const TILE_LIGHTS: u32 = 128;
@@ -177,6 +191,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("VIEW_SURFACE", VIEW_SURFACE),
     ("VIEW_HDR", VIEW_HDR),
     ("VIEW_SRGB", VIEW_SRGB),
+    ("VIEW_RESOLVE_HDR", VIEW_RESOLVE_HDR),
+    ("RESOLVE_WG", RESOLVE_WG),
     ("LIGHT_AMBIENT", LIGHT_AMBIENT),
     ("LIGHT_POINT", LIGHT_POINT),
     ("LIGHT_SPOT", LIGHT_SPOT),
@@ -216,6 +232,11 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_TILE_LIGHTS", B_TILE_LIGHTS),
     ("B_SURFACE", B_SURFACE),
     ("B_HDR", B_HDR),
+    ("B_RESOLVED_COLOR", B_RESOLVED_COLOR),
+    ("B_RESOLVED_VISIBILITY", B_RESOLVED_VISIBILITY),
+    ("B_RESOLVED_COVERAGE", B_RESOLVED_COVERAGE),
+    ("B_RESOLVED_SURFACE", B_RESOLVED_SURFACE),
+    ("B_RESOLVED_HDR", B_RESOLVED_HDR),
     ("TILE_LIGHTS", TILE_LIGHTS),
     ("ALL_LIGHTS", ALL_LIGHTS),
     ("CULL_MAX_LIGHTS", CULL_MAX_LIGHTS),
@@ -263,6 +284,13 @@ mod loop_budget {
         // The edge set-up, then a job's tiles, each testing up to MAX_POLY_VERTS edges.
         let worst = MAX_POLY_VERTS + JOB_TILES * (1 + MAX_POLY_VERTS);
         assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "tiles: {worst}");
+    }
+
+    #[test]
+    fn the_resolve_stays_below_the_limiter() {
+        // Two nested loops over the N×N samples of a pixel (the inner one entered N times).
+        let worst = MAX_SSAA * (1 + MAX_SSAA);
+        assert!(worst < 64, "resolve: {worst}");
     }
 
     #[test]

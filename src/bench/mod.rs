@@ -61,6 +61,8 @@ pub struct BenchScene {
     /// Family of scenes, for plots: see [`BenchResult::group`].
     pub group: String,
     pub scene: Scene,
+    /// Samples a pixel along each axis (SSAA); 1 for one sample.
+    pub ssaa: u32,
 }
 
 /// Everything a run measured, as `--json` prints it.
@@ -118,6 +120,22 @@ impl Run {
             rendered: 0,
             over_budget: false,
             error,
+        }
+    }
+
+    /// A backend that cannot render the scene as asked (SSAA on the pipeline backend).
+    fn failed(backend: crate::backend::Backend, error: String) -> Run {
+        Run {
+            backend,
+            done: true,
+            scene: None,
+            frame: Frame::default(),
+            times_ms: Vec::new(),
+            passes: BTreeMap::new(),
+            spent_s: 0.0,
+            rendered: 0,
+            over_budget: false,
+            error: Some(error),
         }
     }
 
@@ -209,7 +227,13 @@ fn measure_scene(
     progress: &mut dyn FnMut(Progress),
 ) -> Vec<BenchResult> {
     let view = View::of(&entry.scene);
-    let mut runs: Vec<Run> = renderers.iter_mut().map(|r| Run::new(r, &entry.scene)).collect();
+    let mut runs: Vec<Run> = renderers
+        .iter_mut()
+        .map(|r| match r.set_ssaa(entry.ssaa) {
+            Ok(()) => Run::new(r, &entry.scene),
+            Err(e) => Run::failed(r.backend(), e.to_string()),
+        })
+        .collect();
     let n = runs.len();
     for round in 0.. {
         for k in 0..n {
@@ -294,9 +318,14 @@ fn summarize(entry: &BenchScene, view: &View, mut run: Run) -> BenchResult {
 
 /// The scenes of `--suite standard`, built lazily.
 pub fn standard_suite() -> impl ExactSizeIterator<Item = Result<BenchScene>> {
-    suite::standard()
-        .into_iter()
-        .map(|entry| Ok(BenchScene { scene: entry.build()?, name: entry.name.clone(), group: entry.group.to_string() }))
+    suite::standard().into_iter().map(|entry| {
+        Ok(BenchScene {
+            scene: entry.build()?,
+            name: entry.name.clone(),
+            group: entry.group.to_string(),
+            ssaa: entry.ssaa,
+        })
+    })
 }
 
 /// Scene files, each named by its file stem, in group `file`.
@@ -305,7 +334,7 @@ pub fn scene_files(paths: &[PathBuf]) -> impl ExactSizeIterator<Item = Result<Be
         let scene = crate::scene::load(path)?;
         let name =
             path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string());
-        Ok(BenchScene { name, group: "file".into(), scene })
+        Ok(BenchScene { name, group: "file".into(), scene, ssaa: 1 })
     })
 }
 

@@ -5,7 +5,7 @@
 //! | group | what it stresses |
 //! | --- | --- |
 //! | `lecture` | the example scene of `examples/lecture.toml`, 800×600 |
-//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080 |
+//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; and `medium-ssaa-2`, the same with 2×2 samples a pixel (compute and cpu) |
 //! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
 //! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
 //! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights |
@@ -31,6 +31,8 @@ pub struct SuiteEntry {
     /// The scene's triangle count, known without building it (exact for every
     /// generated scene).
     pub triangles_hint: u64,
+    /// Samples a pixel along each axis (SSAA) the scene is rendered with.
+    pub ssaa: u32,
     build: Box<dyn Fn() -> crate::Result<Scene> + Send + Sync>,
 }
 
@@ -41,7 +43,12 @@ impl SuiteEntry {
         triangles_hint: u64,
         build: impl Fn() -> crate::Result<Scene> + Send + Sync + 'static,
     ) -> SuiteEntry {
-        SuiteEntry { name: name.into(), group, triangles_hint, build: Box::new(build) }
+        SuiteEntry { name: name.into(), group, triangles_hint, ssaa: 1, build: Box::new(build) }
+    }
+
+    /// The same entry rendered with `n` × `n` samples a pixel.
+    pub fn with_ssaa(self, n: u32) -> SuiteEntry {
+        SuiteEntry { ssaa: n, ..self }
     }
 
     /// Generates the scene (for the largest entries this takes a moment and ~300 MB).
@@ -86,6 +93,10 @@ pub fn standard() -> Vec<SuiteEntry> {
         SuiteEntry::new("medium", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
             Ok(medium(MEDIUM_LIGHTS))
         }),
+        SuiteEntry::new("medium-ssaa-2", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium(MEDIUM_LIGHTS))
+        })
+        .with_ssaa(2),
         SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
         SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
     ];
@@ -1031,6 +1042,7 @@ mod tests {
             [
                 "lecture",
                 "medium",
+                "medium-ssaa-2",
                 "micro",
                 "large",
                 "many-lights-1",
@@ -1055,9 +1067,11 @@ mod tests {
                 n if n.starts_with("many-lights-") => "many-lights",
                 n if n.starts_with("scaling-tris-") => "scaling-triangles",
                 n if n.starts_with("scaling-px-") => "scaling-pixels",
+                "medium-ssaa-2" => "medium",
                 n => n,
             };
             assert_eq!(e.group, expected, "{}", e.name);
+            assert_eq!(e.ssaa, if e.name == "medium-ssaa-2" { 2 } else { 1 }, "{}", e.name);
         }
     }
 

@@ -8,6 +8,8 @@
 //! 3. queue: the number of jobs becomes the tile path's indirect dispatch;
 //! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles;
 //! 5. shade: Phong lighting per pixel from the visibility buffer into the color image;
+//! 6. resolve (SSAA only): every earlier pass worked on N×N samples a pixel as if they
+//!    were pixels; each pixel's samples are box-filtered in linear color, then quantized;
 //!
 //! then the image and the visibility are copied to host memory, all in one submission.
 //! Both raster paths record a hit as a 64-bit atomic minimum of (depth bits, triangle id)
@@ -48,6 +50,7 @@ pub struct ComputeRenderer {
     queue: ComputePipeline,
     tiles: ComputePipeline,
     cull: ComputePipeline,
+    resolve: ComputePipeline,
     /// One shading pipeline per variant an uploaded scene needed (made at upload).
     shade: HashMap<passes::shade::Variant, ComputePipeline>,
     commands: Commands,
@@ -78,6 +81,7 @@ impl ComputeRenderer {
             queue: passes::queue::pipeline(ctx, &layout)?,
             tiles: passes::tiles::pipeline(ctx, &layout)?,
             cull: passes::cull::pipeline(ctx, &layout)?,
+            resolve: passes::resolve::pipeline(ctx, &layout)?,
             shade: HashMap::new(),
             commands: Commands::new(ctx, "compute commands")?,
             timestamps: Timestamps::new(ctx, 10)?,
@@ -103,14 +107,31 @@ impl ComputeRenderer {
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
-    pub fn render(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) -> Result<()> {
-        self.ctx.check_extent(view.width, view.height)?;
-        let mut constants = ViewConstants::new(view);
+    /// `ssaa`: samples a pixel along each axis; the passes then render the view at `ssaa`
+    /// times its size, and the resolve pass filters the samples into the image.
+    pub fn render(
+        &mut self,
+        scene: &VulkanScene,
+        view: &View,
+        outputs: FrameOutputs,
+        ssaa: u32,
+        frame: &mut Frame,
+    ) -> Result<()> {
+        let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
+        self.ctx.check_extent(samples.width, samples.height)?;
+        let mut constants = ViewConstants::new(&samples);
         constants.flags |= outputs.view_flags();
+        constants.ssaa = ssaa;
+        if ssaa > 1 {
+            constants.flags |= crate::shader_constants::VIEW_HDR;
+            if outputs.hdr {
+                constants.flags |= crate::shader_constants::VIEW_RESOLVE_HDR;
+            }
+        }
         if self.count_coverage {
             constants.flags |= crate::shader_constants::VIEW_COUNT_COVERAGE;
         }
-        self.targets.prepare(constants.extent, scene.vertex_count(), outputs)?;
+        self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa)?;
         self.view.write(&constants)?;
         let mut submissions = 0;
         let status = loop {
@@ -172,6 +193,11 @@ impl ComputeRenderer {
             .ok_or_else(|| Error::Internal("a scene rendered by a compute renderer it was not uploaded to".into()))?;
         passes::shade::record(&rec, shade, view.extent);
         ts.mark(&rec, "shade");
+        if view.ssaa > 1 {
+            pass_barrier();
+            passes::resolve::record(&rec, &self.resolve, [view.extent[0] / view.ssaa, view.extent[1] / view.ssaa]);
+            ts.mark(&rec, "resolve");
+        }
         self.targets.record_readback(&rec, self.count_coverage)?;
         ts.mark(&rec, "readback");
         self.commands.submit_and_wait()?;

@@ -2,9 +2,10 @@
 //! target descriptor set (`bindings::TARGETS`) that points at them.
 //!
 //! They live across frames. Each group is reallocated only when it no longer fits:
-//! - per extent and outputs: the visibility and coverage buffers (one entry per pixel),
-//!   the color image, the eye depth and normals and the linear color when frames ask for
-//!   them (else placeholders of one word), and the readback buffers of them all;
+//! - per extent, outputs and samples a pixel: the visibility and coverage buffers (one
+//!   entry per sample), the color image, the eye depth and normals and the linear color
+//!   when frames ask for them or SSAA needs them (else placeholders of one word), the SSAA
+//!   resolve's image-sized buffers (placeholders without SSAA), and the readback buffers;
 //! - per scene size: the transformed vertices, grown to the largest scene so far;
 //! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
 //!   queues more than they hold (the frame is then rendered again).
@@ -35,8 +36,11 @@ pub const DISPATCH_OFFSET: u64 = 16;
 
 /// Buffers and images whose size follows the image extent.
 struct ExtentTargets {
+    /// Samples along x and y (the image's size times `ssaa`).
     extent: [u32; 2],
     outputs: FrameOutputs,
+    ssaa: u32,
+    resolved: Resolved,
     visibility: Buffer,
     coverage: Buffer,
     surface: Buffer,
@@ -47,6 +51,16 @@ struct ExtentTargets {
     readback: Readback,
     /// The color image is still `UNDEFINED`: the next frame moves it to `GENERAL`.
     fresh: bool,
+}
+
+/// The SSAA resolve pass's outputs, one entry per image pixel (one-word placeholders
+/// without SSAA): `rgba8` color in a word, visibility, coverage, surface, linear color.
+struct Resolved {
+    color: Buffer,
+    visibility: Buffer,
+    coverage: Buffer,
+    surface: Buffer,
+    hdr: Buffer,
 }
 
 /// The transform pass's output: clip positions, world positions and normals (16 bytes a
@@ -107,9 +121,10 @@ impl Targets {
 
     /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
     /// only what does not.
-    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, outputs: FrameOutputs) -> Result<()> {
+    /// `extent` counts samples: the image's size times `ssaa`.
+    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, outputs: FrameOutputs, ssaa: u32) -> Result<()> {
         let ctx = &self.ctx;
-        if self.extent.as_ref().is_none_or(|t| t.extent != extent || t.outputs != outputs) {
+        if self.extent.as_ref().is_none_or(|t| t.extent != extent || t.outputs != outputs || t.ssaa != ssaa) {
             self.extent = None; // free the old ones first
             self.set_current = false;
             let pixels = extent[0] as u64 * extent[1] as u64;
@@ -117,9 +132,21 @@ impl Targets {
             let vk_extent = vk::Extent2D { width: extent[0], height: extent[1] };
             let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
             let per_pixel = |asked: bool, bytes: u64| if asked { pixels * bytes } else { 4 };
+            let image = [extent[0] / ssaa, extent[1] / ssaa];
+            let image_pixels = image[0] as u64 * image[1] as u64;
+            let resolved = |asked: bool, bytes: u64| if ssaa > 1 && asked { image_pixels * bytes } else { 8 };
+            let buffer = |name: &str, size: u64| Buffer::new(ctx, name, size, STORAGE | TRANSFER, Memory::GpuOnly);
             self.extent = Some(ExtentTargets {
                 extent,
                 outputs,
+                ssaa,
+                resolved: Resolved {
+                    color: buffer("resolved color", resolved(true, 4))?,
+                    visibility: buffer("resolved visibility", resolved(true, 8))?,
+                    coverage: buffer("resolved coverage counts", resolved(true, 4))?,
+                    surface: buffer("resolved eye depth and normals", resolved(outputs.surface, 8))?,
+                    hdr: buffer("resolved linear color", resolved(outputs.hdr, 12))?,
+                },
                 visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 coverage: Buffer::new(ctx, "coverage counts", pixels * 4, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 surface: Buffer::new(
@@ -129,7 +156,13 @@ impl Targets {
                     STORAGE | TRANSFER,
                     Memory::GpuOnly,
                 )?,
-                hdr: Buffer::new(ctx, "linear color", per_pixel(outputs.hdr, 12), STORAGE | TRANSFER, Memory::GpuOnly)?,
+                hdr: Buffer::new(
+                    ctx,
+                    "linear color",
+                    per_pixel(outputs.hdr || ssaa > 1, 12),
+                    STORAGE | TRANSFER,
+                    Memory::GpuOnly,
+                )?,
                 tile_light_count: Buffer::new(ctx, "tile light counts", tiles * 4, STORAGE, Memory::GpuOnly)?,
                 tile_lights: Buffer::new(
                     ctx,
@@ -139,7 +172,7 @@ impl Targets {
                     Memory::GpuOnly,
                 )?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
-                readback: Readback::packed(ctx, extent[0], extent[1], outputs)?,
+                readback: Readback::packed(ctx, image[0], image[1], outputs)?,
                 fresh: true,
             });
         }
@@ -235,6 +268,11 @@ impl Targets {
                 (sc::B_COLOR, Resource::Image(&e.color)),
                 (sc::B_SURFACE, buffer(&e.surface)),
                 (sc::B_HDR, buffer(&e.hdr)),
+                (sc::B_RESOLVED_COLOR, buffer(&e.resolved.color)),
+                (sc::B_RESOLVED_VISIBILITY, buffer(&e.resolved.visibility)),
+                (sc::B_RESOLVED_COVERAGE, buffer(&e.resolved.coverage)),
+                (sc::B_RESOLVED_SURFACE, buffer(&e.resolved.surface)),
+                (sc::B_RESOLVED_HDR, buffer(&e.resolved.hdr)),
             ],
         )?;
         self.set_current = true;
@@ -276,23 +314,31 @@ impl Targets {
 
     /// Records the copies of the color image, the visibility, the coverage counts and the
     /// queue's counters into host memory.
+    /// With SSAA the image comes from the resolve pass's buffers, else from the passes' own.
     pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
         let e = self.extent_targets()?;
         let (general, transfer) = (vk::ImageLayout::GENERAL, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
         rec.transition(&e.color, (general, transfer), commands::COMPUTE_WRITE, commands::TRANSFER_READ);
         rec.barrier(commands::COMPUTE_WRITE, commands::TRANSFER_READ);
-        rec.copy_image_to_buffer(&e.color, transfer, &e.readback.color);
-        rec.copy_buffer(&e.visibility, &e.readback.visibility, e.visibility.size);
+        let r = &e.resolved;
+        let ssaa = e.ssaa > 1;
+        let copy = |from: &Buffer, to: &Buffer| rec.copy_buffer(from, to, to.size);
+        if ssaa {
+            copy(&r.color, &e.readback.color);
+        } else {
+            rec.copy_image_to_buffer(&e.color, transfer, &e.readback.color);
+        }
+        copy(if ssaa { &r.visibility } else { &e.visibility }, &e.readback.visibility);
         match (&e.readback.coverage, count_coverage) {
-            (Some(coverage), true) => rec.copy_buffer(&e.coverage, coverage, e.coverage.size),
+            (Some(coverage), true) => copy(if ssaa { &r.coverage } else { &e.coverage }, coverage),
             (Some(coverage), false) => rec.fill(coverage, 0),
             _ => {}
         }
         if let Some(surface) = &e.readback.surface {
-            rec.copy_buffer(&e.surface, surface, e.surface.size);
+            copy(if ssaa { &r.surface } else { &e.surface }, surface);
         }
         if let Some(hdr) = &e.readback.hdr {
-            rec.copy_buffer(&e.hdr, hdr, e.hdr.size);
+            copy(if ssaa { &r.hdr } else { &e.hdr }, hdr);
         }
         rec.copy_buffer(&self.queue, &self.queue_readback, 16);
         // Back to GENERAL for the next frame's shading.

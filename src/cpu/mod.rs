@@ -89,6 +89,41 @@ pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
     render_view_with(prepared, view, FrameOutputs::default(), frame)
 }
 
+/// [`render_view_with`] at `ssaa` × `ssaa` samples a pixel: the view rendered at `ssaa`
+/// times its size, then each pixel's samples box-filtered in linear color (f64) and
+/// quantized, and the rest taken from the sample nearest the pixel centre, as the compute
+/// backend's resolve pass does.
+pub fn render_view_ssaa(prepared: &CpuScene, view: &View, outputs: FrameOutputs, ssaa: u32, frame: &mut Frame) {
+    if ssaa <= 1 {
+        return render_view_with(prepared, view, outputs, frame);
+    }
+    let n = ssaa as usize;
+    let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
+    let mut s = Frame::default();
+    render_view_with(prepared, &samples, FrameOutputs { hdr: true, ..outputs }, &mut s);
+    let (w, h, sw) = (view.width as usize, view.height as usize, samples.width as usize);
+    let pixels = w * h;
+    let centre = |p: usize| (p / w * n + n / 2) * sw + p % w * n + n / 2;
+    let mean = |p: usize, k: usize| {
+        let (x, y) = (p % w * n, p / w * n);
+        let sum: f64 = (0..n * n).map(|i| s.hdr[3 * ((y + i / n) * sw + x + i % n) + k] as f64).sum();
+        sum / (n * n) as f64
+    };
+    frame.width = view.width;
+    frame.height = view.height;
+    frame.rgb = (0..3 * pixels).map(|i| crate::render::quantize_channel(mean(i / 3, i % 3), outputs.srgb)).collect();
+    frame.hdr = if outputs.hdr { (0..3 * pixels).map(|i| mean(i / 3, i % 3) as f32).collect() } else { Vec::new() };
+    frame.triangle = (0..pixels).map(|p| s.triangle[centre(p)]).collect();
+    frame.depth = (0..pixels).map(|p| s.depth[centre(p)]).collect();
+    frame.coverage = (0..pixels).map(|p| s.coverage[centre(p)]).collect();
+    let surface = outputs.surface;
+    frame.eye_depth = if surface { (0..pixels).map(|p| s.eye_depth[centre(p)]).collect() } else { Vec::new() };
+    frame.normals =
+        if surface { (0..3 * pixels).map(|i| s.normals[3 * centre(i / 3) + i % 3]).collect() } else { Vec::new() };
+    frame.timings = s.timings;
+    frame.stats = s.stats;
+}
+
 /// [`render_view`], making `outputs` too.
 pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) {
     let (scene, flat) = (&prepared.scene, &prepared.flat);

@@ -4,6 +4,7 @@
 
 pub mod cull;
 pub mod queue;
+pub mod resolve;
 pub mod setup;
 pub mod shade;
 pub mod tiles;
