@@ -20,6 +20,7 @@ pub mod bindings;
 pub mod compare;
 pub(crate) mod compute;
 pub mod cpu;
+pub mod debug_view;
 pub mod error;
 pub(crate) mod gpu_scene;
 pub mod layout;

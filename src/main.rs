@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use tilelight::backend::Backend;
 use tilelight::batch::{BatchView, OutputPattern};
 use tilelight::compare::Tolerances;
+use tilelight::debug_view::DebugView;
 use tilelight::scene::{Scene, View};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
 use tilelight::{Frame, Renderer};
@@ -88,6 +89,11 @@ struct ImageArgs {
     /// Write the coverage mask as an 8-bit grey PNG: 255 where a triangle is visible.
     #[arg(long, value_name = "OUT.png")]
     mask: Option<PathBuf>,
+    /// Write a debug view of the rasterizer: `tiles` (triangles binned per 16×16 tile),
+    /// `overdraw` (primitives covering each pixel centre) or `triangles` (each triangle
+    /// id in a stable color). May be given once per kind.
+    #[arg(long = "debug-view", num_args = 2, value_names = ["KIND", "OUT.png"], action = clap::ArgAction::Append)]
+    debug_view: Vec<String>,
 }
 
 impl ImageArgs {
@@ -101,6 +107,9 @@ impl ImageArgs {
 
     /// Every file to write with `color` as the color PNG: the flag that names it and the path.
     fn paths<'a>(&'a self, color: &'a std::path::Path) -> Vec<(&'static str, &'a std::path::Path)> {
+        let debug = |kind: DebugView| {
+            self.debug_views().ok()?.into_iter().find(|(k, _)| *k == kind).map(|(_, p)| std::path::Path::new(p))
+        };
         let named = [
             ("--output", Some(color)),
             ("--hdr", self.hdr.as_deref()),
@@ -109,6 +118,9 @@ impl ImageArgs {
             ("--object-ids", self.object_ids.as_deref()),
             ("--material-ids", self.material_ids.as_deref()),
             ("--mask", self.mask.as_deref()),
+            ("--debug-view tiles", debug(DebugView::Tiles)),
+            ("--debug-view overdraw", debug(DebugView::Overdraw)),
+            ("--debug-view triangles", debug(DebugView::Triangles)),
         ];
         named.into_iter().filter_map(|(flag, path)| path.map(|p| (flag, p))).collect()
     }
@@ -168,7 +180,14 @@ impl ImageArgs {
                 "--normals" => out::encode_normals_png(&path, frame)?,
                 "--object-ids" => out::encode_id_png(&path, frame, &owners.objects, "object")?,
                 "--material-ids" => out::encode_id_png(&path, frame, &owners.materials, "material")?,
-                _ => out::encode_mask_png(&path, frame)?,
+                "--mask" => out::encode_mask_png(&path, frame)?,
+                "--debug-view tiles" => {
+                    let binning = owners.binning.as_ref().context("the scene prepared for binning")?;
+                    let (counts, tiles) = tilelight::cpu::tile_counts(binning, &view.view);
+                    out::encode_rgb_png(&path, &tilelight::debug_view::tiles(frame, &counts, tiles)?)?
+                }
+                "--debug-view overdraw" => out::encode_rgb_png(&path, &tilelight::debug_view::overdraw(frame)?)?,
+                _ => out::encode_rgb_png(&path, &tilelight::debug_view::triangles(frame))?,
             };
             files.push((path, bytes));
         }
@@ -181,17 +200,42 @@ impl ImageArgs {
     /// The triangle-to-object and triangle-to-material maps the id outputs need (empty
     /// when not asked for), made once for the whole batch.
     fn owners(&self, scene: &Scene) -> Owners {
+        let debug = self.debug_views().unwrap_or_default();
         Owners {
             objects: if self.object_ids.is_some() { scene.triangle_objects() } else { Vec::new() },
             materials: if self.material_ids.is_some() { scene.triangle_materials() } else { Vec::new() },
+            binning: debug.iter().any(|(k, _)| *k == DebugView::Tiles).then(|| tilelight::cpu::CpuScene::new(scene)),
         }
+    }
+
+    /// The `--debug-view KIND OUT` pairs: each kind at most once.
+    fn debug_views(&self) -> anyhow::Result<Vec<(DebugView, &str)>> {
+        let mut views: Vec<(DebugView, &str)> = Vec::new();
+        for pair in self.debug_view.chunks(2) {
+            let kind = <DebugView as clap::ValueEnum>::from_str(&pair[0], false).map_err(|_| {
+                anyhow::anyhow!("--debug-view `{}`: allowed kinds: tiles, overdraw, triangles", pair[0])
+            })?;
+            if views.iter().any(|(k, _)| *k == kind) {
+                bail!("--debug-view {}: given twice", pair[0]);
+            }
+            views.push((kind, &pair[1]));
+        }
+        Ok(views)
+    }
+
+    /// Whether the frames must count the primitives covering each pixel centre.
+    fn needs_coverage(&self) -> bool {
+        self.debug_views().is_ok_and(|v| v.iter().any(|(k, _)| *k == DebugView::Overdraw))
     }
 }
 
-/// Per triangle, its object and its material (for the id outputs).
+/// What the outputs need from the scene, made once for the whole batch: per triangle its
+/// object and material (for the id outputs), and the scene prepared for binning (for
+/// the tiles debug view).
 struct Owners {
     objects: Vec<u32>,
     materials: Vec<u32>,
+    binning: Option<tilelight::cpu::CpuScene>,
 }
 
 #[derive(Subcommand)]
@@ -407,6 +451,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
             renderers[0].set_outputs(images.outputs())?;
             renderers[0].set_ssaa(images.ssaa)?;
+            images.debug_views()?;
+            if images.needs_coverage() {
+                if backend == Backend::Pipeline {
+                    bail!("--debug-view overdraw: the pipeline backend cannot count the primitives covering a pixel; use the compute or cpu backend");
+                }
+                renderers[0].set_count_coverage(true);
+            }
             let gpu_scene =
                 renderers[0].upload(&scene).with_context(|| format!("uploading {}", args.scene.display()))?;
             let owners = images.owners(&scene);

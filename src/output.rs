@@ -45,6 +45,11 @@ pub fn encode_normals_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
     png(path, &frame.normals, frame.width, frame.height, image::ExtendedColorType::Rgb8)
 }
 
+/// Any RGB image (a debug view, say) as a PNG.
+pub fn encode_rgb_png(path: &Path, image: &image::RgbImage) -> Result<Vec<u8>> {
+    png(path, image.as_raw(), image.width(), image.height(), image::ExtendedColorType::Rgb8)
+}
+
 /// The coverage mask as an 8-bit grey PNG: 255 where a triangle is visible, 0 elsewhere.
 pub fn encode_mask_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
     let mask: Vec<u8> = frame.triangle.iter().map(|&t| if t == NO_TRIANGLE { 0 } else { 255 }).collect();

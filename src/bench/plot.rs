@@ -95,7 +95,7 @@ fn plot_error(path: &Path, what: impl std::fmt::Display) -> Error {
 }
 
 /// Registers the embedded font as plotters' "sans-serif", once per process.
-fn register_font() -> std::result::Result<(), String> {
+pub(crate) fn register_font() -> std::result::Result<(), String> {
     static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {

@@ -166,6 +166,29 @@ pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     frame.stats = FrameStats::default();
 }
 
+/// Per screen tile (`TILE_SIZE` pixels square, row-major), how many primitives setup bins
+/// to it: the triangles (clipped and snapped, culled ones left out) whose tile rectangle
+/// covers the tile. The setup is the compute path's bit for bit, so the rectangles are
+/// the ones its tile path and small path use.
+pub fn tile_counts(prepared: &CpuScene, view: &View) -> (Vec<u32>, [u32; 2]) {
+    let (scene, flat) = (&prepared.scene, &prepared.flat);
+    let constants = ViewConstants::new(view);
+    let vertices = transform(scene, flat, &constants);
+    let [tiles_x, tiles_y] = constants.tiles;
+    let mut counts = vec![0u32; (tiles_x * tiles_y) as usize];
+    for t in 0..flat.triangle_count() {
+        let c = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize].clip);
+        if let Some(prim) = setup::setup(&constants, c, t as u32, culls(scene, flat, t)) {
+            for ty in prim.tile_min.y..=prim.tile_max.y {
+                for tx in prim.tile_min.x..=prim.tile_max.x {
+                    counts[(ty as u32 * tiles_x + tx as u32) as usize] += 1;
+                }
+            }
+        }
+    }
+    (counts, constants.tiles)
+}
+
 /// What the CPU rasterizer sees of one triangle at one pixel centre.
 #[derive(Clone, Copy, Debug)]
 pub struct Probe {
