@@ -60,6 +60,17 @@ pub fn overdraw(frame: &Frame) -> Result<image::RgbImage> {
 /// The tile heat map: `counts` per tile of `tiles` (x, y), each tile's count over its
 /// pixels; `frame` gives the size.
 pub fn tiles(frame: &Frame, counts: &[u32], tiles: [u32; 2]) -> Result<image::RgbImage> {
+    let fits = tiles[0] * TILE_SIZE >= frame.width && tiles[1] * TILE_SIZE >= frame.height;
+    if !fits || counts.len() != (tiles[0] * tiles[1]) as usize {
+        return Err(Error::Internal(format!(
+            "{} tile counts for {}x{} tiles do not cover a {}x{} frame",
+            counts.len(),
+            tiles[0],
+            tiles[1],
+            frame.width,
+            frame.height
+        )));
+    }
     heat_map(
         frame.width,
         frame.height,

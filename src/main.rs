@@ -146,14 +146,22 @@ impl ImageArgs {
             }
             patterns.push((flag, pattern));
         }
+        // Every file of the batch, once: two outputs of one view, or of two views, naming
+        // the same file would overwrite one with the other.
+        let mut files: std::collections::HashMap<PathBuf, (&str, &str)> = std::collections::HashMap::new();
         for view in views {
-            let paths: Vec<_> = patterns
-                .iter()
-                .map(|(f, p)| p.expand(&view.name, view.index).map(|path| (*f, path)))
-                .collect::<Result<_, _>>()?;
-            for (i, (flag, path)) in paths.iter().enumerate() {
-                if let Some((other, _)) = paths[..i].iter().find(|(_, p)| p == path) {
-                    bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
+            for (flag, pattern) in &patterns {
+                let path = pattern.expand(&view.name, view.index)?;
+                if let Some((other, other_view)) = files.insert(path.clone(), (flag, &view.name)) {
+                    if views.len() == 1 {
+                        bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
+                    }
+                    bail!(
+                        "{other} of view `{other_view}` and {flag} of view `{}` both name `{}`; give each output its own \
+                         file",
+                        view.name,
+                        path.display()
+                    );
                 }
             }
         }

@@ -261,6 +261,16 @@ impl Renderer {
         }
         view.check()?;
         let n = self.ssaa;
+        let side = crate::scene::MAX_EXTENT;
+        if n > 1 && (view.width * n > side || view.height * n > side) {
+            return Err(Error::TooLarge(format!(
+                "--ssaa {n} at {}x{} renders {}x{} samples; at most {side} samples a side",
+                view.width,
+                view.height,
+                view.width * n,
+                view.height * n
+            )));
+        }
         let result = match (&mut self.inner, &scene.data) {
             (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, n, frame),
             (Inner::Pipeline(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),

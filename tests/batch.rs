@@ -141,6 +141,15 @@ fn a_batch_needs_a_pattern_in_every_output_path() {
     assert!(err.contains("--depth") && err.contains("3 views") && err.contains("{name}"), "{err}");
     let run = render(&scene, &["-o", dir.path().join("{nme}.png").to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&run.stderr).contains("`{nme}` is not a placeholder"));
+    // Two views naming one file: a camera named like a turntable view.
+    let clash = write_scene(
+        dir.path(),
+        "[[camera]]\nname = \"turntable-0\"\n[[camera]]\nname = \"b\"\neye = [1.0, 1.0, 4.0]\n",
+    );
+    let run = render(&clash, &["--turntable", "3", "-o", out.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("of view `turntable-0`") && err.contains("both name"), "{err}");
     assert!(files(dir.path(), ".png").is_empty() && files(dir.path(), ".exr").is_empty());
 }
 

@@ -125,7 +125,16 @@ fn ssaa_is_refused_where_it_cannot_be_done() {
     for n in [0, 5] {
         assert!(compute.set_ssaa(n).unwrap_err().to_string().contains("allowed 1 to 4"));
     }
-    // On lavapipe a binding holds 16 777 216 samples of visibility: 4096² at 1×, 1024² at 4×.
+    // On every backend the sample grid has at most 16 384 samples a side.
+    let mut cpu = Renderer::new(&RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap();
+    cpu.set_ssaa(2).unwrap();
+    let mut big = edge_scene(10.0);
+    (big.width, big.height) = (16384, 64);
+    let uploaded = cpu.upload(&big).unwrap();
+    let e = cpu.render(&uploaded, &tilelight::scene::View::of(&big)).expect_err("refused").to_string();
+    assert!(e.contains("32768x128 samples") && e.contains("at most 16384 samples a side"), "{e}");
+    // On lavapipe a binding holds 11 184 810 samples of linear color (12 bytes each):
+    // 2048² at 4×4 is 8192² samples, far beyond it.
     compute.set_ssaa(4).unwrap();
     let mut scene = edge_scene(10.0);
     (scene.width, scene.height) = (2048, 2048);
