@@ -48,8 +48,10 @@ void main() {
         uvec2 tile_xy = pixel / TILE_SIZE;
         vec3 lit = shade_point(materials[tri_material[t]], p, n, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
-        depth = hit != NO_TRIANGLE ? eye_depth(p) : 0.0;
-        normal = hit != NO_TRIANGLE ? pack_normal(n) : 0u;
+        if ((view.flags & VIEW_SURFACE) != 0u && hit != NO_TRIANGLE) {   // only where stored below
+            depth = eye_depth(p);
+            normal = pack_normal(n);
+        }
     }
     if (on_image) {
         imageStore(color_out, ivec2(pixel), uvec4(quantize(color), 255u));

@@ -105,36 +105,29 @@ impl ImageArgs {
         }
     }
 
-    /// Every file to write with `color` as the color PNG: the flag that names it and the path.
-    fn paths<'a>(&'a self, color: &'a std::path::Path) -> Vec<(&'static str, &'a std::path::Path)> {
-        let debug = |kind: DebugView| {
-            self.debug_views().ok()?.into_iter().find(|(k, _)| *k == kind).map(|(_, p)| std::path::Path::new(p))
-        };
+    /// Every file to write with `color` as the color PNG: what it holds and its path.
+    fn paths<'a>(&'a self, color: &'a std::path::Path) -> anyhow::Result<Vec<(Output, &'a std::path::Path)>> {
         let named = [
-            ("--output", Some(color)),
-            ("--hdr", self.hdr.as_deref()),
-            ("--depth", self.depth.as_deref()),
-            ("--normals", self.normals.as_deref()),
-            ("--object-ids", self.object_ids.as_deref()),
-            ("--material-ids", self.material_ids.as_deref()),
-            ("--mask", self.mask.as_deref()),
-            ("--debug-view tiles", debug(DebugView::Tiles)),
-            ("--debug-view overdraw", debug(DebugView::Overdraw)),
-            ("--debug-view triangles", debug(DebugView::Triangles)),
+            (Output::Color, Some(color)),
+            (Output::Hdr, self.hdr.as_deref()),
+            (Output::Depth, self.depth.as_deref()),
+            (Output::Normals, self.normals.as_deref()),
+            (Output::ObjectIds, self.object_ids.as_deref()),
+            (Output::MaterialIds, self.material_ids.as_deref()),
+            (Output::Mask, self.mask.as_deref()),
         ];
-        named.into_iter().filter_map(|(flag, path)| path.map(|p| (flag, p))).collect()
+        let debug =
+            self.debug_views()?.into_iter().map(|(kind, path)| (Output::Debug(kind), Some(std::path::Path::new(path))));
+        Ok(named.into_iter().chain(debug).filter_map(|(output, path)| path.map(|p| (output, p))).collect())
     }
 
     /// The output paths as patterns, checked for a batch of `views`: with more than one
     /// view each must name every view's file differently, and no two outputs may name one
     /// file.
-    fn patterns(
-        &self,
-        color: &std::path::Path,
-        views: &[BatchView],
-    ) -> anyhow::Result<Vec<(&'static str, OutputPattern)>> {
+    fn patterns(&self, color: &std::path::Path, views: &[BatchView]) -> anyhow::Result<Vec<(Output, OutputPattern)>> {
         let mut patterns = Vec::new();
-        for (flag, path) in self.paths(color) {
+        for (output, path) in self.paths(color)? {
+            let flag = output.flag();
             let text = path.to_str().with_context(|| format!("{flag}: the path is not UTF-8"))?;
             let pattern = OutputPattern::new(text).with_context(|| flag.to_string())?;
             if views.len() > 1 && !pattern.varies() {
@@ -144,15 +137,16 @@ impl ImageArgs {
                     views.len()
                 );
             }
-            patterns.push((flag, pattern));
+            patterns.push((output, pattern));
         }
         // Every file of the batch, once: two outputs of one view, or of two views, naming
         // the same file would overwrite one with the other.
-        let mut files: std::collections::HashMap<PathBuf, (&str, &str)> = std::collections::HashMap::new();
+        let mut files: std::collections::HashMap<PathBuf, (Output, &str)> = std::collections::HashMap::new();
         for view in views {
-            for (flag, pattern) in &patterns {
+            for (output, pattern) in &patterns {
                 let path = pattern.expand(&view.name, view.index)?;
-                if let Some((other, other_view)) = files.insert(path.clone(), (flag, &view.name)) {
+                if let Some((other, other_view)) = files.insert(path.clone(), (*output, &view.name)) {
+                    let (other, flag) = (other.flag(), output.flag());
                     if views.len() == 1 {
                         bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
                     }
@@ -172,30 +166,31 @@ impl ImageArgs {
     /// writes nothing.
     fn write(
         &self,
-        patterns: &[(&'static str, OutputPattern)],
+        patterns: &[(Output, OutputPattern)],
         view: &BatchView,
         frame: &Frame,
         owners: &Owners,
     ) -> anyhow::Result<()> {
+        use tilelight::debug_view as debug;
         use tilelight::output as out;
         let mut files = Vec::new();
-        for (flag, pattern) in patterns {
+        for (output, pattern) in patterns {
             let path = pattern.expand(&view.name, view.index)?;
-            let bytes = match *flag {
-                "--output" => out::encode_png(frame, &path)?,
-                "--hdr" => out::encode_hdr_exr(&path, frame)?,
-                "--depth" => out::encode_depth_exr(&path, frame)?,
-                "--normals" => out::encode_normals_png(&path, frame)?,
-                "--object-ids" => out::encode_id_png(&path, frame, &owners.objects, "object")?,
-                "--material-ids" => out::encode_id_png(&path, frame, &owners.materials, "material")?,
-                "--mask" => out::encode_mask_png(&path, frame)?,
-                "--debug-view tiles" => {
+            let bytes = match output {
+                Output::Color => out::encode_png(frame, &path)?,
+                Output::Hdr => out::encode_hdr_exr(&path, frame)?,
+                Output::Depth => out::encode_depth_exr(&path, frame)?,
+                Output::Normals => out::encode_normals_png(&path, frame)?,
+                Output::ObjectIds => out::encode_id_png(&path, frame, &owners.objects, "object")?,
+                Output::MaterialIds => out::encode_id_png(&path, frame, &owners.materials, "material")?,
+                Output::Mask => out::encode_mask_png(&path, frame)?,
+                Output::Debug(DebugView::Tiles) => {
                     let binning = owners.binning.as_ref().context("the scene prepared for binning")?;
                     let (counts, tiles) = tilelight::cpu::tile_counts(binning, &view.view);
-                    out::encode_rgb_png(&path, &tilelight::debug_view::tiles(frame, &counts, tiles)?)?
+                    out::encode_rgb_png(&path, &debug::tiles(frame, &counts, tiles)?)?
                 }
-                "--debug-view overdraw" => out::encode_rgb_png(&path, &tilelight::debug_view::overdraw(frame)?)?,
-                _ => out::encode_rgb_png(&path, &tilelight::debug_view::triangles(frame))?,
+                Output::Debug(DebugView::Overdraw) => out::encode_rgb_png(&path, &debug::overdraw(frame)?)?,
+                Output::Debug(DebugView::Triangles) => out::encode_rgb_png(&path, &debug::triangles(frame))?,
             };
             files.push((path, bytes));
         }
@@ -205,14 +200,14 @@ impl ImageArgs {
         Ok(())
     }
 
-    /// The triangle-to-object and triangle-to-material maps the id outputs need (empty
-    /// when not asked for), made once for the whole batch.
-    fn owners(&self, scene: &Scene) -> Owners {
-        let debug = self.debug_views().unwrap_or_default();
+    /// What the outputs in `patterns` need from the scene (empty where not asked for),
+    /// made once for the whole batch.
+    fn owners(scene: &Scene, patterns: &[(Output, OutputPattern)]) -> Owners {
+        let asked = |output: Output| patterns.iter().any(|(o, _)| *o == output);
         Owners {
-            objects: if self.object_ids.is_some() { scene.triangle_objects() } else { Vec::new() },
-            materials: if self.material_ids.is_some() { scene.triangle_materials() } else { Vec::new() },
-            binning: debug.iter().any(|(k, _)| *k == DebugView::Tiles).then(|| tilelight::cpu::CpuScene::new(scene)),
+            objects: if asked(Output::ObjectIds) { scene.triangle_objects() } else { Vec::new() },
+            materials: if asked(Output::MaterialIds) { scene.triangle_materials() } else { Vec::new() },
+            binning: asked(Output::Debug(DebugView::Tiles)).then(|| tilelight::cpu::CpuScene::new(scene)),
         }
     }
 
@@ -230,10 +225,36 @@ impl ImageArgs {
         }
         Ok(views)
     }
+}
 
-    /// Whether the frames must count the primitives covering each pixel centre.
-    fn needs_coverage(&self) -> bool {
-        self.debug_views().is_ok_and(|v| v.iter().any(|(k, _)| *k == DebugView::Overdraw))
+/// One file `render` writes for each view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Output {
+    Color,
+    Hdr,
+    Depth,
+    Normals,
+    ObjectIds,
+    MaterialIds,
+    Mask,
+    Debug(DebugView),
+}
+
+impl Output {
+    /// The command-line flag that names its file.
+    fn flag(self) -> &'static str {
+        match self {
+            Output::Color => "--output",
+            Output::Hdr => "--hdr",
+            Output::Depth => "--depth",
+            Output::Normals => "--normals",
+            Output::ObjectIds => "--object-ids",
+            Output::MaterialIds => "--material-ids",
+            Output::Mask => "--mask",
+            Output::Debug(DebugView::Tiles) => "--debug-view tiles",
+            Output::Debug(DebugView::Overdraw) => "--debug-view overdraw",
+            Output::Debug(DebugView::Triangles) => "--debug-view triangles",
+        }
     }
 }
 
@@ -351,16 +372,9 @@ enum Suite {
 }
 
 /// With `--keep-going`, how many views failed (each already reported): the exit status.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
+#[error("{0} views failed")]
 struct ViewsFailed(usize);
-
-impl std::fmt::Display for ViewsFailed {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} views failed", self.0)
-    }
-}
-
-impl std::error::Error for ViewsFailed {}
 
 /// A progress bar of views on stderr: views done, views per second, time left. Hidden
 /// when stderr is not a terminal (a log file, a batch job's output).
@@ -459,8 +473,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
             renderers[0].set_outputs(images.outputs())?;
             renderers[0].set_ssaa(images.ssaa)?;
-            images.debug_views()?;
-            if images.needs_coverage() {
+            if patterns.iter().any(|(o, _)| *o == Output::Debug(DebugView::Overdraw)) {
                 if backend == Backend::Pipeline {
                     bail!("--debug-view overdraw: the pipeline backend cannot count the primitives covering a pixel; use the compute or cpu backend");
                 }
@@ -468,7 +481,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             let gpu_scene =
                 renderers[0].upload(&scene).with_context(|| format!("uploading {}", args.scene.display()))?;
-            let owners = images.owners(&scene);
+            let owners = ImageArgs::owners(&scene, &patterns);
             let bar = views_progress(views.len());
             let mut frame = Frame::default();
             let mut failed = Vec::new();

@@ -104,15 +104,17 @@ struct Run {
 }
 
 impl Run {
-    fn new(renderer: &mut Renderer, scene: &Scene) -> Run {
-        let (gpu_scene, error) = match renderer.upload(scene) {
+    /// A backend's run on one scene: `scene` is the uploaded scene, or why the backend
+    /// cannot render it (the run then reports that error and renders nothing).
+    fn new(backend: Backend, scene: std::result::Result<GpuScene, String>) -> Run {
+        let (scene, error) = match scene {
             Ok(s) => (Some(s), None),
-            Err(e) => (None, Some(format!("upload: {e}"))),
+            Err(e) => (None, Some(e)),
         };
         Run {
-            backend: renderer.backend(),
+            backend,
             done: error.is_some(),
-            scene: gpu_scene,
+            scene,
             frame: Frame::default(),
             times_ms: Vec::new(),
             passes: BTreeMap::new(),
@@ -120,22 +122,6 @@ impl Run {
             rendered: 0,
             over_budget: false,
             error,
-        }
-    }
-
-    /// A backend that cannot render the scene as asked (SSAA on the pipeline backend).
-    fn failed(backend: crate::backend::Backend, error: String) -> Run {
-        Run {
-            backend,
-            done: true,
-            scene: None,
-            frame: Frame::default(),
-            times_ms: Vec::new(),
-            passes: BTreeMap::new(),
-            spent_s: 0.0,
-            rendered: 0,
-            over_budget: false,
-            error: Some(error),
         }
     }
 
@@ -229,9 +215,13 @@ fn measure_scene(
     let view = View::of(&entry.scene);
     let mut runs: Vec<Run> = renderers
         .iter_mut()
-        .map(|r| match r.set_ssaa(entry.ssaa) {
-            Ok(()) => Run::new(r, &entry.scene),
-            Err(e) => Run::failed(r.backend(), e.to_string()),
+        .map(|r| {
+            // SSAA first: a backend without it (the pipeline) reports that, not an upload.
+            let uploaded = r
+                .set_ssaa(entry.ssaa)
+                .map_err(|e| e.to_string())
+                .and_then(|()| r.upload(&entry.scene).map_err(|e| format!("upload: {e}")));
+            Run::new(r.backend(), uploaded)
         })
         .collect();
     let n = runs.len();

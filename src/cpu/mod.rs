@@ -111,8 +111,9 @@ pub fn render_view_ssaa(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     };
     frame.width = view.width;
     frame.height = view.height;
-    frame.rgb = (0..3 * pixels).map(|i| crate::render::quantize_channel(mean(i / 3, i % 3), outputs.srgb)).collect();
-    frame.hdr = if outputs.hdr { (0..3 * pixels).map(|i| mean(i / 3, i % 3) as f32).collect() } else { Vec::new() };
+    let means: Vec<f64> = (0..3 * pixels).into_par_iter().map(|i| mean(i / 3, i % 3)).collect();
+    frame.rgb = means.iter().map(|&c| crate::render::quantize_channel(c, outputs.srgb)).collect();
+    frame.hdr = if outputs.hdr { means.iter().map(|&c| c as f32).collect() } else { Vec::new() };
     frame.triangle = (0..pixels).map(|p| s.triangle[centre(p)]).collect();
     frame.depth = (0..pixels).map(|p| s.depth[centre(p)]).collect();
     frame.coverage = (0..pixels).map(|p| s.coverage[centre(p)]).collect();
@@ -138,14 +139,7 @@ pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     let vertices = transform(scene, flat, &constants);
     lap("transform");
 
-    let prims: Vec<Option<setup::Prim>> = (0..flat.triangle_count())
-        .into_par_iter()
-        .map(|t| {
-            let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize].clip);
-            setup::setup(&constants, [a, b, c], t as u32, culls(scene, flat, t))
-        })
-        .collect();
-
+    let prims = setup_all(scene, flat, &constants, &vertices);
     lap("setup");
     let vis = raster::raster(&constants, &prims);
     lap("raster");
@@ -176,17 +170,30 @@ pub fn tile_counts(prepared: &CpuScene, view: &View) -> (Vec<u32>, [u32; 2]) {
     let vertices = transform(scene, flat, &constants);
     let [tiles_x, tiles_y] = constants.tiles;
     let mut counts = vec![0u32; (tiles_x * tiles_y) as usize];
-    for t in 0..flat.triangle_count() {
-        let c = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize].clip);
-        if let Some(prim) = setup::setup(&constants, c, t as u32, culls(scene, flat, t)) {
-            for ty in prim.tile_min.y..=prim.tile_max.y {
-                for tx in prim.tile_min.x..=prim.tile_max.x {
-                    counts[(ty as u32 * tiles_x + tx as u32) as usize] += 1;
-                }
+    for prim in setup_all(scene, flat, &constants, &vertices).iter().flatten() {
+        for ty in prim.tile_min.y..=prim.tile_max.y {
+            for tx in prim.tile_min.x..=prim.tile_max.x {
+                counts[(ty as u32 * tiles_x + tx as u32) as usize] += 1;
             }
         }
     }
     (counts, constants.tiles)
+}
+
+/// Every triangle through setup (clip, snap, wind, cull), in parallel: `None` where culled.
+fn setup_all(
+    scene: &Scene,
+    flat: &FlatScene,
+    constants: &ViewConstants,
+    vertices: &[Transformed],
+) -> Vec<Option<setup::Prim>> {
+    (0..flat.triangle_count())
+        .into_par_iter()
+        .map(|t| {
+            let c = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize].clip);
+            setup::setup(constants, c, t as u32, culls(scene, flat, t))
+        })
+        .collect()
 }
 
 /// What the CPU rasterizer sees of one triangle at one pixel centre.
@@ -208,13 +215,10 @@ pub fn probe(scene: &Scene, x: u32, y: u32) -> Vec<Probe> {
     let flat = scene.flatten();
     let view = ViewConstants::new(&View::of(scene));
     let vertices = transform(scene, &flat, &view);
-    let clip = |i: u32| vertices[i as usize].clip;
     let (px, py) = raster::pixel_centre(x, y);
-    (0..flat.triangle_count())
-        .filter_map(|t| {
-            let c = [0, 1, 2].map(|k| clip(flat.indices[3 * t + k]));
-            setup::setup(&view, c, t as u32, culls(scene, &flat, t))
-        })
+    setup_all(scene, &flat, &view, &vertices)
+        .into_iter()
+        .flatten()
         .filter(|p| {
             let (tx, ty) =
                 ((x / crate::shader_constants::TILE_SIZE) as i32, (y / crate::shader_constants::TILE_SIZE) as i32);
