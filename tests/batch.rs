@@ -11,8 +11,8 @@ use common::*;
 use tilelight::backend::Backend;
 use tilelight::{Frame, FrameOutputs, Renderer, RendererOptions};
 
-/// The tests that render in this process run one at a time: one checks the process's
-/// resident memory.
+/// The tests of this file run one at a time: one checks the process's resident memory,
+/// which any test running beside it would change.
 fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     LOCK.lock().unwrap_or_else(|p| p.into_inner())
@@ -109,6 +109,7 @@ fn every_named_camera_is_a_view_that_renders_right() {
 
 #[test]
 fn camera_names_must_be_there_unique_and_fit_a_file_name() {
+    let _serial = one_at_a_time();
     let cases = [
         ("[[camera]]\nname = \"a\"\n[[camera]]\neye = [1.0, 1.0, 4.0]\n", "camera[1].name: missing"),
         (
@@ -131,6 +132,7 @@ fn camera_names_must_be_there_unique_and_fit_a_file_name() {
 /// before anything renders. A bad placeholder is refused too.
 #[test]
 fn a_batch_needs_a_pattern_in_every_output_path() {
+    let _serial = one_at_a_time();
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), THREE);
     let out = dir.path().join("{name}.png");
@@ -157,6 +159,7 @@ fn a_batch_needs_a_pattern_in_every_output_path() {
 /// with index ≡ K (mod N), so N shards together write every file exactly once.
 #[test]
 fn shards_of_a_turntable_write_every_view_once() {
+    let _serial = one_at_a_time();
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), "[camera]\neye = [0.0, 1.0, 4.0]\n");
     let all = tempfile::tempdir().unwrap();
@@ -192,6 +195,7 @@ fn shards_of_a_turntable_write_every_view_once() {
 /// No progress bar is drawn when stderr is not a terminal.
 #[test]
 fn a_failed_view_is_named_and_keep_going_counts_failures() {
+    let _serial = one_at_a_time();
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), THREE);
     let out = tempfile::tempdir().unwrap();

@@ -18,7 +18,8 @@ use tilelight::scene::{Mesh, Object, Scene, View};
 use tilelight::vulkan::ContextDesc;
 use tilelight::{Frame, Renderer, RendererOptions};
 
-/// Tests of this file run one at a time: resident memory is the whole process's.
+/// Every test of this file runs one at a time: resident memory is the whole process's, and
+/// a test allocating beside `thousand_frames` would show as growth there.
 fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     LOCK.lock().unwrap_or_else(|p| p.into_inner())
@@ -401,6 +402,7 @@ fn many_lights_text(n: usize) -> String {
 /// Scene loading is linear in the lights (it was quadratic): 100 000 load at once.
 #[test]
 fn a_hundred_thousand_lights_load() {
+    let _serial = one_at_a_time();
     let scene = tilelight::scene::parse(&many_lights_text(100_000), std::path::Path::new("many.toml")).unwrap();
     assert_eq!(scene.lights.len(), 100_000);
 }
