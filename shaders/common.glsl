@@ -26,7 +26,7 @@ struct ViewConstants {
     uint tile_total;     // tiles.x * tiles.y
     uint flags;          // VIEW_* bits
     uint ssaa;           // samples a pixel along each axis: extent is ssaa times the image's
-    uint pad2;
+    uint shadow_layer;   // a shadow map's view: the layer the shadow-store pass writes
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
 };
 
@@ -63,6 +63,15 @@ struct Light {
     vec4 specular;
 };
 
+// One shadow map (src/shadow.rs): the light's view it was rendered from.
+struct ShadowLayer {
+    mat4 view_proj;      // world to the map's clip space
+    vec4 depth;          // x, y: near and far distance along the view; z: world size of a
+                         // texel (orthographic) or of a texel at distance 1 (perspective);
+                         // w: the light's depth bias, in texels
+    uvec4 map;           // x: texels a side; y: its first texel in shadow_maps; z: 1 if orthographic
+};
+
 // A triangle after setup: the convex polygon left by clipping, snapped to fixed point
 // and wound so that the interior has positive edge functions. count == 0: culled.
 struct Prim {
@@ -96,6 +105,14 @@ layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlo
 layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { Light ubo_lights[UBO_LIGHTS]; };
 #endif
 layout(set = SET_SCENE, binding = B_INDEX_TEXELS) uniform usamplerBuffer index_texels;
+layout(set = SET_SCENE, binding = B_SHADOW_LAYERS, std430) readonly buffer ShadowLayerBlock { ShadowLayer shadow_layers[]; };
+// Per texel of every map, one after the other: the distance along the map's view to the
+// nearest surface, +inf where there is none. Written once per upload (shadow_store.comp).
+#ifdef STAGE_COMPUTE
+layout(set = SET_SCENE, binding = B_SHADOW_MAPS, std430) buffer ShadowMapBlock { float shadow_maps[]; };
+#else
+layout(set = SET_SCENE, binding = B_SHADOW_MAPS, std430) readonly buffer ShadowMapBlock { float shadow_maps[]; };
+#endif
 
 // The view set: camera and image size of the frame being rendered.
 layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };

@@ -30,14 +30,75 @@ bool blinn_phong() {
            (SHADE_REFLECTION == REFLECTION_RUNTIME && (scene.flags & SCENE_BLINN_PHONG) != 0u);
 }
 
-// R_a + R_d + R_s of light L at a point with unit normal n and unit view vector v, given
+// Whether the shading code looks up shadow maps (src/compute/passes/shade.rs specializes
+// it per scene; the graphics pipeline has none).
+layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
+
+// The largest slope (tangent of the angle between the normal and the light) the depth
+// tolerance grows with.
+const float MAX_SHADOW_SLOPE = 16.0;
+
+// The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a
+// point with unit normal n and unit direction i toward the light (docs/lighting-model.md,
+// "Shadows"). 1 for a light without shadows.
+float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
+    uint first = floatBitsToUint(L.ambient.w);   // first layer + 1, 0 without shadows
+    if (SHADE_SHADOWS == 0u || first == 0u) {
+        return 1.0;
+    }
+    uint layer = first - 1u;
+    if (floatBitsToUint(L.diffuse.w) == 6u) {    // a cube: the face p's direction falls on
+        vec3 d = p - L.position.xyz;
+        vec3 a = abs(d);
+        layer += a.x >= a.y && a.x >= a.z ? (d.x >= 0.0 ? 0u : 1u)
+               : a.y >= a.z               ? (d.y >= 0.0 ? 2u : 3u)
+                                          : (d.z >= 0.0 ? 4u : 5u);
+    }
+    ShadowLayer s = shadow_layers[layer];
+    bool ortho = s.map.z != 0u;
+    // The bias: depth_bias texels of the map at p, in world units.
+    float texel = ortho ? s.depth.z : (s.view_proj * vec4(p, 1.0)).w * s.depth.z;
+    float bias = s.depth.w * texel;
+    // Looked up from p moved off the surface, along its normal toward the light, by the bias;
+    // a tap occludes it when nearer the light by more than the bias times (1 + the slope).
+    float c = dot(n, i);
+    vec3 q = p + (c >= 0.0 ? n : -n) * bias;
+    c = abs(c);
+    float slope = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), MAX_SHADOW_SLOPE);
+    vec4 clip = s.view_proj * vec4(q, 1.0);
+    float distance = ortho ? s.depth.x + clip.z * (s.depth.y - s.depth.x) : clip.w;
+    float reach = distance - bias * (1.0 + slope);
+    // The texel q falls in, as the raster lays out the map (row 0 at the top).
+    vec2 ndc = clip.xy / clip.w;
+    float size = float(s.map.x);
+    ivec2 centre = ivec2(floor(vec2((ndc.x * 0.5 + 0.5) * size, (0.5 - ndc.y * 0.5) * size)));
+    // Percentage-closer filtering: the share of the SHADOW_PCF² texels around it that do
+    // not occlude q (taps beyond the map's edge read its edge).
+    int last = int(s.map.x) - 1;
+    int reach_taps = int(SHADOW_PCF) / 2;
+    float lit = 0.0;
+    for (int dy = -reach_taps; dy <= reach_taps; dy++) {
+        for (int dx = -reach_taps; dx <= reach_taps; dx++) {
+            ivec2 t = clamp(centre + ivec2(dx, dy), ivec2(0), ivec2(last));
+            float stored = shadow_maps[s.map.y + uint(t.y) * s.map.x + uint(t.x)];
+            lit += stored >= reach ? 1.0 : 0.0;
+        }
+    }
+    return lit / float(SHADOW_PCF * SHADOW_PCF);
+}
+
+// R_a + R_d + R_s of light L at point p with unit normal n and unit view vector v, given
 // the unit vector i from the point toward the light and the factor (falloff and spot
 // profile) that scales all three components. The specular cosine is r · v (Phong, r the
 // mirror direction of i) or n · h (Blinn–Phong, h the unit halfway vector of i and v; 0
-// where i = −v and there is no halfway direction).
-vec3 phong_terms(Light L, Material m, vec3 n, vec3 v, vec3 i, float scale) {
+// where i = −v and there is no halfway direction). Where the light casts shadows, its
+// diffuse and specular parts are scaled by the share of it that reaches p.
+vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 v, vec3 i, float scale) {
     vec3 result = m.ambient.rgb * L.ambient.rgb * scale;
     float i_dot_n = dot(i, n);
+    if (SHADE_SHADOWS != 0u && i_dot_n > 0.0 && scale > 0.0) {
+        scale *= shadow_visibility(L, p, n, i);
+    }
     result += m.diffuse.rgb * L.diffuse.rgb * (scale * max(i_dot_n, 0.0));
     if (i_dot_n > 0.0) {
         float cosine;
@@ -56,8 +117,8 @@ vec3 phong_terms(Light L, Material m, vec3 n, vec3 v, vec3 i, float scale) {
 
 // One function per kind of light, so that each kind's loop holds only its own code.
 // (Ambient lights are summed on the host: their whole part is k_a times the sum.)
-vec3 directional_light(Light L, Material m, vec3 n, vec3 v) {
-    return phong_terms(L, m, n, v, -L.direction.xyz, 1.0);
+vec3 directional_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
+    return phong_terms(L, m, p, n, v, -L.direction.xyz, 1.0);
 }
 
 // A point light's direction toward p and its falloff, 0 beyond its range (docs/lighting-model.md).
@@ -71,7 +132,7 @@ float point_falloff(Light L, vec3 p, out vec3 i) {
 vec3 point_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
     vec3 i;
     float scale = point_falloff(L, p, i);
-    return phong_terms(L, m, n, v, i, scale);
+    return phong_terms(L, m, p, n, v, i, scale);
 }
 
 vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
@@ -79,7 +140,7 @@ vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
     float scale = point_falloff(L, p, i);
     float cos_theta = dot(L.direction.xyz, -i);
     scale = cos_theta < L.cos_cutoff ? 0.0 : scale * spot_factor(cos_theta, L.exponent);
-    return phong_terms(L, m, n, v, i, scale);
+    return phong_terms(L, m, p, n, v, i, scale);
 }
 
 #ifdef SUBGROUP_LIGHTS
@@ -159,7 +220,7 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
     uvec4 first = scene.light_first;
     if ((SHADE_LIGHT_KINDS & KIND_DIRECTIONAL) != 0u) {
         for (uint l = first.x; l < first.y; l++) {
-            color += directional_light(scene_light(l, block), m, n, v);
+            color += directional_light(scene_light(l, block), m, p, n, v);
         }
     }
     // Point and spot lights: all of them, or the tile's list when culling made one

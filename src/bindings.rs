@@ -33,6 +33,8 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_LIGHTS, Ty::STORAGE_BUFFER, "lights"),
         b(sc::B_LIGHT_BLOCK, Ty::UNIFORM_BUFFER, "light block"),
         b(sc::B_INDEX_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "indices as texels"),
+        b(sc::B_SHADOW_LAYERS, Ty::STORAGE_BUFFER, "shadow map views"),
+        b(sc::B_SHADOW_MAPS, Ty::STORAGE_BUFFER, "shadow maps"),
     ],
 };
 

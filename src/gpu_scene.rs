@@ -32,6 +32,11 @@ pub struct VulkanScene {
     objects: Buffer,
     lights: Buffer,
     light_block: Buffer,
+    /// The shadow maps' views (a placeholder without shadows), and the maps, which the
+    /// compute renderer's shadow-store pass fills right after the upload.
+    pub shadow_layers: Vec<crate::layout::ShadowLayer>,
+    shadow_layer_buffer: Buffer,
+    shadow_maps: Buffer,
     _pool: DescriptorPool,
     /// The scene set (set 0), written once.
     pub set: vk::DescriptorSet,
@@ -69,6 +74,16 @@ impl VulkanScene {
         ctx.check_scene_size(scene.vertex_count() as u64, scene.triangle_count() as u64, reads_texels)?;
         let flat = scene.flatten();
         let constants = SceneConstants::new(scene, &flat);
+        let shadow_layers = crate::shadow::layers(scene);
+        let atlas_bytes = crate::shadow::atlas_texels(&shadow_layers) * 4;
+        let range = ctx.info().max_storage_buffer_range as u64;
+        if atlas_bytes > range {
+            return Err(crate::error::Error::TooLarge(format!(
+                "the shadow maps need {atlas_bytes} bytes ({} maps), more than this device binds as one storage \
+                 buffer ({range} bytes); give the lights a smaller `shadow_map` or fewer lights `shadows = true`",
+                shadow_layers.len()
+            )));
+        }
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let uniform = vk::BufferUsageFlags::UNIFORM_BUFFER;
         let mut staging = Vec::new();
@@ -104,6 +119,12 @@ impl VulkanScene {
             objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
             lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
             light_block: upload(ctx, &rec, s, "light block", &light_block(&flat.lights), uniform)?,
+            shadow_layer_buffer: match shadow_layers.is_empty() {
+                true => Buffer::new(ctx, "shadow map views", 96, storage, Memory::GpuOnly)?,
+                false => upload(ctx, &rec, s, "shadow map views", &shadow_layers, storage)?,
+            },
+            shadow_maps: Buffer::new(ctx, "shadow maps", atlas_bytes.max(4), storage, Memory::GpuOnly)?,
+            shadow_layers,
             _pool: pool,
             set,
         };
@@ -134,6 +155,8 @@ impl VulkanScene {
                 (sc::B_LIGHTS, buffer(&self.lights)),
                 (sc::B_LIGHT_BLOCK, buffer(&self.light_block)),
                 (sc::B_INDEX_TEXELS, Resource::Texels(&self.index_texels)),
+                (sc::B_SHADOW_LAYERS, buffer(&self.shadow_layer_buffer)),
+                (sc::B_SHADOW_MAPS, buffer(&self.shadow_maps)),
             ],
         )
     }

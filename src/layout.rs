@@ -37,7 +37,7 @@ impl SceneConstants {
             flags: match scene.reflection {
                 crate::scene::Reflection::Phong => 0,
                 crate::scene::Reflection::BlinnPhong => crate::shader_constants::SCENE_BLINN_PHONG,
-            },
+            } | if scene.has_shadows() { crate::shader_constants::SCENE_SHADOWS } else { 0 },
             light_first: light_first(&flat.lights),
             ambient: ambient_sum(&flat.lights),
         }
@@ -75,27 +75,38 @@ pub struct ViewConstants {
     /// Samples a pixel along each axis (SSAA): `extent` is then N times the image's size,
     /// and the resolve pass filters each N×N block into one pixel. 1 without SSAA.
     pub ssaa: u32,
-    pub pad: u32,
+    /// A shadow map's view: the layer the shadow-store pass writes (else unused).
+    pub shadow_layer: u32,
     pub guard: [f32; 4],
 }
 
 impl ViewConstants {
     pub fn new(view: &View) -> ViewConstants {
-        let (width, height) = (view.width, view.height);
+        let view_proj = view.camera.view_proj(view.width, view.height);
+        ViewConstants::from_matrix(view_proj, view.camera.eye, view.width, view.height)
+    }
+
+    /// The view that shadow map `index` (its `layer`) is rendered from: the light's.
+    pub fn shadow_map(layer: &ShadowLayer, index: u32) -> ViewConstants {
+        let view_proj = glam::Mat4::from_cols_array_2d(&layer.view_proj);
+        let size = layer.map[0];
+        ViewConstants { shadow_layer: index, ..ViewConstants::from_matrix(view_proj, glam::Vec3::ZERO, size, size) }
+    }
+
+    fn from_matrix(view_proj: glam::Mat4, eye: glam::Vec3, width: u32, height: u32) -> ViewConstants {
         let tiles = [width.div_ceil(sc::TILE_SIZE), height.div_ceil(sc::TILE_SIZE)];
         // |x| <= g w keeps screen x within ±GUARD_BAND_PX: (g / 2 + 1 / 2) · width <= GUARD_BAND_PX.
         let guard = |extent: u32| 2.0 * sc::GUARD_BAND_PX as f32 / extent as f32 - 1.0;
-        let view_proj = view.camera.view_proj(width, height);
         ViewConstants {
             view_proj: view_proj.to_cols_array_2d(),
             inv_view_proj: view_proj.inverse().to_cols_array_2d(),
-            eye: view.camera.eye.extend(1.0).to_array(),
+            eye: eye.extend(1.0).to_array(),
             extent: [width, height],
             tiles,
             tile_total: tiles[0] * tiles[1],
             flags: 0,
             ssaa: 1,
-            pad: 0,
+            shadow_layer: 0,
             guard: [guard(width), guard(height), 0.0, 0.0],
         }
     }
@@ -165,7 +176,22 @@ pub struct Prim {
     pub pad: [u32; 2],
 }
 
+/// One shadow map: the light's view it is rendered from and looked up with
+/// (`ShadowLayer` in GLSL, std430; see `src/shadow.rs`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct ShadowLayer {
+    /// World to the map's clip space (depth in [0, 1], +Y up, as a camera's).
+    pub view_proj: [[f32; 4]; 4],
+    /// Near and far distance along the view; the world size of a texel (orthographic) or
+    /// of a texel at distance 1 (perspective); the light's depth bias in texels.
+    pub depth: [f32; 4],
+    /// Texels a side; the map's first texel in the atlas; 1 for an orthographic map.
+    pub map: [u32; 4],
+}
+
 const _: () = assert!(std::mem::size_of::<SceneConstants>() == 64);
+const _: () = assert!(std::mem::size_of::<ShadowLayer>() == 96);
 const _: () = assert!(std::mem::size_of::<ViewConstants>() == 192);
 const _: () = assert!(std::mem::size_of::<Vertex>() == 32);
 const _: () = assert!(std::mem::size_of::<Object>() == 144);

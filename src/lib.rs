@@ -30,6 +30,7 @@ pub mod render;
 pub mod renderer;
 pub mod scene;
 pub mod shader_constants;
+pub mod shadow;
 pub mod vulkan;
 
 pub use error::{Error, Result, SceneError};

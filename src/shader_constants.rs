@@ -58,6 +58,13 @@ pub const REFLECTION_PHONG: u32 = 1;
 pub const REFLECTION_BLINN_PHONG: u32 = 2;
 /// `SceneConstants::flags` bit: the scene asks for Blinn–Phong reflection.
 pub const SCENE_BLINN_PHONG: u32 = 1;
+/// `SceneConstants::flags` bit: a light of the scene casts shadows.
+pub const SCENE_SHADOWS: u32 = 2;
+/// Whether the shading pass looks up shadow maps (1) or not (0): a scene without shadows
+/// compiles no shadow code at all.
+pub const SPEC_SHADOWS: u32 = 3;
+/// Shadow-map taps of the percentage-closer filter: a square of this many texels a side.
+pub const SHADOW_PCF: u32 = 3;
 /// Bits of `SPEC_LIGHT_KINDS`. Ambient lights need none: the scene constants carry their sum.
 pub const KIND_DIRECTIONAL: u32 = 1;
 pub const KIND_POINT: u32 = 2;
@@ -118,6 +125,11 @@ pub const B_LIGHT_BLOCK: u32 = 7;
 pub const B_INDEX_TEXELS: u32 = 8;
 /// Vertex normals (`vec4`, w unused), beside the positions in `B_VERTICES`.
 pub const B_NORMALS: u32 = 9;
+/// The shadow maps' views (`ShadowLayer`, one per map), and the maps themselves: one float
+/// a texel, the distance along the map's view to the nearest surface (+∞ where none), every
+/// map after the other. Written at upload by the shadow-store pass; one word without shadows.
+pub const B_SHADOW_LAYERS: u32 = 10;
+pub const B_SHADOW_MAPS: u32 = 11;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
@@ -204,6 +216,9 @@ pub const ALL: &[(&str, u32)] = &[
     ("REFLECTION_PHONG", REFLECTION_PHONG),
     ("REFLECTION_BLINN_PHONG", REFLECTION_BLINN_PHONG),
     ("SCENE_BLINN_PHONG", SCENE_BLINN_PHONG),
+    ("SCENE_SHADOWS", SCENE_SHADOWS),
+    ("SPEC_SHADOWS", SPEC_SHADOWS),
+    ("SHADOW_PCF", SHADOW_PCF),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),
     ("KIND_SPOT", KIND_SPOT),
@@ -223,6 +238,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_LIGHTS", B_LIGHTS),
     ("B_LIGHT_BLOCK", B_LIGHT_BLOCK),
     ("B_INDEX_TEXELS", B_INDEX_TEXELS),
+    ("B_SHADOW_LAYERS", B_SHADOW_LAYERS),
+    ("B_SHADOW_MAPS", B_SHADOW_MAPS),
     ("B_WORLD", B_WORLD),
     ("B_NORMAL", B_NORMAL),
     ("B_WORLD_TEXELS", B_WORLD_TEXELS),

@@ -25,21 +25,24 @@ fn light() -> impl Strategy<Value = Light> {
             ambient: Vec3::splat(a * 0.1),
             diffuse: Vec3::ZERO,
             specular: Vec3::ZERO,
-            range: None
+            range: None,
+            shadows: None
         }),
         (unit(), level.clone()).prop_map(|(d, i)| Light {
             kind: LightKind::Directional { direction: d },
             ambient: Vec3::ZERO,
             diffuse: Vec3::splat(i * 0.3),
             specular: Vec3::splat(i * 0.3),
-            range: None
+            range: None,
+            shadows: None
         }),
         (vec3(4.0), level).prop_map(|(p, i)| Light {
             kind: LightKind::Point { position: p + Vec3::new(0.0, 0.0, 2.0) },
             ambient: Vec3::splat(0.02),
             diffuse: Vec3::splat(i * 3.0),
             specular: Vec3::splat(i * 3.0),
-            range: None
+            range: None,
+            shadows: None
         }),
     ]
 }

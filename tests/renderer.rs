@@ -321,6 +321,7 @@ fn directional(direction: [f32; 3], level: f32) -> tilelight::scene::Light {
         diffuse: Vec3::splat(level),
         specular: Vec3::splat(level),
         range: None,
+        shadows: None,
     }
 }
 
@@ -337,6 +338,7 @@ fn every_combination_of_light_kinds_matches_the_cpu_backend() {
         diffuse: Vec3::splat(6.0),
         specular: Vec3::splat(6.0),
         range: None,
+        shadows: None,
     };
     let spot = Light {
         kind: LightKind::Spot {
@@ -349,6 +351,7 @@ fn every_combination_of_light_kinds_matches_the_cpu_backend() {
         diffuse: Vec3::splat(9.0),
         specular: Vec3::splat(9.0),
         range: None,
+        shadows: None,
     };
     let ambient = Light { kind: LightKind::Ambient, ambient: Vec3::new(0.1, 0.05, 0.0), ..point };
     let mut renderers = [validated(Backend::Compute), validated(Backend::Pipeline)];

@@ -399,6 +399,7 @@ fn point_light(position: Vec3, intensity: Vec3) -> Light {
         diffuse: intensity,
         specular: intensity,
         range: None,
+        shadows: None,
     }
 }
 
@@ -409,6 +410,7 @@ fn ambient_light(level: f32) -> Light {
         diffuse: Vec3::ZERO,
         specular: Vec3::ZERO,
         range: None,
+        shadows: None,
     }
 }
 
@@ -712,6 +714,7 @@ fn field_lights(params: &FieldParams) -> Vec<Light> {
                     diffuse: intensity,
                     specular: intensity,
                     range,
+                    shadows: None,
                 }
             }
         })
@@ -781,6 +784,7 @@ pub fn micro_grid(nx: u32, nz: u32) -> Scene {
             diffuse: Vec3::splat(0.5),
             specular: Vec3::splat(0.5),
             range: None,
+            shadows: None,
         },
         point_light(Vec3::new(4.0, 4.0, 2.0), Vec3::splat(6.0)),
     ];
@@ -861,6 +865,7 @@ pub fn large_with(quads: u32, singles: u32) -> Scene {
             diffuse: Vec3::splat(60.0),
             specular: Vec3::splat(60.0),
             range: None,
+            shadows: None,
         },
     ];
     scene

@@ -12,6 +12,9 @@
 //!    were pixels; each pixel's samples are box-filtered in linear color, then quantized;
 //!
 //! then the image and the visibility are copied to host memory, all in one submission.
+//! A scene whose lights cast shadows gets its shadow maps once, at upload: passes 1 to 4
+//! from each map's view, then the shadow store, one submission per map
+//! ([`ComputeRenderer::render_shadow_maps`]).
 //! Both raster paths record a hit as a 64-bit atomic minimum of (depth bits, triangle id)
 //! per pixel, so neither order nor path changes the result. The tile path's buffers keep
 //! their capacity from frame to frame; when setup queues more than they hold, the tile
@@ -34,7 +37,16 @@ use crate::render::{Frame, FrameOutputs};
 use crate::scene::View;
 use crate::vulkan::commands;
 use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, PipelineLayout, Timestamps};
-use targets::Targets;
+use targets::{QueueStatus, Targets};
+
+/// What one submission renders.
+#[derive(Clone, Copy, Debug)]
+enum Work {
+    /// A frame of the view, read back into a `Frame`.
+    Frame,
+    /// One shadow map (the view constants are its light's view), of `texels` texels.
+    ShadowMap { texels: u32 },
+}
 
 /// Tile-path primitives and jobs a new renderer has room for before a frame grows them.
 const INITIAL_PRIMS: u64 = 1 << 8;
@@ -51,6 +63,7 @@ pub struct ComputeRenderer {
     tiles: ComputePipeline,
     cull: ComputePipeline,
     resolve: ComputePipeline,
+    shadow_store: ComputePipeline,
     /// One shading pipeline per variant an uploaded scene needed (made at upload).
     shade: HashMap<passes::shade::Variant, ComputePipeline>,
     commands: Commands,
@@ -82,6 +95,7 @@ impl ComputeRenderer {
             tiles: passes::tiles::pipeline(ctx, &layout)?,
             cull: passes::cull::pipeline(ctx, &layout)?,
             resolve: passes::resolve::pipeline(ctx, &layout)?,
+            shadow_store: passes::shadow_store::pipeline(ctx, &layout)?,
             shade: HashMap::new(),
             commands: Commands::new(ctx, "compute commands")?,
             timestamps: Timestamps::new(ctx, 10)?,
@@ -103,7 +117,22 @@ impl ComputeRenderer {
         if let Entry::Vacant(slot) = self.shade.entry(variant) {
             slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?);
         }
+        self.render_shadow_maps(&uploaded)?;
         Ok(uploaded)
+    }
+
+    /// Renders every shadow map of `scene` into its atlas, one submission a map: the raster
+    /// passes from the map's view into the visibility buffer, then the shadow store. The
+    /// maps depend on the scene only, so they serve every frame of it.
+    fn render_shadow_maps(&mut self, scene: &VulkanScene) -> Result<()> {
+        for (index, layer) in scene.shadow_layers.iter().enumerate() {
+            let size = layer.map[0];
+            let constants = ViewConstants::shadow_map(layer, index as u32);
+            self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;
+            self.view.write(&constants)?;
+            self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;
+        }
+        Ok(())
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
@@ -133,27 +162,7 @@ impl ComputeRenderer {
         }
         self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa)?;
         self.view.write(&constants)?;
-        let mut submissions = 0;
-        let status = loop {
-            submissions += 1;
-            self.targets.write_set(self.target_set)?;
-            self.record_and_submit(scene, &constants)?;
-            let status = self.targets.status()?;
-            if status.wrapped {
-                return Err(Error::TooLarge(format!(
-                    "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
-                     large triangles",
-                    view.width, view.height
-                )));
-            }
-            if self.targets.fits(&status) {
-                break status;
-            }
-            if submissions >= 2 {
-                return Err(Error::Internal(format!("the tile path was grown for {status:?} and still overflowed")));
-            }
-            self.targets.grow(&status)?;
-        };
+        let (submissions, status) = self.submit_until_fits(scene, &constants, Work::Frame)?;
         self.targets.readback()?.fill(frame)?;
         frame.timings.clear();
         frame.timings.extend(self.timestamps.read()?);
@@ -161,13 +170,47 @@ impl ComputeRenderer {
         Ok(())
     }
 
-    /// The frame's one submission: clears, the five passes, the readback copies.
-    fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants) -> Result<()> {
+    /// Submits `work` until the tile path's buffers held everything setup queued (growing
+    /// them in between, at most once); returns the submissions made and what was queued.
+    fn submit_until_fits(
+        &mut self,
+        scene: &VulkanScene,
+        view: &ViewConstants,
+        work: Work,
+    ) -> Result<(u32, QueueStatus)> {
+        let mut submissions = 0;
+        loop {
+            submissions += 1;
+            self.targets.write_set(self.target_set)?;
+            self.record_and_submit(scene, view, work)?;
+            let status = self.targets.status()?;
+            if status.wrapped {
+                return Err(Error::TooLarge(format!(
+                    "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
+                     large triangles",
+                    view.extent[0] / view.ssaa,
+                    view.extent[1] / view.ssaa
+                )));
+            }
+            if self.targets.fits(&status) {
+                return Ok((submissions, status));
+            }
+            if submissions >= 2 {
+                return Err(Error::Internal(format!("the tile path was grown for {status:?} and still overflowed")));
+            }
+            self.targets.grow(&status)?;
+        }
+    }
+
+    /// One submission: clears, the raster passes, then for a frame the shading passes and
+    /// the readback copies, for a shadow map the shadow store.
+    fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
         ts.reset(&rec);
-        self.targets.record_clear(&rec, self.count_coverage)?;
+        let count_coverage = self.count_coverage && matches!(work, Work::Frame);
+        self.targets.record_clear(&rec, count_coverage)?;
         rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
         let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_AND_INDIRECT);
         ts.mark(&rec, "start");
@@ -182,6 +225,17 @@ impl ComputeRenderer {
         passes::tiles::record(&rec, &self.tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "tiles");
+        if let Work::ShadowMap { texels } = work {
+            passes::shadow_store::record(&rec, &self.shadow_store, texels);
+            // The frames that follow read the map; the next submission clears the visibility.
+            let later = (vk::PipelineStageFlags::ALL_COMMANDS, vk::AccessFlags::SHADER_READ);
+            rec.barrier(commands::COMPUTE_WRITE, later);
+            ts.mark(&rec, "shadow store");
+            self.targets.record_queue_readback(&rec);
+            self.commands.submit_and_wait()?;
+            self.targets.submitted();
+            return Ok(());
+        }
         if scene.constants.light_count > crate::shader_constants::UBO_LIGHTS {
             passes::cull::record(&rec, &self.cull, view.tile_total);
             pass_barrier();
@@ -198,7 +252,7 @@ impl ComputeRenderer {
             passes::resolve::record(&rec, &self.resolve, [view.extent[0] / view.ssaa, view.extent[1] / view.ssaa]);
             ts.mark(&rec, "resolve");
         }
-        self.targets.record_readback(&rec, self.count_coverage)?;
+        self.targets.record_readback(&rec, count_coverage)?;
         ts.mark(&rec, "readback");
         self.commands.submit_and_wait()?;
         self.targets.submitted();

@@ -11,6 +11,7 @@
 mod raster;
 mod setup;
 mod shade;
+mod shadow;
 mod surface;
 
 use glam::{Mat3, Vec3, Vec4};
@@ -65,11 +66,14 @@ fn transform(scene: &Scene, flat: &FlatScene, view: &ViewConstants) -> Vec<Trans
 pub struct CpuScene {
     scene: Scene,
     flat: FlatScene,
+    /// What shadow rays are tested against, for a scene whose lights cast shadows.
+    occluders: Option<shadow::Occluders>,
 }
 
 impl CpuScene {
     pub fn new(scene: &Scene) -> CpuScene {
-        CpuScene { flat: scene.flatten(), scene: scene.clone() }
+        let flat = scene.flatten();
+        CpuScene { occluders: shadow::Occluders::new(scene, &flat), flat, scene: scene.clone() }
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -143,7 +147,7 @@ pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     lap("setup");
     let vis = raster::raster(&constants, &prims);
     lap("raster");
-    let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs);
+    let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs, prepared.occluders.as_ref());
     lap("shade");
     frame.width = view.width;
     frame.height = view.height;

@@ -4,6 +4,7 @@ use glam::{DMat4, DVec3, DVec4, Mat4};
 use rayon::prelude::*;
 
 use super::raster::Visible;
+use super::shadow::Occluders;
 use super::surface;
 use super::Transformed;
 use crate::layout::ViewConstants;
@@ -26,6 +27,7 @@ pub fn shade(
     vertices: &[Transformed],
     vis: &[Visible],
     outputs: FrameOutputs,
+    occluders: Option<&Occluders>,
 ) -> Shaded {
     let [width, height] = view.extent;
     let view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4();
@@ -43,7 +45,8 @@ pub fn shade(
                     (background, None)
                 } else {
                     let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
-                    let (color, p, n) = shade_pixel(scene, flat, vertices, &inv_view_proj, eye, t, x, y, width, height);
+                    let at = Pixel { x, y, width, height };
+                    let (color, p, n) = shade_pixel(scene, flat, vertices, occluders, &inv_view_proj, eye, t, at);
                     (color, Some((p, n)))
                 };
                 out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
@@ -73,18 +76,24 @@ pub fn shade(
     all
 }
 
+/// A pixel of an image of `width` × `height`.
+struct Pixel {
+    x: u32,
+    y: u32,
+    width: u32,
+    height: u32,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn shade_pixel(
     scene: &Scene,
     flat: &FlatScene,
     vertices: &[Transformed],
+    occluders: Option<&Occluders>,
     inv_view_proj: &DMat4,
     eye: DVec3,
     t: usize,
-    x: u32,
-    y: u32,
-    width: u32,
-    height: u32,
+    Pixel { x, y, width, height }: Pixel,
 ) -> (DVec3, DVec3, DVec3) {
     let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize]);
     // The pixel's camera ray meets the triangle (surface.rs: its plane, or for a
@@ -104,7 +113,7 @@ fn shade_pixel(
     let (ka, kd, ks, alpha) = (m.ambient.as_dvec3(), m.diffuse.as_dvec3(), m.specular.as_dvec3(), m.shininess as f64);
 
     let mut total = DVec3::ZERO;
-    for light in &scene.lights {
+    for (index, light) in scene.lights.iter().enumerate() {
         let (ia, id, is) = (light.ambient.as_dvec3(), light.diffuse.as_dvec3(), light.specular.as_dvec3());
         let (i, scale) = match light.kind {
             LightKind::Ambient => {
@@ -137,7 +146,14 @@ fn shade_pixel(
             }
         };
         let i_dot_n = i.dot(normal);
-        total += ka * ia * scale + kd * id * (scale * i_dot_n.max(0.0));
+        total += ka * ia * scale;
+        // A light that casts shadows gives its diffuse and specular parts only where it
+        // reaches the point (docs/lighting-model.md, "Shadows").
+        let scale = match occluders {
+            Some(o) if i_dot_n > 0.0 && scale > 0.0 => scale * o.visibility(index, light, p, normal, i),
+            _ => scale,
+        };
+        total += kd * id * (scale * i_dot_n.max(0.0));
         if i_dot_n > 0.0 {
             let cosine = match scene.reflection {
                 Reflection::Phong => (2.0 * i_dot_n * normal - i).dot(v),

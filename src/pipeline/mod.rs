@@ -103,7 +103,16 @@ impl PipelineRenderer {
     }
 
     /// Uploads a scene for this renderer.
+    /// Uploads a scene; one whose lights cast shadows is refused: this backend has no
+    /// shadow maps (the compute backend draws them, the cpu backend casts rays).
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
+        if let Some(i) = scene.lights.iter().position(|l| l.shadows.is_some()) {
+            return Err(Error::Unsupported(format!(
+                "light {} of the scene casts shadows (`shadows = true`), and the pipeline backend draws no shadows; \
+                 render with the compute or cpu backend, or set `shadows = false`",
+                i + 1
+            )));
+        }
         VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, false)
     }
 

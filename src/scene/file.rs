@@ -11,12 +11,17 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{limits, obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, DEFAULT_MATERIAL};
+use super::{limits, obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, Shadows, DEFAULT_MATERIAL};
 use crate::error::SceneError;
 
 /// Largest image side accepted, in pixels.
 pub const MAX_EXTENT: u32 = 16384;
 const MAX_SEGMENTS: u32 = 4096;
+/// Texels a side of a shadow map: the smallest and largest allowed (`shadow_map`).
+pub const MIN_SHADOW_MAP: u32 = 16;
+pub const MAX_SHADOW_MAP: u32 = 4096;
+/// The largest depth bias, in shadow-map texels (`shadow_bias`).
+pub const MAX_SHADOW_BIAS: f32 = 64.0;
 
 /// The scene file, with `C` one `[camera]` table or a `[[camera]]` array of them.
 #[derive(Deserialize)]
@@ -79,6 +84,12 @@ struct LightDef {
     cutoff: Option<f32>,
     exponent: Option<f32>,
     range: Option<f32>,
+    /// Casts shadows (point, spot, directional lights); off by default.
+    shadows: Option<bool>,
+    /// Texels a side of each of its shadow maps.
+    shadow_map: Option<u32>,
+    /// Depth bias in shadow-map texels.
+    shadow_bias: Option<f32>,
     ambient: Option<[f32; 3]>,
     diffuse: Option<[f32; 3]>,
     specular: Option<[f32; 3]>,
@@ -369,11 +380,25 @@ impl At<'_> {
         let name = format!("{:?}", l.kind).to_lowercase();
         let allowed: &[&str] = match l.kind {
             LightType::Ambient => &["ambient"],
-            LightType::Point => &["position", "range", "ambient", "diffuse", "specular"],
-            LightType::Spot => {
-                &["position", "direction", "cutoff", "exponent", "range", "ambient", "diffuse", "specular"]
+            LightType::Point => {
+                &["position", "range", "shadows", "shadow_map", "shadow_bias", "ambient", "diffuse", "specular"]
             }
-            LightType::Directional => &["direction", "ambient", "diffuse", "specular"],
+            LightType::Spot => &[
+                "position",
+                "direction",
+                "cutoff",
+                "exponent",
+                "range",
+                "shadows",
+                "shadow_map",
+                "shadow_bias",
+                "ambient",
+                "diffuse",
+                "specular",
+            ],
+            LightType::Directional => {
+                &["direction", "shadows", "shadow_map", "shadow_bias", "ambient", "diffuse", "specular"]
+            }
         };
         let given = [
             ("position", l.position.is_some()),
@@ -381,6 +406,9 @@ impl At<'_> {
             ("cutoff", l.cutoff.is_some()),
             ("exponent", l.exponent.is_some()),
             ("range", l.range.is_some()),
+            ("shadows", l.shadows.is_some()),
+            ("shadow_map", l.shadow_map.is_some()),
+            ("shadow_bias", l.shadow_bias.is_some()),
             ("diffuse", l.diffuse.is_some()),
             ("specular", l.specular.is_some()),
         ];
@@ -436,7 +464,40 @@ impl At<'_> {
             diffuse: color("diffuse", l.diffuse)?,
             specular: color("specular", l.specular)?,
             range: l.range,
+            shadows: self.shadows(l)?,
         })
+    }
+
+    /// A light's shadow settings: `shadow_map` and `shadow_bias` only with `shadows = true`.
+    fn shadows(&self, l: &LightDef) -> Result<Option<Shadows>, SceneError> {
+        if l.shadows != Some(true) {
+            for (field, given) in [("shadow_map", l.shadow_map.is_some()), ("shadow_bias", l.shadow_bias.is_some())] {
+                if given {
+                    return Err(self.err(field, "applies only to a light with `shadows = true`"));
+                }
+            }
+            return Ok(None);
+        }
+        let mut shadows = Shadows::default();
+        if let Some(size) = l.shadow_map {
+            if !(MIN_SHADOW_MAP..=MAX_SHADOW_MAP).contains(&size) {
+                return Err(self.err(
+                    "shadow_map",
+                    format!("{size} is out of range; allowed: {MIN_SHADOW_MAP} to {MAX_SHADOW_MAP} texels a side"),
+                ));
+            }
+            shadows.map_size = size;
+        }
+        if let Some(bias) = l.shadow_bias {
+            if !(bias >= 0.0 && bias <= MAX_SHADOW_BIAS) {
+                return Err(self.err(
+                    "shadow_bias",
+                    format!("{bias} is out of range; allowed: 0 to {MAX_SHADOW_BIAS} shadow-map texels"),
+                ));
+            }
+            shadows.bias = bias;
+        }
+        Ok(Some(shadows))
     }
 
     fn material(&self, m: &MaterialDef) -> Result<Material, SceneError> {

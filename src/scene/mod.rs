@@ -58,6 +58,25 @@ pub struct Light {
     /// Point and spot lights only: beyond this distance the light contributes nothing
     /// (docs/lighting-model.md). `None`: it reaches everywhere.
     pub range: Option<f32>,
+    /// Point, spot and directional lights only: the light casts shadows, from shadow maps
+    /// with these settings (docs/lighting-model.md, "Shadows"). `None`: no shadows, the
+    /// lecture's model.
+    pub shadows: Option<Shadows>,
+}
+
+/// How a light's shadows are made (`shadows = true` in a scene file).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shadows {
+    /// Texels along each side of each of the light's shadow maps (`shadow_map`).
+    pub map_size: u32,
+    /// The depth bias, in shadow-map texels at the shaded point (`shadow_bias`).
+    pub bias: f32,
+}
+
+impl Default for Shadows {
+    fn default() -> Self {
+        Shadows { map_size: 1024, bias: 1.5 }
+    }
 }
 
 impl Light {
@@ -249,6 +268,11 @@ impl Scene {
         self.objects.iter().map(|o| o.mesh.positions.len()).sum()
     }
 
+    /// Whether any light casts shadows.
+    pub fn has_shadows(&self) -> bool {
+        self.lights.iter().any(|l| crate::shadow::layer_count(l) > 0)
+    }
+
     /// Adds a material and returns its index.
     pub fn add_material(&mut self, material: Material) -> u32 {
         self.materials.push(material);
@@ -271,9 +295,18 @@ impl Scene {
     pub fn flatten(&self) -> FlatScene {
         let mut flat = FlatScene {
             materials: self.materials.iter().map(material_to_gpu).collect(),
-            lights: self.lights.iter().map(light_to_gpu).collect(),
+            lights: Vec::with_capacity(self.lights.len()),
             ..FlatScene::default()
         };
+        // Each light that casts shadows knows its maps: they are numbered in scene order.
+        let mut layer = 0;
+        for light in &self.lights {
+            let mut gpu = light_to_gpu(light);
+            let count = crate::shadow::layer_count(light);
+            crate::shadow::mark_light(&mut gpu, layer, count);
+            layer += count;
+            flat.lights.push(gpu);
+        }
         // Grouped by kind (see `light_order`), each group in scene order, so that shaders
         // loop over one kind at a time.
         flat.lights.sort_by_key(|l| light_order(l.kind));

@@ -294,6 +294,7 @@ pub fn ambient_scene(width: u32, height: u32) -> Scene {
             diffuse: Vec3::ZERO,
             specular: Vec3::ZERO,
             range: None,
+            shadows: None,
         }],
         ..Scene::default()
     }

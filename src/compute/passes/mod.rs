@@ -7,5 +7,6 @@ pub mod queue;
 pub mod resolve;
 pub mod setup;
 pub mod shade;
+pub mod shadow_store;
 pub mod tiles;
 pub mod transform;

@@ -1,13 +1,15 @@
 //! Shading. Reads `visibility` (the triangle id of each pixel), `xformed`, `indices`, `tri_material`, `materials`,
-//! `lights`, `scene` and `view` constants; writes the `color` image. One invocation per pixel.
+//! `lights`, `scene` and `view` constants, and for a scene with shadows `shadow_layers` and
+//! `shadow_maps`; writes the `color` image. One invocation per pixel.
 
 use std::sync::Arc;
 
 use crate::error::Result;
 use crate::layout::SceneConstants;
 use crate::shader_constants::{
-    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG, SHADE_WG_X,
-    SHADE_WG_Y, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, UBO_LIGHTS,
+    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG,
+    SCENE_SHADOWS, SHADE_WG_X, SHADE_WG_Y, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE,
+    SPEC_REFLECTION, SPEC_SHADOWS, UBO_LIGHTS,
 };
 use crate::vulkan::shader::spirv;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
@@ -19,6 +21,7 @@ pub struct Variant {
     kinds: u32,
     source: u32,
     reflection: u32,
+    shadows: u32,
 }
 
 impl Variant {
@@ -35,6 +38,7 @@ impl Variant {
             } else {
                 REFLECTION_PHONG
             },
+            shadows: (constants.flags & SCENE_SHADOWS != 0) as u32,
         }
     }
 }
@@ -49,8 +53,12 @@ pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -
     // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one.
     let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG_X % size == 0;
     let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
-    let constants =
-        [(SPEC_LIGHT_KINDS, variant.kinds), (SPEC_LIGHT_SOURCE, variant.source), (SPEC_REFLECTION, variant.reflection)];
+    let constants = [
+        (SPEC_LIGHT_KINDS, variant.kinds),
+        (SPEC_LIGHT_SOURCE, variant.source),
+        (SPEC_REFLECTION, variant.reflection),
+        (SPEC_SHADOWS, variant.shadows),
+    ];
     ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG_X, SHADE_WG_Y, 1], &constants)
 }
 

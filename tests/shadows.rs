@@ -1,0 +1,244 @@
+//! Shadows (docs/lighting-model.md, "Shadows"): a sphere over a plane casts a shadow whose
+//! outline follows from the geometry alone; pixels well inside it get only the ambient
+//! terms, pixels well outside the full Phong sum, both computed here from the formulas. A
+//! lit convex sphere never shadows itself (no acne). Compute (shadow maps) and cpu (rays)
+//! are both checked.
+
+mod common;
+
+use common::*;
+use glam::DVec3;
+use tilelight::backend::Backend;
+use tilelight::scene::Scene;
+
+const SPHERE_Y: f64 = 1.5;
+const RADIUS: f64 = 0.5;
+const LIGHT_HEIGHT: f64 = 4.0;
+
+/// A sphere of radius 0.5 at height 1.5 over a 12×12 plane at y = 0, lit by an ambient
+/// light and by `light` (a `[[light]]` body, with `shadows = true`).
+fn sphere_over_plane(light: &str) -> String {
+    format!(
+        r#"
+        [output]
+        width = 240
+        height = 180
+        background = [0, 0, 0]
+        [camera]
+        eye = [0.0, 7.0, 6.0]
+        target = [0.0, 0.0, 0.0]
+        fov_y = 50.0
+        near = 0.5
+        far = 50.0
+        [[light]]
+        type = "ambient"
+        ambient = [0.2, 0.2, 0.2]
+        [[light]]
+        {light}
+        ambient = [0.05, 0.05, 0.05]
+        shadows = true
+        [[object]]
+        shape = "sphere"
+        segments = 48
+        translate = [0.0, {SPHERE_Y}, 0.0]
+        scale = {RADIUS}
+        [object.material]
+        ambient = [0.3, 0.3, 0.3]
+        diffuse = [0.6, 0.6, 0.6]
+        specular = [0.0, 0.0, 0.0]
+        [[object]]
+        shape = "plane"
+        scale = 6.0
+        [object.material]
+        ambient = [0.5, 0.4, 0.3]
+        diffuse = [0.7, 0.6, 0.5]
+        specular = [0.0, 0.0, 0.0]
+        "#
+    )
+}
+
+const PLANE: TestMaterial =
+    TestMaterial { ka: DVec3::new(0.5, 0.4, 0.3), kd: DVec3::new(0.7, 0.6, 0.5), ks: DVec3::ZERO, alpha: 0.0 };
+const AMBIENT: TestLight = TestLight::Ambient { ia: DVec3::splat(0.2) };
+
+/// Checks every plane pixel against the formula: in shadow (nearer the shadow's centre than
+/// 0.8 of its radius) only the ambient terms, lit (beyond 1.2 of it, and within `lit_within`
+/// of the centre) the whole sum. `light(reaches)` is the light as the formula sees it.
+fn check_shadow(
+    backend: Backend,
+    scene: &Scene,
+    shadow_radius: f64,
+    lit_within: f64,
+    light: impl Fn(bool) -> TestLight,
+) {
+    let out = render_with(backend, scene);
+    let cam = TestCamera::new([0.0, 7.0, 6.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 50.0, out.width, out.height);
+    let objects = scene.triangle_objects();
+    let (mut shadowed, mut lit) = (0, 0);
+    for y in 0..out.height {
+        for x in 0..out.width {
+            let Some(t) = out.triangle_at(x, y) else { continue };
+            if objects[t as usize] != 1 {
+                continue; // the sphere
+            }
+            let p = cam.hit_plane(x, y, DVec3::Y, 0.0).expect("the plane is in front of the camera");
+            let rho = (p.x * p.x + p.z * p.z).sqrt();
+            let reaches = if rho < 0.8 * shadow_radius {
+                shadowed += 1;
+                false
+            } else if rho > 1.2 * shadow_radius && rho < lit_within {
+                lit += 1;
+                true
+            } else {
+                continue;
+            };
+            let expected = phong(p, DVec3::Y, cam.eye, PLANE, &[AMBIENT, light(reaches)]);
+            let what = format!("{backend}: plane pixel ({x}, {y}) at {rho:.3} from the shadow's centre");
+            assert_close(out.pixel(x, y), expected, &what);
+        }
+    }
+    assert!(shadowed > 100 && lit > 2000, "{backend}: {shadowed} pixels checked in shadow, {lit} lit");
+}
+
+/// The light as the formula sees it: its diffuse and specular parts only where it reaches.
+fn reaching(id: f64, reaches: bool) -> (DVec3, DVec3, DVec3) {
+    let on = if reaches { DVec3::splat(id) } else { DVec3::ZERO };
+    (DVec3::splat(0.05), on, on)
+}
+
+fn directional_shadow_is_a_disk_under_the_sphere(backend: Backend) {
+    let scene =
+        parse(&sphere_over_plane("type = \"directional\"\ndirection = [0.0, -1.0, 0.0]\ndiffuse = [0.8, 0.8, 0.8]"));
+    // Parallel rays straight down: the shadow is the sphere's own disk.
+    check_shadow(backend, &scene, RADIUS, f64::INFINITY, |reaches| {
+        let (ia, id, is) = reaching(0.8, reaches);
+        TestLight::Directional { dir: DVec3::NEG_Y, ia, id, is }
+    });
+}
+
+/// The radius of the shadow of the sphere on the plane, from a light `LIGHT_HEIGHT` above
+/// the plane on the sphere's vertical axis: the cone tangent to the sphere has half angle
+/// asin(r / d), d the distance from the light to the sphere's centre.
+fn cone_shadow_radius() -> f64 {
+    let d = LIGHT_HEIGHT - SPHERE_Y;
+    LIGHT_HEIGHT * (RADIUS / d).asin().tan()
+}
+
+fn point_shadow_follows_the_tangent_cone(backend: Backend) {
+    let scene = parse(&sphere_over_plane("type = \"point\"\nposition = [0.0, 4.0, 0.0]\ndiffuse = [12.0, 12.0, 12.0]"));
+    let pos = DVec3::new(0.0, LIGHT_HEIGHT, 0.0);
+    // The plane reaches far to the sides of the light: every face of its cube map is used.
+    check_shadow(backend, &scene, cone_shadow_radius(), f64::INFINITY, |reaches| {
+        let (ia, id, is) = reaching(12.0, reaches);
+        TestLight::Point { pos, ia, id, is }
+    });
+}
+
+fn spot_shadow_follows_the_tangent_cone(backend: Backend) {
+    let scene = parse(&sphere_over_plane(
+        "type = \"spot\"\nposition = [0.0, 4.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncutoff = 30.0\ndiffuse = [12.0, 12.0, 12.0]",
+    ));
+    let pos = DVec3::new(0.0, LIGHT_HEIGHT, 0.0);
+    // Lit pixels are checked inside the cone only, away from its edge.
+    let cone_edge = LIGHT_HEIGHT * 30f64.to_radians().tan();
+    check_shadow(backend, &scene, cone_shadow_radius(), 0.9 * cone_edge, |reaches| {
+        let (ia, id, is) = reaching(12.0, reaches);
+        TestLight::Spot { pos, dir: DVec3::NEG_Y, cutoff_deg: 30.0, e: 0.0, ia, id, is }
+    });
+}
+
+on_backends!(compute: Compute, cpu: Cpu; [
+    directional_shadow_is_a_disk_under_the_sphere,
+    point_shadow_follows_the_tangent_cone,
+    spot_shadow_follows_the_tangent_cone,
+    lit_convex_sphere_shows_no_acne,
+]);
+
+/// A lone sphere lit from `light`: with shadows on it must look as with them off wherever
+/// its normal faces the light by more than a facet's width (no acne). Compared with the cpu
+/// backend's render without shadows, within 1/255.
+fn lit_convex_sphere_shows_no_acne(backend: Backend) {
+    let lights = [
+        ("directional", "type = \"directional\"\ndirection = [-1.0, -1.0, -0.4]\ndiffuse = [0.9, 0.9, 0.9]\nspecular = [0.5, 0.5, 0.5]", DVec3::new(1.0, 1.0, 0.4)),
+        ("grazing directional", "type = \"directional\"\ndirection = [1.0, -0.15, 0.0]\ndiffuse = [0.9, 0.9, 0.9]", DVec3::new(-1.0, 0.15, 0.0)),
+        ("point", "type = \"point\"\nposition = [2.5, 2.0, 3.0]\ndiffuse = [14.0, 14.0, 14.0]\nspecular = [8.0, 8.0, 8.0]", DVec3::ZERO),
+        ("spot", "type = \"spot\"\nposition = [0.0, 3.0, 3.0]\ndirection = [0.0, -3.0, -3.0]\ncutoff = 40.0\ndiffuse = [14.0, 14.0, 14.0]", DVec3::ZERO),
+    ];
+    for (name, light, toward) in lights {
+        let text = |shadows: bool| {
+            format!(
+                "[output]\nwidth = 200\nheight = 200\n[camera]\neye = [1.0, 1.5, 5.0]\ntarget = [0.0, 0.0, 0.0]\n\
+                 fov_y = 35.0\n[[light]]\ntype = \"ambient\"\nambient = [0.1, 0.1, 0.1]\n[[light]]\n{light}\n\
+                 shadows = {shadows}\n[[object]]\nshape = \"sphere\"\nsegments = 64\n[object.material]\n\
+                 diffuse = [0.7, 0.5, 0.3]\nspecular = [0.4, 0.4, 0.4]\nshininess = 20.0\n"
+            )
+        };
+        let outputs = tilelight::FrameOutputs { surface: true, ..Default::default() };
+        let with = render_outputs(backend, &parse(&text(true)), outputs);
+        let without = render_with(Backend::Cpu, &parse(&text(false)));
+        let light_position = |n: DVec3| match name {
+            "point" => DVec3::new(2.5, 2.0, 3.0) - n,
+            "spot" => DVec3::new(0.0, 3.0, 3.0) - n,
+            _ => toward,
+        };
+        let mut checked = 0;
+        for y in 0..with.height {
+            for x in 0..with.width {
+                if with.triangle_at(x, y).is_none() {
+                    continue;
+                }
+                let k = 3 * (y * with.width + x) as usize;
+                let n =
+                    DVec3::from_array([0, 1, 2].map(|c| with.normals[k + c] as f64 / 255.0 * 2.0 - 1.0)).normalize();
+                // On the unit sphere the point is its normal.
+                if n.dot(light_position(n).normalize()) <= 0.15 {
+                    continue;
+                }
+                checked += 1;
+                let (got, want) = (with.pixel(x, y), without.pixel(x, y));
+                let close = got.iter().zip(want).all(|(&g, w)| (g as i32 - w as i32).abs() <= 1);
+                assert!(close, "{backend}, {name}: lit pixel ({x}, {y}) is {got:?} with shadows, {want:?} without");
+            }
+        }
+        assert!(checked > 3000, "{backend}, {name}: only {checked} lit pixels checked");
+    }
+}
+
+#[test]
+fn the_pipeline_backend_refuses_shadows_clearly() {
+    let scene = parse(&sphere_over_plane("type = \"directional\"\ndirection = [0.0, -1.0, 0.0]"));
+    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
+        backend: Backend::Pipeline,
+        validation: true,
+        device: None,
+    })
+    .unwrap();
+    let e = renderer.upload(&scene).err().expect("refused").to_string();
+    assert!(e.contains("light 2") && e.contains("shadows") && e.contains("compute or cpu"), "{e}");
+    assert!(renderer.take_messages().is_empty());
+}
+
+/// The maps are made at upload: frames of any view create nothing more, and a second view
+/// shades with the same maps (its shadowed pixels are again the formula's).
+#[test]
+fn shadow_maps_are_made_once_per_upload() {
+    let scene =
+        parse(&sphere_over_plane("type = \"directional\"\ndirection = [0.0, -1.0, 0.0]\ndiffuse = [0.8, 0.8, 0.8]"));
+    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
+        backend: Backend::Compute,
+        validation: true,
+        device: None,
+    })
+    .unwrap();
+    let uploaded = renderer.upload(&scene).unwrap();
+    let view = tilelight::scene::View::of(&scene);
+    let first = renderer.render(&uploaded, &view).unwrap();
+    let counts = |r: &tilelight::Renderer| r.context().map(|c| (c.objects_created(), c.memory_allocations()));
+    let after_first = counts(&renderer);
+    for _ in 0..3 {
+        let again = renderer.render(&uploaded, &view).unwrap();
+        assert_eq!(again.rgb, first.rgb);
+    }
+    assert_eq!(counts(&renderer), after_first, "a frame created objects or memory");
+    assert!(renderer.take_messages().is_empty());
+}
