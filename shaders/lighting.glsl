@@ -38,6 +38,12 @@ layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 // tolerance grows with.
 const float MAX_SHADOW_SLOPE = 16.0;
 
+// 1 where texel t of map s does not occlude a point at distance `reach` (already less the
+// bias), else 0.
+float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
+    return shadow_maps[s.map.y + uint(t.y) * s.map.x + uint(t.x)] >= reach ? 1.0 : 0.0;
+}
+
 // The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a
 // point with unit normal n and unit direction i toward the light (docs/lighting-model.md,
 // "Shadows"). 1 for a light without shadows.
@@ -72,19 +78,21 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     vec2 ndc = clip.xy / clip.w;
     float size = float(s.map.x);
     ivec2 centre = ivec2(floor(vec2((ndc.x * 0.5 + 0.5) * size, (0.5 - ndc.y * 0.5) * size)));
-    // Percentage-closer filtering: the share of the SHADOW_PCF² texels around it that do
-    // not occlude q (taps beyond the map's edge read its edge).
-    int last = int(s.map.x) - 1;
-    int reach_taps = int(SHADOW_PCF) / 2;
-    float lit = 0.0;
-    for (int dy = -reach_taps; dy <= reach_taps; dy++) {
-        for (int dx = -reach_taps; dx <= reach_taps; dx++) {
-            ivec2 t = clamp(centre + ivec2(dx, dy), ivec2(0), ivec2(last));
-            float stored = shadow_maps[s.map.y + uint(t.y) * s.map.x + uint(t.x)];
-            lit += stored >= reach ? 1.0 : 0.0;
-        }
-    }
-    return lit / float(SHADOW_PCF * SHADOW_PCF);
+    // Percentage-closer filtering: the share of the 3 × 3 texels around it that do not
+    // occlude q (taps beyond the map's edge read its edge). Written out, not looped: a
+    // loop here would run once per tap and light, and llvmpipe ends every loop of an
+    // invocation after 65 535 iterations in all.
+    ivec2 last = ivec2(int(s.map.x) - 1);
+    float lit = shadow_tap(s, clamp(centre + ivec2(-1, -1), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(0, -1), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(1, -1), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(-1, 0), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre, ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(1, 0), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(-1, 1), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(0, 1), ivec2(0), last), reach) +
+                shadow_tap(s, clamp(centre + ivec2(1, 1), ivec2(0), last), reach);
+    return lit / 9.0;
 }
 
 // R_a + R_d + R_s of light L at point p with unit normal n and unit view vector v, given

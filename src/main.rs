@@ -31,6 +31,10 @@ struct SceneArgs {
     /// Image height in pixels (overrides [output] height).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: Option<u32>,
+    /// Draw no shadows, whatever the scene's lights say (`shadows = true`); the pipeline
+    /// backend draws none.
+    #[arg(long)]
+    no_shadows: bool,
     /// Device index (as listed by `tilelight info`) or part of its name.
     #[arg(long)]
     device: Option<DeviceSelector>,
@@ -51,6 +55,9 @@ impl SceneArgs {
         }
         if let Some(h) = self.height {
             scene.height = h;
+        }
+        if self.no_shadows {
+            scene.remove_shadows();
         }
         Ok(scene)
     }
@@ -325,6 +332,10 @@ enum Command {
         /// A built-in suite of procedural scenes instead of files: `standard`.
         #[arg(long, conflicts_with = "scenes")]
         suite: Option<Suite>,
+        /// With `--suite`: only these of its scenes (comma-separated names, as the table
+        /// prints them), in the suite's order.
+        #[arg(long, value_delimiter = ',', requires = "suite")]
+        only: Vec<String>,
         /// Comma-separated backends, all on the same device.
         #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
         backends: Vec<Backend>,
@@ -576,6 +587,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bench {
             scenes,
             suite,
+            only,
             backends,
             frames,
             warmup,
@@ -603,7 +615,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let mut renderers = Renderer::for_backends(&backends, &ContextDesc { validation, device })?;
             renderers.iter().for_each(|r| r.set_frame_timeout(std::time::Duration::from_secs_f64(timeout)));
             let report = match suite {
-                Some(Suite::Standard) => bench(&mut renderers, tilelight::bench::standard_suite(), &options)?,
+                Some(Suite::Standard) => {
+                    bench(&mut renderers, tilelight::bench::standard_suite_only(&only)?, &options)?
+                }
                 None => bench(&mut renderers, tilelight::bench::scene_files(&scenes), &options)?,
             };
             // The report comes first: validation messages fail the run, but what was

@@ -63,8 +63,7 @@ pub const SCENE_SHADOWS: u32 = 2;
 /// Whether the shading pass looks up shadow maps (1) or not (0): a scene without shadows
 /// compiles no shadow code at all.
 pub const SPEC_SHADOWS: u32 = 3;
-/// Shadow-map taps of the percentage-closer filter: a square of this many texels a side.
-pub const SHADOW_PCF: u32 = 3;
+
 /// Bits of `SPEC_LIGHT_KINDS`. Ambient lights need none: the scene constants carry their sum.
 pub const KIND_DIRECTIONAL: u32 = 1;
 pub const KIND_POINT: u32 = 2;
@@ -218,7 +217,6 @@ pub const ALL: &[(&str, u32)] = &[
     ("SCENE_BLINN_PHONG", SCENE_BLINN_PHONG),
     ("SCENE_SHADOWS", SCENE_SHADOWS),
     ("SPEC_SHADOWS", SPEC_SHADOWS),
-    ("SHADOW_PCF", SHADOW_PCF),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),
     ("KIND_SPOT", KIND_SPOT),
@@ -322,7 +320,8 @@ mod loop_budget {
     fn shading_stays_below_the_limiter() {
         // Every light (no list), plus one masked pass of each of the three kind loops, plus
         // (the pipeline's fragment stage) the three corners of a degenerate triangle. A
-        // tile's list is at most TILE_LIGHTS long.
+        // tile's list is at most TILE_LIGHTS long. A shadowed light adds no loop: its nine
+        // shadow-map taps are written out.
         let worst = LOOP_LIMITED_MAX_LIGHTS + 3 + 3;
         assert!(worst < LLVMPIPE_LOOP_LIMIT, "shade: {worst}");
         const { assert!(TILE_LIGHTS < CULL_MAX_LIGHTS) };

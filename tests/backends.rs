@@ -24,6 +24,14 @@ fn example(name: &str, width: u32, height: u32) -> Scene {
     scene
 }
 
+/// An example with its lights' shadows off: the lecture's model, which every backend draws
+/// (the pipeline backend has no shadows; with them compute and cpu differ at outlines).
+fn example_without_shadows(name: &str, width: u32, height: u32) -> Scene {
+    let mut scene = example(name, width, height);
+    scene.remove_shadows();
+    scene
+}
+
 /// Pixels where the two renders show different triangles (or one shows background).
 fn coverage_differences(a: &Frame, b: &Frame) -> Vec<(u32, u32)> {
     (0..a.height)
@@ -252,7 +260,7 @@ fn assert_compute_matches_cpu(name: &str, scene: &Scene) {
 fn compute_and_cpu_agree_on_every_pixel() {
     let dir = tempfile::tempdir().unwrap();
     let scenes = [
-        ("lecture", example("lecture.toml", 400, 300)),
+        ("lecture, shadows off", example_without_shadows("lecture.toml", 400, 300)),
         ("cornell box", example("cornell-box.toml", 256, 256)),
         ("scanned bunny", example("bunny.toml", 320, 240)),
         ("pixel grid", pixel_grid_scene(96, 64, false)),
@@ -342,6 +350,44 @@ fn explained(scene: &Scene, x: u32, y: u32, a: Option<u32>, b: Option<u32>) -> b
 
 /// True on lavapipe, whose float division is correctly rounded: there the compute and CPU
 /// backends must agree bit for bit, and the driver's snapping matches on the grids. On
+/// The lecture scene with its shadows: the same triangle at every pixel, and where a color
+/// differs by more than 1/255 it is a penumbra, a value between the colors the cpu backend's
+/// hard shadow puts within four pixels of it (the compute backend's 3 × 3 filter blends
+/// lit and shadowed texels there).
+#[test]
+fn compute_and_cpu_agree_on_the_lecture_with_shadows_but_at_outlines() {
+    let scene = example("lecture.toml", 400, 300);
+    assert!(scene.has_shadows());
+    let (gpu, cpu) = (render_with(Backend::Compute, &scene), render_with(Backend::Cpu, &scene));
+    assert!(coverage_differences(&gpu, &cpu).is_empty() || !exact_device());
+    let (w, h) = (gpu.width as i64, gpu.height as i64);
+    let mut outline = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let (g, c) = (gpu.pixel(x as u32, y as u32), cpu.pixel(x as u32, y as u32));
+            if g.iter().zip(c).all(|(&a, b)| a.abs_diff(b) <= 1) {
+                continue;
+            }
+            outline += 1;
+            for k in 0..3 {
+                let around = (-4..=4).flat_map(|dy| (-4..=4).map(move |dx| (x + dx, y + dy)));
+                let near: Vec<u8> = around
+                    .filter(|&(xx, yy)| (0..w).contains(&xx) && (0..h).contains(&yy))
+                    .map(|(xx, yy)| cpu.pixel(xx as u32, yy as u32)[k])
+                    .collect();
+                let (lo, hi) = (*near.iter().min().unwrap(), *near.iter().max().unwrap());
+                assert!(
+                    g[k] + 1 >= lo && g[k] <= hi.saturating_add(1),
+                    "pixel ({x}, {y}) channel {k}: compute {}, cpu between {lo} and {hi} around it",
+                    g[k]
+                );
+            }
+        }
+    }
+    // The outlines are thin: a few pixels wide along each shadow's edge.
+    assert!(outline < (w * h) as usize / 100, "{outline} pixels differ");
+}
+
 /// other devices (Vulkan allows 2.5 ULP division) a vertex may land one sub-pixel step
 /// apart, and such differences must instead be explained.
 fn exact_device() -> bool {
@@ -352,7 +398,7 @@ fn exact_device() -> bool {
 fn compute_and_pipeline_agree_on_real_looking_scenes() {
     let dir = tempfile::tempdir().unwrap();
     for (name, scene) in [
-        ("lecture", example("lecture.toml", 400, 300)),
+        ("lecture, shadows off", example_without_shadows("lecture.toml", 400, 300)),
         ("cornell box", example("cornell-box.toml", 256, 256)),
         ("scanned bunny", example("bunny.toml", 320, 240)),
         ("bumpy OBJ", bumpy_scene(dir.path(), 200, 150)),
@@ -476,6 +522,7 @@ fn lit_scene(width: u32, height: u32) -> Scene {
         diffuse: Vec3::splat(level),
         specular: Vec3::splat(level),
         range: None,
+        shadows: None,
     };
     scene.lights = vec![
         light(LightKind::Directional { direction: Vec3::new(-0.3, -0.4, -1.0).normalize() }, 0.6),

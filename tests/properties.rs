@@ -98,14 +98,31 @@ fn scene() -> impl Strategy<Value = Scene> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 40, failure_persistence: None, ..ProptestConfig::default() })]
 
-    /// Random scenes: the same visible triangle at every pixel, colors within 1/255.
+    /// Random scenes: the same visible triangle at every pixel, colors within 1/255, except
+    /// where the model itself steps: Phong's specular term is gated by i · n > 0, so at a
+    /// terminator where r · v > 0 it jumps (small shininess makes it a step too), and f32
+    /// and f64 may put a pixel on either side. Such a pixel must show what the cpu backend
+    /// shows right beside it (in its 3 × 3 neighbourhood), and be one of few.
     #[test]
     fn compute_draws_what_the_cpu_draws(scene in scene()) {
         let cpu = render_with(Backend::Cpu, &scene);
         let compute = render_with(Backend::Compute, &scene);
         prop_assert_eq!(&compute.triangle, &cpu.triangle);
-        let worst = (0..cpu.rgb.len()).map(|i| cpu.rgb[i].abs_diff(compute.rgb[i])).max().unwrap();
-        prop_assert!(worst <= 1, "colors differ by {}/255", worst);
+        let mut stepped = 0;
+        for y in 0..cpu.height {
+            for x in 0..cpu.width {
+                let (g, c) = (compute.pixel(x, y), cpu.pixel(x, y));
+                if g.iter().zip(c).all(|(&a, b)| a.abs_diff(b) <= 1) {
+                    continue;
+                }
+                stepped += 1;
+                let beside = (y.saturating_sub(1)..=(y + 1).min(cpu.height - 1))
+                    .flat_map(|yy| (x.saturating_sub(1)..=(x + 1).min(cpu.width - 1)).map(move |xx| (xx, yy)))
+                    .any(|(xx, yy)| g.iter().zip(cpu.pixel(xx, yy)).all(|(&a, b)| a.abs_diff(b) <= 1));
+                prop_assert!(beside, "pixel ({}, {}): compute {:?}, cpu {:?}, and no cpu pixel beside it shows that", x, y, g, c);
+            }
+        }
+        prop_assert!(stepped * 100 <= cpu.rgb.len() / 3, "{} pixels differ by more than 1/255", stepped);
     }
 
     /// Scene text, valid or not: parsing ends in a scene or an error, never a panic.

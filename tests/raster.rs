@@ -197,6 +197,9 @@ fn same_png_bytes_on_every_run(backend: Backend) {
         tilelight::scene::parse(&text, concat!(env!("CARGO_MANIFEST_DIR"), "/examples/lecture.toml").as_ref()).unwrap();
     scene.width = 160;
     scene.height = 120;
+    if backend == Backend::Pipeline {
+        scene.remove_shadows(); // it draws none; the other two draw the example as it is
+    }
     let a = render_with(backend, &scene);
     let b = render_with(backend, &scene);
     let png = |o| tilelight::output::encode_png(o, "x.png".as_ref()).unwrap();

@@ -295,6 +295,7 @@ fn culled_ranged_lights_match_the_cpu_backend() {
             diffuse: intensity,
             specular: intensity,
             range: Some(0.3 + 1.2 * rand()),
+            shadows: None,
         });
     }
     // Lights without a range among them, and of the kinds culling never lists, out of

@@ -95,6 +95,9 @@ fn ssaa_on_compute_matches_the_cpu_backend() {
         let mut s =
             parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/lecture.toml")).unwrap());
         (s.width, s.height) = (120, 90);
+        // Shadows off: with them the two differ along every outline (the compute backend's
+        // filtered map against the cpu's rays; tests/shadows.rs), which is not what this checks.
+        s.remove_shadows();
         s
     };
     let outputs = FrameOutputs { hdr: true, ..FrameOutputs::default() };

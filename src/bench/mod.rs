@@ -101,6 +101,7 @@ struct Run {
     over_budget: bool,
     done: bool,
     error: Option<String>,
+    upload_ms: f64,
 }
 
 impl Run {
@@ -122,6 +123,7 @@ impl Run {
             rendered: 0,
             over_budget: false,
             error,
+            upload_ms: 0.0,
         }
     }
 
@@ -217,11 +219,14 @@ fn measure_scene(
         .iter_mut()
         .map(|r| {
             // SSAA first: a backend without it (the pipeline) reports that, not an upload.
+            let start = std::time::Instant::now();
             let uploaded = r
                 .set_ssaa(entry.ssaa)
                 .map_err(|e| e.to_string())
                 .and_then(|()| r.upload(&entry.scene).map_err(|e| format!("upload: {e}")));
-            Run::new(r.backend(), uploaded)
+            let mut run = Run::new(r.backend(), uploaded);
+            run.upload_ms = start.elapsed().as_secs_f64() * 1e3;
+            run
         })
         .collect();
     let n = runs.len();
@@ -285,6 +290,7 @@ fn summarize(entry: &BenchScene, view: &View, mut run: Run) -> BenchResult {
         triangles: entry.scene.triangle_count() as u64,
         lights: entry.scene.lights.len() as u32,
         over_budget: run.over_budget,
+        upload_ms: run.upload_ms,
         ..BenchResult::default()
     };
     if run.times_ms.is_empty() {
@@ -308,7 +314,25 @@ fn summarize(entry: &BenchScene, view: &View, mut run: Run) -> BenchResult {
 
 /// The scenes of `--suite standard`, built lazily.
 pub fn standard_suite() -> impl ExactSizeIterator<Item = Result<BenchScene>> {
-    suite::standard().into_iter().map(|entry| {
+    suite_scenes(suite::standard())
+}
+
+/// The standard suite's entries named in `names` (all of them when it is empty), in the
+/// suite's order; a name the suite lacks is an error that lists them.
+pub fn standard_suite_only(names: &[String]) -> Result<impl ExactSizeIterator<Item = Result<BenchScene>>> {
+    let entries = suite::standard();
+    if let Some(unknown) = names.iter().find(|n| !entries.iter().any(|e| &e.name == *n)) {
+        let all: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+        return Err(Error::InvalidOption(format!(
+            "--only {unknown}: the standard suite has no such scene; it has {}",
+            all.join(", ")
+        )));
+    }
+    Ok(suite_scenes(entries.into_iter().filter(|e| names.is_empty() || names.contains(&e.name)).collect()))
+}
+
+fn suite_scenes(entries: Vec<suite::SuiteEntry>) -> impl ExactSizeIterator<Item = Result<BenchScene>> {
+    entries.into_iter().map(|entry| {
         Ok(BenchScene {
             scene: entry.build()?,
             name: entry.name.clone(),
@@ -357,6 +381,7 @@ pub fn write_csv(path: &Path, results: &[BenchResult]) -> Result<()> {
             "median_ms",
             "min_ms",
             "max_ms",
+            "upload_ms",
             "triangles_per_s",
             "pixels_per_s",
             "ratio_to_compute",
@@ -380,6 +405,7 @@ pub fn write_csv(path: &Path, results: &[BenchResult]) -> Result<()> {
                 format!("{:.3}", r.median_ms),
                 format!("{:.3}", r.min_ms),
                 format!("{:.3}", r.max_ms),
+                format!("{:.3}", r.upload_ms),
                 format!("{:.0}", r.triangles_per_s),
                 format!("{:.0}", r.pixels_per_s),
                 r.ratio_to_compute.map(|x| format!("{x:.3}")).unwrap_or_default(),
@@ -399,8 +425,8 @@ pub fn write_table(out: &mut dyn Write, report: &BenchReport) -> std::io::Result
     writeln!(out, "device: {} ({})", report.device, report.driver)?;
     writeln!(
         out,
-        "{:<22} {:<9} {:>11} {:>9} {:>10} {:>10} {:>10} {:>8}  passes (median ms)",
-        "scene", "backend", "size", "tris", "median ms", "min ms", "max ms", "÷compute"
+        "{:<22} {:<9} {:>11} {:>9} {:>10} {:>10} {:>10} {:>8} {:>10}  passes (median ms)",
+        "scene", "backend", "size", "tris", "median ms", "min ms", "max ms", "÷compute", "upload ms"
     )?;
     for r in &report.results {
         let size = format!("{}x{}", r.width, r.height);
@@ -417,7 +443,7 @@ pub fn write_table(out: &mut dyn Write, report: &BenchReport) -> std::io::Result
         }
         writeln!(
             out,
-            "{:<22} {:<9} {:>11} {:>9} {:>10.2} {:>10.2} {:>10.2} {:>8}  {}{mark}",
+            "{:<22} {:<9} {:>11} {:>9} {:>10.2} {:>10.2} {:>10.2} {:>8} {:>10.1}  {}{mark}",
             r.scene,
             r.backend,
             size,
@@ -426,6 +452,7 @@ pub fn write_table(out: &mut dyn Write, report: &BenchReport) -> std::io::Result
             r.min_ms,
             r.max_ms,
             ratio,
+            r.upload_ms,
             passes.join(", ")
         )?;
     }

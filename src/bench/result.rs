@@ -25,6 +25,10 @@ pub struct BenchResult {
     pub median_ms: f64,
     pub min_ms: f64,
     pub max_ms: f64,
+    /// Wall-clock time of the scene's upload, once: its arrays to the device and, for a
+    /// scene with shadows, its shadow maps (compute) or its ray-casting hierarchy (cpu).
+    #[serde(default)]
+    pub upload_ms: f64,
     /// Median GPU time per pass, from timestamps (wall-clock per stage for `cpu`).
     pub passes_ms: BTreeMap<String, f64>,
     /// Triangles of the scene divided by the median frame time.

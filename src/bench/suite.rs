@@ -4,8 +4,8 @@
 //!
 //! | group | what it stresses |
 //! | --- | --- |
-//! | `lecture` | the example scene of `examples/lecture.toml`, 800×600 |
-//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; and `medium-ssaa-2`, the same with 2×2 samples a pixel (compute and cpu) |
+//! | `lecture` | the example scene of `examples/lecture.toml`, 800×600, its shadows off |
+//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, and `medium-shadows`, the same with shadows from every light (both compute and cpu) |
 //! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
 //! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
 //! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights |
@@ -97,6 +97,9 @@ pub fn standard() -> Vec<SuiteEntry> {
             Ok(medium(MEDIUM_LIGHTS))
         })
         .with_ssaa(2),
+        SuiteEntry::new("medium-shadows", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium_shadows())
+        }),
         SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
         SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
     ];
@@ -128,9 +131,13 @@ pub fn standard() -> Vec<SuiteEntry> {
 }
 
 /// `examples/lecture.toml`, embedded in the binary (it uses only built-in shapes), 800×600.
+/// Its lights' shadows are off, so that every backend draws the same image (the pipeline
+/// backend draws no shadows); `medium-shadows` measures what shadows cost.
 pub fn lecture() -> crate::Result<Scene> {
     note_generated();
-    Ok(crate::scene::parse(LECTURE_TOML, Path::new("examples/lecture.toml"))?)
+    let mut scene = crate::scene::parse(LECTURE_TOML, Path::new("examples/lecture.toml"))?;
+    scene.remove_shadows();
+    Ok(scene)
 }
 
 // ------------------------------------------------------------------ randomness ---
@@ -611,6 +618,14 @@ pub fn medium(lights: u32) -> Scene {
     field(&FieldParams::medium(lights))
 }
 
+/// The `medium` scene with shadows from every light (its point lights six maps each, its
+/// spots one or six by their cutoff), at the default map size and bias.
+pub fn medium_shadows() -> Scene {
+    let mut scene = medium(MEDIUM_LIGHTS);
+    scene.lights.iter_mut().for_each(|l| l.shadows = Some(crate::scene::Shadows::default()));
+    scene
+}
+
 /// A `scaling-pixels` scene: the medium layout at ~100 k triangles and 8 lights, at
 /// `width × height` (same camera; the aspect follows the size).
 pub fn scaling_pixels(width: u32, height: u32) -> Scene {
@@ -1048,6 +1063,7 @@ mod tests {
                 "lecture",
                 "medium",
                 "medium-ssaa-2",
+                "medium-shadows",
                 "micro",
                 "large",
                 "many-lights-1",
@@ -1072,7 +1088,7 @@ mod tests {
                 n if n.starts_with("many-lights-") => "many-lights",
                 n if n.starts_with("scaling-tris-") => "scaling-triangles",
                 n if n.starts_with("scaling-px-") => "scaling-pixels",
-                "medium-ssaa-2" => "medium",
+                "medium-ssaa-2" | "medium-shadows" => "medium",
                 n => n,
             };
             assert_eq!(e.group, expected, "{}", e.name);

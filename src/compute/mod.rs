@@ -128,6 +128,7 @@ impl ComputeRenderer {
         for (index, layer) in scene.shadow_layers.iter().enumerate() {
             let size = layer.map[0];
             let constants = ViewConstants::shadow_map(layer, index as u32);
+            self.ctx.check_extent(size, size)?;
             self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;
             self.view.write(&constants)?;
             self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;

@@ -642,6 +642,31 @@ mod tests {
     }
 
     #[test]
+    fn shadows_are_off_unless_asked_and_their_settings_are_checked() {
+        let at = Path::new("scene.toml");
+        let light = |extra: &str| format!("[[light]]\ntype = \"point\"\nposition = [0, 3, 0]\n{extra}");
+        assert_eq!(parse(&light(""), at).unwrap().lights[0].shadows, None);
+        assert_eq!(parse(&light("shadows = false\n"), at).unwrap().lights[0].shadows, None);
+        let on = parse(&light("shadows = true\n"), at).unwrap().lights[0].shadows;
+        assert_eq!(on, Some(Shadows { map_size: 1024, bias: 1.5 }));
+        let set = parse(&light("shadows = true\nshadow_map = 512\nshadow_bias = 3\n"), at).unwrap();
+        assert_eq!(set.lights[0].shadows, Some(Shadows { map_size: 512, bias: 3.0 }));
+        for (extra, expected) in [
+            ("shadows = true\nshadow_map = 8\n", "light[0].shadow_map: 8 is out of range; allowed: 16 to 4096"),
+            ("shadows = true\nshadow_map = 5000\n", "allowed: 16 to 4096 texels a side"),
+            ("shadows = true\nshadow_bias = -1\n", "light[0].shadow_bias: -1 is out of range; allowed: 0 to 64"),
+            ("shadows = true\nshadow_bias = nan\n", "shadow_bias: NaN is out of range"),
+            ("shadow_map = 512\n", "light[0].shadow_map: applies only to a light with `shadows = true`"),
+            ("shadows = false\nshadow_bias = 2\n", "shadow_bias: applies only to a light with `shadows = true`"),
+        ] {
+            let e = error_of(&light(extra));
+            assert!(e.starts_with("scene.toml:") && e.contains(expected), "{extra:?}: {e}");
+        }
+        let e = error_of("[[light]]\ntype = \"ambient\"\nshadows = true\n");
+        assert!(e.contains("an ambient light has no `shadows`") || e.contains("ambient light has no `shadows`"), "{e}");
+    }
+
+    #[test]
     fn fields_foreign_to_a_light_type_are_rejected() {
         let e = error_of("[[light]]\ntype = \"point\"\nposition = [0,0,0]\ndirection = [0,1,0]\n");
         assert!(e.contains("point light has no `direction`"), "{e}");

@@ -268,6 +268,11 @@ impl Scene {
         self.objects.iter().map(|o| o.mesh.positions.len()).sum()
     }
 
+    /// Turns every light's shadows off.
+    pub fn remove_shadows(&mut self) {
+        self.lights.iter_mut().for_each(|l| l.shadows = None);
+    }
+
     /// Whether any light casts shadows.
     pub fn has_shadows(&self) -> bool {
         self.lights.iter().any(|l| crate::shadow::layer_count(l) > 0)
