@@ -113,6 +113,8 @@ layout(set = SET_SCENE, binding = B_SHADOW_MAPS, std430) buffer ShadowMapBlock {
 #else
 layout(set = SET_SCENE, binding = B_SHADOW_MAPS, std430) readonly buffer ShadowMapBlock { float shadow_maps[]; };
 #endif
+// The same maps as texels, for the shading pass's lookups.
+layout(set = SET_SCENE, binding = B_SHADOW_TEXELS) uniform samplerBuffer shadow_texels;
 
 // The view set: camera and image size of the frame being rendered.
 layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };

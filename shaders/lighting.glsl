@@ -41,7 +41,7 @@ const float MAX_SHADOW_SLOPE = 16.0;
 // 1 where texel t of map s does not occlude a point at distance `reach` (already less the
 // bias), else 0.
 float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
-    return shadow_maps[s.map.y + uint(t.y) * s.map.x + uint(t.x)] >= reach ? 1.0 : 0.0;
+    return texelFetch(shadow_texels, int(s.map.y + uint(t.y) * s.map.x + uint(t.x))).x >= reach ? 1.0 : 0.0;
 }
 
 // The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a

@@ -35,6 +35,7 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_INDEX_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "indices as texels"),
         b(sc::B_SHADOW_LAYERS, Ty::STORAGE_BUFFER, "shadow map views"),
         b(sc::B_SHADOW_MAPS, Ty::STORAGE_BUFFER, "shadow maps"),
+        b(sc::B_SHADOW_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "shadow maps as texels"),
     ],
 };
 

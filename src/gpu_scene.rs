@@ -35,6 +35,8 @@ pub struct VulkanScene {
     /// The shadow maps' views (a placeholder without shadows), and the maps, which the
     /// compute renderer's shadow-store pass fills right after the upload.
     pub shadow_layers: Vec<crate::layout::ShadowLayer>,
+    // Before its buffer: a view must not outlive it.
+    shadow_texels: BufferView,
     shadow_layer_buffer: Buffer,
     shadow_maps: Buffer,
     _pool: DescriptorPool,
@@ -77,6 +79,15 @@ impl VulkanScene {
         let shadow_layers = crate::shadow::layers(scene);
         let atlas_bytes = crate::shadow::atlas_texels(&shadow_layers) * 4;
         let range = ctx.info().max_storage_buffer_range as u64;
+        let texel_limit = ctx.info().max_texel_buffer_elements as u64;
+        if atlas_bytes / 4 > texel_limit {
+            return Err(crate::error::Error::TooLarge(format!(
+                "the shadow maps have {} texels ({} maps), more than this device addresses through one texel \
+                 buffer ({texel_limit}); give the lights a smaller `shadow_map` or fewer lights `shadows = true`",
+                atlas_bytes / 4,
+                shadow_layers.len()
+            )));
+        }
         if atlas_bytes > range {
             return Err(crate::error::Error::TooLarge(format!(
                 "the shadow maps need {atlas_bytes} bytes ({} maps), more than this device binds as one storage \
@@ -107,6 +118,8 @@ impl VulkanScene {
         } else {
             indices.texel_view_prefix(vk::Format::R32_UINT, 4, "indices as texels")?
         };
+        let shadow_usage = storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+        let shadow_maps = Buffer::new(ctx, "shadow maps", atlas_bytes.max(4), shadow_usage, Memory::GpuOnly)?;
         let uploaded = VulkanScene {
             constants,
             scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,
@@ -123,7 +136,8 @@ impl VulkanScene {
                 true => Buffer::new(ctx, "shadow map views", 96, storage, Memory::GpuOnly)?,
                 false => upload(ctx, &rec, s, "shadow map views", &shadow_layers, storage)?,
             },
-            shadow_maps: Buffer::new(ctx, "shadow maps", atlas_bytes.max(4), storage, Memory::GpuOnly)?,
+            shadow_texels: shadow_maps.texel_view(vk::Format::R32_SFLOAT, 4, "shadow maps as texels")?,
+            shadow_maps,
             shadow_layers,
             _pool: pool,
             set,
@@ -157,6 +171,7 @@ impl VulkanScene {
                 (sc::B_INDEX_TEXELS, Resource::Texels(&self.index_texels)),
                 (sc::B_SHADOW_LAYERS, buffer(&self.shadow_layer_buffer)),
                 (sc::B_SHADOW_MAPS, buffer(&self.shadow_maps)),
+                (sc::B_SHADOW_TEXELS, Resource::Texels(&self.shadow_texels)),
             ],
         )
     }

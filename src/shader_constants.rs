@@ -129,6 +129,10 @@ pub const B_NORMALS: u32 = 9;
 /// map after the other. Written at upload by the shadow-store pass; one word without shadows.
 pub const B_SHADOW_LAYERS: u32 = 10;
 pub const B_SHADOW_MAPS: u32 = 11;
+/// The shadow maps again, as an `r32f` texel buffer: how the shading pass reads them (a
+/// texel fetch is a gather on llvmpipe, a storage read at a per-pixel address a masked
+/// load per lane).
+pub const B_SHADOW_TEXELS: u32 = 12;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
@@ -238,6 +242,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_INDEX_TEXELS", B_INDEX_TEXELS),
     ("B_SHADOW_LAYERS", B_SHADOW_LAYERS),
     ("B_SHADOW_MAPS", B_SHADOW_MAPS),
+    ("B_SHADOW_TEXELS", B_SHADOW_TEXELS),
     ("B_WORLD", B_WORLD),
     ("B_NORMAL", B_NORMAL),
     ("B_WORLD_TEXELS", B_WORLD_TEXELS),

@@ -369,7 +369,7 @@ fn compute_and_cpu_agree_on_the_lecture_with_shadows_but_at_outlines() {
                 continue;
             }
             outline += 1;
-            for k in 0..3 {
+            for (k, &value) in g.iter().enumerate() {
                 let around = (-4..=4).flat_map(|dy| (-4..=4).map(move |dx| (x + dx, y + dy)));
                 let near: Vec<u8> = around
                     .filter(|&(xx, yy)| (0..w).contains(&xx) && (0..h).contains(&yy))
@@ -377,9 +377,8 @@ fn compute_and_cpu_agree_on_the_lecture_with_shadows_but_at_outlines() {
                     .collect();
                 let (lo, hi) = (*near.iter().min().unwrap(), *near.iter().max().unwrap());
                 assert!(
-                    g[k] + 1 >= lo && g[k] <= hi.saturating_add(1),
-                    "pixel ({x}, {y}) channel {k}: compute {}, cpu between {lo} and {hi} around it",
-                    g[k]
+                    value.saturating_add(1) >= lo && value <= hi.saturating_add(1),
+                    "pixel ({x}, {y}) channel {k}: compute {value}, cpu between {lo} and {hi} around it"
                 );
             }
         }

@@ -249,3 +249,33 @@ fn a_value_missing_at_the_end_of_the_file_says_so() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("cut.toml:2:") && stderr.contains("a value is expected"), "{stderr}");
 }
+
+/// The lecture scene casts shadows: the pipeline backend refuses it with the reason and
+/// writes nothing; `--no-shadows` renders it there, and with the shadows on the compute
+/// backend draws a darker floor under the ball than without.
+#[test]
+fn no_shadows_turns_every_light_s_shadows_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let result = tilelight()
+            .args(["render", &format!("{EXAMPLES}/lecture.toml"), "--width", "80", "--height", "60", "-o"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        (result, out)
+    };
+    let (refused, out) = render("pipeline.png", &["--backend", "pipeline"]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("casts shadows") && stderr.contains("--no-shadows"), "{stderr}");
+    assert!(!out.exists());
+    let (ok, _) = render("pipeline.png", &["--backend", "pipeline", "--no-shadows"]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let (with, with_png) = render("with.png", &[]);
+    let (without, without_png) = render("without.png", &["--no-shadows"]);
+    assert!(with.status.success() && without.status.success());
+    let sum = |p: &std::path::Path| image::open(p).unwrap().to_rgb8().pixels().map(|p| p.0[0] as u64).sum::<u64>();
+    assert!(sum(&with_png) < sum(&without_png), "shadows take light away");
+}

@@ -242,3 +242,29 @@ fn shadow_maps_are_made_once_per_upload() {
     assert_eq!(counts(&renderer), after_first, "a frame created objects or memory");
     assert!(renderer.take_messages().is_empty());
 }
+
+/// Every map of a scene lives in one buffer: more than the device binds is refused at
+/// upload, with the bytes and what to change, before anything is rendered.
+#[test]
+fn shadow_maps_beyond_one_binding_are_refused_clearly() {
+    let lights: String = (0..6)
+        .map(|i| {
+            format!("[[light]]\ntype = \"point\"\nposition = [{i}.0, 4.0, 0.0]\nshadows = true\nshadow_map = 1024\n")
+        })
+        .collect();
+    let scene = parse(&format!("{lights}[[object]]\nshape = \"sphere\"\n"));
+    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
+        backend: Backend::Compute,
+        validation: true,
+        device: None,
+    })
+    .unwrap();
+    let range = renderer.context().unwrap().info().max_storage_buffer_range as u64;
+    let bytes = 6 * 6 * 1024 * 1024 * 4u64;
+    if bytes <= range {
+        return; // a device that binds them all: nothing to refuse
+    }
+    let e = renderer.upload(&scene).err().expect("refused").to_string();
+    assert!(e.contains(&format!("{bytes} bytes (36 maps)")) && e.contains("smaller `shadow_map`"), "{e}");
+    assert!(renderer.take_messages().is_empty());
+}

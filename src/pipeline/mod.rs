@@ -109,7 +109,7 @@ impl PipelineRenderer {
         if let Some(i) = scene.lights.iter().position(|l| l.shadows.is_some()) {
             return Err(Error::Unsupported(format!(
                 "light {} of the scene casts shadows (`shadows = true`), and the pipeline backend draws no shadows; \
-                 render with the compute or cpu backend, or set `shadows = false`",
+                 render with the compute or cpu backend, or turn them off (`--no-shadows`)",
                 i + 1
             )));
         }

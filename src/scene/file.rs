@@ -489,7 +489,7 @@ impl At<'_> {
             shadows.map_size = size;
         }
         if let Some(bias) = l.shadow_bias {
-            if !(bias >= 0.0 && bias <= MAX_SHADOW_BIAS) {
+            if !(0.0..=MAX_SHADOW_BIAS).contains(&bias) {
                 return Err(self.err(
                     "shadow_bias",
                     format!("{bias} is out of range; allowed: 0 to {MAX_SHADOW_BIAS} shadow-map texels"),
