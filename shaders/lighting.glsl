@@ -38,6 +38,18 @@ layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 // tolerance grows with.
 const float MAX_SHADOW_SLOPE = 16.0;
 
+// The map of a light whose maps begin at `first` that point x is looked up in: for a cube
+// (six maps), the face x's direction from the light falls on (its largest component; ties
+// go to x, then y), as src/shadow.rs chooses.
+uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
+    vec3 d = x - light;
+    vec3 a = abs(d);
+    uint face = a.x >= a.y && a.x >= a.z ? (d.x >= 0.0 ? 0u : 1u)
+              : a.y >= a.z               ? (d.y >= 0.0 ? 2u : 3u)
+                                         : (d.z >= 0.0 ? 4u : 5u);
+    return cube ? first + face : first;
+}
+
 // 1 where texel t of map s does not occlude a point at distance `reach` (already less the
 // bias), else 0.
 float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
@@ -52,14 +64,8 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     if (SHADE_SHADOWS == 0u || first == 0u) {
         return 1.0;
     }
-    uint layer = first - 1u;
-    if (floatBitsToUint(L.diffuse.w) == 6u) {    // a cube: the face p's direction falls on
-        vec3 d = p - L.position.xyz;
-        vec3 a = abs(d);
-        layer += a.x >= a.y && a.x >= a.z ? (d.x >= 0.0 ? 0u : 1u)
-               : a.y >= a.z               ? (d.y >= 0.0 ? 2u : 3u)
-                                          : (d.z >= 0.0 ? 4u : 5u);
-    }
+    bool cube = floatBitsToUint(L.diffuse.w) == 6u;
+    uint layer = shadow_layer_of(first - 1u, cube, L.position.xyz, p);
     ShadowLayer s = shadow_layers[layer];
     bool ortho = s.map.z != 0u;
     // The bias: depth_bias texels of the map at p, in world units.
@@ -70,6 +76,12 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     float c = dot(n, i);
     vec3 q = p + (c >= 0.0 ? n : -n) * bias;
     c = abs(c);
+    // Near a cube's seam q may fall on the next face: it is looked up where it lies.
+    uint q_layer = shadow_layer_of(first - 1u, cube, L.position.xyz, q);
+    if (q_layer != layer) {
+        s = shadow_layers[q_layer];
+        ortho = s.map.z != 0u;
+    }
     float slope = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), MAX_SHADOW_SLOPE);
     vec4 clip = s.view_proj * vec4(q, 1.0);
     float distance = ortho ? s.depth.x + clip.z * (s.depth.y - s.depth.x) : clip.w;

@@ -206,7 +206,8 @@ void main() {
     // Rows grow downward, so a polygon wound counter-clockwise on screen (a front face)
     // has a negative area here.
     uint object = vertices[indices[3u * t]].object;
-    if (area > 0 && (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u) {
+    bool culls = (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u && (view.flags & VIEW_SHADOW_MAP) == 0u;
+    if (area > 0 && culls) {
         write_culled(t);
         return;
     }

@@ -90,7 +90,11 @@ impl ViewConstants {
     pub fn shadow_map(layer: &ShadowLayer, index: u32) -> ViewConstants {
         let view_proj = glam::Mat4::from_cols_array_2d(&layer.view_proj);
         let size = layer.map[0];
-        ViewConstants { shadow_layer: index, ..ViewConstants::from_matrix(view_proj, glam::Vec3::ZERO, size, size) }
+        ViewConstants {
+            shadow_layer: index,
+            flags: sc::VIEW_SHADOW_MAP,
+            ..ViewConstants::from_matrix(view_proj, glam::Vec3::ZERO, size, size)
+        }
     }
 
     fn from_matrix(view_proj: glam::Mat4, eye: glam::Vec3, width: u32, height: u32) -> ViewConstants {

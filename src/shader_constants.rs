@@ -90,6 +90,9 @@ pub const VIEW_SRGB: u32 = 8;
 /// `ViewConstants::flags` bit: the SSAA resolve pass writes the filtered linear color
 /// (`B_RESOLVED_HDR`).
 pub const VIEW_RESOLVE_HDR: u32 = 16;
+/// View bit: the view is a shadow map's, the light's. Setup culls no back faces there: an
+/// occluder blocks light whichever way it faces (as the cpu backend's rays see it).
+pub const VIEW_SHADOW_MAP: u32 = 32;
 /// Most samples a pixel along each axis (`--ssaa`).
 pub const MAX_SSAA: u32 = 4;
 /// Workgroup size of the resolve pass.
@@ -207,6 +210,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("VIEW_HDR", VIEW_HDR),
     ("VIEW_SRGB", VIEW_SRGB),
     ("VIEW_RESOLVE_HDR", VIEW_RESOLVE_HDR),
+    ("VIEW_SHADOW_MAP", VIEW_SHADOW_MAP),
     ("RESOLVE_WG", RESOLVE_WG),
     ("LIGHT_AMBIENT", LIGHT_AMBIENT),
     ("LIGHT_POINT", LIGHT_POINT),

@@ -109,24 +109,30 @@ pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
         match light.kind {
             LightKind::Ambient => {}
             LightKind::Directional { direction } => {
-                let (view_proj, near, far, side) = orthographic_fit(direction, &corners);
+                let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &corners);
                 push(view_proj, near, far, side / size as f32, true);
             }
             LightKind::Spot { position, direction, cutoff_deg, .. } if layer_count(light) == 1 => {
                 let half = widened_half_angle(cutoff_deg.to_radians().tan(), size);
+                let direction = direction.normalize();
                 let up = if direction.y.abs() < 0.99 { Vec3::Y } else { Vec3::X };
-                let (near, far) = perspective_range(position, &corners, lo, hi);
-                let view_proj = Mat4::perspective_rh(2.0 * half, 1.0, near, far)
-                    * Mat4::look_at_rh(position, position + direction, up);
-                push(view_proj, near, far, 2.0 * half.tan() / size as f32, false);
+                let view = Mat4::look_at_rh(position, position + direction, up);
+                let (near, far) = perspective_range(&view, &corners);
+                push(
+                    Mat4::perspective_rh(2.0 * half, 1.0, near, far) * view,
+                    near,
+                    far,
+                    2.0 * half.tan() / size as f32,
+                    false,
+                );
             }
             LightKind::Spot { position, .. } | LightKind::Point { position } => {
                 let half = widened_half_angle(1.0, size);
-                let (near, far) = perspective_range(position, &corners, lo, hi);
                 for (forward, up) in CUBE_FACES {
-                    let view_proj = Mat4::perspective_rh(2.0 * half, 1.0, near, far)
-                        * Mat4::look_at_rh(position, position + forward, up);
-                    push(view_proj, near, far, 2.0 * half.tan() / size as f32, false);
+                    let view = Mat4::look_at_rh(position, position + forward, up);
+                    let (near, far) = perspective_range(&view, &corners);
+                    let proj = Mat4::perspective_rh(2.0 * half, 1.0, near, far);
+                    push(proj * view, near, far, 2.0 * half.tan() / size as f32, false);
                 }
             }
         }
@@ -154,14 +160,16 @@ fn widened_half_angle(tan_half: f32, size: u32) -> f32 {
     (tan_half * (1.0 + 4.0 / size as f32)).atan()
 }
 
-/// A perspective map's near and far planes: far just beyond the scene's farthest corner,
-/// near at the scene box's distance (at least [`MIN_NEAR_FRACTION`] of far). An occluder
-/// nearer the light than that is not in the map.
-fn perspective_range(light: Vec3, corners: &[Vec3], lo: Vec3, hi: Vec3) -> (f32, f32) {
-    let farthest = corners.iter().map(|c| c.distance(light)).fold(0.0f32, f32::max);
-    let far = farthest * 1.01 + 1e-3;
-    let nearest = light.clamp(lo, hi).distance(light);
-    (nearest.max(far * MIN_NEAR_FRACTION), far)
+/// A perspective map's near and far planes for the view `view` (world to view space): the
+/// nearest and farthest distance along its axis of a corner of the scene's box (distance
+/// along the axis is linear, so no point of the box is nearer or farther than a corner),
+/// with a margin; near at least [`MIN_NEAR_FRACTION`] of far. Only an occluder nearer the
+/// light than that floor, for a light in or beside the box, is left out of the map.
+fn perspective_range(view: &Mat4, corners: &[Vec3]) -> (f32, f32) {
+    let depths = corners.iter().map(|&c| -view.transform_point3(c).z);
+    let (nearest, farthest) = depths.fold((f32::MAX, f32::MIN), |(lo, hi), d| (lo.min(d), hi.max(d)));
+    let far = farthest.max(0.0) * 1.01 + 1e-3;
+    ((nearest * 0.99).max(far * MIN_NEAR_FRACTION), far)
 }
 
 /// An orthographic view along `direction` that holds every corner: the view-projection,
@@ -290,6 +298,45 @@ mod tests {
         // The sphere (radius 1 at distance 3, so within 19.5° of the axis) is inside the 30° map.
         let scene = scene_with(spot(30.0));
         assert_inside(&scene, &layers(&scene)[0]);
+    }
+
+    /// A light beside the scene's box, off a corner: every vertex lies within the near and
+    /// far planes of the face it falls on (the near plane is the box's nearest distance
+    /// along that face's axis, not the light's distance to the box).
+    #[test]
+    fn a_light_off_a_corner_of_the_box_keeps_the_whole_box_in_its_maps() {
+        let mut scene = scene_with(LightKind::Point { position: Vec3::new(-2.0, 12.0, -2.0) });
+        scene.objects[0] = Object {
+            mesh: Mesh::cube(0),
+            model: Mat4::from_scale_rotation_translation(Vec3::splat(5.0), glam::Quat::IDENTITY, Vec3::splat(5.0)),
+            cull_back_faces: false,
+        };
+        let layers = layers(&scene);
+        let position = Vec3::new(-2.0, 12.0, -2.0);
+        let mut checked = 0;
+        for p in &scene.objects[0].mesh.positions {
+            let w = scene.objects[0].model.transform_point3(*p);
+            let layer = &layers[layer_of(0, 6, position, w)];
+            let c = Mat4::from_cols_array_2d(&layer.view_proj) * w.extend(1.0);
+            let z = c.z / c.w;
+            assert!((0.0..=1.0).contains(&z), "{w}: depth {z} on its face");
+            checked += 1;
+        }
+        assert_eq!(checked, 24);
+        // And a spot tilted off the vertical keeps the top of the box (its nearest side).
+        let tilted = LightKind::Spot {
+            position: Vec3::new(5.0, 14.0, 5.0),
+            direction: Vec3::new(0.35, -1.0, 0.0),
+            cutoff_deg: 40.0,
+            exponent: 0.0,
+        };
+        scene.lights[0].kind = tilted;
+        let layer = &super::layers(&scene)[0];
+        for p in &scene.objects[0].mesh.positions {
+            let w = scene.objects[0].model.transform_point3(*p);
+            let c = Mat4::from_cols_array_2d(&layer.view_proj) * w.extend(1.0);
+            assert!(c.w > 0.0 && (0.0..=1.0).contains(&(c.z / c.w)), "{w}: depth {} in the spot's map", c.z / c.w);
+        }
     }
 
     #[test]

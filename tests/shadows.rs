@@ -18,6 +18,12 @@ const LIGHT_HEIGHT: f64 = 4.0;
 /// A sphere of radius 0.5 at height 1.5 over a 12×12 plane at y = 0, lit by an ambient
 /// light and by `light` (a `[[light]]` body, with `shadows = true`).
 fn sphere_over_plane(light: &str) -> String {
+    let sphere = format!("shape = \"sphere\"\nsegments = 48\ntranslate = [0.0, {SPHERE_Y}, 0.0]\nscale = {RADIUS}");
+    over_plane(light, &sphere)
+}
+
+/// [`sphere_over_plane`] with another occluder (an `[[object]]` body) in the sphere's place.
+fn over_plane(light: &str, occluder: &str) -> String {
     format!(
         r#"
         [output]
@@ -38,10 +44,7 @@ fn sphere_over_plane(light: &str) -> String {
         ambient = [0.05, 0.05, 0.05]
         shadows = true
         [[object]]
-        shape = "sphere"
-        segments = 48
-        translate = [0.0, {SPHERE_Y}, 0.0]
-        scale = {RADIUS}
+        {occluder}
         [object.material]
         ambient = [0.3, 0.3, 0.3]
         diffuse = [0.6, 0.6, 0.6]
@@ -147,7 +150,22 @@ fn spot_shadow_follows_the_tangent_cone(backend: Backend) {
     });
 }
 
+/// A one-sided occluder: a 1×1 square at height 1.5 facing away from the light, with
+/// `cull_back_faces`. The camera would cull it, the light's map must not: it blocks light
+/// whichever way it faces. Its shadow is the square; the disk inside it (radius 0.48) is
+/// checked as shadowed, and beyond its corners (0.72) lit.
+fn a_one_sided_occluder_casts_its_shadow(backend: Backend) {
+    let square = "shape = \"plane\"\nscale = 0.5\nrotate = [180.0, 0.0, 0.0]\ntranslate = [0.0, 1.5, 0.0]\ncull_back_faces = true";
+    let scene =
+        parse(&over_plane("type = \"directional\"\ndirection = [0.0, -1.0, 0.0]\ndiffuse = [0.8, 0.8, 0.8]", square));
+    check_shadow(backend, &scene, 0.6, f64::INFINITY, |reaches| {
+        let (ia, id, is) = reaching(0.8, reaches);
+        TestLight::Directional { dir: DVec3::NEG_Y, ia, id, is }
+    });
+}
+
 on_backends!(compute: Compute, cpu: Cpu; [
+    a_one_sided_occluder_casts_its_shadow,
     directional_shadow_is_a_disk_under_the_sphere,
     point_shadow_follows_the_tangent_cone,
     spot_shadow_follows_the_tangent_cone,
@@ -214,7 +232,7 @@ fn the_pipeline_backend_refuses_shadows_clearly() {
     })
     .unwrap();
     let e = renderer.upload(&scene).err().expect("refused").to_string();
-    assert!(e.contains("light 2") && e.contains("shadows") && e.contains("compute or cpu"), "{e}");
+    assert!(e.contains("light[1] ") && e.contains("shadows") && e.contains("compute or cpu"), "{e}");
     assert!(renderer.take_messages().is_empty());
 }
 

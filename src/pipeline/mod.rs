@@ -102,15 +102,13 @@ impl PipelineRenderer {
         })
     }
 
-    /// Uploads a scene for this renderer.
     /// Uploads a scene; one whose lights cast shadows is refused: this backend has no
     /// shadow maps (the compute backend draws them, the cpu backend casts rays).
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
-        if let Some(i) = scene.lights.iter().position(|l| l.shadows.is_some()) {
+        if let Some(i) = scene.lights.iter().position(|l| crate::shadow::layer_count(l) > 0) {
             return Err(Error::Unsupported(format!(
-                "light {} of the scene casts shadows (`shadows = true`), and the pipeline backend draws no shadows; \
-                 render with the compute or cpu backend, or turn them off (`--no-shadows`)",
-                i + 1
+                "light[{i}] of the scene casts shadows (`shadows = true`), and the pipeline backend draws no \
+                 shadows; render with the compute or cpu backend, or turn them off (`--no-shadows`)"
             )));
         }
         VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, false)
