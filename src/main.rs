@@ -336,6 +336,10 @@ enum Command {
         /// prints them), in the suite's order.
         #[arg(long, value_delimiter = ',', requires = "suite")]
         only: Vec<String>,
+        /// Turn every light's shadows off in the scenes measured (the pipeline backend
+        /// draws none, and reports a scene with shadows as an error).
+        #[arg(long)]
+        no_shadows: bool,
         /// Comma-separated backends, all on the same device.
         #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
         backends: Vec<Backend>,
@@ -588,6 +592,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             scenes,
             suite,
             only,
+            no_shadows,
             backends,
             frames,
             warmup,
@@ -614,11 +619,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let options = tilelight::bench::BenchOptions { frames, warmup, max_seconds };
             let mut renderers = Renderer::for_backends(&backends, &ContextDesc { validation, device })?;
             renderers.iter().for_each(|r| r.set_frame_timeout(std::time::Duration::from_secs_f64(timeout)));
+            let shadows_off = |scene: tilelight::Result<tilelight::bench::BenchScene>| {
+                scene.map(|mut s| {
+                    if no_shadows {
+                        s.scene.remove_shadows();
+                    }
+                    s
+                })
+            };
             let report = match suite {
                 Some(Suite::Standard) => {
-                    bench(&mut renderers, tilelight::bench::standard_suite_only(&only)?, &options)?
+                    let scenes = tilelight::bench::standard_suite_only(&only)?.map(shadows_off);
+                    bench(&mut renderers, scenes, &options)?
                 }
-                None => bench(&mut renderers, tilelight::bench::scene_files(&scenes), &options)?,
+                None => bench(&mut renderers, tilelight::bench::scene_files(&scenes).map(shadows_off), &options)?,
             };
             // The report comes first: validation messages fail the run, but what was
             // measured is still shown.

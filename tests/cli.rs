@@ -279,3 +279,23 @@ fn no_shadows_turns_every_light_s_shadows_off() {
     let sum = |p: &std::path::Path| image::open(p).unwrap().to_rgb8().pixels().map(|p| p.0[0] as u64).sum::<u64>();
     assert!(sum(&with_png) < sum(&without_png), "shadows take light away");
 }
+
+/// `bench --no-shadows`: the pipeline backend measures the lecture scene, which it reports
+/// as an error with the scene's shadows on.
+#[test]
+fn bench_no_shadows_lets_the_pipeline_measure_the_lecture() {
+    let run = |extra: &[&str]| {
+        let out = tilelight()
+            .args(["bench", &format!("{EXAMPLES}/lecture.toml"), "--backends", "pipeline", "--frames", "1"])
+            .args(["--warmup", "0", "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        report["results"][0]["error"].as_str().map(String::from)
+    };
+    let refused = run(&[]).expect("an error with shadows on");
+    assert!(refused.contains("casts shadows"), "{refused}");
+    assert_eq!(run(&["--no-shadows"]), None);
+}
