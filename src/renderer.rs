@@ -221,7 +221,10 @@ impl Renderer {
     }
 
     /// Puts the scene's geometry, materials and lights on the device, once. Its camera and
-    /// output size are not part of it: they come with each [`View`].
+    /// output size are not part of it: they come with each [`View`]. For lights that cast
+    /// shadows the compute backend renders their shadow maps here (they depend on the
+    /// scene alone), the cpu backend builds its ray-casting hierarchy, and the pipeline
+    /// backend refuses the scene ([`crate::Error::Unsupported`]).
     pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene> {
         crate::scene::limits::check_scene(scene).map_err(crate::Error::TooLarge)?;
         let data = match &mut self.inner {
