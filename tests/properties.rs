@@ -180,6 +180,9 @@ fn scene_text() -> impl Strategy<Value = String> {
         "segments",
         "smooth",
         "cull_back_faces",
+        "shadows",
+        "shadow_map",
+        "shadow_bias",
     ]);
     let value = prop::sample::select(vec![
         "1",
@@ -190,6 +193,8 @@ fn scene_text() -> impl Strategy<Value = String> {
         "inf",
         "-0.0",
         "16385",
+        "true",
+        "4097",
         "\"sphere\"",
         "\"point\"",
         "\"spot\"",
