@@ -170,6 +170,7 @@ on_backends!(compute: Compute, cpu: Cpu; [
     point_shadow_follows_the_tangent_cone,
     spot_shadow_follows_the_tangent_cone,
     lit_convex_sphere_shows_no_acne,
+    shadows_over_an_empty_scene_show_the_background,
 ]);
 
 /// A lone sphere lit from `light`: with shadows on it must look as with them off wherever
@@ -285,4 +286,17 @@ fn shadow_maps_beyond_one_binding_are_refused_clearly() {
     let e = renderer.upload(&scene).err().expect("refused").to_string();
     assert!(e.contains(&format!("{bytes} bytes (36 maps)")) && e.contains("smaller `shadow_map`"), "{e}");
     assert!(renderer.take_messages().is_empty());
+}
+
+/// Lights that cast shadows over a scene with nothing in it: the maps are drawn empty
+/// (every texel +∞) and the frame is the background, on both backends.
+fn shadows_over_an_empty_scene_show_the_background(backend: Backend) {
+    let scene = parse(
+        "[output]\nwidth = 32\nheight = 24\nbackground = [0.2, 0.4, 0.6]\n\
+         [[light]]\ntype = \"point\"\nposition = [0, 3, 0]\nshadows = true\n\
+         [[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nshadows = true\n",
+    );
+    let out = render_with(backend, &scene);
+    assert!(out.triangle.iter().all(|&t| t == tilelight::shader_constants::NO_TRIANGLE));
+    assert!(out.rgb.chunks(3).all(|p| p == [51, 102, 153]), "{backend}: {:?}", &out.rgb[..3]);
 }
