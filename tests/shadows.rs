@@ -259,6 +259,13 @@ fn shadow_maps_are_made_once_per_upload() {
         assert_eq!(again.rgb, first.rgb);
     }
     assert_eq!(counts(&renderer), after_first, "a frame created objects or memory");
+    // Drawing another scene's maps leaves the frames' targets alone (the maps have targets
+    // of their own, freed with the upload): its first frame creates nothing either.
+    let again = renderer.upload(&scene).unwrap();
+    let after_upload = counts(&renderer);
+    let frame = renderer.render(&again, &view).unwrap();
+    assert_eq!(frame.rgb, first.rgb);
+    assert_eq!(counts(&renderer), after_upload, "the frame after an upload reallocated its targets");
     assert!(renderer.take_messages().is_empty());
 }
 

@@ -123,17 +123,31 @@ impl ComputeRenderer {
 
     /// Renders every shadow map of `scene` into its atlas, one submission a map: the raster
     /// passes from the map's view into the visibility buffer, then the shadow store. The
-    /// maps depend on the scene only, so they serve every frame of it.
+    /// maps depend on the scene only, so they serve every frame of it. They are rendered
+    /// with targets of their own, which live only through the upload (the visibility at the
+    /// map's size, placeholders for what frames alone read), so the frames' targets stay as
+    /// they are.
     fn render_shadow_maps(&mut self, scene: &VulkanScene) -> Result<()> {
-        for (index, layer) in scene.shadow_layers.iter().enumerate() {
-            let size = layer.map[0];
-            let constants = ViewConstants::shadow_map(layer, index as u32);
-            self.ctx.check_extent(size, size)?;
-            self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;
-            self.view.write(&constants)?;
-            self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;
+        if scene.shadow_layers.is_empty() {
+            return Ok(());
         }
-        Ok(())
+        let mut maps = Targets::for_shadow_maps(&self.ctx, INITIAL_PRIMS, INITIAL_JOBS)?;
+        std::mem::swap(&mut self.targets, &mut maps);
+        let rendered = (|| {
+            for (index, layer) in scene.shadow_layers.iter().enumerate() {
+                let size = layer.map[0];
+                let constants = ViewConstants::shadow_map(layer, index as u32);
+                self.ctx.check_extent(size, size)?;
+                self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;
+                self.view.write(&constants)?;
+                self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;
+            }
+            Ok(())
+        })();
+        std::mem::swap(&mut self.targets, &mut maps);
+        // The target set pointed at the maps' targets: the next frame writes it again.
+        self.targets.invalidate_set();
+        rendered
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.

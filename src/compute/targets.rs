@@ -85,6 +85,10 @@ pub struct QueueStatus {
 
 pub struct Targets {
     ctx: Arc<Context>,
+    /// Targets of shadow-map views: only the visibility (and the raster's own buffers) are
+    /// sized for the extent; the color image, readbacks, light lists and outputs are
+    /// placeholders, since nothing of them is read.
+    visibility_only: bool,
     extent: Option<ExtentTargets>,
     /// Transformed vertices, and how many they hold.
     xformed: Option<Transformed>,
@@ -103,6 +107,7 @@ impl Targets {
         let queue_usage = STORAGE | TRANSFER | vk::BufferUsageFlags::INDIRECT_BUFFER;
         Ok(Targets {
             ctx: ctx.clone(),
+            visibility_only: false,
             extent: None,
             xformed: None,
             prims: prim_buffer(ctx, prims)?,
@@ -119,6 +124,17 @@ impl Targets {
         })
     }
 
+    /// Targets for shadow-map views ([`Targets::new`], but see `visibility_only`).
+    pub fn for_shadow_maps(ctx: &Arc<Context>, prims: u64, jobs: u64) -> Result<Self> {
+        Ok(Targets { visibility_only: true, ..Targets::new(ctx, prims, jobs)? })
+    }
+
+    /// The target set must be written again before the next submission (another set of
+    /// targets was bound through it meanwhile).
+    pub fn invalidate_set(&mut self) {
+        self.set_current = false;
+    }
+
     /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
     /// only what does not.
     /// `extent` counts samples: the image's size times `ssaa`.
@@ -128,11 +144,19 @@ impl Targets {
             self.extent = None; // free the old ones first
             self.set_current = false;
             let pixels = extent[0] as u64 * extent[1] as u64;
-            let tiles = extent[0].div_ceil(sc::TILE_SIZE) as u64 * extent[1].div_ceil(sc::TILE_SIZE) as u64;
-            let vk_extent = vk::Extent2D { width: extent[0], height: extent[1] };
+            let slim = self.visibility_only;
+            let tiles = if slim {
+                1
+            } else {
+                extent[0].div_ceil(sc::TILE_SIZE) as u64 * extent[1].div_ceil(sc::TILE_SIZE) as u64
+            };
+            let vk_extent = match slim {
+                true => vk::Extent2D { width: 1, height: 1 },
+                false => vk::Extent2D { width: extent[0], height: extent[1] },
+            };
             let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
             let per_pixel = |asked: bool, bytes: u64| if asked { pixels * bytes } else { 4 };
-            let image = [extent[0] / ssaa, extent[1] / ssaa];
+            let image = if slim { [1, 1] } else { [extent[0] / ssaa, extent[1] / ssaa] };
             let image_pixels = image[0] as u64 * image[1] as u64;
             let resolved = |asked: bool, bytes: u64| if ssaa > 1 && asked { image_pixels * bytes } else { 8 };
             let buffer = |name: &str, size: u64| Buffer::new(ctx, name, size, STORAGE | TRANSFER, Memory::GpuOnly);
@@ -148,7 +172,13 @@ impl Targets {
                     hdr: buffer("resolved linear color", resolved(outputs.hdr, 12))?,
                 },
                 visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
-                coverage: Buffer::new(ctx, "coverage counts", pixels * 4, STORAGE | TRANSFER, Memory::GpuOnly)?,
+                coverage: Buffer::new(
+                    ctx,
+                    "coverage counts",
+                    if slim { 4 } else { pixels * 4 },
+                    STORAGE | TRANSFER,
+                    Memory::GpuOnly,
+                )?,
                 surface: Buffer::new(
                     ctx,
                     "eye depth and normals",
