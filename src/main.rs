@@ -629,7 +629,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             let report = match suite {
                 Some(Suite::Standard) => {
-                    let scenes = tilelight::bench::standard_suite_only(&only)?.map(shadows_off);
+                    let scenes = tilelight::bench::standard_suite(&only)?.map(shadows_off);
                     bench(&mut renderers, scenes, &options)?
                 }
                 None => bench(&mut renderers, tilelight::bench::scene_files(&scenes).map(shadows_off), &options)?,

@@ -90,6 +90,9 @@ pub fn world_bounds(scene: &Scene) -> Option<(Vec3, Vec3)> {
 
 /// Every shadow map's view, in the scene's light order (a light's maps are consecutive).
 pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
+    if !scene.has_shadows() {
+        return Vec::new(); // and no pass over the vertices for the bounds
+    }
     let (lo, hi) = world_bounds(scene).unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
     let corners: Vec<Vec3> =
         (0..8).map(|i| Vec3::new(pick(i & 1, lo.x, hi.x), pick(i & 2, lo.y, hi.y), pick(i & 4, lo.z, hi.z))).collect();

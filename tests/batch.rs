@@ -11,12 +11,8 @@ use common::*;
 use tilelight::backend::Backend;
 use tilelight::{Frame, FrameOutputs, Renderer, RendererOptions};
 
-/// The tests of this file run one at a time: one checks the process's resident memory,
-/// which any test running beside it would change.
-fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
-    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
+// The tests of this file run one at a time (`one_at_a_time`): one checks the process's
+// resident memory, which any test running beside it would change.
 
 fn tilelight() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tilelight"))
@@ -231,17 +227,13 @@ fn two_hundred_turntable_views_create_nothing_after_the_first() {
     let scene = parse(&scene_text("[camera]\neye = [0.0, 1.0, 4.0]\n"));
     let views = tilelight::batch::views(&scene, 200);
     assert_eq!(views.len(), 201);
-    let mut renderer = Renderer::new(&RendererOptions { backend: Backend::Compute, validation: true, device: None })
-        .expect("renderer");
+    let mut renderer = validated(Backend::Compute);
     renderer.set_outputs(FrameOutputs { surface: true, hdr: true, srgb: false }).unwrap();
     let gpu_scene = renderer.upload(&scene).unwrap();
     let (objects, materials) = (scene.triangle_objects(), scene.triangle_materials());
     let mut frame = Frame::default();
-    let counts = |r: &Renderer| r.context().map(|c| (c.objects_created(), c.memory_allocations())).unwrap();
-    let resident = || {
-        let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
-        statm.split_whitespace().nth(1).unwrap().parse::<u64>().unwrap() * 4096
-    };
+    let counts = |r: &Renderer| device_counts(r).expect("a GPU renderer");
+    let resident = resident_bytes;
     let (mut after_first, mut resident_early, mut bytes) = ((0, 0), 0, 0);
     for view in &views {
         renderer.render_into(&gpu_scene, &view.view, &mut frame).unwrap();

@@ -18,17 +18,8 @@ use tilelight::scene::{Mesh, Object, Scene, View};
 use tilelight::vulkan::ContextDesc;
 use tilelight::{Frame, Renderer, RendererOptions};
 
-/// Every test of this file runs one at a time: resident memory is the whole process's, and
-/// a test allocating beside `thousand_frames` would show as growth there.
-fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
-    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn validated(backend: Backend) -> Renderer {
-    let options = RendererOptions { backend, validation: true, device: None };
-    Renderer::new(&options).expect("renderer with validation")
-}
+// Every test of this file runs one at a time (`one_at_a_time`): resident memory is the
+// whole process's, and a test allocating beside `thousand_frames` would show as growth there.
 
 fn assert_no_messages(renderer: &Renderer) {
     let messages = renderer.take_messages();
@@ -77,13 +68,6 @@ fn orbit(scene: &Scene, degrees: f32) -> View {
     view
 }
 
-/// Resident memory of this process in bytes, from /proc (Linux).
-fn resident_bytes() -> u64 {
-    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
-    let pages: u64 = statm.split_whitespace().nth(1).and_then(|s| s.parse().ok()).expect("resident pages");
-    pages * 4096
-}
-
 fn thousand_frames(backend: Backend) {
     let _serial = one_at_a_time();
     let scene = small_scene();
@@ -91,8 +75,7 @@ fn thousand_frames(backend: Backend) {
     let gpu_scene = renderer.upload(&scene).unwrap();
     let mut frame = Frame::default();
     renderer.render_into(&gpu_scene, &orbit(&scene, 0.0), &mut frame).unwrap();
-    let counts = |r: &Renderer| r.context().map(|c| (c.objects_created(), c.memory_allocations()));
-    let after_first = counts(&renderer);
+    let after_first = device_counts(&renderer);
     if backend != Backend::Cpu {
         let (objects, allocations) = after_first.unwrap();
         assert!(objects > 0 && allocations > 0, "the counters count: {objects} objects, {allocations} allocations");
@@ -105,7 +88,7 @@ fn thousand_frames(backend: Backend) {
             resident_early = resident_bytes();
         }
     }
-    assert_eq!(counts(&renderer), after_first, "{backend}: objects or allocations were created after frame 1");
+    assert_eq!(device_counts(&renderer), after_first, "{backend}: objects or allocations were created after frame 1");
     let resident_late = resident_bytes();
     assert!(
         resident_late as f64 <= resident_early as f64 * 1.05,
@@ -477,7 +460,7 @@ fn a_lost_device_is_a_clear_error_for_every_later_frame() {
     let _serial = one_at_a_time();
     let scene = small_scene();
     for backend in [Backend::Compute, Backend::Pipeline] {
-        let mut renderer = Renderer::new(&RendererOptions { backend, validation: true, device: None }).unwrap();
+        let mut renderer = validated(backend);
         let gpu_scene = renderer.upload(&scene).unwrap();
         renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
         renderer.context().unwrap().inject_device_lost();
@@ -509,7 +492,7 @@ fn nothing_is_left_alive_at_exit() {
     let _serial = one_at_a_time();
     let scene = small_scene();
     for backend in [Backend::Compute, Backend::Pipeline] {
-        let mut renderer = Renderer::new(&RendererOptions { backend, validation: true, device: None }).unwrap();
+        let mut renderer = validated(backend);
         let log = renderer.context().unwrap().message_log();
         let gpu_scene = renderer.upload(&scene).unwrap();
         for _ in 0..3 {

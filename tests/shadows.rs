@@ -226,12 +226,7 @@ fn lit_convex_sphere_shows_no_acne(backend: Backend) {
 #[test]
 fn the_pipeline_backend_refuses_shadows_clearly() {
     let scene = parse(&sphere_over_plane("type = \"directional\"\ndirection = [0.0, -1.0, 0.0]"));
-    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
-        backend: Backend::Pipeline,
-        validation: true,
-        device: None,
-    })
-    .unwrap();
+    let mut renderer = validated(Backend::Pipeline);
     let e = renderer.upload(&scene).err().expect("refused").to_string();
     assert!(e.contains("light[1] ") && e.contains("shadows") && e.contains("compute or cpu"), "{e}");
     assert!(renderer.take_messages().is_empty());
@@ -243,29 +238,23 @@ fn the_pipeline_backend_refuses_shadows_clearly() {
 fn shadow_maps_are_made_once_per_upload() {
     let scene =
         parse(&sphere_over_plane("type = \"directional\"\ndirection = [0.0, -1.0, 0.0]\ndiffuse = [0.8, 0.8, 0.8]"));
-    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
-        backend: Backend::Compute,
-        validation: true,
-        device: None,
-    })
-    .unwrap();
+    let mut renderer = validated(Backend::Compute);
     let uploaded = renderer.upload(&scene).unwrap();
     let view = tilelight::scene::View::of(&scene);
     let first = renderer.render(&uploaded, &view).unwrap();
-    let counts = |r: &tilelight::Renderer| r.context().map(|c| (c.objects_created(), c.memory_allocations()));
-    let after_first = counts(&renderer);
+    let after_first = device_counts(&renderer);
     for _ in 0..3 {
         let again = renderer.render(&uploaded, &view).unwrap();
         assert_eq!(again.rgb, first.rgb);
     }
-    assert_eq!(counts(&renderer), after_first, "a frame created objects or memory");
+    assert_eq!(device_counts(&renderer), after_first, "a frame created objects or memory");
     // Drawing another scene's maps leaves the frames' targets alone (the maps have targets
     // of their own, freed with the upload): its first frame creates nothing either.
     let again = renderer.upload(&scene).unwrap();
-    let after_upload = counts(&renderer);
+    let after_upload = device_counts(&renderer);
     let frame = renderer.render(&again, &view).unwrap();
     assert_eq!(frame.rgb, first.rgb);
-    assert_eq!(counts(&renderer), after_upload, "the frame after an upload reallocated its targets");
+    assert_eq!(device_counts(&renderer), after_upload, "the frame after an upload reallocated its targets");
     assert!(renderer.take_messages().is_empty());
 }
 
@@ -279,12 +268,7 @@ fn shadow_maps_beyond_one_binding_are_refused_clearly() {
         })
         .collect();
     let scene = parse(&format!("{lights}[[object]]\nshape = \"sphere\"\n"));
-    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
-        backend: Backend::Compute,
-        validation: true,
-        device: None,
-    })
-    .unwrap();
+    let mut renderer = validated(Backend::Compute);
     let range = renderer.context().unwrap().info().max_storage_buffer_range as u64;
     let bytes = 6 * 6 * 1024 * 1024 * 4u64;
     if bytes <= range {

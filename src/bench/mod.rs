@@ -312,34 +312,28 @@ fn summarize(entry: &BenchScene, view: &View, mut run: Run) -> BenchResult {
     result
 }
 
-/// The scenes of `--suite standard`, built lazily.
-pub fn standard_suite() -> impl ExactSizeIterator<Item = Result<BenchScene>> {
-    suite_scenes(suite::standard())
-}
-
-/// The standard suite's entries named in `names` (all of them when it is empty), in the
-/// suite's order; a name the suite lacks is an error that lists them.
-pub fn standard_suite_only(names: &[String]) -> Result<impl ExactSizeIterator<Item = Result<BenchScene>>> {
+/// The standard suite's entries named in `only` (all of them when it is empty), in the
+/// suite's order, each built when the iterator reaches it; a name the suite lacks is an
+/// error that lists them.
+pub fn standard_suite(only: &[String]) -> Result<impl ExactSizeIterator<Item = Result<BenchScene>>> {
     let entries = suite::standard();
-    if let Some(unknown) = names.iter().find(|n| !entries.iter().any(|e| &e.name == *n)) {
+    if let Some(unknown) = only.iter().find(|n| !entries.iter().any(|e| &e.name == *n)) {
         let all: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
         return Err(Error::InvalidOption(format!(
             "--only {unknown}: the standard suite has no such scene; it has {}",
             all.join(", ")
         )));
     }
-    Ok(suite_scenes(entries.into_iter().filter(|e| names.is_empty() || names.contains(&e.name)).collect()))
-}
-
-fn suite_scenes(entries: Vec<suite::SuiteEntry>) -> impl ExactSizeIterator<Item = Result<BenchScene>> {
-    entries.into_iter().map(|entry| {
+    let chosen: Vec<suite::SuiteEntry> =
+        entries.into_iter().filter(|e| only.is_empty() || only.contains(&e.name)).collect();
+    Ok(chosen.into_iter().map(|entry| {
         Ok(BenchScene {
             scene: entry.build()?,
             name: entry.name.clone(),
             group: entry.group.to_string(),
             ssaa: entry.ssaa,
         })
-    })
+    }))
 }
 
 /// Scene files, each named by its file stem, in group `file`.

@@ -242,11 +242,18 @@ impl ComputeRenderer {
         ts.mark(&rec, "tiles");
         if let Work::ShadowMap { texels } = work {
             passes::shadow_store::record(&rec, &self.shadow_store, texels);
-            // The frames that follow read the map; the next submission clears the visibility.
-            let later = (vk::PipelineStageFlags::ALL_COMMANDS, vk::AccessFlags::SHADER_READ);
+            // The frames that follow read the map, the next submission clears the visibility,
+            // and the queue's counters are copied for the host.
+            let later = (
+                vk::PipelineStageFlags::ALL_COMMANDS,
+                vk::AccessFlags::from_raw(
+                    vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::TRANSFER_READ.as_raw(),
+                ),
+            );
             rec.barrier(commands::COMPUTE_WRITE, later);
             ts.mark(&rec, "shadow store");
-            self.targets.record_queue_readback(&rec);
+            self.targets.record_queue_copy(&rec);
+            rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
             self.commands.submit_and_wait()?;
             self.targets.submitted();
             return Ok(());

@@ -370,18 +370,17 @@ impl Targets {
         if let Some(hdr) = &e.readback.hdr {
             copy(if ssaa { &r.hdr } else { &e.hdr }, hdr);
         }
-        self.record_queue_readback(rec);
+        self.record_queue_copy(rec);
         // Back to GENERAL for the next frame's shading.
         rec.transition(&e.color, (transfer, general), commands::TRANSFER_READ, commands::COMPUTE_READ_WRITE);
         rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
         Ok(())
     }
 
-    /// Records the copy of the queue's counters into host memory (`status` reads them).
-    pub fn record_queue_readback(&self, rec: &Recorder) {
-        rec.barrier(commands::COMPUTE_WRITE, commands::TRANSFER_READ);
+    /// Records the copy of the queue's counters into host memory (`status` reads them),
+    /// between the caller's barriers: compute writes before it, the host read after.
+    pub fn record_queue_copy(&self, rec: &Recorder) {
         rec.copy_buffer(&self.queue, &self.queue_readback, 16);
-        rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
     }
 
     /// What the frame queued for the tile path, once it has completed.

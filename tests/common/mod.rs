@@ -32,6 +32,32 @@ fn take_messages(renderers: &[Renderer]) -> Vec<String> {
     renderers.iter().find(|r| r.context().is_some()).map(|r| r.take_messages()).unwrap_or_default()
 }
 
+/// A lock for the tests of one test file that must run one at a time (each test binary has
+/// its own): those that measure the process's resident memory, and every test beside them.
+pub fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Resident memory of this process in bytes, from /proc (Linux).
+pub fn resident_bytes() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
+    let pages: u64 = statm.split_whitespace().nth(1).and_then(|s| s.parse().ok()).expect("resident pages");
+    pages * 4096
+}
+
+/// The Vulkan objects and memory allocations a GPU renderer's context has made so far
+/// (`None` for the cpu backend).
+pub fn device_counts(renderer: &Renderer) -> Option<(u64, u64)> {
+    renderer.context().map(|c| (c.objects_created(), c.memory_allocations()))
+}
+
+/// A renderer of its own for `backend`, validation layers on.
+pub fn validated(backend: Backend) -> tilelight::Renderer {
+    let options = tilelight::RendererOptions { backend, validation: true, device: None };
+    tilelight::Renderer::new(&options).expect("renderer with validation")
+}
+
 /// Renders with `backend` through the library API (upload, then one frame from the
 /// scene's own view), validation layers on; any validation message fails the test.
 pub fn render_with(backend: Backend, scene: &Scene) -> Frame {
