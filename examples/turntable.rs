@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::Quat;
-use tilelight::backend::Backend;
+use tilelight::Backend;
 use tilelight::{Frame, Renderer, RendererOptions, View};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -11,29 +11,40 @@
 //! # Ok::<(), tilelight::Error>(())
 //! ```
 //!
-//! See [`renderer`] for what lives how long.
+//! The modules are layers, and each imports only from the layers below it
+//! (`scripts/check-layers` checks this; ARCHITECTURE.md draws it):
+//!
+//! | layer | modules | what |
+//! |---|---|---|
+//! | 0 | [`error`] | the one error type every layer returns |
+//! | 1 | [`scene`], [`vulkan`] | the scene model and its file formats; Vulkan with nothing of tilelight in it |
+//! | 2 | `gpu` | the contract with the shaders: constants, structs, bindings, packing, shadow plan, frame |
+//! | 3 | `backend` | compute, pipeline and cpu |
+//! | 4 | `api` | [`Renderer`] and the [`output`] encoders |
+//! | 5 | [`tools`] | batches, the benchmark, comparison, debug views |
+//!
+//! See [`Renderer`] for what lives how long.
 
-pub mod backend;
-pub mod batch;
-pub mod bench;
-pub mod bindings;
-pub mod compare;
-pub(crate) mod compute;
-pub mod cpu;
-pub mod debug_view;
 pub mod error;
-pub(crate) mod gpu_scene;
-pub mod layout;
-pub mod output;
-pub(crate) mod pipeline;
-pub mod render;
-pub mod renderer;
+
 pub mod scene;
-pub mod shader_constants;
-pub mod shadow;
 pub mod vulkan;
 
+pub(crate) mod gpu;
+
+pub(crate) mod backend;
+
+pub(crate) mod api;
+
+pub mod tools;
+
+pub use api::output;
+pub use api::renderer::{GpuScene, Renderer, RendererOptions};
+pub use backend::{cpu, Backend};
 pub use error::{Error, Result, SceneError};
-pub use render::{Frame, FrameOutputs, FrameStats};
-pub use renderer::{GpuScene, Renderer, RendererOptions};
+pub use gpu::constants;
+pub use gpu::frame::{Frame, FrameOutputs, FrameStats};
+/// The GLSL compiler that made the embedded SPIR-V, with its version (`build.rs`).
+pub use gpu::shaders::COMPILER as SHADER_COMPILER;
 pub use scene::View;
+pub use tools::{batch, bench, compare, debug_view};

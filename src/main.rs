@@ -6,12 +6,12 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context as _};
 use clap::{Parser, Subcommand};
-use tilelight::backend::Backend;
 use tilelight::batch::{BatchView, OutputPattern};
 use tilelight::compare::Tolerances;
 use tilelight::debug_view::DebugView;
 use tilelight::scene::{Scene, View};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
+use tilelight::Backend;
 use tilelight::{Frame, Renderer};
 
 #[derive(Parser)]
@@ -741,5 +741,6 @@ fn info(device: Option<DeviceSelector>) -> anyhow::Result<()> {
     }
     let picked = picked?;
     println!("picked: {}: {}", picked, devices[picked].name);
+    println!("shaders compiled by {}", tilelight::SHADER_COMPILER);
     Ok(())
 }

@@ -12,9 +12,9 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Mat4, Vec3};
-use tilelight::backend::Backend;
 use tilelight::compare::compare;
 use tilelight::scene::{LightKind, Mesh, Object, Scene};
+use tilelight::Backend;
 use tilelight::Frame;
 
 fn example(name: &str, width: u32, height: u32) -> Scene {
@@ -253,7 +253,7 @@ fn assert_compute_matches_cpu(name: &str, scene: &Scene) {
             }
         }
     }
-    assert!(gpu.triangle.iter().any(|&t| t != tilelight::shader_constants::NO_TRIANGLE), "{name}: nothing drawn");
+    assert!(gpu.triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE), "{name}: nothing drawn");
 }
 
 #[test]

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use common::*;
-use tilelight::backend::Backend;
+use tilelight::Backend;
 use tilelight::{Frame, FrameOutputs, Renderer, RendererOptions};
 
 // The tests of this file run one at a time (`one_at_a_time`): one checks the process's

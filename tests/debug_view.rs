@@ -10,9 +10,9 @@ use common::*;
 use glam::{Mat4, Vec3};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
-use tilelight::backend::Backend;
 use tilelight::debug_view::{self, LEGEND_HEIGHT};
 use tilelight::scene::{Object, Scene};
+use tilelight::Backend;
 
 const W: u32 = 64;
 const H: u32 = 48;
@@ -108,7 +108,7 @@ fn triangles_get_stable_distinct_colors() {
     let ids: std::collections::BTreeSet<u32> = cpu.triangle.iter().copied().collect();
     let colors: std::collections::BTreeSet<[u8; 3]> = ids.iter().map(|&t| debug_view::triangle_color(t)).collect();
     assert!(colors.len() * 100 >= ids.len() * 99, "{} colors for {} triangles", colors.len(), ids.len());
-    assert_eq!(debug_view::triangle_color(tilelight::shader_constants::NO_TRIANGLE), [0; 3]);
+    assert_eq!(debug_view::triangle_color(tilelight::constants::NO_TRIANGLE), [0; 3]);
 }
 
 /// Through the command line: every kind writes a PNG of the view's size (heat maps with

@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use tilelight::backend::Backend;
+use tilelight::Backend;
 use tilelight::Frame;
 
 const W: u32 = 64;

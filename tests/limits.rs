@@ -6,9 +6,9 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use tilelight::backend::Backend;
 use tilelight::scene::limits::{MAX_COORDINATE, MAX_DEPTH_RATIO};
 use tilelight::scene::{Scene, View};
+use tilelight::Backend;
 
 fn sphere_scene(camera: &str, object: &str) -> String {
     format!(

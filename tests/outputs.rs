@@ -9,7 +9,7 @@ use std::process::Command;
 
 use common::*;
 use glam::DVec3;
-use tilelight::backend::Backend;
+use tilelight::Backend;
 use tilelight::FrameOutputs;
 
 const W: u32 = 64;

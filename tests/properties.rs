@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use glam::{Mat4, Quat, Vec3};
 use proptest::prelude::*;
-use tilelight::backend::Backend;
 use tilelight::scene::{Light, LightKind, Material, Mesh, Object, Scene};
+use tilelight::Backend;
 
 fn vec3(range: f32) -> impl Strategy<Value = Vec3> {
     (-range..range, -range..range, -range..range).prop_map(|(x, y, z)| Vec3::new(x, y, z))

@@ -6,8 +6,8 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Mat4, Vec3};
-use tilelight::backend::Backend;
 use tilelight::scene::{Mesh, Object};
+use tilelight::Backend;
 
 fn shared_edges_cover_every_pixel_exactly_once(backend: Backend) {
     // A grid whose vertices sit on pixel centres and whose edges (diagonals included) run
@@ -205,7 +205,7 @@ fn same_png_bytes_on_every_run(backend: Backend) {
     let png = |o| tilelight::output::encode_png(o, "x.png".as_ref()).unwrap();
     assert_eq!(a.triangle, b.triangle);
     assert_eq!(png(&a), png(&b));
-    assert!(a.triangle.iter().any(|&t| t != tilelight::shader_constants::NO_TRIANGLE));
+    assert!(a.triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE));
 }
 
 fn many_triangles_in_one_tile(backend: Backend) {
@@ -325,7 +325,7 @@ fn back_faces_are_culled_only_when_asked(backend: Backend) {
     cube.objects[0].cull_back_faces = true;
     let culled = render_with(backend, &cube);
     assert_eq!(plain.triangle, culled.triangle);
-    assert!(plain.triangle.iter().any(|&t| t != tilelight::shader_constants::NO_TRIANGLE));
+    assert!(plain.triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE));
 }
 
 on_backends!(compute: Compute, cpu: Cpu; [

@@ -13,9 +13,9 @@ mod common;
 
 use common::*;
 use glam::{Mat4, Quat, Vec3};
-use tilelight::backend::Backend;
 use tilelight::scene::{Mesh, Object, Scene, View};
 use tilelight::vulkan::ContextDesc;
+use tilelight::Backend;
 use tilelight::{Frame, Renderer, RendererOptions};
 
 // Every test of this file runs one at a time (`one_at_a_time`): resident memory is the
@@ -246,7 +246,7 @@ fn an_empty_scene_renders_its_background() {
         let gpu_scene = renderer.upload(&scene).unwrap();
         let frame = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
         assert!(frame.rgb.chunks(3).all(|p| p == [51, 102, 153]), "{backend}");
-        assert!(frame.triangle.iter().all(|&t| t == tilelight::shader_constants::NO_TRIANGLE));
+        assert!(frame.triangle.iter().all(|&t| t == tilelight::constants::NO_TRIANGLE));
         assert_no_messages(&renderer);
     }
 }
@@ -285,7 +285,7 @@ fn culled_ranged_lights_match_the_cpu_backend() {
     // kind order: the shader reads them grouped by kind.
     scene.lights.insert(100, directional([0.3, -1.0, -0.2], 0.2));
     scene.lights.insert(200, tilelight::scene::Light { range: None, ..scene.lights[201] });
-    assert!(scene.lights.len() > tilelight::shader_constants::UBO_LIGHTS as usize);
+    assert!(scene.lights.len() > tilelight::constants::UBO_LIGHTS as usize);
     let mut renderer = validated(Backend::Compute);
     let gpu_scene = renderer.upload(&scene).unwrap();
     let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
@@ -402,7 +402,7 @@ fn lights_beyond_culling_sum_fully_and_beyond_the_loop_limit_are_refused() {
     let _serial = one_at_a_time();
     let path = std::path::Path::new("many.toml");
     let scene = tilelight::scene::parse(&many_lights_text(20_000), path).unwrap();
-    assert!(scene.lights.len() > tilelight::shader_constants::CULL_MAX_LIGHTS as usize);
+    assert!(scene.lights.len() > tilelight::constants::CULL_MAX_LIGHTS as usize);
     let want = tilelight::cpu::render(&scene);
     assert!(want.rgb.iter().any(|&c| c > 60), "the lights add up to something visible");
     for backend in [Backend::Compute, Backend::Pipeline] {
@@ -414,7 +414,7 @@ fn lights_beyond_culling_sum_fully_and_beyond_the_loop_limit_are_refused() {
         assert!(over * 1000 < got.rgb.len(), "{backend}: {over} channels differ by more than 1/255");
         assert_no_messages(&renderer);
     }
-    let limited = tilelight::shader_constants::LOOP_LIMITED_MAX_LIGHTS as usize;
+    let limited = tilelight::constants::LOOP_LIMITED_MAX_LIGHTS as usize;
     let too_many = tilelight::scene::parse(&many_lights_text(limited + 1), path).unwrap();
     for backend in [Backend::Compute, Backend::Pipeline] {
         let mut renderer = validated(backend);

@@ -8,8 +8,8 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use tilelight::backend::Backend;
 use tilelight::scene::Scene;
+use tilelight::Backend;
 
 const SPHERE_Y: f64 = 1.5;
 const RADIUS: f64 = 0.5;
@@ -288,6 +288,6 @@ fn shadows_over_an_empty_scene_show_the_background(backend: Backend) {
          [[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nshadows = true\n",
     );
     let out = render_with(backend, &scene);
-    assert!(out.triangle.iter().all(|&t| t == tilelight::shader_constants::NO_TRIANGLE));
+    assert!(out.triangle.iter().all(|&t| t == tilelight::constants::NO_TRIANGLE));
     assert!(out.rgb.chunks(3).all(|p| p == [51, 102, 153]), "{backend}: {:?}", &out.rgb[..3]);
 }

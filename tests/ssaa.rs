@@ -5,8 +5,8 @@ mod common;
 
 use common::*;
 use glam::{Mat4, Vec3};
-use tilelight::backend::Backend;
 use tilelight::scene::{Object, Scene};
+use tilelight::Backend;
 use tilelight::{Frame, FrameOutputs, Renderer, RendererOptions};
 
 const W: u32 = 32;

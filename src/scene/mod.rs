@@ -1,8 +1,8 @@
 //! The scene: camera, lights and triangle meshes with Phong materials, as every backend sees it.
 //!
 //! [`load`] reads a TOML scene file (see `file.rs` for the format and its checks), loads
-//! OBJ/MTL meshes (`obj.rs`) and built-in shapes (`mesh.rs`). [`Scene::flatten`] packs it
-//! into the flat arrays the GPU passes read (`layout.rs`).
+//! OBJ/MTL meshes (`obj.rs`) and built-in shapes (`mesh.rs`). It knows nothing of the GPU:
+//! `gpu/pack.rs` packs it into the arrays the passes read.
 
 mod file;
 pub mod input;
@@ -11,9 +11,6 @@ mod mesh;
 mod obj;
 
 use glam::{Mat3, Mat4, Vec3};
-
-use crate::layout;
-use crate::shader_constants as sc;
 
 pub use file::{load, parse};
 pub use mesh::Mesh;
@@ -239,26 +236,6 @@ impl Default for Scene {
     }
 }
 
-/// The scene packed into the arrays the GPU passes read.
-#[derive(Clone, Debug, Default)]
-pub struct FlatScene {
-    pub vertices: Vec<layout::Vertex>,
-    /// Three vertex indices per triangle.
-    pub indices: Vec<u32>,
-    /// A material index per triangle.
-    pub tri_material: Vec<u32>,
-    pub materials: Vec<layout::Material>,
-    pub objects: Vec<layout::Object>,
-    /// Grouped by kind: ambient, directional, point, then spot lights.
-    pub lights: Vec<layout::Light>,
-}
-
-impl FlatScene {
-    pub fn triangle_count(&self) -> usize {
-        self.tri_material.len()
-    }
-}
-
 impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.indices.len()).sum()
@@ -275,7 +252,7 @@ impl Scene {
 
     /// Whether any light casts shadows.
     pub fn has_shadows(&self) -> bool {
-        self.lights.iter().any(|l| crate::shadow::layer_count(l) > 0)
+        self.lights.iter().any(|l| l.shadows.is_some() && l.kind != LightKind::Ambient)
     }
 
     /// Adds a material and returns its index.
@@ -296,99 +273,9 @@ impl Scene {
     pub fn triangle_materials(&self) -> Vec<u32> {
         self.objects.iter().flat_map(|o| o.mesh.tri_material.iter().copied()).collect()
     }
-
-    pub fn flatten(&self) -> FlatScene {
-        let mut flat = FlatScene {
-            materials: self.materials.iter().map(material_to_gpu).collect(),
-            lights: Vec::with_capacity(self.lights.len()),
-            ..FlatScene::default()
-        };
-        // Each light that casts shadows knows its maps: they are numbered in scene order.
-        let mut layer = 0;
-        for light in &self.lights {
-            let mut gpu = light_to_gpu(light);
-            let count = crate::shadow::layer_count(light);
-            crate::shadow::mark_light(&mut gpu, layer, count);
-            layer += count;
-            flat.lights.push(gpu);
-        }
-        // Grouped by kind (see `light_order`), each group in scene order, so that shaders
-        // loop over one kind at a time.
-        flat.lights.sort_by_key(|l| light_order(l.kind));
-        for (object_index, object) in self.objects.iter().enumerate() {
-            let base = flat.vertices.len() as u32;
-            let mesh = &object.mesh;
-            flat.vertices.extend(mesh.positions.iter().zip(&mesh.normals).map(|(p, n)| layout::Vertex {
-                position: p.to_array(),
-                object: object_index as u32,
-                normal: n.to_array(),
-                pad: 0.0,
-            }));
-            flat.indices.extend(mesh.indices.iter().flat_map(|t| t.map(|i| base + i)));
-            flat.tri_material.extend_from_slice(&mesh.tri_material);
-            flat.objects.push(layout::Object {
-                model: object.model.to_cols_array_2d(),
-                normal_matrix: Mat4::from_mat3(normal_matrix(object.model)).to_cols_array_2d(),
-                flags: [if object.cull_back_faces { sc::OBJECT_CULL_BACK_FACES } else { 0 }, 0, 0, 0],
-            });
-        }
-        flat
-    }
 }
 
 /// The matrix that carries normals to world space: the inverse transpose of the upper 3×3.
 pub fn normal_matrix(model: Mat4) -> Mat3 {
     Mat3::from_mat4(model).inverse().transpose()
-}
-
-fn material_to_gpu(m: &Material) -> layout::Material {
-    layout::Material {
-        ambient: m.ambient.extend(0.0).to_array(),
-        diffuse: m.diffuse.extend(0.0).to_array(),
-        specular: m.specular.extend(m.shininess).to_array(),
-    }
-}
-
-/// Where lights of a kind come in a flattened scene: ambient, directional, point, spot.
-pub fn light_order(kind: u32) -> u32 {
-    match kind {
-        sc::LIGHT_AMBIENT => 0,
-        sc::LIGHT_DIRECTIONAL => 1,
-        sc::LIGHT_POINT => 2,
-        _ => 3,
-    }
-}
-
-fn light_to_gpu(l: &Light) -> layout::Light {
-    let mut gpu = layout::Light {
-        kind: sc::LIGHT_AMBIENT,
-        cos_cutoff: -1.0,
-        exponent: 0.0,
-        range: l.range.unwrap_or(0.0),
-        position: [0.0; 4],
-        direction: [0.0; 4],
-        ambient: l.ambient.extend(0.0).to_array(),
-        diffuse: l.diffuse.extend(0.0).to_array(),
-        specular: l.specular.extend(0.0).to_array(),
-    };
-    match l.kind {
-        LightKind::Ambient => {}
-        LightKind::Point { position } => {
-            gpu.kind = sc::LIGHT_POINT;
-            gpu.position = position.extend(1.0).to_array();
-        }
-        LightKind::Spot { position, direction, cutoff_deg, exponent } => {
-            gpu.kind = sc::LIGHT_SPOT;
-            gpu.position = position.extend(1.0).to_array();
-            gpu.direction = direction.extend(0.0).to_array();
-            // cutoff = 180° must admit every direction, even a dot product that rounds below -1.
-            gpu.cos_cutoff = if cutoff_deg >= 180.0 { -2.0 } else { cutoff_deg.to_radians().cos() };
-            gpu.exponent = exponent;
-        }
-        LightKind::Directional { direction } => {
-            gpu.kind = sc::LIGHT_DIRECTIONAL;
-            gpu.direction = direction.extend(0.0).to_array();
-        }
-    }
-    gpu
 }

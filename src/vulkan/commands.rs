@@ -235,12 +235,11 @@ impl Recorder<'_> {
         unsafe { self.ctx.device.cmd_bind_descriptor_sets(self.cmd, point, layout.raw, first, sets, &[]) };
     }
 
-    /// Binds `pipeline` and dispatches `count` invocations of a one-dimensional pass (its
-    /// shader indexes with `linear_index()` in `common.glsl`): rows of `DISPATCH_ROW`
-    /// workgroups (the smallest `maxComputeWorkGroupCount[0]` Vulkan allows), as many rows
-    /// as needed.
-    pub fn dispatch_linear(&self, pipeline: &ComputePipeline, count: u32) {
-        let row = crate::shader_constants::DISPATCH_ROW;
+    /// Binds `pipeline` and dispatches `count` invocations of a one-dimensional pass: rows
+    /// of `row` workgroups (at most 65535, the smallest `maxComputeWorkGroupCount[0]`
+    /// Vulkan allows), as many rows as needed. The shader rebuilds the index from the
+    /// same `row`.
+    pub fn dispatch_linear(&self, pipeline: &ComputePipeline, count: u32, row: u32) {
         let groups = count.div_ceil(pipeline.local_size[0]).max(1);
         let (x, y) = if groups <= row { (groups, 1) } else { (row, groups.div_ceil(row)) };
         self.dispatch_groups(pipeline, [x, y, 1]);

@@ -613,43 +613,6 @@ impl Context {
         Ok(())
     }
 
-    /// Shading runs one loop iteration per light it considers, and with more than
-    /// `CULL_MAX_LIGHTS` lights it considers them all: where the driver stops loops after
-    /// a count, a scene may have at most `LOOP_LIMITED_MAX_LIGHTS` lights, or the sum
-    /// would silently lose the rest.
-    pub fn check_light_count(&self, lights: usize) -> Result<()> {
-        let max = crate::shader_constants::LOOP_LIMITED_MAX_LIGHTS;
-        match self.info.loop_iteration_limit {
-            Some(limit) if lights > max as usize => Err(Error::TooLarge(format!(
-                "the scene has {lights} lights; on {} a shader invocation runs at most {limit} loop iterations in all \
-                 (the driver ends longer loops silently), and shading takes one per light, so at most {max} lights \
-                 render here; use fewer lights, or `--backend cpu`",
-                self.info.name
-            ))),
-            _ => Ok(()),
-        }
-    }
-
-    /// The scene's arrays fit the buffers this device binds: 16 bytes a vertex per array,
-    /// 12 bytes a triangle of indices, each in one storage buffer of at most
-    /// `maxStorageBufferRange` bytes, and (for the compute path, which reads indices as
-    /// texels) three texels a triangle within `maxTexelBufferElements`.
-    pub fn check_scene_size(&self, vertices: u64, triangles: u64, reads_texels: bool) -> Result<()> {
-        let range = self.info.max_storage_buffer_range as u64;
-        let texels = self.info.max_texel_buffer_elements as u64;
-        let max_triangles = if reads_texels { (range / 12).min(texels / 3) } else { range / 12 };
-        let max_vertices = range / 16;
-        if triangles > max_triangles || vertices > max_vertices {
-            return Err(Error::TooLarge(format!(
-                "the scene has {triangles} triangles and {vertices} vertices; {} keeps them in buffers of at most \
-                 {range} bytes (12 bytes a triangle, 16 a vertex), so it renders at most {max_triangles} triangles \
-                 and {max_vertices} vertices; use fewer (a coarser mesh), or `--backend cpu`",
-                self.info.name
-            )));
-        }
-        Ok(())
-    }
-
     /// An image of `extent` in `format` for `usage` is within what the device creates:
     /// its format's largest extent and resource size (checked before `vkCreateImage`).
     pub fn check_image(

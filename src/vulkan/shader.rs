@@ -1,11 +1,6 @@
-//! Embedded SPIR-V and the little reflection tilelight needs from it.
+//! Decoding SPIR-V, and the little reflection a pipeline needs from it.
 
 use crate::error::{Error, Result};
-
-/// The SPIR-V that build.rs compiled from `shaders/`.
-pub mod spirv {
-    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
-}
 
 /// Decodes embedded SPIR-V (fixing alignment and checking the magic number).
 pub fn words(name: &str, bytes: &[u8]) -> Result<Vec<u32>> {

@@ -7,9 +7,9 @@ use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 use glam::{DVec3, Mat4, Vec3};
-use tilelight::backend::Backend;
 use tilelight::scene::{Camera, Light, LightKind, Material, Mesh, Object, Scene, View};
 use tilelight::vulkan::ContextDesc;
+use tilelight::Backend;
 use tilelight::{Frame, Renderer};
 
 /// One validated context with a renderer per backend per test binary; renders are
@@ -135,7 +135,7 @@ macro_rules! on_backends {
             $(
                 #[test]
                 fn $test() {
-                    super::$test(tilelight::backend::Backend::$backend)
+                    super::$test(tilelight::Backend::$backend)
                 }
             )*
         }

@@ -1,0 +1,174 @@
+//! Image output: the color PNG, and the extra outputs (OpenEXR depth and linear color,
+//! normals PNG, 16-bit id PNGs, coverage mask). A file appears whole or not at all: the image is encoded in memory, written to a temporary file beside the target, then
+//! renamed over it. Standard output (`-`), FIFOs and devices are written straight into
+//! (see [`write_file`]).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use image::ImageEncoder;
+
+use crate::error::{Error, Result};
+use crate::gpu::constants::NO_TRIANGLE;
+use crate::gpu::frame::Frame;
+
+pub fn encode_png(image: &Frame, path: &Path) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(&image.rgb, image.width, image.height, image::ExtendedColorType::Rgb8)
+        .map_err(|source| Error::Encode { path: path.to_path_buf(), source })?;
+    Ok(bytes)
+}
+
+pub fn write_png(path: &Path, image: &Frame) -> Result<()> {
+    write_file(path, &encode_png(image, path)?)
+}
+
+/// A PNG of `width × height` pixels of the given color type.
+fn png(path: &Path, bytes: &[u8], width: u32, height: u32, color: image::ExtendedColorType) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(bytes, width, height, color)
+        .map_err(|source| Error::Encode { path: path.to_path_buf(), source })?;
+    Ok(out)
+}
+
+fn missing(path: &Path, what: &str) -> Error {
+    Error::Internal(format!("{}: the frame has no {what} (the renderer was not asked for it)", path.display()))
+}
+
+/// The world-space normals as an RGB8 PNG of `0.5 · n + 0.5` (black: background).
+pub fn encode_normals_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    if frame.normals.len() != 3 * frame.triangle.len() {
+        return Err(missing(path, "normals"));
+    }
+    png(path, &frame.normals, frame.width, frame.height, image::ExtendedColorType::Rgb8)
+}
+
+/// Any RGB image (a debug view, say) as a PNG.
+pub fn encode_rgb_png(path: &Path, image: &image::RgbImage) -> Result<Vec<u8>> {
+    png(path, image.as_raw(), image.width(), image.height(), image::ExtendedColorType::Rgb8)
+}
+
+/// The coverage mask as an 8-bit grey PNG: 255 where a triangle is visible, 0 elsewhere.
+pub fn encode_mask_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    let mask: Vec<u8> = frame.triangle.iter().map(|&t| if t == NO_TRIANGLE { 0 } else { 255 }).collect();
+    png(path, &mask, frame.width, frame.height, image::ExtendedColorType::L8)
+}
+
+/// A 16-bit grey PNG of per-pixel ids: 0 for the background, else `1 + owner[triangle]`
+/// (`owner` maps each triangle to its object, or to its material). `what` names the ids
+/// in the error when there are too many for 16 bits.
+pub fn encode_id_png(path: &Path, frame: &Frame, owner: &[u32], what: &str) -> Result<Vec<u8>> {
+    let count = owner.iter().max().map_or(0, |&m| m as u64 + 1);
+    if count > u16::MAX as u64 {
+        return Err(Error::TooLarge(format!(
+            "{}: the scene has {count} {what}s; a 16-bit id image holds ids 1 to 65535",
+            path.display()
+        )));
+    }
+    let ids: Vec<u16> =
+        frame.triangle.iter().map(|&t| if t == NO_TRIANGLE { 0 } else { 1 + owner[t as usize] as u16 }).collect();
+    // The encoder takes 16-bit samples as bytes in native order.
+    png(path, bytemuck::cast_slice(&ids), frame.width, frame.height, image::ExtendedColorType::L16)
+}
+
+/// OpenEXR of 32-bit float channels named `names`, one `Vec` of samples each (row-major,
+/// row 0 at the top), in one layer named `layer`, losslessly compressed (ZIP).
+fn encode_exr(path: &Path, width: u32, height: u32, layer: &str, channels: Vec<(&str, Vec<f32>)>) -> Result<Vec<u8>> {
+    use exr::prelude::*;
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> =
+        channels.into_iter().map(|(name, samples)| AnyChannel::new(name, FlatSamples::F32(samples))).collect();
+    let layer = Layer::new(
+        (width as usize, height as usize),
+        LayerAttributes::named(layer),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    let mut out = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer).write().to_buffered(&mut out).map_err(|e| crate::error::Error::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    Ok(out.into_inner())
+}
+
+/// The eye depth as a one-channel 32-bit float OpenEXR (channel `Z`; 0 for the background).
+pub fn encode_depth_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    if frame.eye_depth.len() != frame.triangle.len() {
+        return Err(missing(path, "eye depth"));
+    }
+    encode_exr(path, frame.width, frame.height, "depth", vec![("Z", frame.eye_depth.clone())])
+}
+
+/// The unclamped linear color as a 32-bit float RGB OpenEXR.
+pub fn encode_hdr_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
+    if frame.hdr.len() != 3 * frame.triangle.len() {
+        return Err(missing(path, "linear color"));
+    }
+    let channel = |k: usize| frame.hdr.iter().skip(k).step_by(3).copied().collect::<Vec<f32>>();
+    let channels = vec![("R", channel(0)), ("G", channel(1)), ("B", channel(2))];
+    encode_exr(path, frame.width, frame.height, "color", channels)
+}
+
+/// Writes `bytes` to `path`:
+/// - `-`: to standard output, for piping;
+/// - a FIFO, a character or block device (`/dev/null`, `/dev/stdout`): straight into it,
+///   so the node stays what it is;
+/// - a regular file or a path that does not exist yet: whole or not at all, through a
+///   temporary file beside it that is renamed over it (an existing file keeps its mode);
+/// - a symbolic link: the same, at the file it points to (the link stays a link).
+///
+/// A write that fails (no space left, `/dev/full`, a closed pipe) is an error.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |source| Error::Io { path: path.to_path_buf(), source };
+    if path == Path::new("-") {
+        let mut out = std::io::stdout().lock();
+        return out.write_all(bytes).and_then(|_| out.flush()).map_err(io);
+    }
+    let target = follow_links(path).map_err(io)?;
+    match std::fs::metadata(&target) {
+        Ok(meta) if meta.is_dir() => Err(io(std::io::Error::other("is a directory; give a file name"))),
+        Ok(meta) if !meta.is_file() => std::fs::OpenOptions::new()
+            .write(true)
+            .open(&target)
+            .and_then(|mut f| f.write_all(bytes).and_then(|_| f.flush()))
+            .map_err(io),
+        existing => replace_whole(&target, bytes, existing.ok().map(|m| m.permissions())).map_err(io),
+    }
+}
+
+/// `path` with every symbolic link along its last component followed (a dangling link
+/// gives the path it points to, which the write then creates).
+fn follow_links(path: &Path) -> std::io::Result<PathBuf> {
+    let mut current = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&current) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let link = std::fs::read_link(&current)?;
+                current = current.parent().unwrap_or(Path::new("")).join(link);
+            }
+            _ => return Ok(current),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// A temporary file beside `path`, written and synced, then renamed over it.
+fn replace_whole(path: &Path, bytes: &[u8], mode: Option<std::fs::Permissions>) -> std::io::Result<()> {
+    let file_name = path.file_name().ok_or_else(|| std::io::Error::other("not a file name"))?;
+    let tmp = path.with_file_name(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));
+    let result = std::fs::File::create(&tmp)
+        .and_then(|mut f| {
+            f.write_all(bytes)?;
+            if let Some(mode) = mode {
+                f.set_permissions(mode)?;
+            }
+            f.sync_all()
+        })
+        .and_then(|_| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}

@@ -1,0 +1,305 @@
+//! The library API: a [`Renderer`] that lives across frames.
+//!
+//! ```no_run
+//! use tilelight::{Renderer, RendererOptions, View};
+//! let scene = tilelight::scene::load("examples/lecture.toml".as_ref())?;
+//! let mut renderer = Renderer::new(&RendererOptions::default())?;   // device objects, once
+//! let gpu_scene = renderer.upload(&scene)?;                          // scene data, once
+//! let mut view = View::of(&scene);
+//! for i in 0..36 {
+//!     // Only the view changes between frames; no Vulkan object is created.
+//!     view.camera.eye = glam::Quat::from_rotation_y((i as f32 * 10.0).to_radians()) * scene.camera.eye;
+//!     let frame = renderer.render(&gpu_scene, &view)?;
+//!     tilelight::output::write_png(format!("turntable-{i:02}.png").as_ref(), &frame)?;
+//! }
+//! # Ok::<(), tilelight::Error>(())
+//! ```
+//!
+//! What lives how long:
+//! - the **renderer** holds the device objects (context, pipelines, layouts, command
+//!   buffer, timestamp queries, the view-constants buffer), built by [`Renderer::new`];
+//! - a [`GpuScene`] holds the scene data (geometry, materials, lights), uploaded once by
+//!   [`Renderer::upload`] and usable only with the renderer that uploaded it;
+//! - the renderer's **targets** (images and intermediate buffers) are made at the first
+//!   frame of an extent and kept while the extent stays the same;
+//! - a [`View`] (camera and image size) is the only per-frame upload.
+//!
+//! The CPU backend offers the same API, with host memory in place of the device.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+use crate::backend::compute::ComputeRenderer;
+use crate::backend::cpu::CpuScene;
+use crate::backend::pipeline::PipelineRenderer;
+use crate::backend::upload::VulkanScene;
+use crate::backend::Backend;
+use crate::error::{Error, Result};
+use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::scene::{Scene, View};
+use crate::vulkan::{Context, ContextDesc, DeviceSelector};
+
+/// How to make a [`Renderer`].
+#[derive(Clone, Debug)]
+pub struct RendererOptions {
+    pub backend: Backend,
+    /// Enable the Khronos validation layers and record their messages
+    /// ([`Renderer::take_messages`]).
+    pub validation: bool,
+    /// Which Vulkan device; the automatic choice ranks discrete, integrated, virtual, CPU.
+    pub device: Option<DeviceSelector>,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        RendererOptions { backend: Backend::Compute, validation: false, device: None }
+    }
+}
+
+enum Inner {
+    Compute(Box<ComputeRenderer>),
+    Pipeline(Box<PipelineRenderer>),
+    Cpu,
+}
+
+/// Renders frames of uploaded scenes with one backend.
+pub struct Renderer {
+    id: u64,
+    backend: Backend,
+    ctx: Option<Arc<Context>>,
+    inner: Inner,
+    outputs: FrameOutputs,
+    ssaa: u32,
+}
+
+enum SceneData {
+    Vulkan(Box<VulkanScene>),
+    Cpu(Box<CpuScene>),
+}
+
+/// A scene uploaded by one renderer, for that renderer's frames.
+pub struct GpuScene {
+    owner: u64,
+    triangles: u64,
+    lights: u32,
+    data: SceneData,
+}
+
+impl GpuScene {
+    pub fn triangle_count(&self) -> u64 {
+        self.triangles
+    }
+
+    pub fn light_count(&self) -> u32 {
+        self.lights
+    }
+}
+
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+impl Renderer {
+    /// A renderer with its own Vulkan context (none for the cpu backend). When no device
+    /// can be had, the error suggests the cpu backend.
+    pub fn new(options: &RendererOptions) -> Result<Self> {
+        let ctx = if options.backend.needs_vulkan() {
+            let desc = ContextDesc { validation: options.validation, device: options.device.clone() };
+            Some(Arc::new(Context::new(&desc).map_err(suggest_cpu)?))
+        } else {
+            None
+        };
+        Renderer::with_context(options.backend, ctx.as_ref())
+    }
+
+    /// A renderer on an existing context, so that several backends share one device.
+    /// `ctx` may be `None` only for the cpu backend.
+    pub fn with_context(backend: Backend, ctx: Option<&Arc<Context>>) -> Result<Self> {
+        let need = || Error::NoDevice(format!("backend `{backend}` needs a Vulkan context"));
+        let inner = match backend {
+            Backend::Compute => Inner::Compute(Box::new(ComputeRenderer::new(ctx.ok_or_else(need)?)?)),
+            Backend::Pipeline => Inner::Pipeline(Box::new(PipelineRenderer::new(ctx.ok_or_else(need)?)?)),
+            Backend::Cpu => Inner::Cpu,
+        };
+        let ctx = if backend.needs_vulkan() { ctx.cloned() } else { None };
+        Ok(Renderer {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            backend,
+            ctx,
+            inner,
+            outputs: FrameOutputs::default(),
+            ssaa: 1,
+        })
+    }
+
+    /// One renderer per backend, the GPU ones sharing one Vulkan context (made only if a
+    /// GPU backend is asked for).
+    pub fn for_backends(backends: &[Backend], desc: &ContextDesc) -> Result<Vec<Renderer>> {
+        let ctx = if backends.iter().any(|b| b.needs_vulkan()) {
+            Some(Arc::new(Context::new(desc).map_err(suggest_cpu)?))
+        } else {
+            None
+        };
+        backends.iter().map(|&b| Renderer::with_context(b, ctx.as_ref())).collect()
+    }
+
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The Vulkan context (none for the cpu backend).
+    pub fn context(&self) -> Option<&Arc<Context>> {
+        self.ctx.as_ref()
+    }
+
+    /// Whether frames fill `Frame::coverage` (the primitives covering each pixel centre,
+    /// before the depth test). The compute backend pays one more atomic per covered pixel
+    /// for it, so it is off by default there (the counts are then 0); the cpu backend
+    /// always counts, the pipeline backend never can (0).
+    pub fn set_count_coverage(&mut self, on: bool) {
+        if let Inner::Compute(r) = &mut self.inner {
+            r.count_coverage = on;
+        }
+    }
+
+    /// What the following frames produce besides the color image: eye depth and normals,
+    /// the linear float color, the sRGB curve. The pipeline backend has no float color
+    /// target, so asking it for `hdr` fails. Targets for them are made at the next frame.
+    pub fn set_outputs(&mut self, outputs: FrameOutputs) -> Result<()> {
+        if outputs.hdr && self.backend == Backend::Pipeline {
+            return Err(Error::Unsupported(
+                "the pipeline backend does not make the linear float color (--hdr); use the compute or cpu backend"
+                    .into(),
+            ));
+        }
+        self.outputs = outputs;
+        Ok(())
+    }
+
+    /// Samples a pixel along each axis (SSAA), 1 to 4; 1 (one sample at the pixel centre)
+    /// unless set. With N > 1 the frame renders N×N samples a pixel, on a regular grid at
+    /// the centres of the pixel's N×N sub-squares, and a resolve pass box-filters their
+    /// linear colors before quantizing; the triangle id, depths, normal and coverage count
+    /// are the sample nearest the pixel centre's (sample (N/2, N/2) of the block), never
+    /// averaged. The pipeline backend has no linear color to filter, so asking it for
+    /// N > 1 fails.
+    pub fn set_ssaa(&mut self, n: u32) -> Result<()> {
+        let max = crate::gpu::constants::MAX_SSAA;
+        if !(1..=max).contains(&n) {
+            return Err(Error::Usage(format!("--ssaa {n}: allowed 1 to {max} samples a pixel along each axis")));
+        }
+        if n > 1 && self.backend == Backend::Pipeline {
+            return Err(Error::Unsupported(
+                "the pipeline backend does not do SSAA (--ssaa): it has no linear color to filter; use the compute or \
+                 cpu backend"
+                    .into(),
+            ));
+        }
+        self.ssaa = n;
+        Ok(())
+    }
+
+    /// What frames produce besides the color image ([`Renderer::set_outputs`]).
+    pub fn outputs(&self) -> FrameOutputs {
+        self.outputs
+    }
+
+    /// How long a frame (or an upload) may take on the device before it fails with
+    /// [`crate::Error::Timeout`]; [`DEFAULT_FRAME_TIMEOUT`](crate::vulkan::DEFAULT_FRAME_TIMEOUT)
+    /// unless set. Renderers made together by [`Renderer::for_backends`] share it. After
+    /// a timeout the device may still be busy: the next frame (or dropping the renderer)
+    /// first waits for that work, again up to the timeout; if it never finishes, the device
+    /// is treated as lost, every later frame fails, and the Vulkan objects are left to the
+    /// process's exit. The cpu backend has no device and no timeout.
+    pub fn set_frame_timeout(&self, timeout: std::time::Duration) {
+        if let Some(ctx) = &self.ctx {
+            ctx.set_frame_timeout(timeout);
+        }
+    }
+
+    /// Validation messages recorded since the last call (none without a context).
+    pub fn take_messages(&self) -> Vec<String> {
+        self.ctx.as_ref().map(|c| c.take_messages()).unwrap_or_default()
+    }
+
+    /// Puts the scene's geometry, materials and lights on the device, once. Its camera and
+    /// output size are not part of it: they come with each [`View`]. For lights that cast
+    /// shadows the compute backend renders their shadow maps here (they depend on the
+    /// scene alone), the cpu backend builds its ray-casting hierarchy, and the pipeline
+    /// backend refuses the scene ([`crate::Error::Unsupported`]).
+    pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene> {
+        crate::scene::limits::check_scene(scene).map_err(crate::Error::TooLarge)?;
+        let data = match &mut self.inner {
+            Inner::Compute(r) => SceneData::Vulkan(Box::new(r.upload(scene)?)),
+            Inner::Pipeline(r) => SceneData::Vulkan(Box::new(r.upload(scene)?)),
+            Inner::Cpu => SceneData::Cpu(Box::new(CpuScene::new(scene))),
+        };
+        Ok(GpuScene {
+            owner: self.id,
+            triangles: scene.triangle_count() as u64,
+            lights: scene.lights.len() as u32,
+            data,
+        })
+    }
+
+    /// Renders one view of an uploaded scene.
+    pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
+        let mut frame = Frame::default();
+        self.render_into(scene, view, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// Renders one view into `frame`, reusing its arrays: with the same view size, a
+    /// frame in the steady state creates no Vulkan object and allocates no device memory
+    /// (on the host, only small per-frame vectors such as the pass timings, and the cpu
+    /// backend's own work arrays).
+    pub fn render_into(&mut self, scene: &GpuScene, view: &View, frame: &mut Frame) -> Result<()> {
+        if let Some(ctx) = &self.ctx {
+            // A frame that timed out may still use the targets: wait for it (up to the
+            // frame timeout) before anything touches them.
+            ctx.settle()?;
+        }
+        if scene.owner != self.id {
+            return Err(Error::Internal(
+                "this scene was uploaded by another renderer; upload it with the one that renders it".into(),
+            ));
+        }
+        view.check()?;
+        let n = self.ssaa;
+        let side = crate::scene::MAX_EXTENT;
+        if n > 1 && (view.width * n > side || view.height * n > side) {
+            return Err(Error::TooLarge(format!(
+                "--ssaa {n} at {}x{} renders {}x{} samples; at most {side} samples a side",
+                view.width,
+                view.height,
+                view.width * n,
+                view.height * n
+            )));
+        }
+        let result = match (&mut self.inner, &scene.data) {
+            (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, n, frame),
+            (Inner::Pipeline(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),
+            (Inner::Cpu, SceneData::Cpu(s)) => {
+                crate::backend::cpu::render_view_ssaa(s, view, self.outputs, n, frame);
+                Ok(())
+            }
+            _ => Err(Error::Internal("scene and renderer backends differ".into())),
+        };
+        // Limits met at the samples' size say so.
+        result.map_err(|e| match e {
+            Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
+                "{what} (with --ssaa {n} the passes render {n}x{n} samples a pixel: {}x{})",
+                view.width * n,
+                view.height * n
+            )),
+            e => e,
+        })
+    }
+}
+
+fn suggest_cpu(e: Error) -> Error {
+    match e {
+        Error::NoLoader(_) | Error::NoDevice(_) => {
+            Error::NoDevice(format!("{e}\nto render without Vulkan, use `--backend cpu` (the CPU reference renderer)"))
+        }
+        other => other,
+    }
+}

@@ -1,0 +1,283 @@
+//! The compute backend: rasterization and per-pixel Phong shading, all in compute
+//! shaders. [`ComputeRenderer::record_and_submit`] reads top to bottom as its passes:
+//!
+//! 1. transform: vertices to clip and world space;
+//! 2. setup: clip, snap, cull; a small triangle is rasterized right there (one invocation
+//!    walks its few pixels), a large one or a clipped polygon is queued as a primitive
+//!    with jobs of up to `JOB_TILES` tiles;
+//! 3. queue: the number of jobs becomes the tile path's indirect dispatch;
+//! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles;
+//! 5. shade: Phong lighting per pixel from the visibility buffer into the color image;
+//! 6. resolve (SSAA only): every earlier pass worked on N×N samples a pixel as if they
+//!    were pixels; each pixel's samples are box-filtered in linear color, then quantized;
+//!
+//! then the image and the visibility are copied to host memory, all in one submission.
+//! A scene whose lights cast shadows gets its shadow maps once, at upload: passes 1 to 4
+//! from each map's view, then the shadow store, one submission per map
+//! ([`ComputeRenderer::render_shadow_maps`]).
+//! Both raster paths record a hit as a 64-bit atomic minimum of (depth bits, triangle id)
+//! per pixel, so neither order nor path changes the result. The tile path's buffers keep
+//! their capacity from frame to frame; when setup queues more than they hold, the tile
+//! path does nothing, the host grows them and renders the frame again, so no triangle is
+//! ever dropped. See ARCHITECTURE.md for the data between passes.
+
+mod passes;
+mod targets;
+
+use std::collections::hash_map::{Entry, HashMap};
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::backend::upload::{ViewBuffer, VulkanScene};
+use crate::error::{Error, Result};
+use crate::gpu::bindings;
+use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::gpu::structs::ViewConstants;
+use crate::scene::View;
+use crate::vulkan::commands;
+use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, PipelineLayout, Timestamps};
+use targets::{QueueStatus, Targets};
+
+/// What one submission renders.
+#[derive(Clone, Copy, Debug)]
+enum Work {
+    /// A frame of the view, read back into a `Frame`.
+    Frame,
+    /// One shadow map (the view constants are its light's view), of `texels` texels.
+    ShadowMap { texels: u32 },
+}
+
+/// Tile-path primitives and jobs a new renderer has room for before a frame grows them.
+const INITIAL_PRIMS: u64 = 1 << 8;
+const INITIAL_JOBS: u64 = 1 << 10;
+
+/// The device objects of the compute path (built once) and the targets it renders into
+/// (kept across frames).
+pub struct ComputeRenderer {
+    ctx: Arc<Context>,
+    layout: PipelineLayout,
+    transform: ComputePipeline,
+    setup: ComputePipeline,
+    queue: ComputePipeline,
+    tiles: ComputePipeline,
+    cull: ComputePipeline,
+    resolve: ComputePipeline,
+    shadow_store: ComputePipeline,
+    /// One shading pipeline per variant an uploaded scene needed (made at upload).
+    shade: HashMap<passes::shade::Variant, ComputePipeline>,
+    commands: Commands,
+    timestamps: Timestamps,
+    view: ViewBuffer,
+    targets: Targets,
+    _target_pool: DescriptorPool,
+    target_set: vk::DescriptorSet,
+    /// Whether frames count the primitives covering each pixel (`Frame::coverage`).
+    pub count_coverage: bool,
+}
+
+impl ComputeRenderer {
+    /// Builds every pipeline, the command buffer, the timestamp queries and the view
+    /// buffer once; frames then create nothing.
+    pub fn new(ctx: &Arc<Context>) -> Result<Self> {
+        let layout = PipelineLayout::new(
+            ctx,
+            "compute passes",
+            vk::ShaderStageFlags::COMPUTE,
+            &[&bindings::SCENE, &bindings::VIEW, &bindings::TARGETS],
+        )?;
+        let target_pool = DescriptorPool::new(ctx, "target descriptors", &[(&bindings::TARGETS, 1)])?;
+        let target_set = target_pool.allocate(layout.set(bindings::TARGETS.set), "target set")?;
+        Ok(ComputeRenderer {
+            transform: passes::transform::pipeline(ctx, &layout)?,
+            setup: passes::setup::pipeline(ctx, &layout)?,
+            queue: passes::queue::pipeline(ctx, &layout)?,
+            tiles: passes::tiles::pipeline(ctx, &layout)?,
+            cull: passes::cull::pipeline(ctx, &layout)?,
+            resolve: passes::resolve::pipeline(ctx, &layout)?,
+            shadow_store: passes::shadow_store::pipeline(ctx, &layout)?,
+            shade: HashMap::new(),
+            commands: Commands::new(ctx, "compute commands")?,
+            timestamps: Timestamps::new(ctx, 10)?,
+            view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
+            targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
+            _target_pool: target_pool,
+            target_set,
+            count_coverage: false,
+            layout,
+            ctx: ctx.clone(),
+        })
+    }
+
+    /// Uploads a scene for this renderer.
+    pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
+        let uploaded =
+            VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
+        let variant = passes::shade::Variant::of(&uploaded.constants);
+        if let Entry::Vacant(slot) = self.shade.entry(variant) {
+            slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?);
+        }
+        self.render_shadow_maps(&uploaded)?;
+        Ok(uploaded)
+    }
+
+    /// Renders every shadow map of `scene` into its atlas, one submission a map: the raster
+    /// passes from the map's view into the visibility buffer, then the shadow store. The
+    /// maps depend on the scene only, so they serve every frame of it. They are rendered
+    /// with targets of their own, which live only through the upload (the visibility at the
+    /// map's size, placeholders for what frames alone read), so the frames' targets stay as
+    /// they are.
+    fn render_shadow_maps(&mut self, scene: &VulkanScene) -> Result<()> {
+        if scene.shadow_layers.is_empty() {
+            return Ok(());
+        }
+        let mut maps = Targets::for_shadow_maps(&self.ctx, INITIAL_PRIMS, INITIAL_JOBS)?;
+        std::mem::swap(&mut self.targets, &mut maps);
+        let rendered = (|| {
+            for (index, layer) in scene.shadow_layers.iter().enumerate() {
+                let size = layer.map[0];
+                let constants = ViewConstants::shadow_map(layer, index as u32);
+                self.ctx.check_extent(size, size)?;
+                self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;
+                self.view.write(&constants)?;
+                self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;
+            }
+            Ok(())
+        })();
+        std::mem::swap(&mut self.targets, &mut maps);
+        // The target set pointed at the maps' targets: the next frame writes it again.
+        self.targets.invalidate_set();
+        rendered
+    }
+
+    /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
+    /// `ssaa`: samples a pixel along each axis; the passes then render the view at `ssaa`
+    /// times its size, and the resolve pass filters the samples into the image.
+    pub fn render(
+        &mut self,
+        scene: &VulkanScene,
+        view: &View,
+        outputs: FrameOutputs,
+        ssaa: u32,
+        frame: &mut Frame,
+    ) -> Result<()> {
+        let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
+        self.ctx.check_extent(samples.width, samples.height)?;
+        let mut constants = ViewConstants::new(&samples);
+        constants.flags |= outputs.view_flags();
+        constants.ssaa = ssaa;
+        if ssaa > 1 {
+            constants.flags |= crate::gpu::constants::VIEW_HDR;
+            if outputs.hdr {
+                constants.flags |= crate::gpu::constants::VIEW_RESOLVE_HDR;
+            }
+        }
+        if self.count_coverage {
+            constants.flags |= crate::gpu::constants::VIEW_COUNT_COVERAGE;
+        }
+        self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa)?;
+        self.view.write(&constants)?;
+        let (submissions, status) = self.submit_until_fits(scene, &constants, Work::Frame)?;
+        self.targets.readback()?.fill(frame)?;
+        frame.timings.clear();
+        frame.timings.extend(self.timestamps.read()?);
+        frame.stats = crate::gpu::frame::FrameStats { submissions, tile_prims: status.prims, tile_jobs: status.jobs };
+        Ok(())
+    }
+
+    /// Submits `work` until the tile path's buffers held everything setup queued (growing
+    /// them in between, at most once); returns the submissions made and what was queued.
+    fn submit_until_fits(
+        &mut self,
+        scene: &VulkanScene,
+        view: &ViewConstants,
+        work: Work,
+    ) -> Result<(u32, QueueStatus)> {
+        let mut submissions = 0;
+        loop {
+            submissions += 1;
+            self.targets.write_set(self.target_set)?;
+            self.record_and_submit(scene, view, work)?;
+            let status = self.targets.status()?;
+            if status.wrapped {
+                return Err(Error::TooLarge(format!(
+                    "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
+                     large triangles",
+                    view.extent[0] / view.ssaa,
+                    view.extent[1] / view.ssaa
+                )));
+            }
+            if self.targets.fits(&status) {
+                return Ok((submissions, status));
+            }
+            if submissions >= 2 {
+                return Err(Error::Internal(format!("the tile path was grown for {status:?} and still overflowed")));
+            }
+            self.targets.grow(&status)?;
+        }
+    }
+
+    /// One submission: clears, the raster passes, then for a frame the shading passes and
+    /// the readback copies, for a shadow map the shadow store.
+    fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
+        let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
+        let rec = self.commands.begin()?;
+        let ts = &mut self.timestamps;
+        ts.reset(&rec);
+        let count_coverage = self.count_coverage && matches!(work, Work::Frame);
+        self.targets.record_clear(&rec, count_coverage)?;
+        rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
+        let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_AND_INDIRECT);
+        ts.mark(&rec, "start");
+        passes::transform::record(&rec, &self.transform, vertices);
+        pass_barrier();
+        ts.mark(&rec, "transform");
+        passes::setup::record(&rec, &self.setup, triangles);
+        pass_barrier();
+        ts.mark(&rec, "setup");
+        passes::queue::record(&rec, &self.queue);
+        pass_barrier();
+        passes::tiles::record(&rec, &self.tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
+        pass_barrier();
+        ts.mark(&rec, "tiles");
+        if let Work::ShadowMap { texels } = work {
+            passes::shadow_store::record(&rec, &self.shadow_store, texels);
+            // The frames that follow read the map, the next submission clears the visibility,
+            // and the queue's counters are copied for the host.
+            let later = (
+                vk::PipelineStageFlags::ALL_COMMANDS,
+                vk::AccessFlags::from_raw(
+                    vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::TRANSFER_READ.as_raw(),
+                ),
+            );
+            rec.barrier(commands::COMPUTE_WRITE, later);
+            ts.mark(&rec, "shadow store");
+            self.targets.record_queue_copy(&rec);
+            rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
+            self.commands.submit_and_wait()?;
+            self.targets.submitted();
+            return Ok(());
+        }
+        if scene.constants.light_count > crate::gpu::constants::UBO_LIGHTS {
+            passes::cull::record(&rec, &self.cull, view.tile_total);
+            pass_barrier();
+            ts.mark(&rec, "cull");
+        }
+        let shade = self
+            .shade
+            .get(&passes::shade::Variant::of(&scene.constants))
+            .ok_or_else(|| Error::Internal("a scene rendered by a compute renderer it was not uploaded to".into()))?;
+        passes::shade::record(&rec, shade, view.extent);
+        ts.mark(&rec, "shade");
+        if view.ssaa > 1 {
+            pass_barrier();
+            passes::resolve::record(&rec, &self.resolve, [view.extent[0] / view.ssaa, view.extent[1] / view.ssaa]);
+            ts.mark(&rec, "resolve");
+        }
+        self.targets.record_readback(&rec, count_coverage)?;
+        ts.mark(&rec, "readback");
+        self.commands.submit_and_wait()?;
+        self.targets.submitted();
+        Ok(())
+    }
+}

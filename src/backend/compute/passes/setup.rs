@@ -1,0 +1,20 @@
+//! Triangle setup and the small path. Reads `xformed`, `indices`, `objects`, `scene` and
+//! `view` constants. A triangle whose snapped vertices span at most `SMALL_PX` pixels is
+//! rasterized right here into `visibility` and `coverage`; any other (and every polygon
+//! left by clipping) becomes a `Prim` (snapped polygon, depth plane, tile rectangle) with
+//! its jobs, counted in the queue. One invocation per triangle.
+
+use std::sync::Arc;
+
+use crate::error::Result;
+use crate::gpu::constants::{DISPATCH_ROW, LINEAR_WG};
+use crate::gpu::shaders as spirv;
+use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
+
+pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<ComputePipeline> {
+    ComputePipeline::new(ctx, "setup", spirv::SETUP_COMP, layout, [LINEAR_WG, 1, 1])
+}
+
+pub fn record(rec: &Recorder, pipeline: &ComputePipeline, triangle_count: u32) {
+    rec.dispatch_linear(pipeline, triangle_count, DISPATCH_ROW);
+}

@@ -1,0 +1,67 @@
+//! Shading. Reads `visibility` (the triangle id of each pixel), `xformed`, `indices`, `tri_material`, `materials`,
+//! `lights`, `scene` and `view` constants, and for a scene with shadows `shadow_layers` and
+//! `shadow_maps`; writes the `color` image. One invocation per pixel.
+
+use std::sync::Arc;
+
+use crate::error::Result;
+use crate::gpu::constants::{
+    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG,
+    SCENE_SHADOWS, SHADE_WG_X, SHADE_WG_Y, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE,
+    SPEC_REFLECTION, SPEC_SHADOWS, UBO_LIGHTS,
+};
+use crate::gpu::shaders as spirv;
+use crate::gpu::structs::SceneConstants;
+use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
+
+/// What a scene's shading pipeline is specialized for: the kinds of light it has and
+/// where they are read from (`SPEC_LIGHT_*` in `src/shader_constants.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Variant {
+    kinds: u32,
+    source: u32,
+    reflection: u32,
+    shadows: u32,
+}
+
+impl Variant {
+    pub fn of(constants: &SceneConstants) -> Variant {
+        let [directional, point, spot, end] = constants.light_first;
+        let kind = |bit: u32, begin: u32, end: u32| if end > begin { bit } else { 0 };
+        Variant {
+            kinds: kind(KIND_DIRECTIONAL, directional, point)
+                | kind(KIND_POINT, point, spot)
+                | kind(KIND_SPOT, spot, end),
+            source: if constants.light_count <= UBO_LIGHTS { SOURCE_BLOCK } else { SOURCE_STORAGE },
+            reflection: if constants.flags & SCENE_BLINN_PHONG != 0 {
+                REFLECTION_BLINN_PHONG
+            } else {
+                REFLECTION_PHONG
+            },
+            shadows: (constants.flags & SCENE_SHADOWS != 0) as u32,
+        }
+    }
+}
+
+/// The subgroup variant where the device's subgroups can shuffle and hold the six words
+/// of a light (and a workgroup holds whole subgroups), else the plain one; specialized
+/// for `variant`.
+pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -> Result<ComputePipeline> {
+    let info = ctx.info();
+    let size = info.subgroup_size;
+    // Full subgroups are guaranteed only when the workgroup's x size is a multiple of the
+    // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one.
+    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG_X % size == 0;
+    let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
+    let constants = [
+        (SPEC_LIGHT_KINDS, variant.kinds),
+        (SPEC_LIGHT_SOURCE, variant.source),
+        (SPEC_REFLECTION, variant.reflection),
+        (SPEC_SHADOWS, variant.shadows),
+    ];
+    ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG_X, SHADE_WG_Y, 1], &constants)
+}
+
+pub fn record(rec: &Recorder, pipeline: &ComputePipeline, extent: [u32; 2]) {
+    rec.dispatch_threads(pipeline, [extent[0], extent[1], 1]);
+}

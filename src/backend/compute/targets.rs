@@ -1,0 +1,405 @@
+//! The compute path's targets: the buffers and image its passes hand each other, and the
+//! target descriptor set (`bindings::TARGETS`) that points at them.
+//!
+//! They live across frames. Each group is reallocated only when it no longer fits:
+//! - per extent, outputs and samples a pixel: the visibility and coverage buffers (one
+//!   entry per sample), the color image, the eye depth and normals and the linear color
+//!   when frames ask for them or SSAA needs them (else placeholders of one word), the SSAA
+//!   resolve's image-sized buffers (placeholders without SSAA), and the readback buffers;
+//! - per scene size: the transformed vertices, grown to the largest scene so far;
+//! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
+//!   queues more than they hold (the frame is then rendered again).
+//!
+//! Any reallocation rewrites the target set; in the steady state nothing is created.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::backend::upload::Readback;
+use crate::error::{Error, Result};
+use crate::gpu::bindings;
+use crate::gpu::constants as sc;
+use crate::gpu::frame::FrameOutputs;
+use crate::gpu::structs::Prim;
+use crate::vulkan::commands::{self, Recorder};
+use crate::vulkan::{write_set, Buffer, BufferView, Context, Image, Memory, Resource};
+
+const STORAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::STORAGE_BUFFER;
+const TRANSFER: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
+    vk::BufferUsageFlags::TRANSFER_DST.as_raw() | vk::BufferUsageFlags::TRANSFER_SRC.as_raw(),
+);
+/// Bytes of the queue buffer (`QueueBlock` in `common.glsl`): four counters, then the
+/// indirect dispatch at [`DISPATCH_OFFSET`].
+const QUEUE_BYTES: u64 = 32;
+pub const DISPATCH_OFFSET: u64 = 16;
+
+/// Buffers and images whose size follows the image extent.
+struct ExtentTargets {
+    /// Samples along x and y (the image's size times `ssaa`).
+    extent: [u32; 2],
+    outputs: FrameOutputs,
+    ssaa: u32,
+    resolved: Resolved,
+    visibility: Buffer,
+    coverage: Buffer,
+    surface: Buffer,
+    hdr: Buffer,
+    tile_light_count: Buffer,
+    tile_lights: Buffer,
+    color: Image,
+    readback: Readback,
+    /// The color image is still `UNDEFINED`: the next frame moves it to `GENERAL`.
+    fresh: bool,
+}
+
+/// The SSAA resolve pass's outputs, one entry per image pixel (one-word placeholders
+/// without SSAA): `rgba8` color in a word, visibility, coverage, surface, linear color.
+struct Resolved {
+    color: Buffer,
+    visibility: Buffer,
+    coverage: Buffer,
+    surface: Buffer,
+    hdr: Buffer,
+}
+
+/// The transform pass's output: clip positions, world positions and normals (16 bytes a
+/// vertex each), the last two also as texel buffers for the shading pass.
+struct Transformed {
+    vertices: u32,
+    // The views first: fields drop in order, and a view must not outlive its buffer.
+    world_texels: BufferView,
+    normal_texels: BufferView,
+    clip: Buffer,
+    world: Buffer,
+    normal: Buffer,
+}
+
+/// What a frame queued for the tile path, read back after it completed.
+#[derive(Clone, Copy, Debug)]
+pub struct QueueStatus {
+    pub prims: u64,
+    pub jobs: u64,
+    pub wrapped: bool,
+}
+
+pub struct Targets {
+    ctx: Arc<Context>,
+    /// Targets of shadow-map views: only the visibility (and the raster's own buffers) are
+    /// sized for the extent; the color image, readbacks, light lists and outputs are
+    /// placeholders, since nothing of them is read.
+    visibility_only: bool,
+    extent: Option<ExtentTargets>,
+    /// Transformed vertices, and how many they hold.
+    xformed: Option<Transformed>,
+    prims: Buffer,
+    jobs: Buffer,
+    queue: Buffer,
+    queue_readback: Buffer,
+    /// Whether the set points at the current buffers.
+    set_current: bool,
+}
+
+impl Targets {
+    /// Room for `prims` tile-path primitives and `jobs` jobs to begin with; extent and
+    /// scene targets come with the first frame.
+    pub fn new(ctx: &Arc<Context>, prims: u64, jobs: u64) -> Result<Self> {
+        let queue_usage = STORAGE | TRANSFER | vk::BufferUsageFlags::INDIRECT_BUFFER;
+        Ok(Targets {
+            ctx: ctx.clone(),
+            visibility_only: false,
+            extent: None,
+            xformed: None,
+            prims: prim_buffer(ctx, prims)?,
+            jobs: job_buffer(ctx, jobs)?,
+            queue: Buffer::new(ctx, "raster queue", QUEUE_BYTES, queue_usage, Memory::GpuOnly)?,
+            queue_readback: Buffer::new(
+                ctx,
+                "raster queue readback",
+                16,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                Memory::Readback,
+            )?,
+            set_current: false,
+        })
+    }
+
+    /// Targets for shadow-map views ([`Targets::new`], but see `visibility_only`).
+    pub fn for_shadow_maps(ctx: &Arc<Context>, prims: u64, jobs: u64) -> Result<Self> {
+        Ok(Targets { visibility_only: true, ..Targets::new(ctx, prims, jobs)? })
+    }
+
+    /// The target set must be written again before the next submission (another set of
+    /// targets was bound through it meanwhile).
+    pub fn invalidate_set(&mut self) {
+        self.set_current = false;
+    }
+
+    /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
+    /// only what does not.
+    /// `extent` counts samples: the image's size times `ssaa`.
+    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, outputs: FrameOutputs, ssaa: u32) -> Result<()> {
+        let ctx = &self.ctx;
+        if self.extent.as_ref().is_none_or(|t| t.extent != extent || t.outputs != outputs || t.ssaa != ssaa) {
+            self.extent = None; // free the old ones first
+            self.set_current = false;
+            let pixels = extent[0] as u64 * extent[1] as u64;
+            let slim = self.visibility_only;
+            let tiles = if slim {
+                1
+            } else {
+                extent[0].div_ceil(sc::TILE_SIZE) as u64 * extent[1].div_ceil(sc::TILE_SIZE) as u64
+            };
+            let vk_extent = match slim {
+                true => vk::Extent2D { width: 1, height: 1 },
+                false => vk::Extent2D { width: extent[0], height: extent[1] },
+            };
+            let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+            let per_pixel = |asked: bool, bytes: u64| if asked { pixels * bytes } else { 4 };
+            let image = if slim { [1, 1] } else { [extent[0] / ssaa, extent[1] / ssaa] };
+            let image_pixels = image[0] as u64 * image[1] as u64;
+            let resolved = |asked: bool, bytes: u64| if ssaa > 1 && asked { image_pixels * bytes } else { 8 };
+            let buffer = |name: &str, size: u64| Buffer::new(ctx, name, size, STORAGE | TRANSFER, Memory::GpuOnly);
+            self.extent = Some(ExtentTargets {
+                extent,
+                outputs,
+                ssaa,
+                resolved: Resolved {
+                    color: buffer("resolved color", resolved(true, 4))?,
+                    visibility: buffer("resolved visibility", resolved(true, 8))?,
+                    coverage: buffer("resolved coverage counts", resolved(true, 4))?,
+                    surface: buffer("resolved eye depth and normals", resolved(outputs.surface, 8))?,
+                    hdr: buffer("resolved linear color", resolved(outputs.hdr, 12))?,
+                },
+                visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
+                coverage: Buffer::new(
+                    ctx,
+                    "coverage counts",
+                    if slim { 4 } else { pixels * 4 },
+                    STORAGE | TRANSFER,
+                    Memory::GpuOnly,
+                )?,
+                surface: Buffer::new(
+                    ctx,
+                    "eye depth and normals",
+                    per_pixel(outputs.surface, 8),
+                    STORAGE | TRANSFER,
+                    Memory::GpuOnly,
+                )?,
+                hdr: Buffer::new(
+                    ctx,
+                    "linear color",
+                    per_pixel(outputs.hdr || ssaa > 1, 12),
+                    STORAGE | TRANSFER,
+                    Memory::GpuOnly,
+                )?,
+                tile_light_count: Buffer::new(ctx, "tile light counts", tiles * 4, STORAGE, Memory::GpuOnly)?,
+                tile_lights: Buffer::new(
+                    ctx,
+                    "tile light lists",
+                    tiles * sc::TILE_LIGHTS as u64 * 4,
+                    STORAGE,
+                    Memory::GpuOnly,
+                )?,
+                color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
+                readback: Readback::packed(ctx, image[0], image[1], outputs)?,
+                fresh: true,
+            });
+        }
+        if self.xformed.as_ref().is_none_or(|t| t.vertices < vertices) {
+            self.xformed = None;
+            self.set_current = false;
+            let size = vertices.max(1) as u64 * 16; // at least one texel for the views
+            let texels = STORAGE | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+            let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
+            let world = Buffer::new(ctx, "world positions", size, texels, Memory::GpuOnly)?;
+            let normal = Buffer::new(ctx, "world normals", size, texels, Memory::GpuOnly)?;
+            self.xformed = Some(Transformed {
+                vertices,
+                clip: Buffer::new(ctx, "clip positions", size, STORAGE, Memory::GpuOnly)?,
+                world_texels: world.texel_view(rgba32f, 16, "world positions as texels")?,
+                normal_texels: normal.texel_view(rgba32f, 16, "world normals as texels")?,
+                world,
+                normal,
+            });
+        }
+        Ok(())
+    }
+
+    /// Grows the tile path's buffers to hold what `status` queued, with a quarter more for
+    /// the views that follow.
+    pub fn grow(&mut self, status: &QueueStatus) -> Result<()> {
+        let limit = self.ctx.info().max_storage_buffer_range as u64;
+        let room = |needed: u64, each: u64, what: &str| -> Result<u64> {
+            if needed * each > limit {
+                return Err(Error::TooLarge(format!(
+                    "the tile path needs {needed} {what} ({} bytes), more than this device binds as one storage \
+                     buffer ({limit} bytes); render fewer large triangles or a smaller image",
+                    needed * each
+                )));
+            }
+            Ok((needed + needed / 4).min(limit / each))
+        };
+        // From here on the set must be rewritten, whether or not the allocations succeed.
+        self.set_current = false;
+        let prim_bytes = std::mem::size_of::<Prim>() as u64;
+        if status.prims > self.prim_capacity() {
+            let n = room(status.prims, prim_bytes, "primitives")?;
+            self.prims = prim_buffer(&self.ctx, 0)?;
+            self.prims = prim_buffer(&self.ctx, n)?;
+        }
+        if status.jobs > self.job_capacity() {
+            let n = room(status.jobs, 8, "jobs")?;
+            self.jobs = job_buffer(&self.ctx, 0)?;
+            self.jobs = job_buffer(&self.ctx, n)?;
+        }
+        Ok(())
+    }
+
+    /// Entries the buffers hold (the shaders see the same numbers as the buffers' lengths).
+    pub fn prim_capacity(&self) -> u64 {
+        self.prims.size / std::mem::size_of::<Prim>() as u64
+    }
+
+    pub fn job_capacity(&self) -> u64 {
+        self.jobs.size / 8
+    }
+
+    pub fn fits(&self, status: &QueueStatus) -> bool {
+        !status.wrapped && status.prims <= self.prim_capacity() && status.jobs <= self.job_capacity()
+    }
+
+    /// Points the target set at the current buffers, if any were reallocated.
+    pub fn write_set(&mut self, set: vk::DescriptorSet) -> Result<()> {
+        if self.set_current {
+            return Ok(());
+        }
+        let (Some(e), Some(x)) = (&self.extent, &self.xformed) else {
+            return Err(Error::Internal("targets written before they were prepared".into()));
+        };
+        let buffer = Resource::Buffer;
+        write_set(
+            &self.ctx,
+            set,
+            &bindings::TARGETS,
+            &[
+                (sc::B_CLIP, buffer(&x.clip)),
+                (sc::B_WORLD, buffer(&x.world)),
+                (sc::B_NORMAL, buffer(&x.normal)),
+                (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
+                (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
+                (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
+                (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
+                (sc::B_PRIMS, buffer(&self.prims)),
+                (sc::B_JOBS, buffer(&self.jobs)),
+                (sc::B_QUEUE, buffer(&self.queue)),
+                (sc::B_VISIBILITY, buffer(&e.visibility)),
+                (sc::B_COVERAGE, buffer(&e.coverage)),
+                (sc::B_COLOR, Resource::Image(&e.color)),
+                (sc::B_SURFACE, buffer(&e.surface)),
+                (sc::B_HDR, buffer(&e.hdr)),
+                (sc::B_RESOLVED_COLOR, buffer(&e.resolved.color)),
+                (sc::B_RESOLVED_VISIBILITY, buffer(&e.resolved.visibility)),
+                (sc::B_RESOLVED_COVERAGE, buffer(&e.resolved.coverage)),
+                (sc::B_RESOLVED_SURFACE, buffer(&e.resolved.surface)),
+                (sc::B_RESOLVED_HDR, buffer(&e.resolved.hdr)),
+            ],
+        )?;
+        self.set_current = true;
+        Ok(())
+    }
+
+    fn extent_targets(&self) -> Result<&ExtentTargets> {
+        self.extent.as_ref().ok_or_else(|| Error::Internal("targets not prepared".into()))
+    }
+
+    /// Records what comes before the first pass: a new color image into `GENERAL`, the
+    /// visibility cleared to "nothing hit", coverage and the queue to zero.
+    pub fn record_clear(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
+        let e = self.extent_targets()?;
+        if e.fresh {
+            let layouts = (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL);
+            rec.transition(&e.color, layouts, commands::NOTHING, commands::COMPUTE_READ_WRITE);
+        }
+        rec.fill(&e.visibility, u32::MAX);
+        if count_coverage {
+            rec.fill(&e.coverage, 0);
+        }
+        rec.fill(&self.queue, 0);
+        rec.barrier(commands::TRANSFER_WRITE, commands::COMPUTE_AND_INDIRECT);
+        Ok(())
+    }
+
+    /// The buffer holding the tile path's indirect dispatch, at [`DISPATCH_OFFSET`].
+    pub fn queue(&self) -> &Buffer {
+        &self.queue
+    }
+
+    /// The frame's submission has completed: a new color image is in `GENERAL` now.
+    pub fn submitted(&mut self) {
+        if let Some(e) = self.extent.as_mut() {
+            e.fresh = false;
+        }
+    }
+
+    /// Records the copies of the color image, the visibility, the coverage counts and the
+    /// queue's counters into host memory.
+    /// With SSAA the image comes from the resolve pass's buffers, else from the passes' own.
+    pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
+        let e = self.extent_targets()?;
+        let (general, transfer) = (vk::ImageLayout::GENERAL, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
+        rec.transition(&e.color, (general, transfer), commands::COMPUTE_WRITE, commands::TRANSFER_READ);
+        rec.barrier(commands::COMPUTE_WRITE, commands::TRANSFER_READ);
+        let r = &e.resolved;
+        let ssaa = e.ssaa > 1;
+        let copy = |from: &Buffer, to: &Buffer| rec.copy_buffer(from, to, to.size);
+        if ssaa {
+            copy(&r.color, &e.readback.color);
+        } else {
+            rec.copy_image_to_buffer(&e.color, transfer, &e.readback.color);
+        }
+        copy(if ssaa { &r.visibility } else { &e.visibility }, &e.readback.visibility);
+        match (&e.readback.coverage, count_coverage) {
+            (Some(coverage), true) => copy(if ssaa { &r.coverage } else { &e.coverage }, coverage),
+            (Some(coverage), false) => rec.fill(coverage, 0),
+            _ => {}
+        }
+        if let Some(surface) = &e.readback.surface {
+            copy(if ssaa { &r.surface } else { &e.surface }, surface);
+        }
+        if let Some(hdr) = &e.readback.hdr {
+            copy(if ssaa { &r.hdr } else { &e.hdr }, hdr);
+        }
+        self.record_queue_copy(rec);
+        // Back to GENERAL for the next frame's shading.
+        rec.transition(&e.color, (transfer, general), commands::TRANSFER_READ, commands::COMPUTE_READ_WRITE);
+        rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
+        Ok(())
+    }
+
+    /// Records the copy of the queue's counters into host memory (`status` reads them),
+    /// between the caller's barriers: compute writes before it, the host read after.
+    pub fn record_queue_copy(&self, rec: &Recorder) {
+        rec.copy_buffer(&self.queue, &self.queue_readback, 16);
+    }
+
+    /// What the frame queued for the tile path, once it has completed.
+    pub fn status(&self) -> Result<QueueStatus> {
+        let [prims, jobs, wrapped, _] = self.queue_readback.read::<u32>(4)?[..] else {
+            return Err(Error::Internal("the queue is four words".into()));
+        };
+        Ok(QueueStatus { prims: prims as u64, jobs: jobs as u64, wrapped: wrapped != 0 })
+    }
+
+    pub fn readback(&self) -> Result<&Readback> {
+        Ok(&self.extent_targets()?.readback)
+    }
+}
+
+fn prim_buffer(ctx: &Arc<Context>, n: u64) -> Result<Buffer> {
+    Buffer::new(ctx, "tile-path primitives", n * std::mem::size_of::<Prim>() as u64, STORAGE, Memory::GpuOnly)
+}
+
+fn job_buffer(ctx: &Arc<Context>, n: u64) -> Result<Buffer> {
+    Buffer::new(ctx, "tile-path jobs", n * 8, STORAGE, Memory::GpuOnly)
+}

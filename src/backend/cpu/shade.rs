@@ -1,0 +1,174 @@
+//! Per-pixel Phong shading in f64, straight from the lighting spec.
+
+use glam::{DMat4, DVec3, DVec4, Mat4};
+use rayon::prelude::*;
+
+use super::raster::Visible;
+use super::shadow::Occluders;
+use super::surface;
+use super::Transformed;
+use crate::gpu::constants::NO_TRIANGLE;
+use crate::gpu::frame::{encode_normal, quantize_channel, FrameOutputs};
+use crate::gpu::pack::FlatScene;
+use crate::gpu::structs::ViewConstants;
+use crate::scene::{LightKind, Reflection, Scene};
+
+/// What the shading pass makes: the 8-bit color, and the outputs asked for (else empty).
+pub struct Shaded {
+    pub rgb: Vec<u8>,
+    pub eye_depth: Vec<f32>,
+    pub normals: Vec<u8>,
+    pub hdr: Vec<f32>,
+}
+
+pub fn shade(
+    scene: &Scene,
+    view: &ViewConstants,
+    flat: &FlatScene,
+    vertices: &[Transformed],
+    vis: &[Visible],
+    outputs: FrameOutputs,
+    occluders: Option<&Occluders>,
+) -> Shaded {
+    let [width, height] = view.extent;
+    let view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4();
+    let inv_view_proj = view_proj.inverse();
+    let eye = glam::Vec3::from_slice(&view.eye[..3]).as_dvec3();
+    let background = scene.background.as_dvec3();
+    let rows: Vec<Shaded> = vis
+        .par_chunks(width as usize)
+        .enumerate()
+        .map(|(y, row)| {
+            let mut out =
+                Shaded { rgb: Vec::with_capacity(3 * row.len()), eye_depth: vec![], normals: vec![], hdr: vec![] };
+            for (x, v) in row.iter().enumerate() {
+                let (color, surface) = if v.triangle == NO_TRIANGLE {
+                    (background, None)
+                } else {
+                    let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
+                    let at = Pixel { x, y, width, height };
+                    let (color, p, n) = shade_pixel(scene, flat, vertices, occluders, &inv_view_proj, eye, t, at);
+                    (color, Some((p, n)))
+                };
+                out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
+                if outputs.surface {
+                    let (depth, normal) = match surface {
+                        // Eye depth: clip w, the distance along the viewing direction.
+                        Some((p, n)) => ((view_proj * p.extend(1.0)).w as f32, encode_normal(n.to_array())),
+                        None => (0.0, [0; 3]),
+                    };
+                    out.eye_depth.push(depth);
+                    out.normals.extend(normal);
+                }
+                if outputs.hdr {
+                    out.hdr.extend(color.to_array().map(|c| if c.is_nan() { 0.0 } else { c as f32 }));
+                }
+            }
+            out
+        })
+        .collect();
+    let mut all = Shaded { rgb: Vec::with_capacity(vis.len() * 3), eye_depth: vec![], normals: vec![], hdr: vec![] };
+    for row in rows {
+        all.rgb.extend_from_slice(&row.rgb);
+        all.eye_depth.extend_from_slice(&row.eye_depth);
+        all.normals.extend_from_slice(&row.normals);
+        all.hdr.extend_from_slice(&row.hdr);
+    }
+    all
+}
+
+/// A pixel of an image of `width` × `height`.
+struct Pixel {
+    x: u32,
+    y: u32,
+    width: u32,
+    height: u32,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn shade_pixel(
+    scene: &Scene,
+    flat: &FlatScene,
+    vertices: &[Transformed],
+    occluders: Option<&Occluders>,
+    inv_view_proj: &DMat4,
+    eye: DVec3,
+    t: usize,
+    Pixel { x, y, width, height }: Pixel,
+) -> (DVec3, DVec3, DVec3) {
+    let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize]);
+    // The pixel's camera ray meets the triangle (surface.rs: its plane, or for a
+    // degenerate triangle its longest edge), and the corners' weights there.
+    let ndc_x = (x as f64 + 0.5) / width as f64 * 2.0 - 1.0;
+    let ndc_y = 1.0 - (y as f64 + 0.5) / height as f64 * 2.0;
+    let near = *inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
+    let dir = near.truncate() / near.w - eye;
+    let [pa, pb, pc] = [a.world, b.world, c.world].map(|v| v.as_dvec3());
+    let tri_n = (pb - pa).cross(pc - pa);
+    let degen = surface::degenerate(pa, pb, pc, tri_n);
+    let (p, bary) = surface::surface_point(pa, pb, pc, tri_n, eye, dir, degen);
+    let v = (eye - p).normalize_or_zero();
+    let interpolated = bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3();
+    let normal = surface::shading_normal(interpolated, tri_n, degen, v);
+    let m = scene.materials[flat.tri_material[t] as usize];
+    let (ka, kd, ks, alpha) = (m.ambient.as_dvec3(), m.diffuse.as_dvec3(), m.specular.as_dvec3(), m.shininess as f64);
+
+    let mut total = DVec3::ZERO;
+    for (index, light) in scene.lights.iter().enumerate() {
+        let (ia, id, is) = (light.ambient.as_dvec3(), light.diffuse.as_dvec3(), light.specular.as_dvec3());
+        let (i, scale) = match light.kind {
+            LightKind::Ambient => {
+                total += ka * ia;
+                continue;
+            }
+            LightKind::Directional { direction } => (-direction.as_dvec3(), 1.0),
+            LightKind::Point { position } => {
+                let to = position.as_dvec3() - p;
+                if beyond(light.range, to) {
+                    continue;
+                }
+                (to.normalize(), 1.0 / to.length_squared())
+            }
+            LightKind::Spot { position, direction, cutoff_deg, exponent } => {
+                let to = position.as_dvec3() - p;
+                if beyond(light.range, to) {
+                    continue;
+                }
+                let cos_theta = direction.as_dvec3().dot(-to.normalize());
+                let cos_cutoff = if cutoff_deg >= 180.0 { -2.0 } else { (cutoff_deg as f64).to_radians().cos() };
+                let factor = if cos_theta < cos_cutoff {
+                    0.0
+                } else if exponent == 0.0 {
+                    1.0
+                } else {
+                    cos_theta.max(0.0).powf(exponent as f64)
+                };
+                (to.normalize(), factor / to.length_squared())
+            }
+        };
+        let i_dot_n = i.dot(normal);
+        total += ka * ia * scale;
+        // A light that casts shadows gives its diffuse and specular parts only where it
+        // reaches the point (docs/lighting-model.md, "Shadows").
+        let scale = match occluders {
+            Some(o) if i_dot_n > 0.0 && scale > 0.0 => scale * o.visibility(index, light, p, normal, i),
+            _ => scale,
+        };
+        total += kd * id * (scale * i_dot_n.max(0.0));
+        if i_dot_n > 0.0 {
+            let cosine = match scene.reflection {
+                Reflection::Phong => (2.0 * i_dot_n * normal - i).dot(v),
+                Reflection::BlinnPhong => normal.dot((i + v).normalize_or_zero()),
+            };
+            let f = if alpha == 0.0 { 1.0 } else { cosine.max(0.0).powf(alpha) };
+            total += ks * is * (scale * f);
+        }
+    }
+    (total, p, normal)
+}
+
+/// Whether a point `to` away from a light lies beyond the light's range: then the light
+/// gives nothing there (docs/lighting-model.md).
+fn beyond(range: Option<f32>, to: DVec3) -> bool {
+    range.is_some_and(|r| to.length_squared() > r as f64 * r as f64)
+}

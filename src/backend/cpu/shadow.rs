@@ -1,0 +1,87 @@
+//! Shadows on the CPU: a ray from the shaded point toward the light, through a bounding
+//! volume hierarchy of the scene's world-space triangles (`obvhs`). The point is moved off
+//! its surface by the same normal offset the compute backend's lookup uses (a bias in
+//! shadow-map texels at the point, from the same map views: `src/shadow.rs`), so both
+//! backends decide for the same point; the CPU then asks the geometry itself, with no map
+//! resolution and no filter: a light reaches the point fully or not at all.
+
+use glam::{DVec3, Vec3};
+use glam_obvhs::Vec3A;
+use obvhs::bvh2::builder::build_bvh2_from_tris;
+use obvhs::bvh2::Bvh2;
+use obvhs::ray::Ray;
+use obvhs::triangle::Triangle;
+use obvhs::BvhBuildParams;
+
+use super::transform_point;
+use crate::gpu::pack::FlatScene;
+use crate::gpu::structs::ShadowLayer;
+use crate::scene::{Light, LightKind, Scene};
+
+/// The occluders of a scene whose lights cast shadows.
+pub struct Occluders {
+    bvh: Bvh2,
+    triangles: Vec<Triangle>,
+    layers: Vec<ShadowLayer>,
+    /// Per scene light: its first map and how many it has (none without shadows).
+    maps: Vec<Option<(usize, u32)>>,
+}
+
+fn a(v: Vec3) -> Vec3A {
+    Vec3A::from_array(v.to_array())
+}
+
+impl Occluders {
+    /// `None` when no light of `scene` casts shadows.
+    pub fn new(scene: &Scene, flat: &FlatScene) -> Option<Occluders> {
+        if !scene.has_shadows() {
+            return None;
+        }
+        let world: Vec<Vec3> = flat
+            .vertices
+            .iter()
+            .map(|v| transform_point(&scene.objects[v.object as usize].model, Vec3::from(v.position)).truncate())
+            .collect();
+        let triangles: Vec<Triangle> = flat
+            .indices
+            .chunks_exact(3)
+            .map(|t| Triangle { v0: a(world[t[0] as usize]), v1: a(world[t[1] as usize]), v2: a(world[t[2] as usize]) })
+            .collect();
+        let bvh = build_bvh2_from_tris(&triangles, BvhBuildParams::fast_build(), &mut Default::default());
+        let mut first = 0usize;
+        let maps = scene
+            .lights
+            .iter()
+            .map(|l| {
+                let count = crate::gpu::shadow::layer_count(l);
+                let at = first;
+                first += count as usize;
+                (count > 0).then_some((at, count))
+            })
+            .collect();
+        Some(Occluders { bvh, triangles, layers: crate::gpu::shadow::layers(scene), maps })
+    }
+
+    /// The share of light `index` (`light`) that reaches point `p` with unit normal `n`,
+    /// for the unit direction `i` toward the light: 1 or 0 (1 for a light without shadows).
+    pub fn visibility(&self, index: usize, light: &Light, p: DVec3, n: DVec3, i: DVec3) -> f64 {
+        let Some((first, count)) = self.maps[index] else { return 1.0 };
+        let position = light.position().unwrap_or(Vec3::ZERO);
+        let layer = &self.layers[crate::gpu::shadow::layer_of(first, count, position, p.as_vec3())];
+        let bias = (layer.depth[3] * crate::gpu::shadow::texel_size(layer, p.as_vec3())) as f64;
+        let q = p + if n.dot(i) >= 0.0 { n } else { -n } * bias;
+        let tmax = match light.kind {
+            LightKind::Directional { .. } => f32::INFINITY,
+            _ => position.as_dvec3().distance(q) as f32,
+        };
+        let ray = Ray::new(a(q.as_vec3()), a(i.as_vec3()), 0.0, tmax);
+        let miss = self
+            .bvh
+            .ray_traverse_miss(ray, |ray, id| self.triangles[self.bvh.primitive_indices[id] as usize].intersect(ray));
+        if miss {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}

@@ -1,0 +1,120 @@
+//! What rendering one view produces, whichever backend made it.
+
+use crate::gpu::constants::NO_TRIANGLE;
+
+/// One rendered frame: the image and the visibility data behind it, per pixel in
+/// row-major order with row 0 at the top.
+#[derive(Clone, Debug, Default)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    /// RGB8, three bytes per pixel.
+    pub rgb: Vec<u8>,
+    /// The visible triangle per pixel (its index in scene order), or [`NO_TRIANGLE`].
+    pub triangle: Vec<u32>,
+    /// NDC depth (0 at the near plane, 1 at the far plane) of the visible triangle; 1 for background.
+    pub depth: Vec<f32>,
+    /// How many primitives cover each pixel centre, before the depth test: from the cpu
+    /// backend always, from the compute backend when asked for
+    /// ([`Renderer::set_count_coverage`](crate::Renderer::set_count_coverage)), else 0 (the
+    /// pipeline backend's fixed-function raster cannot report it).
+    pub coverage: Vec<u32>,
+    /// Eye depth per pixel, when asked for ([`FrameOutputs::surface`]; else empty): the
+    /// distance from the eye to the visible point along the camera's viewing direction,
+    /// in world units; 0 for the background.
+    pub eye_depth: Vec<f32>,
+    /// The world-space shading normal per pixel, when asked for ([`FrameOutputs::surface`];
+    /// else empty): RGB8 of `0.5 · n + 0.5`, the normal the lighting used (unit length, on
+    /// the side of the surface the eye sees); 0, 0, 0 for the background.
+    pub normals: Vec<u8>,
+    /// The unclamped linear color per pixel, when asked for ([`FrameOutputs::hdr`]; else
+    /// empty): RGB, three floats a pixel, before clamping and quantizing.
+    pub hdr: Vec<f32>,
+    /// Time per pass in milliseconds: GPU timestamps for the Vulkan backends (where the
+    /// device has them), wall-clock time for the CPU backend.
+    pub timings: Vec<(&'static str, f64)>,
+    /// How the frame was made.
+    pub stats: FrameStats,
+}
+
+/// What a renderer's frames produce besides the 8-bit color and the visibility data
+/// ([`Renderer::set_outputs`](crate::Renderer::set_outputs)). Each is off by default: it
+/// costs a write per pixel and memory for the image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameOutputs {
+    /// Fill [`Frame::eye_depth`] and [`Frame::normals`].
+    pub surface: bool,
+    /// Fill [`Frame::hdr`] (compute and cpu backends).
+    pub hdr: bool,
+    /// Store [`Frame::rgb`] with the sRGB transfer curve instead of the spec's linear
+    /// values (the curve is applied to the clamped linear value before rounding).
+    pub srgb: bool,
+}
+
+impl FrameOutputs {
+    /// Its `VIEW_*` bits for the shaders.
+    pub fn view_flags(self) -> u32 {
+        use crate::gpu::constants::{VIEW_HDR, VIEW_SRGB, VIEW_SURFACE};
+        (if self.surface { VIEW_SURFACE } else { 0 })
+            | (if self.hdr { VIEW_HDR } else { 0 })
+            | (if self.srgb { VIEW_SRGB } else { 0 })
+    }
+}
+
+/// The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1].
+pub fn srgb_encode(c: f64) -> f64 {
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// A linear channel value as the 8-bit image stores it (docs/lighting-model.md): clamped
+/// to [0, 1], through the sRGB curve when asked for, then `round(255 · c)`, ties to even;
+/// NaN as 0.
+pub fn quantize_channel(c: f64, srgb: bool) -> u8 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    let c = if srgb { srgb_encode(c) } else { c };
+    (c * 255.0).round_ties_even() as u8
+}
+
+/// A unit normal as [`Frame::normals`] stores it: `0.5 · n + 0.5` per channel, rounded to 8 bits.
+pub fn encode_normal(n: [f64; 3]) -> [u8; 3] {
+    n.map(|c| ((0.5 * c + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8)
+}
+
+/// Book-keeping of one frame, for benchmarks and tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Times the frame was submitted: 2 when the tile path's buffers were too small for
+    /// it, were grown, and the frame rendered again (compute backend only).
+    pub submissions: u32,
+    /// Primitives the compute backend's tile path rasterized (large triangles and
+    /// clipped polygons; the small ones setup rasterizes itself).
+    pub tile_prims: u64,
+    /// Jobs (up to `JOB_TILES` tiles of one primitive) of the tile path.
+    pub tile_jobs: u64,
+}
+
+impl FrameStats {
+    /// The same statistics with another submission count.
+    pub fn with_submissions(self, submissions: u32) -> FrameStats {
+        FrameStats { submissions, ..self }
+    }
+}
+
+impl Frame {
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        (y * self.width + x) as usize
+    }
+
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = 3 * self.index(x, y);
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+
+    pub fn triangle_at(&self, x: u32, y: u32) -> Option<u32> {
+        Some(self.triangle[self.index(x, y)]).filter(|&t| t != NO_TRIANGLE)
+    }
+}

@@ -1,0 +1,1273 @@
+//! The benchmark suite: every scene is generated in code (nothing is downloaded), and
+//! each is built only when its [`SuiteEntry::build`] is called, one at a time, because
+//! the largest holds ten million triangles.
+//!
+//! | group | what it stresses |
+//! | --- | --- |
+//! | `lecture` | the example scene of `examples/lecture.toml`, 800×600, its shadows off |
+//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, and `medium-shadows`, the same with shadows from every light (both compute and cpu) |
+//! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
+//! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
+//! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights |
+//! | `scaling-triangles` | one grid of spheres, 10 k to 10 M triangles, 1920×1080 |
+//! | `scaling-pixels` | the `medium` layout at ~100 k triangles, 256×256 to 3840×2160 |
+//!
+//! Every generator is public and takes its sizes as parameters, so a size is easy to
+//! tune. Random choices come from a fixed-seed [`Lcg`], so every build of a scene is
+//! bit-identical.
+
+use std::f32::consts::{PI, TAU};
+use std::path::Path;
+
+use glam::{Mat4, Quat, Vec3};
+
+use crate::scene::{Camera, Light, LightKind, Material, Mesh, Object, Scene};
+
+/// One scene of the suite: its name, its group (for plots), about how many triangles it
+/// has, and how to build it.
+pub struct SuiteEntry {
+    pub name: String,
+    pub group: &'static str,
+    /// The scene's triangle count, known without building it (exact for every
+    /// generated scene).
+    pub triangles_hint: u64,
+    /// Samples a pixel along each axis (SSAA) the scene is rendered with.
+    pub ssaa: u32,
+    build: Box<dyn Fn() -> crate::Result<Scene> + Send + Sync>,
+}
+
+impl SuiteEntry {
+    pub fn new(
+        name: impl Into<String>,
+        group: &'static str,
+        triangles_hint: u64,
+        build: impl Fn() -> crate::Result<Scene> + Send + Sync + 'static,
+    ) -> SuiteEntry {
+        SuiteEntry { name: name.into(), group, triangles_hint, ssaa: 1, build: Box::new(build) }
+    }
+
+    /// The same entry rendered with `n` × `n` samples a pixel.
+    pub fn with_ssaa(self, n: u32) -> SuiteEntry {
+        SuiteEntry { ssaa: n, ..self }
+    }
+
+    /// Generates the scene (for the largest entries this takes a moment and ~300 MB).
+    pub fn build(&self) -> crate::Result<Scene> {
+        (self.build)()
+    }
+}
+
+impl std::fmt::Debug for SuiteEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SuiteEntry")
+            .field("name", &self.name)
+            .field("group", &self.group)
+            .field("triangles_hint", &self.triangles_hint)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Light counts of the `many-lights` group.
+pub const MANY_LIGHTS: [u32; 5] = [1, 8, 64, 256, 1024];
+/// Triangle counts of the `scaling-triangles` group.
+pub const SCALING_TRIANGLES: [u64; 5] = [10_000, 100_000, 1_000_000, 3_000_000, 10_000_000];
+/// Image sizes of the `scaling-pixels` group.
+pub const SCALING_PIXELS: [(u32, u32); 5] = [(256, 256), (512, 512), (1024, 768), (1920, 1080), (3840, 2160)];
+/// Triangles of the `medium` and `many-lights` scenes.
+pub const MEDIUM_TRIANGLES: u64 = 500_000;
+/// Triangles of the `scaling-pixels` scenes.
+pub const SCALING_PIXELS_TRIANGLES: u64 = 100_000;
+/// Point and spot lights of the `medium` and `scaling-pixels` scenes.
+pub const MEDIUM_LIGHTS: u32 = 8;
+
+const LECTURE_TOML: &str = include_str!("../../../examples/lecture.toml");
+/// Triangles of `examples/lecture.toml`: a plane (2), the chair's ten cubes (12 each:
+/// seat, back, four legs, two arm posts, two armrests) and a 64-segment sphere (64 · 62).
+const LECTURE_TRIANGLES: u64 = 2 + 10 * 12 + 64 * 62;
+
+/// The standard suite, in a fixed order. Nothing is generated until an entry's
+/// [`SuiteEntry::build`] is called.
+pub fn standard() -> Vec<SuiteEntry> {
+    let mut entries = vec![
+        SuiteEntry::new("lecture", "lecture", LECTURE_TRIANGLES, lecture),
+        SuiteEntry::new("medium", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium(MEDIUM_LIGHTS))
+        }),
+        SuiteEntry::new("medium-ssaa-2", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium(MEDIUM_LIGHTS))
+        })
+        .with_ssaa(2),
+        SuiteEntry::new("medium-shadows", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium_shadows())
+        }),
+        SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
+        SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
+    ];
+    for lights in MANY_LIGHTS {
+        entries.push(SuiteEntry::new(
+            format!("many-lights-{lights}"),
+            "many-lights",
+            FieldParams::medium(lights).triangle_count(),
+            move || Ok(medium(lights)),
+        ));
+    }
+    for n in SCALING_TRIANGLES {
+        entries.push(SuiteEntry::new(
+            format!("scaling-tris-{n}"),
+            "scaling-triangles",
+            scaling_triangles_count(n),
+            move || Ok(scaling_triangles(n)),
+        ));
+    }
+    for (w, h) in SCALING_PIXELS {
+        entries.push(SuiteEntry::new(
+            format!("scaling-px-{w}x{h}"),
+            "scaling-pixels",
+            FieldParams::scaling_pixels(w, h).triangle_count(),
+            move || Ok(scaling_pixels(w, h)),
+        ));
+    }
+    entries
+}
+
+/// `examples/lecture.toml`, embedded in the binary (it uses only built-in shapes), 800×600.
+/// Its lights' shadows are off, so that every backend draws the same image (the pipeline
+/// backend draws no shadows); `medium-shadows` measures what shadows cost.
+pub fn lecture() -> crate::Result<Scene> {
+    note_generated();
+    let mut scene = crate::scene::parse(LECTURE_TOML, Path::new("examples/lecture.toml"))?;
+    scene.remove_shadows();
+    Ok(scene)
+}
+
+// ------------------------------------------------------------------ randomness ---
+
+/// A 64-bit linear congruential generator (Knuth's MMIX constants) with a fixed seed:
+/// deterministic, and enough for placing objects and lights.
+#[derive(Clone, Debug)]
+pub struct Lcg(u64);
+
+impl Lcg {
+    pub fn new(seed: u64) -> Lcg {
+        let mut lcg = Lcg(seed ^ 0x9E37_79B9_7F4A_7C15);
+        lcg.next_u32();
+        lcg
+    }
+
+    pub fn next_u32(&mut self) -> u32 {
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 32) as u32
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 / (1u32 << 24) as f32
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in 0..n.
+    pub fn below(&mut self, n: u32) -> u32 {
+        ((self.next_u32() as u64 * n as u64) >> 32) as u32
+    }
+}
+
+// ------------------------------------------------------------------- materials ---
+
+/// Adds the suite's materials and returns their indices: red plastic, green matte,
+/// blue gloss, gold, white, and a grey floor.
+fn palette(scene: &mut Scene) -> [u32; 6] {
+    let m = |ambient: [f32; 3], diffuse: [f32; 3], specular: f32, shininess: f32| Material {
+        ambient: Vec3::from(ambient),
+        diffuse: Vec3::from(diffuse),
+        specular: Vec3::splat(specular),
+        shininess,
+    };
+    [
+        scene.add_material(m([0.25, 0.04, 0.04], [0.75, 0.14, 0.12], 0.6, 32.0)),
+        scene.add_material(m([0.05, 0.2, 0.07], [0.2, 0.62, 0.25], 0.05, 4.0)),
+        scene.add_material(m([0.04, 0.07, 0.25], [0.15, 0.3, 0.8], 0.9, 96.0)),
+        scene.add_material(Material {
+            ambient: Vec3::new(0.25, 0.2, 0.06),
+            diffuse: Vec3::new(0.78, 0.6, 0.22),
+            specular: Vec3::new(0.8, 0.7, 0.45),
+            shininess: 48.0,
+        }),
+        scene.add_material(m([0.25, 0.25, 0.25], [0.85, 0.85, 0.82], 0.3, 16.0)),
+        scene.add_material(m([0.2, 0.2, 0.2], [0.5, 0.5, 0.52], 0.0, 0.0)),
+    ]
+}
+
+// ---------------------------------------------------------------------- shapes ---
+
+/// Triangles of [`append_sphere`] with these counts: two caps of `around` triangles and
+/// `rings − 2` bands of `2 · around`.
+pub fn sphere_triangles(around: u32, rings: u32) -> u64 {
+    2 * around as u64 * (rings as u64 - 1)
+}
+
+/// `(around, rings)` of a UV sphere with as close to `target` triangles as the
+/// tessellation allows, with `around ≈ 2 · rings` so its quads are about square.
+pub fn sphere_tessellation(target: u64) -> (u32, u32) {
+    let t = target.max(12) as f64;
+    let r0 = ((t / 4.0).sqrt() + 1.0).round() as i64;
+    let mut best = (3u32, 2u32);
+    let mut best_key = (u64::MAX, u64::MAX);
+    for rings in (r0 - 3).max(2)..=(r0 + 3) {
+        let rings = rings as u32;
+        let around = ((t / (2.0 * (rings - 1) as f64)).round() as u32).max(3);
+        let error = sphere_triangles(around, rings).abs_diff(target);
+        let key = (error, (around as i64 - 2 * rings as i64).unsigned_abs());
+        if key < best_key {
+            best_key = key;
+            best = (around, rings);
+        }
+    }
+    best
+}
+
+/// Appends a UV sphere of `radius` at `center`: `around` segments round the equator,
+/// `rings` from pole to pole, the poles shared (as [`Mesh::sphere`], which is the same
+/// with `around = segments`, `rings = segments / 2`). Normals are analytic.
+pub fn append_sphere(mesh: &mut Mesh, center: Vec3, radius: f32, around: u32, rings: u32, material: u32) {
+    let (around, rings) = (around.max(3), rings.max(2));
+    let base = mesh.positions.len() as u32;
+    let vertices = 2 + (rings - 1) as usize * around as usize;
+    let triangles = sphere_triangles(around, rings) as usize;
+    mesh.positions.reserve(vertices);
+    mesh.normals.reserve(vertices);
+    mesh.indices.reserve(triangles);
+    mesh.tri_material.reserve(triangles);
+
+    let mut push = |n: Vec3| {
+        mesh.positions.push(center + n * radius);
+        mesh.normals.push(n);
+    };
+    push(Vec3::Y);
+    let phis: Vec<(f32, f32)> = (0..around).map(|s| (TAU * s as f32 / around as f32).sin_cos()).collect();
+    for r in 1..rings {
+        let (st, ct) = (PI * r as f32 / rings as f32).sin_cos();
+        for &(sp, cp) in &phis {
+            push(Vec3::new(st * cp, ct, -st * sp).normalize());
+        }
+    }
+    push(Vec3::NEG_Y);
+
+    let bottom = base + vertices as u32 - 1;
+    let ring = |r: u32, s: u32| base + 1 + (r - 1) * around + s % around;
+    for s in 0..around {
+        mesh.indices.push([base, ring(1, s), ring(1, s + 1)]);
+    }
+    for r in 1..rings - 1 {
+        for s in 0..around {
+            let (a, b, c, d) = (ring(r, s), ring(r + 1, s), ring(r, s + 1), ring(r + 1, s + 1));
+            mesh.indices.push([a, b, c]);
+            mesh.indices.push([c, b, d]);
+        }
+    }
+    for s in 0..around {
+        mesh.indices.push([ring(rings - 1, s), bottom, ring(rings - 1, s + 1)]);
+    }
+    mesh.tri_material.resize(mesh.indices.len(), material);
+}
+
+/// Triangles of [`append_box`] with `divisions` quads along each edge.
+pub fn box_triangles(divisions: u32) -> u64 {
+    12 * divisions as u64 * divisions as u64
+}
+
+/// Appends an axis-aligned box with half-extents `half` at `center`, each face a
+/// `divisions × divisions` grid of quads with the face's flat normal.
+pub fn append_box(mesh: &mut Mesh, center: Vec3, half: Vec3, divisions: u32, material: u32) {
+    append_cube_grid(mesh, divisions, material, |p, face| (center + p * half, face));
+}
+
+/// Appends a sphere of `radius` at `center` made from a cube whose faces are
+/// `divisions × divisions` grids pushed out onto the sphere (12 · divisions² triangles),
+/// equal-angle spaced so that its triangles are within ~1.5× of each other in area
+/// (a UV sphere's shrink toward the poles). Points on the cube's edges are computed
+/// bit-identically on both faces that share them, so the surface has no cracks.
+/// Normals are analytic.
+pub fn append_cube_sphere(mesh: &mut Mesh, center: Vec3, radius: f32, divisions: u32, material: u32) {
+    append_cube_grid(mesh, divisions, material, |p, _| {
+        // Equal-angle warp of each face coordinate; tan is odd, so ±t warp alike.
+        let w = p.map(|c| if c.abs() == 1.0 { c } else { (c * std::f32::consts::FRAC_PI_4).tan() });
+        let n = w.normalize();
+        (center + n * radius, n)
+    });
+}
+
+/// A cube's six faces, each a `divisions × divisions` grid, with `place(p)` giving the
+/// position and normal of the grid point `p` on the cube [-1, 1]³ of the face whose
+/// outward normal is `face`. Face coordinates are
+/// `(2i − n) / n`, exact negatives of each other for `i` and `n − i`.
+fn append_cube_grid(mesh: &mut Mesh, divisions: u32, material: u32, place: impl Fn(Vec3, Vec3) -> (Vec3, Vec3)) {
+    let n = divisions.max(1);
+    let per_face = (n as usize + 1) * (n as usize + 1);
+    mesh.positions.reserve(6 * per_face);
+    mesh.normals.reserve(6 * per_face);
+    mesh.indices.reserve(box_triangles(n) as usize);
+    mesh.tri_material.reserve(box_triangles(n) as usize);
+    let coordinate = |i: u32| (2 * i as i32 - n as i32) as f32 / n as f32;
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let mut normal = Vec3::ZERO;
+            normal[axis] = sign;
+            // As in `Mesh::cube`: (u, v, normal) is right-handed, so the corners
+            // -u-v, +u-v, +u+v, -u+v run counter-clockwise seen from outside.
+            let u = Vec3::from_array([normal.y, normal.z, normal.x]);
+            let v = normal.cross(u);
+            let base = mesh.positions.len() as u32;
+            for j in 0..=n {
+                let b = coordinate(j);
+                for i in 0..=n {
+                    let a = coordinate(i);
+                    // Each component is exactly ±1, ±a, ±b or 0 (no rounding).
+                    let (position, vertex_normal) = place(normal + u * a + v * b, normal);
+                    mesh.positions.push(position);
+                    mesh.normals.push(vertex_normal);
+                }
+            }
+            let idx = |i: u32, j: u32| base + j * (n + 1) + i;
+            for j in 0..n {
+                for i in 0..n {
+                    let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
+                    mesh.indices.push([a, b, c]);
+                    mesh.indices.push([a, c, d]);
+                }
+            }
+        }
+    }
+    mesh.tri_material.resize(mesh.indices.len(), material);
+}
+
+/// Appends a grid of `nx × nz` quads over `[x0, x1] × [z0, z1]` at height `y(x, z)`,
+/// facing +Y, with `normal(x, z)` (unit) at each vertex and `material(i, j)` per quad.
+fn append_height_field(
+    mesh: &mut Mesh,
+    (x0, x1, z0, z1): (f32, f32, f32, f32),
+    (nx, nz): (u32, u32),
+    surface: impl Fn(f32, f32) -> (f32, Vec3),
+    material: impl Fn(u32, u32) -> u32,
+) {
+    let base = mesh.positions.len() as u32;
+    let vertices = (nx as usize + 1) * (nz as usize + 1);
+    let triangles = 2 * nx as usize * nz as usize;
+    mesh.positions.reserve(vertices);
+    mesh.normals.reserve(vertices);
+    mesh.indices.reserve(triangles);
+    mesh.tri_material.reserve(triangles);
+    for j in 0..=nz {
+        let z = z0 + (z1 - z0) * j as f32 / nz as f32;
+        for i in 0..=nx {
+            let x = x0 + (x1 - x0) * i as f32 / nx as f32;
+            let (y, normal) = surface(x, z);
+            mesh.positions.push(Vec3::new(x, y, z));
+            mesh.normals.push(normal);
+        }
+    }
+    let idx = |i: u32, j: u32| base + j * (nx + 1) + i;
+    for j in 0..nz {
+        for i in 0..nx {
+            // Counter-clockwise seen from +Y: (x-, z+) → (x+, z+) → (x+, z-) → (x-, z-).
+            let (a, b, c, d) = (idx(i, j + 1), idx(i + 1, j + 1), idx(i + 1, j), idx(i, j));
+            let m = material(i, j);
+            mesh.indices.push([a, b, c]);
+            mesh.indices.push([a, c, d]);
+            mesh.tri_material.push(m);
+            mesh.tri_material.push(m);
+        }
+    }
+}
+
+/// A quad (two triangles, flat normal) centred at `center` with half-axes `u` and `v`,
+/// facing `u × v`.
+fn append_quad(mesh: &mut Mesh, center: Vec3, u: Vec3, v: Vec3, material: u32) {
+    let normal = u.cross(v).normalize();
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend([center - u - v, center + u - v, center + u + v, center - u + v]);
+    mesh.normals.extend([normal; 4]);
+    mesh.indices.push([base, base + 1, base + 2]);
+    mesh.indices.push([base, base + 2, base + 3]);
+    mesh.tri_material.extend([material; 2]);
+}
+
+fn object(mesh: Mesh, model: Mat4, cull_back_faces: bool) -> Object {
+    Object { mesh, model, cull_back_faces }
+}
+
+fn point_light(position: Vec3, intensity: Vec3) -> Light {
+    Light {
+        kind: LightKind::Point { position },
+        ambient: Vec3::ZERO,
+        diffuse: intensity,
+        specular: intensity,
+        range: None,
+        shadows: None,
+    }
+}
+
+fn ambient_light(level: f32) -> Light {
+    Light {
+        kind: LightKind::Ambient,
+        ambient: Vec3::splat(level),
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        range: None,
+        shadows: None,
+    }
+}
+
+// ------------------------------------------------------- the field (medium) ---
+
+/// The `medium`, `many-lights` and `scaling-pixels` scenes: a field of columns of
+/// stacked spheres and boxes on a tessellated floor, seen from above at an angle.
+///
+/// The layout (which column holds what) depends only on `cols`, `rows`, `spacing`,
+/// `max_stack` and the fixed seed; `triangles` sets how finely the spheres, boxes and
+/// floor are tessellated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldParams {
+    /// Columns across (x) and rows into the distance (−z).
+    pub cols: u32,
+    pub rows: u32,
+    /// Distance between neighbouring columns.
+    pub spacing: f32,
+    /// Each column is a stack of 1 to `max_stack` objects.
+    pub max_stack: u32,
+    /// About how many triangles in all (floor included).
+    pub triangles: u64,
+    /// About the share of `triangles` that goes to the floor (it also takes up what the
+    /// rounding of the shapes' tessellation leaves over).
+    pub floor_share: f64,
+    pub width: u32,
+    pub height: u32,
+    /// Point and spot lights (alternating), placed by the LCG above the field.
+    pub lights: u32,
+    pub camera: Camera,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum ItemKind {
+    Sphere,
+    Box,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Item {
+    kind: ItemKind,
+    center: Vec3,
+    /// Sphere radius, or box half-extent.
+    size: f32,
+    yaw: f32,
+    material: usize,
+}
+
+/// How finely the field's shapes are tessellated: each item a cube-sphere or box of
+/// `12 · divisions²` triangles, and the floor an `nx × nz`-quad grid.
+#[derive(Clone, Debug)]
+struct FieldTessellation {
+    divisions: Vec<u32>,
+    floor: (u32, u32),
+}
+
+impl FieldTessellation {
+    fn triangles(&self) -> u64 {
+        self.divisions.iter().map(|&d| box_triangles(d)).sum::<u64>() + 2 * self.floor.0 as u64 * self.floor.1 as u64
+    }
+}
+
+impl FieldParams {
+    /// The `medium` scene: FIELD_COLS × FIELD_ROWS columns, ~500 k triangles, 1920×1080.
+    pub fn medium(lights: u32) -> FieldParams {
+        let (cols, rows, spacing) = (FIELD_COLS, FIELD_ROWS, FIELD_SPACING);
+        FieldParams {
+            cols,
+            rows,
+            spacing,
+            max_stack: FIELD_MAX_STACK,
+            triangles: MEDIUM_TRIANGLES,
+            floor_share: 0.1,
+            width: 1920,
+            height: 1080,
+            lights,
+            camera: FieldParams::camera_for(cols, rows, spacing, FIELD_PITCH_DEG, FIELD_DISTANCE),
+        }
+    }
+
+    /// The `scaling-pixels` scenes: the medium layout and camera at ~100 k triangles.
+    pub fn scaling_pixels(width: u32, height: u32) -> FieldParams {
+        FieldParams { triangles: SCALING_PIXELS_TRIANGLES, width, height, ..FieldParams::medium(MEDIUM_LIGHTS) }
+    }
+
+    /// A camera looking at the middle of a `cols × rows` field, `pitch_deg` down from the
+    /// horizontal, from `distance` times the field's depth away; 45° vertical field of
+    /// view.
+    pub fn camera_for(cols: u32, rows: u32, spacing: f32, pitch_deg: f32, distance: f32) -> Camera {
+        let depth = rows as f32 * spacing;
+        let width = cols as f32 * spacing;
+        let target = Vec3::new(0.0, 0.0, -0.5 * depth);
+        let (sin, cos) = pitch_deg.to_radians().sin_cos();
+        let eye = target + Vec3::new(0.0, sin, cos) * distance * depth;
+        Camera { eye, target, up: Vec3::Y, fov_y_deg: 45.0, near: 0.5, far: (eye - target).length() + width + depth }
+    }
+
+    /// Floor rectangle `(x0, x1, z0, z1)`: under the field, with a margin of one column.
+    fn floor_extent(&self) -> (f32, f32, f32, f32) {
+        let half_x = 0.5 * (self.cols + 1) as f32 * self.spacing;
+        (-half_x, half_x, -(self.rows as f32 + 0.5) * self.spacing, 0.5 * self.spacing)
+    }
+
+    fn items(&self) -> Vec<Item> {
+        let mut lcg = Lcg::new(0x5EED_F1E1D);
+        let mut items = Vec::new();
+        let g = self.spacing;
+        for row in 0..self.rows {
+            for col in 0..self.cols {
+                let x = (col as f32 - 0.5 * (self.cols - 1) as f32 + lcg.range(-0.1, 0.1)) * g;
+                let z = -(row as f32 + 0.5 + lcg.range(-0.1, 0.1)) * g;
+                let stack = 1 + lcg.below(self.max_stack.max(1));
+                let mut y = 0.0;
+                for _ in 0..stack {
+                    let kind = if lcg.below(2) == 0 { ItemKind::Sphere } else { ItemKind::Box };
+                    // Boxes are a little smaller: their corners reach √3 of the half-extent.
+                    let size = g * if kind == ItemKind::Sphere { lcg.range(0.28, 0.4) } else { lcg.range(0.22, 0.3) };
+                    let material = lcg.below(5) as usize;
+                    let yaw = lcg.range(0.0, TAU);
+                    items.push(Item { kind, center: Vec3::new(x, y + size, z), size, yaw, material });
+                    y += 2.0 * size;
+                }
+            }
+        }
+        items
+    }
+
+    /// Divisions per item are chosen by distance, as a renderer's level of detail would:
+    /// an item's triangles cover about the same number of pixels wherever it stands
+    /// (`divisions ∝ size / distance`, boxes × 1.38 since a box has 24 s² of surface to a
+    /// sphere's 4π s²), and items wholly outside the view get the coarsest shape. The
+    /// scale is set so that the shapes take `1 − floor_share` of the triangles; the floor
+    /// takes what is left. Visibility is judged in a 16:9 view whatever the image size,
+    /// so the `scaling-pixels` scenes all hold the same geometry.
+    fn tessellation(&self, items: &[Item]) -> FieldTessellation {
+        let view_proj = self.camera.view_proj(16, 9);
+        let focal = 1.0 / (0.5 * self.camera.fov_y_deg).to_radians().tan();
+        let weights: Vec<f64> = items
+            .iter()
+            .map(|item| {
+                let clip = view_proj * item.center.extend(1.0);
+                // The NDC radius of the item's bounding sphere (√3 · size at most; x is
+                // scaled less than y, so this errs toward visible).
+                let reach = 1.75 * item.size * focal / clip.w.max(1e-3);
+                let inside = |ndc: f32| ndc.abs() < 1.0 + reach;
+                if clip.w <= 0.0 || !inside(clip.x / clip.w) || !inside(clip.y / clip.w) {
+                    return 0.0;
+                }
+                let kind = if item.kind == ItemKind::Box { 1.38 } else { 1.0 };
+                (kind * item.size / (item.center - self.camera.eye).length()) as f64
+            })
+            .collect();
+        let budget = self.triangles as f64;
+        let shapes = budget * (1.0 - self.floor_share);
+        // Σ 12 (k w)² = shapes.
+        let sum_w2: f64 = weights.iter().map(|w| w * w).sum();
+        let k = (shapes / (12.0 * sum_w2.max(1e-12))).sqrt();
+        let divisions: Vec<u32> = weights.iter().map(|w| ((k * w).round() as u32).max(1)).collect();
+        let used: u64 = divisions.iter().map(|&d| box_triangles(d)).sum();
+        let floor_quads = (budget - used as f64).max(0.01 * budget) / 2.0;
+        // Square-ish cells over the floor's rectangle, `floor_quads` in all.
+        let (x0, x1, z0, z1) = self.floor_extent();
+        let aspect = ((x1 - x0) / (z1 - z0)) as f64;
+        let nx = ((floor_quads * aspect).sqrt().round() as u32).max(1);
+        let nz = ((floor_quads / nx as f64).round() as u32).max(1);
+        FieldTessellation { divisions, floor: (nx, nz) }
+    }
+
+    /// The exact triangle count of [`field`] with these parameters, without building it.
+    pub fn triangle_count(&self) -> u64 {
+        self.tessellation(&self.items()).triangles()
+    }
+}
+
+/// The field of the `medium` scene: columns across and rows deep, their spacing and
+/// the tallest stack; the camera's pitch and its distance in field depths.
+pub const FIELD_COLS: u32 = 24;
+pub const FIELD_ROWS: u32 = 16;
+pub const FIELD_SPACING: f32 = 2.0;
+pub const FIELD_MAX_STACK: u32 = 6;
+pub const FIELD_PITCH_DEG: f32 = 30.0;
+pub const FIELD_DISTANCE: f32 = 0.75;
+
+/// The `medium` scene with `lights` point and spot lights (`many-lights-N` has N),
+/// 1920×1080, ~500 k triangles.
+///
+/// Triangle size on screen: the camera has a 45° vertical field of view, so at 1080
+/// rows one unit at distance d spans f / d pixels, f = 540 / tan 22.5° ≈ 1304. The level
+/// of detail gives an item of size r at distance d `n = k · r / d` divisions, so the
+/// half of a sphere facing the camera, 6 n² triangles over π r² (f / d)² pixels, has
+/// triangles of π f² / (6 k²) pixels wherever it stands; 450 k shape triangles over this
+/// layout give k ≈ 207, so ≈ 21 px (boxes alike, ≈ 0.56 f² / k² ≈ 22 px; the floor's
+/// cells are larger). Foreshortening near silhouettes spreads them: a sample projected
+/// with `camera.view_proj` has median 27 px, 10th–90th percentile 8–52 px (the unit test
+/// `medium_triangles_are_10_to_100_px` checks the median). 499 944 triangles, 1360
+/// objects.
+pub fn medium(lights: u32) -> Scene {
+    field(&FieldParams::medium(lights))
+}
+
+/// The `medium` scene with shadows from every light (its point lights six maps each, its
+/// spots one or six by their cutoff), at the default map size and bias.
+pub fn medium_shadows() -> Scene {
+    let mut scene = medium(MEDIUM_LIGHTS);
+    scene.lights.iter_mut().for_each(|l| l.shadows = Some(crate::scene::Shadows::default()));
+    scene
+}
+
+/// A `scaling-pixels` scene: the medium layout at ~100 k triangles and 8 lights, at
+/// `width × height` (same camera; the aspect follows the size).
+pub fn scaling_pixels(width: u32, height: u32) -> Scene {
+    field(&FieldParams::scaling_pixels(width, height))
+}
+
+/// Builds the field scene of `params`.
+pub fn field(params: &FieldParams) -> Scene {
+    note_generated();
+    let mut scene = Scene {
+        width: params.width,
+        height: params.height,
+        background: Vec3::new(0.04, 0.04, 0.06),
+        camera: params.camera,
+        ..Scene::default()
+    };
+    let materials = palette(&mut scene);
+    let items = params.items();
+    let t = params.tessellation(&items);
+
+    // One object per item, each a unit shape (in the item's material, at its level of
+    // detail) under its model transform, so the per-object path of every backend is
+    // exercised. Objects with the same shape share one generated mesh (cloned).
+    let mut shapes: std::collections::HashMap<(ItemKind, usize, u32), Mesh> = std::collections::HashMap::new();
+    scene.objects.reserve(items.len() + 1);
+    let mut floor = Mesh::default();
+    append_height_field(&mut floor, params.floor_extent(), t.floor, |_, _| (0.0, Vec3::Y), |_, _| materials[5]);
+    scene.objects.push(object(floor, Mat4::IDENTITY, true));
+    for (item, &divisions) in items.iter().zip(&t.divisions) {
+        let mesh = shapes.entry((item.kind, item.material, divisions)).or_insert_with(|| {
+            let mut mesh = Mesh::default();
+            let m = materials[item.material];
+            match item.kind {
+                ItemKind::Sphere => append_cube_sphere(&mut mesh, Vec3::ZERO, 1.0, divisions, m),
+                ItemKind::Box => append_box(&mut mesh, Vec3::ZERO, Vec3::ONE, divisions, m),
+            }
+            mesh
+        });
+        let model =
+            Mat4::from_scale_rotation_translation(Vec3::splat(item.size), Quat::from_rotation_y(item.yaw), item.center);
+        scene.objects.push(object(mesh.clone(), model, true));
+    }
+    scene.lights = field_lights(params);
+    scene
+}
+
+/// The point and spot lights' intensities of a field scene add up to this much per
+/// unit of floor area, however many there are (a light carries the total divided by
+/// their count), so the image's overall brightness stays about the same from 1 to 1024
+/// lights. (Spread evenly, point lights of total intensity I over an area A light an
+/// unoccluded floor with about 2π I / A, the integral of cos θ / d² over the plane;
+/// half of the lights are spots with 30–50° cones, which add much less.) 0.6 was tuned
+/// on preview renders: the field is well lit, and under 10 % of the pixels saturate
+/// even with 1024 lights.
+pub const FIELD_INTENSITY_PER_AREA: f32 = 0.6;
+
+impl FieldParams {
+    /// Sum of the intensities of the field's point and spot lights.
+    pub fn total_light_intensity(&self) -> f32 {
+        let (x0, x1, z0, z1) = self.floor_extent();
+        FIELD_INTENSITY_PER_AREA * (x1 - x0) * (z1 - z0)
+    }
+
+    /// The highest any stacked item can reach.
+    fn stack_top(&self) -> f32 {
+        self.max_stack as f32 * 2.0 * 0.4 * self.spacing
+    }
+}
+
+/// `params.lights` lights above the field, alternating point and spot (spots aim
+/// down, give or take 20°). They share [`FieldParams::total_light_intensity`] equally
+/// and hang above the tallest possible stack, the higher the fewer there are, so that
+/// the brightest spot under one stays near 1 (intensity falls off as 1/d²).
+fn field_lights(params: &FieldParams) -> Vec<Light> {
+    let n = params.lights;
+    let mut lcg = Lcg::new(0x11_6475 ^ n as u64);
+    let (x0, x1, z0, z1) = params.floor_extent();
+    let per_light = params.total_light_intensity() / n.max(1) as f32;
+    let clearance = (per_light / 1.2).sqrt();
+    let top = params.stack_top();
+    (0..n)
+        .map(|i| {
+            let y = top + 0.5 + clearance * lcg.range(0.85, 1.15);
+            let position = Vec3::new(lcg.range(x0, x1), y, lcg.range(z0, z1));
+            let tint = Vec3::new(lcg.range(0.8, 1.0), lcg.range(0.8, 1.0), lcg.range(0.8, 1.0));
+            let intensity = tint * per_light;
+            // Where the light has fallen below 1/512 of full scale (docs/lighting-model.md).
+            let range = Some((512.0 * (2.0 * intensity).max_element()).sqrt());
+            if i % 2 == 0 {
+                Light { range, ..point_light(position, intensity) }
+            } else {
+                let aim = Vec3::new(lcg.range(-0.35, 0.35), -1.0, lcg.range(-0.35, 0.35)).normalize();
+                Light {
+                    kind: LightKind::Spot {
+                        position,
+                        direction: aim,
+                        cutoff_deg: lcg.range(30.0, 50.0),
+                        exponent: lcg.range(2.0, 10.0),
+                    },
+                    ambient: Vec3::ZERO,
+                    diffuse: intensity,
+                    specular: intensity,
+                    range,
+                    shadows: None,
+                }
+            }
+        })
+        .collect()
+}
+
+// ----------------------------------------------------------------------- micro ---
+
+/// Quads of the `micro` height field, across (x) and down (z): 16:9 like the image.
+pub const MICRO_GRID: (u32, u32) = (1408, 792);
+
+/// The `micro` scene: a 1408 × 792-quad wavy height field (2.23 M triangles) seen
+/// straight from above, filling the 1920×1080 screen edge to edge. The grid spans 2 %
+/// more than the view at y = 0, so each quad covers (1920 · 1.02 / 1408)² ≈ 1.93 px and
+/// a triangle ≈ 0.97 px.
+pub fn micro() -> Scene {
+    micro_grid(MICRO_GRID.0, MICRO_GRID.1)
+}
+
+/// The `micro` scene with an `nx × nz`-quad grid (2 · nx · nz triangles) over the same
+/// area.
+pub fn micro_grid(nx: u32, nz: u32) -> Scene {
+    note_generated();
+    let (width, height) = (1920u32, 1080u32);
+    let camera_height = 10.0f32;
+    let fov_y_deg = 45.0f32;
+    let half_z = camera_height * (0.5 * fov_y_deg).to_radians().tan() * 1.02;
+    let half_x = half_z * width as f32 / height as f32;
+    let mut scene = Scene {
+        width,
+        height,
+        background: Vec3::new(0.5, 0.0, 0.5), // never visible
+        camera: Camera {
+            eye: Vec3::new(0.0, camera_height, 0.0),
+            target: Vec3::ZERO,
+            up: Vec3::NEG_Z,
+            fov_y_deg,
+            near: 1.0,
+            far: 2.0 * camera_height,
+        },
+        ..Scene::default()
+    };
+    let materials = palette(&mut scene);
+    // Two wave trains, 0.12 units high at most (≈ 1 % of the camera's height, so the
+    // troughs, 1 % farther away, still fill the view), with analytic normals.
+    let (a1, w1, w2) = (0.07f32, 2.3f32, 1.7f32);
+    let (a2, w3, w4) = (0.05f32, 3.1f32, -2.2f32);
+    let surface = |x: f32, z: f32| {
+        let (s1, c1) = (w1 * x).sin_cos();
+        let (s2, c2) = (w2 * z).sin_cos();
+        let (s3, c3) = (w3 * x + w4 * z).sin_cos();
+        let y = a1 * s1 * c2 + a2 * s3;
+        let dx = a1 * w1 * c1 * c2 + a2 * w3 * c3;
+        let dz = -a1 * w2 * s1 * s2 + a2 * w4 * c3;
+        (y, Vec3::new(-dx, 1.0, -dz).normalize())
+    };
+    let bands = [materials[0], materials[2], materials[3], materials[4]];
+    let material = |i: u32, j: u32| bands[((i * 8 / nx.max(1)) + (j * 4 / nz.max(1))) as usize % bands.len()];
+    let mut mesh = Mesh::default();
+    append_height_field(&mut mesh, (-half_x, half_x, -half_z, half_z), (nx, nz), surface, material);
+    scene.objects.push(object(mesh, Mat4::IDENTITY, true));
+    scene.lights = vec![
+        ambient_light(0.1),
+        Light {
+            kind: LightKind::Directional { direction: Vec3::new(-0.5, -1.0, -0.3).normalize() },
+            ambient: Vec3::ZERO,
+            diffuse: Vec3::splat(0.5),
+            specular: Vec3::splat(0.5),
+            range: None,
+            shadows: None,
+        },
+        point_light(Vec3::new(4.0, 4.0, 2.0), Vec3::splat(6.0)),
+    ];
+    scene
+}
+
+// ----------------------------------------------------------------------- large ---
+
+/// Quads (two triangles each) and single triangles of the `large` scene: 40 triangles.
+pub const LARGE_QUADS: u32 = 16;
+pub const LARGE_SINGLES: u32 = 8;
+
+/// The `large` scene: 16 quads and 8 single triangles, 40 triangles in all, 1920×1080,
+/// at depths from 5 to 18 units, each with half-axes of 70–130 % of the view's
+/// half-height at its depth, tilted up to 50° and turned in the image plane at random,
+/// all facing the camera, overlapping: a median triangle covers ~20 % of the screen.
+pub fn large() -> Scene {
+    large_with(LARGE_QUADS, LARGE_SINGLES)
+}
+
+/// The `large` scene with `quads` quads and `singles` single triangles
+/// (`2 · quads + singles` triangles).
+pub fn large_with(quads: u32, singles: u32) -> Scene {
+    note_generated();
+    let (width, height) = (1920u32, 1080u32);
+    let camera = Camera {
+        eye: Vec3::new(0.0, 0.0, 10.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 50.0,
+        near: 0.5,
+        far: 60.0,
+    };
+    let mut scene = Scene { width, height, background: Vec3::new(0.05, 0.05, 0.08), camera, ..Scene::default() };
+    let materials = palette(&mut scene);
+    let tan_half = (0.5 * camera.fov_y_deg).to_radians().tan();
+    let aspect = width as f32 / height as f32;
+    let mut lcg = Lcg::new(0x1A_46E);
+    let mut mesh = Mesh::default();
+    let count = quads + singles;
+    for k in 0..count {
+        // Far to near, so the nearer shapes are drawn last (it doesn't matter to a
+        // depth-tested renderer, but keeps the order easy to picture).
+        let d = 18.0 - 13.0 * k as f32 / count.max(2).saturating_sub(1) as f32;
+        let (half_h, half_w) = (d * tan_half, d * tan_half * aspect);
+        let center = camera.eye + Vec3::new(lcg.range(-0.35, 0.35) * half_w, lcg.range(-0.35, 0.35) * half_h, -d);
+        let rotation = Quat::from_rotation_y(lcg.range(-50.0, 50.0).to_radians())
+            * Quat::from_rotation_x(lcg.range(-50.0, 50.0).to_radians())
+            * Quat::from_rotation_z(lcg.range(-PI, PI));
+        let u = rotation * (Vec3::X * half_h * lcg.range(0.7, 1.3));
+        let v = rotation * (Vec3::Y * half_h * lcg.range(0.7, 1.3));
+        let material = materials[k as usize % 5];
+        if (k + 1) * singles / count > k * singles / count {
+            // A single triangle: -u-v, +u-v, +v (counter-clockwise, facing u × v).
+            let (a, b, c) = (center - u - v, center + u - v, center + v);
+            let normal = u.cross(v).normalize();
+            let base = mesh.positions.len() as u32;
+            mesh.positions.extend([a, b, c]);
+            mesh.normals.extend([normal; 3]);
+            mesh.indices.push([base, base + 1, base + 2]);
+            mesh.tri_material.push(material);
+        } else {
+            append_quad(&mut mesh, center, u, v, material);
+        }
+    }
+    scene.objects.push(object(mesh, Mat4::IDENTITY, false));
+    scene.lights = vec![
+        ambient_light(0.12),
+        point_light(Vec3::new(4.0, 5.0, 6.0), Vec3::splat(20.0)),
+        Light {
+            kind: LightKind::Spot {
+                position: Vec3::new(-5.0, 4.0, 8.0),
+                direction: (Vec3::new(0.0, 0.0, -2.0) - Vec3::new(-5.0, 4.0, 8.0)).normalize(),
+                cutoff_deg: 30.0,
+                exponent: 4.0,
+            },
+            ambient: Vec3::ZERO,
+            diffuse: Vec3::splat(60.0),
+            specular: Vec3::splat(60.0),
+            range: None,
+            shadows: None,
+        },
+    ];
+    scene
+}
+
+// ----------------------------------------------------------- scaling-triangles ---
+
+/// Spheres of the `scaling-triangles` grid: 16 across, 9 high.
+pub const SCALING_GRID: (u32, u32) = (16, 9);
+
+/// `(around, rings)` of each sphere of `scaling_triangles(n)`.
+fn scaling_tessellation(n: u64) -> (u32, u32) {
+    sphere_tessellation(n / (SCALING_GRID.0 * SCALING_GRID.1) as u64)
+}
+
+/// The exact triangle count of [`scaling_triangles`]`(n)`.
+pub fn scaling_triangles_count(n: u64) -> u64 {
+    let (around, rings) = scaling_tessellation(n);
+    (SCALING_GRID.0 * SCALING_GRID.1) as u64 * sphere_triangles(around, rings)
+}
+
+/// A `scaling-triangles` scene: a 16 × 9 grid of unit spheres, 2.2 apart, filling most
+/// of the 1920×1080 view from the same camera at every `n`; only their tessellation
+/// changes, so that the grid holds `n` triangles (within a few per cent: 10 k is 10 368).
+/// All spheres are one object, built straight into its arrays (10 M triangles take
+/// about 300 MB).
+pub fn scaling_triangles(n: u64) -> Scene {
+    note_generated();
+    let (cols, rows) = SCALING_GRID;
+    let spacing = 2.2f32;
+    let mut scene = Scene {
+        width: 1920,
+        height: 1080,
+        background: Vec3::new(0.05, 0.05, 0.08),
+        camera: Camera {
+            eye: Vec3::new(0.0, 0.0, 26.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+            near: 1.0,
+            far: 60.0,
+        },
+        ..Scene::default()
+    };
+    let materials = palette(&mut scene);
+    let (around, rings) = scaling_tessellation(n);
+    let spheres = (cols * rows) as usize;
+    let mut mesh = Mesh::default();
+    let vertices = spheres * (2 + (rings as usize - 1) * around as usize);
+    let triangles = spheres * sphere_triangles(around, rings) as usize;
+    mesh.positions.reserve_exact(vertices);
+    mesh.normals.reserve_exact(vertices);
+    mesh.indices.reserve_exact(triangles);
+    mesh.tri_material.reserve_exact(triangles);
+    for row in 0..rows {
+        for col in 0..cols {
+            let center = Vec3::new(
+                (col as f32 - 0.5 * (cols - 1) as f32) * spacing,
+                (row as f32 - 0.5 * (rows - 1) as f32) * spacing,
+                0.0,
+            );
+            let material = materials[((row + 2 * col) % 5) as usize];
+            append_sphere(&mut mesh, center, 1.0, around, rings, material);
+        }
+    }
+    scene.objects.push(object(mesh, Mat4::IDENTITY, true));
+    scene.lights = vec![
+        ambient_light(0.1),
+        point_light(Vec3::new(-12.0, 9.0, 20.0), Vec3::splat(300.0)),
+        point_light(Vec3::new(14.0, -5.0, 18.0), Vec3::splat(200.0)),
+    ];
+    scene
+}
+
+// ----------------------------------------------------------------------- tests ---
+
+#[cfg(test)]
+thread_local! {
+    /// Scenes generated on this thread, so a test can tell that `standard()` builds none.
+    static GENERATED: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
+}
+
+#[inline]
+fn note_generated() {
+    #[cfg(test)]
+    GENERATED.with(|g| g.set(g.get() + 1));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn generated() -> u32 {
+        GENERATED.with(|g| g.get())
+    }
+
+    fn within(actual: u64, target: u64, tolerance: f64) -> bool {
+        (actual as f64 - target as f64).abs() <= tolerance * target as f64
+    }
+
+    /// Unit normals, finite positions, valid indices and materials, unit light directions,
+    /// and every vertex strictly between the camera's near and far planes.
+    fn check_scene(scene: &Scene) {
+        assert!(!scene.objects.is_empty());
+        for m in &scene.materials {
+            for c in [m.ambient, m.diffuse, m.specular] {
+                assert!(c.cmpge(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all(), "{m:?}");
+            }
+            assert!((0.0..=128.0).contains(&m.shininess), "{m:?}");
+        }
+        let cam = scene.camera;
+        let forward = (cam.target - cam.eye).normalize();
+        for o in &scene.objects {
+            let mesh = &o.mesh;
+            assert_eq!(mesh.positions.len(), mesh.normals.len());
+            assert_eq!(mesh.indices.len(), mesh.tri_material.len());
+            assert!(mesh.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-4));
+            assert!(mesh.indices.iter().flatten().all(|&i| (i as usize) < mesh.positions.len()));
+            assert!(mesh.tri_material.iter().all(|&m| (m as usize) < scene.materials.len()));
+            for p in &mesh.positions {
+                let world = o.model.transform_point3(*p);
+                assert!(world.is_finite());
+                let depth = (world - cam.eye).dot(forward);
+                assert!(depth > cam.near && depth < cam.far, "{world} at depth {depth} outside the camera's range");
+            }
+        }
+        for l in &scene.lights {
+            match l.kind {
+                LightKind::Spot { direction, .. } | LightKind::Directional { direction } => {
+                    assert!((direction.length() - 1.0).abs() < 1e-5)
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// The projected areas in pixels of every `stride`-th triangle whose centroid lies
+    /// on screen, and the share of sampled triangles that did.
+    fn projected_areas(scene: &Scene, stride: usize) -> (Vec<f32>, f32) {
+        let (w, h) = (scene.width as f32, scene.height as f32);
+        let view_proj = scene.camera.view_proj(scene.width, scene.height);
+        let (mut areas, mut sampled) = (Vec::new(), 0usize);
+        let mut k = 0usize;
+        for o in &scene.objects {
+            let mvp = view_proj * o.model;
+            for t in &o.mesh.indices {
+                k += 1;
+                if k % stride != 0 {
+                    continue;
+                }
+                sampled += 1;
+                let clip = t.map(|i| mvp * o.mesh.positions[i as usize].extend(1.0));
+                if clip.iter().any(|c| c.w <= 0.0) {
+                    continue;
+                }
+                let px = clip.map(|c| glam::Vec2::new((c.x / c.w * 0.5 + 0.5) * w, (0.5 - c.y / c.w * 0.5) * h));
+                let centroid = (px[0] + px[1] + px[2]) / 3.0;
+                if centroid.x < 0.0 || centroid.y < 0.0 || centroid.x > w || centroid.y > h {
+                    continue;
+                }
+                areas.push(0.5 * (px[1] - px[0]).perp_dot(px[2] - px[0]).abs());
+            }
+        }
+        let on_screen = areas.len() as f32 / sampled.max(1) as f32;
+        (areas, on_screen)
+    }
+
+    fn median(mut v: Vec<f32>) -> f32 {
+        v.sort_by(f32::total_cmp);
+        v[v.len() / 2]
+    }
+
+    #[test]
+    fn names_groups_and_order() {
+        let entries = standard();
+        let names: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "lecture",
+                "medium",
+                "medium-ssaa-2",
+                "medium-shadows",
+                "micro",
+                "large",
+                "many-lights-1",
+                "many-lights-8",
+                "many-lights-64",
+                "many-lights-256",
+                "many-lights-1024",
+                "scaling-tris-10000",
+                "scaling-tris-100000",
+                "scaling-tris-1000000",
+                "scaling-tris-3000000",
+                "scaling-tris-10000000",
+                "scaling-px-256x256",
+                "scaling-px-512x512",
+                "scaling-px-1024x768",
+                "scaling-px-1920x1080",
+                "scaling-px-3840x2160",
+            ]
+        );
+        for e in &entries {
+            let expected = match e.name.as_str() {
+                n if n.starts_with("many-lights-") => "many-lights",
+                n if n.starts_with("scaling-tris-") => "scaling-triangles",
+                n if n.starts_with("scaling-px-") => "scaling-pixels",
+                "medium-ssaa-2" | "medium-shadows" => "medium",
+                n => n,
+            };
+            assert_eq!(e.group, expected, "{}", e.name);
+            assert_eq!(e.ssaa, if e.name == "medium-ssaa-2" { 2 } else { 1 }, "{}", e.name);
+        }
+    }
+
+    #[test]
+    fn standard_builds_nothing_until_asked() {
+        let before = generated();
+        let entries = standard();
+        assert_eq!(generated(), before, "standard() generated a scene");
+        let large = entries.iter().find(|e| e.name == "large").unwrap();
+        let scene = large.build().unwrap();
+        assert_eq!(generated(), before + 1);
+        assert_eq!(scene.triangle_count() as u64, large.triangles_hint);
+    }
+
+    #[test]
+    fn triangle_hints_are_near_their_targets() {
+        for e in standard() {
+            let target = match e.group {
+                "medium" | "many-lights" => MEDIUM_TRIANGLES,
+                "micro" => 2_000_000,
+                "scaling-pixels" => SCALING_PIXELS_TRIANGLES,
+                "scaling-triangles" => e.name["scaling-tris-".len()..].parse().unwrap(),
+                _ => continue,
+            };
+            let tolerance = if e.group == "micro" { 0.15 } else { 0.05 };
+            assert!(within(e.triangles_hint, target, tolerance), "{}: {} vs {target}", e.name, e.triangles_hint);
+        }
+        for n in SCALING_TRIANGLES {
+            assert!(within(scaling_triangles_count(n), n, 0.05), "{n}: {}", scaling_triangles_count(n));
+        }
+    }
+
+    #[test]
+    fn lecture_builds_from_the_embedded_file() {
+        let scene = lecture().unwrap();
+        assert_eq!((scene.width, scene.height), (800, 600));
+        assert_eq!(scene.triangle_count() as u64, LECTURE_TRIANGLES);
+        assert_eq!(scene.lights.len(), 4);
+    }
+
+    #[test]
+    fn small_scenes_are_valid_and_match_their_hints() {
+        let large = large();
+        check_scene(&large);
+        assert_eq!(large.triangle_count(), 40);
+        assert!(large.lights.len() >= 2);
+
+        for n in [10_000u64, 100_000] {
+            let scene = scaling_triangles(n);
+            check_scene(&scene);
+            assert_eq!(scene.triangle_count() as u64, scaling_triangles_count(n));
+            assert!(within(scene.triangle_count() as u64, n, 0.05));
+        }
+
+        let micro = micro_grid(64, 36);
+        check_scene(&micro);
+        assert_eq!(micro.triangle_count(), 2 * 64 * 36);
+
+        for (w, h) in [(256, 256), (3840, 2160)] {
+            let params = FieldParams::scaling_pixels(w, h);
+            let scene = field(&params);
+            check_scene(&scene);
+            assert_eq!((scene.width, scene.height), (w, h));
+            assert_eq!(scene.triangle_count() as u64, params.triangle_count());
+            assert!(within(scene.triangle_count() as u64, SCALING_PIXELS_TRIANGLES, 0.05));
+            assert_eq!(scene.lights.len() as u32, MEDIUM_LIGHTS);
+        }
+    }
+
+    #[test]
+    fn many_lights_have_the_named_count_and_constant_total() {
+        for n in [1u32, 8, 64] {
+            let lights = field_lights(&FieldParams::medium(n));
+            assert_eq!(lights.len() as u32, n);
+            assert!(lights.iter().all(|l| matches!(l.kind, LightKind::Point { .. } | LightKind::Spot { .. })));
+            let params = FieldParams::medium(n);
+            let expected = params.total_light_intensity();
+            let total: f32 = lights.iter().map(|l| l.diffuse.max_element()).sum();
+            assert!(total <= expected * 1.001 && total > 0.75 * expected, "{total} vs {expected}");
+            // Above every stack.
+            let top = params.stack_top();
+            assert!(lights.iter().all(|l| match l.kind {
+                LightKind::Point { position } | LightKind::Spot { position, .. } => position.y > top,
+                _ => false,
+            }));
+        }
+    }
+
+    #[test]
+    fn medium_triangles_are_10_to_100_px() {
+        let scene = medium(MEDIUM_LIGHTS);
+        check_scene(&scene);
+        assert!(within(scene.triangle_count() as u64, MEDIUM_TRIANGLES, 0.05), "{}", scene.triangle_count());
+        assert_eq!(scene.lights.len() as u32, MEDIUM_LIGHTS);
+        let (areas, on_screen) = projected_areas(&scene, 50);
+        let m = median(areas);
+        assert!((10.0..=100.0).contains(&m), "median projected triangle area {m} px");
+        assert!(on_screen > 0.7, "only {on_screen} of the triangles are on screen");
+    }
+
+    #[test]
+    fn micro_triangles_are_a_pixel_or_less_and_fill_the_screen() {
+        // A coarser grid over the same area: its triangles are (1408/176)² = 64 times
+        // larger than micro's.
+        let scene = micro_grid(176, 99);
+        check_scene(&scene);
+        let (areas, on_screen) = projected_areas(&scene, 1);
+        let mean = areas.iter().sum::<f32>() / areas.len() as f32;
+        let scale = (176.0 * 99.0) / (MICRO_GRID.0 as f32 * MICRO_GRID.1 as f32);
+        assert!(mean * scale <= 1.0 && mean * scale > 0.8, "micro's mean triangle: {} px", mean * scale);
+        assert!(on_screen > 0.9);
+        // The view's corners and edge midpoints all see the surface.
+        let inv = scene.camera.view_proj(scene.width, scene.height).inverse();
+        let mesh = &scene.objects[0].mesh;
+        let (min, max) = mesh.positions.iter().fold((Vec3::MAX, Vec3::MIN), |(a, b), p| (a.min(*p), b.max(*p)));
+        for (x, y) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0), (0.0, 1.0), (1.0, 0.0)] {
+            let near = inv.project_point3(Vec3::new(x, y, 0.0));
+            let far = inv.project_point3(Vec3::new(x, y, 1.0));
+            // Where the ray reaches the lowest point of the surface.
+            let s = (near.y - min.y) / (near.y - far.y);
+            let hit = near + (far - near) * s;
+            assert!(hit.x >= min.x && hit.x <= max.x && hit.z >= min.z && hit.z <= max.z, "{hit} misses");
+        }
+    }
+
+    #[test]
+    fn large_triangles_cover_much_of_the_screen() {
+        let scene = large();
+        let (areas, _) = projected_areas(&scene, 1);
+        let screen = (scene.width * scene.height) as f32;
+        assert!(areas.len() >= 20, "{} triangles on screen", areas.len());
+        assert!(median(areas) > 0.1 * screen);
+    }
+
+    #[test]
+    fn scaling_triangles_cover_the_same_area() {
+        // The spheres' outlines are the same at every n, so the projected area of the
+        // front faces barely changes.
+        let front = |n: u64| {
+            let scene = scaling_triangles(n);
+            let (areas, _) = projected_areas(&scene, 1);
+            areas.iter().sum::<f32>() / 2.0
+        };
+        let (a, b) = (front(10_000), front(100_000));
+        assert!((a / b - 1.0).abs() < 0.1, "{a} vs {b}");
+        assert!(b > 0.4 * 1920.0 * 1080.0);
+    }
+
+    #[test]
+    fn generated_shapes_wind_with_their_normals() {
+        let mut mesh = Mesh::default();
+        append_sphere(&mut mesh, Vec3::new(1.0, 2.0, 3.0), 0.5, 9, 5, 0);
+        append_box(&mut mesh, Vec3::ZERO, Vec3::new(1.0, 0.5, 2.0), 3, 0);
+        append_quad(&mut mesh, Vec3::ZERO, Vec3::X, Vec3::new(0.0, 1.0, 1.0), 0);
+        append_height_field(&mut mesh, (-1.0, 1.0, -1.0, 1.0), (4, 3), |x, _| (0.1 * x, Vec3::Y), |_, _| 0);
+        assert_eq!(mesh.indices.len() as u64, sphere_triangles(9, 5) + box_triangles(3) + 2 + 24);
+        for t in &mesh.indices {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            let face = (b - a).cross(c - a);
+            let n: Vec3 = t.iter().map(|&i| mesh.normals[i as usize]).sum();
+            assert!(face.dot(n) > 0.0, "triangle {t:?} is wound against its normals");
+        }
+        // Same topology as the built-in sphere.
+        let mut ours = Mesh::default();
+        append_sphere(&mut ours, Vec3::ZERO, 1.0, 16, 8, 0);
+        let builtin = Mesh::sphere(16, 0);
+        assert_eq!(ours.indices.len(), builtin.indices.len());
+        assert_eq!(ours.positions.len(), builtin.positions.len());
+    }
+
+    #[test]
+    fn sphere_tessellation_hits_targets() {
+        for target in [100u64, 1_000, 10_000, 69_444, 1_000_000] {
+            let (around, rings) = sphere_tessellation(target);
+            assert!(within(sphere_triangles(around, rings), target, 0.05), "{target}: {around}×{rings}");
+        }
+    }
+}

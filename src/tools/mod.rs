@@ -1,0 +1,8 @@
+//! What is built on the public API: batches of views, the benchmark, backend comparison
+//! and debug views. Nothing below imports from here.
+
+pub mod batch;
+pub mod bench;
+pub mod compare;
+pub mod debug_view;
+mod font;
