@@ -1,16 +1,22 @@
 #!/usr/bin/env bash
 # Installs the system packages tilelight needs to build and run, when they are missing:
 # the Vulkan loader, Mesa's lavapipe (Vulkan on the CPU), the Khronos validation layers,
-# and cmake/ninja/g++/python3 for shaderc's source build.
+# and glslc, the GLSL compiler build.rs runs (shaderc, as Debian and Ubuntu package it).
 # Debian/Ubuntu only; does nothing when everything is already present.
+# With TILELIGHT_SHADERC_SOURCE=1 it installs the tools of shaderc's source build instead
+# of glslc (cmake, ninja, g++, python3, git), for `cargo build --features shaderc`.
 set -euo pipefail
 
 packages=(
     libvulkan1              # the Vulkan loader
     mesa-vulkan-drivers     # lavapipe, plus Mesa's GPU drivers
     vulkan-validationlayers # VK_LAYER_KHRONOS_validation, used by the tests
-    cmake ninja-build g++ python3 git # shaderc's source build
 )
+if [ "${TILELIGHT_SHADERC_SOURCE:-0}" = 1 ]; then
+    packages+=(cmake ninja-build g++ python3 git) # shaderc's source build
+else
+    packages+=(glslc) # build.rs compiles the shaders with it
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -35,4 +41,11 @@ if [ "$(id -u)" -ne 0 ]; then
 fi
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -qq
+# A release without a glslc package gets the tools of shaderc's source build instead;
+# scripts/tilelight and scripts/test then build with `--features shaderc`.
+if [[ " ${missing[*]} " == *" glslc "* ]] && ! apt-cache show glslc >/dev/null 2>&1; then
+    echo "tilelight setup: this release has no glslc package; installing shaderc's source-build tools" >&2
+    missing=("${missing[@]/glslc/}")
+    missing+=(cmake ninja-build g++ python3 git)
+fi
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

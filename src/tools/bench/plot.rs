@@ -13,8 +13,6 @@ use plotters::prelude::*;
 use super::result::BenchResult;
 use crate::{Error, Result};
 
-/// DejaVu Sans 2.37 (Bitstream Vera license, see assets/DejaVuSans-LICENSE.txt).
-
 /// Size of every plot, in pixels.
 pub const PLOT_SIZE: (u32, u32) = (1200, 800);
 
