@@ -30,31 +30,38 @@ impl MessageLog {
 }
 
 /// # Safety
-/// Called by the Vulkan loader; `user_data` is the `MessageLog` the messenger was created with.
+/// Called by the Vulkan loader; `data` is null or a valid callback-data struct for the
+/// duration of the call, and `user_data` is null or the `MessageLog` the messenger was
+/// created with, which outlives the messenger. It never unwinds: a panic inside (a
+/// logger's, say) is caught, and the callback returns `VK_FALSE` as always.
 pub unsafe extern "system" fn callback(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     kind: vk::DebugUtilsMessageTypeFlagsEXT,
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user_data: *mut c_void,
 ) -> vk::Bool32 {
-    let message = if data.is_null() || (*data).p_message.is_null() {
-        String::from("(no message)")
-    } else {
-        CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+    let record = || {
+        let message = if data.is_null() || unsafe { (*data).p_message.is_null() } {
+            String::from("(no message)")
+        } else {
+            unsafe { CStr::from_ptr((*data).p_message) }.to_string_lossy().into_owned()
+        };
+        let text = format!("[{kind:?}] {message}");
+        if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+            log::error!("{text}");
+        } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
+            log::warn!("{text}");
+        } else {
+            log::debug!("{text}");
+            return;
+        }
+        if !user_data.is_null() {
+            let log = unsafe { &*(user_data as *const MessageLog) };
+            log.push(text);
+        }
     };
-    let text = format!("[{kind:?}] {message}");
-    if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
-        log::error!("{text}");
-    } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
-        log::warn!("{text}");
-    } else {
-        log::debug!("{text}");
-        return vk::FALSE;
-    }
-    if !user_data.is_null() {
-        let log = &*(user_data as *const MessageLog);
-        log.push(text);
-    }
+    // A message that could not be recorded is lost, but the driver is never unwound into.
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(record));
     vk::FALSE
 }
 
