@@ -100,3 +100,44 @@ impl Namer {
         let _ = unsafe { device.set_debug_utils_object_name(&info) };
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A logger that panics on the messages of this test, as a broken logger might.
+    struct PanickingLogger;
+
+    impl log::Log for PanickingLogger {
+        fn enabled(&self, _: &log::Metadata) -> bool {
+            true
+        }
+        fn log(&self, record: &log::Record) {
+            if record.args().to_string().contains("callback-panic-test") {
+                panic!("the logger failed");
+            }
+        }
+        fn flush(&self) {}
+    }
+
+    #[test]
+    fn the_callback_does_not_unwind_when_the_logger_panics() {
+        // No other library test installs a logger; if one ever does, this fails loudly.
+        log::set_boxed_logger(Box::new(PanickingLogger)).expect("no other logger in the library's tests");
+        log::set_max_level(log::LevelFilter::Trace);
+        let text = CString::new("callback-panic-test").unwrap();
+        let data = vk::DebugUtilsMessengerCallbackDataEXT::default().message(&text);
+        let messages = MessageLog::default();
+        let result = std::panic::catch_unwind(|| unsafe {
+            callback(
+                vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION,
+                &data,
+                &messages as *const MessageLog as *mut c_void,
+            )
+        });
+        assert_eq!(result.ok(), Some(vk::FALSE), "the callback unwound or returned VK_TRUE");
+        // The logger panicked before the message was recorded: it is lost, not half-written.
+        assert!(messages.messages().is_empty());
+    }
+}
