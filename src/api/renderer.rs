@@ -21,7 +21,11 @@
 //! - a [`GpuScene`] holds the scene data (geometry, materials, lights), uploaded once by
 //!   [`Renderer::upload`] and usable only with the renderer that uploaded it;
 //! - the renderer's **targets** (images and intermediate buffers) are made at the first
-//!   frame of an extent and kept while the extent stays the same;
+//!   frame that needs them and kept while they fit: they follow the extent, the outputs
+//!   asked for and the SSAA factor, and grow with the largest scene and tile-path load
+//!   so far (`backend/compute/targets.rs`);
+//! - an upload whose lights cast shadows renders the shadow maps into slim targets of
+//!   their own, freed before it returns;
 //! - a [`View`] (camera and image size) is the only per-frame upload.
 //!
 //! The CPU backend offers the same API, with host memory in place of the device.

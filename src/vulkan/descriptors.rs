@@ -3,8 +3,8 @@
 //! A [`SetDesc`] lists a set's bindings (number, type, what it holds). From it come the
 //! set layout ([`PipelineLayout::new`](super::PipelineLayout::new)), the pool sizes
 //! ([`DescriptorPool::new`]) and the writes ([`write_set`], which checks that every
-//! binding of the table gets a resource of the right kind). tilelight's own table is
-//! `src/bindings.rs`; nothing else spells a descriptor type.
+//! binding of the table gets a resource of the right kind). tilelight's own tables are
+//! in `src/gpu/bindings.rs`; nothing else spells a descriptor type.
 
 use std::sync::Arc;
 

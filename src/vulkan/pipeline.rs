@@ -1,7 +1,7 @@
 //! Pipeline layouts and compute pipelines.
 //!
-//! Every compute pass shares one pipeline layout, made from the binding tables of
-//! `src/bindings.rs`. A shader declares only what it uses; bindings it never touches need
+//! A renderer's compute passes share one pipeline layout, made from the binding tables
+//! the caller hands in (tilelight's are in `src/gpu/bindings.rs`). A shader declares only what it uses; bindings it never touches need
 //! no valid descriptor.
 
 use std::ffi::CStr;
