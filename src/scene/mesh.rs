@@ -14,11 +14,19 @@ pub struct Mesh {
 
 impl Mesh {
     /// Radius 1 at the origin: `segments` around the equator, `segments / 2` from pole to
-    /// pole. Closed and watertight: every position exists once (the seam and the poles are
-    /// shared, not duplicated), so neighbouring triangles share bit-identical vertices.
+    /// pole ([`Mesh::uv_sphere`] with those counts).
     pub fn sphere(segments: u32, material: u32) -> Mesh {
-        let around = segments.max(3);
-        let rings = (segments / 2).max(2);
+        Mesh::uv_sphere(segments, segments / 2, material)
+    }
+
+    /// A UV sphere of radius 1 at the origin: `around` segments round the equator (at least
+    /// 3), `rings` from pole to pole (at least 2), `2 + (rings − 1) · around` positions and
+    /// `2 · around · (rings − 1)` triangles (two caps of `around`, `rings − 2` bands of
+    /// `2 · around`). Closed and watertight: every position exists once (the seam and the
+    /// poles are shared, not duplicated), so neighbouring triangles share bit-identical
+    /// vertices. The normals are the positions.
+    pub fn uv_sphere(around: u32, rings: u32, material: u32) -> Mesh {
+        let (around, rings) = (around.max(3), rings.max(2));
         let mut mesh = Mesh::default();
         let mut push = |p: Vec3| {
             mesh.positions.push(p);
@@ -49,20 +57,25 @@ impl Mesh {
         mesh
     }
 
-    /// Side 2, centred at the origin, one flat-shaded quad per face.
+    /// Side 2, centred at the origin, one flat-shaded quad per face, the faces in the
+    /// order of [`Mesh::cube_faces`].
     pub fn cube(material: u32) -> Mesh {
         let mut mesh = Mesh::default();
-        for axis in 0..3 {
-            for sign in [1.0f32, -1.0] {
-                let mut n = Vec3::ZERO;
-                n[axis] = sign;
-                let u = Vec3::from_array([n.y, n.z, n.x]); // a perpendicular axis
-                let v = n.cross(u);
-                let corners = [n - u - v, n + u - v, n + u + v, n - u + v];
-                mesh.push_quad(corners, n, material);
-            }
+        for (n, u, v) in Mesh::cube_faces() {
+            mesh.push_quad([n - u - v, n + u - v, n + u + v, n - u + v], n, material);
         }
         mesh
+    }
+
+    /// The six faces of the cube [-1, 1]³: +X, −X, +Y, −Y, +Z, −Z, each as its outward
+    /// normal `n` and two axes `u`, `v` in its plane with `u × v = n`, so that the corners
+    /// `n − u − v`, `n + u − v`, `n + u + v`, `n − u + v` run counter-clockwise seen from
+    /// outside.
+    pub fn cube_faces() -> [(Vec3, Vec3, Vec3); 6] {
+        [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z].map(|n| {
+            let u = Vec3::from_array([n.y, n.z, n.x]); // a perpendicular axis
+            (n, u, n.cross(u))
+        })
     }
 
     /// A 2×2 square in the XZ plane at y = 0 with normal +Y.
@@ -78,13 +91,33 @@ impl Mesh {
         mesh
     }
 
+    /// Makes room for exactly `vertices` more positions and normals and `triangles` more
+    /// triangles (as `Vec::reserve_exact`: for a mesh built in steps, reserve the total
+    /// once, up front).
+    pub fn reserve_exact(&mut self, vertices: usize, triangles: usize) {
+        self.positions.reserve_exact(vertices);
+        self.normals.reserve_exact(vertices);
+        self.indices.reserve_exact(triangles);
+        self.tri_material.reserve_exact(triangles);
+    }
+
     fn push_triangle(&mut self, t: [u32; 3], material: u32) {
         self.indices.push(t);
         self.tri_material.push(material);
     }
 
-    /// Corners in counter-clockwise order seen from the side `normal` points to.
-    fn push_quad(&mut self, corners: [Vec3; 4], normal: Vec3, material: u32) {
+    /// Appends a triangle with vertices of its own, all with `normal`.
+    pub fn push_flat_triangle(&mut self, corners: [Vec3; 3], normal: Vec3, material: u32) {
+        let base = self.positions.len() as u32;
+        self.positions.extend(corners);
+        self.normals.extend([normal; 3]);
+        self.push_triangle([base, base + 1, base + 2], material);
+    }
+
+    /// Appends a quad with vertices of its own, all with `normal`, as two triangles
+    /// (corners 0, 1, 2 and 0, 2, 3). Corners in counter-clockwise order seen from the
+    /// side `normal` points to.
+    pub fn push_quad(&mut self, corners: [Vec3; 4], normal: Vec3, material: u32) {
         let base = self.positions.len() as u32;
         self.positions.extend(corners);
         self.normals.extend([normal; 4]);
@@ -111,11 +144,7 @@ impl Mesh {
         let mut flat = Mesh::default();
         for (t, &material) in self.indices.iter().zip(&self.tri_material) {
             let [a, b, c] = t.map(|i| self.positions[i as usize]);
-            let n = (b - a).cross(c - a).normalize_or_zero();
-            let base = flat.positions.len() as u32;
-            flat.positions.extend([a, b, c]);
-            flat.normals.extend([n; 3]);
-            flat.push_triangle([base, base + 1, base + 2], material);
+            flat.push_flat_triangle([a, b, c], (b - a).cross(c - a).normalize_or_zero(), material);
         }
         flat
     }
@@ -145,6 +174,18 @@ mod tests {
             assert_eq!(mesh.indices.len(), mesh.tri_material.len());
         }
         assert_eq!(Mesh::cube(0).indices.len(), 12);
+    }
+
+    #[test]
+    fn sphere_is_the_uv_sphere_with_half_as_many_rings() {
+        for segments in [3, 4, 5, 16, 64] {
+            assert_eq!(Mesh::sphere(segments, 1), Mesh::uv_sphere(segments, segments / 2, 1));
+        }
+        for (around, rings) in [(3, 2), (9, 5), (16, 8), (70, 36)] {
+            let mesh = Mesh::uv_sphere(around, rings, 0);
+            assert_eq!(mesh.positions.len() as u32, 2 + (rings - 1) * around);
+            assert_eq!(mesh.indices.len() as u32, 2 * around * (rings - 1));
+        }
     }
 
     #[test]
