@@ -1,134 +1,23 @@
-//! The benchmark suite: every scene is generated in code (nothing is downloaded), and
-//! each is built only when its [`SuiteEntry::build`] is called, one at a time, because
-//! the largest holds ten million triangles.
-//!
-//! | group | what it stresses |
-//! | --- | --- |
-//! | `lecture` | the example scene of `examples/lecture.toml`, 800×600, its shadows off |
-//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, and `medium-shadows`, the same with shadows from every light (both compute and cpu) |
-//! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
-//! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
-//! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights |
-//! | `scaling-triangles` | one grid of spheres, 10 k to 10 M triangles, 1920×1080 |
-//! | `scaling-pixels` | the `medium` layout at ~100 k triangles, 256×256 to 3840×2160 |
-//!
-//! Every generator is public and takes its sizes as parameters, so a size is easy to
-//! tune. Random choices come from a fixed-seed [`Lcg`], so every build of a scene is
-//! bit-identical.
+//! The suite's scenes: `lecture` from its embedded file, and the generators of the
+//! others, each taking its sizes as parameters. Random choices come from a fixed-seed
+//! [`Lcg`], so every build of a scene is bit-identical.
 
 use std::f32::consts::{PI, TAU};
 use std::path::Path;
 
 use glam::{Mat4, Quat, Vec3};
 
+use super::shapes::{
+    append_box, append_cube_sphere, append_height_field, append_quad, append_translated, box_triangles,
+    sphere_tessellation, sphere_triangles,
+};
+use super::{note_generated, MEDIUM_LIGHTS, MEDIUM_TRIANGLES, SCALING_PIXELS_TRIANGLES};
 use crate::scene::{Camera, Light, LightKind, Material, Mesh, Object, Scene};
 
-/// One scene of the suite: its name, its group (for plots), about how many triangles it
-/// has, and how to build it.
-pub struct SuiteEntry {
-    pub name: String,
-    pub group: &'static str,
-    /// The scene's triangle count, known without building it (exact for every
-    /// generated scene).
-    pub triangles_hint: u64,
-    /// Samples a pixel along each axis (SSAA) the scene is rendered with.
-    pub ssaa: u32,
-    build: Box<dyn Fn() -> crate::Result<Scene> + Send + Sync>,
-}
-
-impl SuiteEntry {
-    pub fn new(
-        name: impl Into<String>,
-        group: &'static str,
-        triangles_hint: u64,
-        build: impl Fn() -> crate::Result<Scene> + Send + Sync + 'static,
-    ) -> SuiteEntry {
-        SuiteEntry { name: name.into(), group, triangles_hint, ssaa: 1, build: Box::new(build) }
-    }
-
-    /// The same entry rendered with `n` × `n` samples a pixel.
-    pub fn with_ssaa(self, n: u32) -> SuiteEntry {
-        SuiteEntry { ssaa: n, ..self }
-    }
-
-    /// Generates the scene (for the largest entries this takes a moment and ~300 MB).
-    pub fn build(&self) -> crate::Result<Scene> {
-        (self.build)()
-    }
-}
-
-impl std::fmt::Debug for SuiteEntry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SuiteEntry")
-            .field("name", &self.name)
-            .field("group", &self.group)
-            .field("triangles_hint", &self.triangles_hint)
-            .finish_non_exhaustive()
-    }
-}
-
-/// Light counts of the `many-lights` group.
-pub const MANY_LIGHTS: [u32; 5] = [1, 8, 64, 256, 1024];
-/// Triangle counts of the `scaling-triangles` group.
-pub const SCALING_TRIANGLES: [u64; 5] = [10_000, 100_000, 1_000_000, 3_000_000, 10_000_000];
-/// Image sizes of the `scaling-pixels` group.
-pub const SCALING_PIXELS: [(u32, u32); 5] = [(256, 256), (512, 512), (1024, 768), (1920, 1080), (3840, 2160)];
-/// Triangles of the `medium` and `many-lights` scenes.
-pub const MEDIUM_TRIANGLES: u64 = 500_000;
-/// Triangles of the `scaling-pixels` scenes.
-pub const SCALING_PIXELS_TRIANGLES: u64 = 100_000;
-/// Point and spot lights of the `medium` and `scaling-pixels` scenes.
-pub const MEDIUM_LIGHTS: u32 = 8;
-
-const LECTURE_TOML: &str = include_str!("../../../examples/lecture.toml");
+const LECTURE_TOML: &str = include_str!("../../../../examples/lecture.toml");
 /// Triangles of `examples/lecture.toml`: a plane (2), the chair's ten cubes (12 each:
 /// seat, back, four legs, two arm posts, two armrests) and a 64-segment sphere (64 · 62).
-const LECTURE_TRIANGLES: u64 = 2 + 10 * 12 + 64 * 62;
-
-/// The standard suite, in a fixed order. Nothing is generated until an entry's
-/// [`SuiteEntry::build`] is called.
-pub fn standard() -> Vec<SuiteEntry> {
-    let mut entries = vec![
-        SuiteEntry::new("lecture", "lecture", LECTURE_TRIANGLES, lecture),
-        SuiteEntry::new("medium", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
-            Ok(medium(MEDIUM_LIGHTS))
-        }),
-        SuiteEntry::new("medium-ssaa-2", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
-            Ok(medium(MEDIUM_LIGHTS))
-        })
-        .with_ssaa(2),
-        SuiteEntry::new("medium-shadows", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
-            Ok(medium_shadows())
-        }),
-        SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
-        SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
-    ];
-    for lights in MANY_LIGHTS {
-        entries.push(SuiteEntry::new(
-            format!("many-lights-{lights}"),
-            "many-lights",
-            FieldParams::medium(lights).triangle_count(),
-            move || Ok(medium(lights)),
-        ));
-    }
-    for n in SCALING_TRIANGLES {
-        entries.push(SuiteEntry::new(
-            format!("scaling-tris-{n}"),
-            "scaling-triangles",
-            scaling_triangles_count(n),
-            move || Ok(scaling_triangles(n)),
-        ));
-    }
-    for (w, h) in SCALING_PIXELS {
-        entries.push(SuiteEntry::new(
-            format!("scaling-px-{w}x{h}"),
-            "scaling-pixels",
-            FieldParams::scaling_pixels(w, h).triangle_count(),
-            move || Ok(scaling_pixels(w, h)),
-        ));
-    }
-    entries
-}
+pub(super) const LECTURE_TRIANGLES: u64 = 2 + 10 * 12 + 64 * 62;
 
 /// `examples/lecture.toml`, embedded in the binary (it uses only built-in shapes), 800×600.
 /// Its lights' shadows are off, so that every backend draws the same image (the pipeline
@@ -201,199 +90,7 @@ fn palette(scene: &mut Scene) -> [u32; 6] {
     ]
 }
 
-// ---------------------------------------------------------------------- shapes ---
-
-/// Triangles of [`append_sphere`] with these counts: two caps of `around` triangles and
-/// `rings − 2` bands of `2 · around`.
-pub fn sphere_triangles(around: u32, rings: u32) -> u64 {
-    2 * around as u64 * (rings as u64 - 1)
-}
-
-/// `(around, rings)` of a UV sphere with as close to `target` triangles as the
-/// tessellation allows, with `around ≈ 2 · rings` so its quads are about square.
-pub fn sphere_tessellation(target: u64) -> (u32, u32) {
-    let t = target.max(12) as f64;
-    let r0 = ((t / 4.0).sqrt() + 1.0).round() as i64;
-    let mut best = (3u32, 2u32);
-    let mut best_key = (u64::MAX, u64::MAX);
-    for rings in (r0 - 3).max(2)..=(r0 + 3) {
-        let rings = rings as u32;
-        let around = ((t / (2.0 * (rings - 1) as f64)).round() as u32).max(3);
-        let error = sphere_triangles(around, rings).abs_diff(target);
-        let key = (error, (around as i64 - 2 * rings as i64).unsigned_abs());
-        if key < best_key {
-            best_key = key;
-            best = (around, rings);
-        }
-    }
-    best
-}
-
-/// Appends a UV sphere of `radius` at `center`: `around` segments round the equator,
-/// `rings` from pole to pole, the poles shared (as [`Mesh::sphere`], which is the same
-/// with `around = segments`, `rings = segments / 2`). Normals are analytic.
-pub fn append_sphere(mesh: &mut Mesh, center: Vec3, radius: f32, around: u32, rings: u32, material: u32) {
-    let (around, rings) = (around.max(3), rings.max(2));
-    let base = mesh.positions.len() as u32;
-    let vertices = 2 + (rings - 1) as usize * around as usize;
-    let triangles = sphere_triangles(around, rings) as usize;
-    mesh.positions.reserve(vertices);
-    mesh.normals.reserve(vertices);
-    mesh.indices.reserve(triangles);
-    mesh.tri_material.reserve(triangles);
-
-    let mut push = |n: Vec3| {
-        mesh.positions.push(center + n * radius);
-        mesh.normals.push(n);
-    };
-    push(Vec3::Y);
-    let phis: Vec<(f32, f32)> = (0..around).map(|s| (TAU * s as f32 / around as f32).sin_cos()).collect();
-    for r in 1..rings {
-        let (st, ct) = (PI * r as f32 / rings as f32).sin_cos();
-        for &(sp, cp) in &phis {
-            push(Vec3::new(st * cp, ct, -st * sp).normalize());
-        }
-    }
-    push(Vec3::NEG_Y);
-
-    let bottom = base + vertices as u32 - 1;
-    let ring = |r: u32, s: u32| base + 1 + (r - 1) * around + s % around;
-    for s in 0..around {
-        mesh.indices.push([base, ring(1, s), ring(1, s + 1)]);
-    }
-    for r in 1..rings - 1 {
-        for s in 0..around {
-            let (a, b, c, d) = (ring(r, s), ring(r + 1, s), ring(r, s + 1), ring(r + 1, s + 1));
-            mesh.indices.push([a, b, c]);
-            mesh.indices.push([c, b, d]);
-        }
-    }
-    for s in 0..around {
-        mesh.indices.push([ring(rings - 1, s), bottom, ring(rings - 1, s + 1)]);
-    }
-    mesh.tri_material.resize(mesh.indices.len(), material);
-}
-
-/// Triangles of [`append_box`] with `divisions` quads along each edge.
-pub fn box_triangles(divisions: u32) -> u64 {
-    12 * divisions as u64 * divisions as u64
-}
-
-/// Appends an axis-aligned box with half-extents `half` at `center`, each face a
-/// `divisions × divisions` grid of quads with the face's flat normal.
-pub fn append_box(mesh: &mut Mesh, center: Vec3, half: Vec3, divisions: u32, material: u32) {
-    append_cube_grid(mesh, divisions, material, |p, face| (center + p * half, face));
-}
-
-/// Appends a sphere of `radius` at `center` made from a cube whose faces are
-/// `divisions × divisions` grids pushed out onto the sphere (12 · divisions² triangles),
-/// equal-angle spaced so that its triangles are within ~1.5× of each other in area
-/// (a UV sphere's shrink toward the poles). Points on the cube's edges are computed
-/// bit-identically on both faces that share them, so the surface has no cracks.
-/// Normals are analytic.
-pub fn append_cube_sphere(mesh: &mut Mesh, center: Vec3, radius: f32, divisions: u32, material: u32) {
-    append_cube_grid(mesh, divisions, material, |p, _| {
-        // Equal-angle warp of each face coordinate; tan is odd, so ±t warp alike.
-        let w = p.map(|c| if c.abs() == 1.0 { c } else { (c * std::f32::consts::FRAC_PI_4).tan() });
-        let n = w.normalize();
-        (center + n * radius, n)
-    });
-}
-
-/// A cube's six faces, each a `divisions × divisions` grid, with `place(p)` giving the
-/// position and normal of the grid point `p` on the cube [-1, 1]³ of the face whose
-/// outward normal is `face`. Face coordinates are
-/// `(2i − n) / n`, exact negatives of each other for `i` and `n − i`.
-fn append_cube_grid(mesh: &mut Mesh, divisions: u32, material: u32, place: impl Fn(Vec3, Vec3) -> (Vec3, Vec3)) {
-    let n = divisions.max(1);
-    let per_face = (n as usize + 1) * (n as usize + 1);
-    mesh.positions.reserve(6 * per_face);
-    mesh.normals.reserve(6 * per_face);
-    mesh.indices.reserve(box_triangles(n) as usize);
-    mesh.tri_material.reserve(box_triangles(n) as usize);
-    let coordinate = |i: u32| (2 * i as i32 - n as i32) as f32 / n as f32;
-    for axis in 0..3 {
-        for sign in [1.0f32, -1.0] {
-            let mut normal = Vec3::ZERO;
-            normal[axis] = sign;
-            // As in `Mesh::cube`: (u, v, normal) is right-handed, so the corners
-            // -u-v, +u-v, +u+v, -u+v run counter-clockwise seen from outside.
-            let u = Vec3::from_array([normal.y, normal.z, normal.x]);
-            let v = normal.cross(u);
-            let base = mesh.positions.len() as u32;
-            for j in 0..=n {
-                let b = coordinate(j);
-                for i in 0..=n {
-                    let a = coordinate(i);
-                    // Each component is exactly ±1, ±a, ±b or 0 (no rounding).
-                    let (position, vertex_normal) = place(normal + u * a + v * b, normal);
-                    mesh.positions.push(position);
-                    mesh.normals.push(vertex_normal);
-                }
-            }
-            let idx = |i: u32, j: u32| base + j * (n + 1) + i;
-            for j in 0..n {
-                for i in 0..n {
-                    let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
-                    mesh.indices.push([a, b, c]);
-                    mesh.indices.push([a, c, d]);
-                }
-            }
-        }
-    }
-    mesh.tri_material.resize(mesh.indices.len(), material);
-}
-
-/// Appends a grid of `nx × nz` quads over `[x0, x1] × [z0, z1]` at height `y(x, z)`,
-/// facing +Y, with `normal(x, z)` (unit) at each vertex and `material(i, j)` per quad.
-fn append_height_field(
-    mesh: &mut Mesh,
-    (x0, x1, z0, z1): (f32, f32, f32, f32),
-    (nx, nz): (u32, u32),
-    surface: impl Fn(f32, f32) -> (f32, Vec3),
-    material: impl Fn(u32, u32) -> u32,
-) {
-    let base = mesh.positions.len() as u32;
-    let vertices = (nx as usize + 1) * (nz as usize + 1);
-    let triangles = 2 * nx as usize * nz as usize;
-    mesh.positions.reserve(vertices);
-    mesh.normals.reserve(vertices);
-    mesh.indices.reserve(triangles);
-    mesh.tri_material.reserve(triangles);
-    for j in 0..=nz {
-        let z = z0 + (z1 - z0) * j as f32 / nz as f32;
-        for i in 0..=nx {
-            let x = x0 + (x1 - x0) * i as f32 / nx as f32;
-            let (y, normal) = surface(x, z);
-            mesh.positions.push(Vec3::new(x, y, z));
-            mesh.normals.push(normal);
-        }
-    }
-    let idx = |i: u32, j: u32| base + j * (nx + 1) + i;
-    for j in 0..nz {
-        for i in 0..nx {
-            // Counter-clockwise seen from +Y: (x-, z+) → (x+, z+) → (x+, z-) → (x-, z-).
-            let (a, b, c, d) = (idx(i, j + 1), idx(i + 1, j + 1), idx(i + 1, j), idx(i, j));
-            let m = material(i, j);
-            mesh.indices.push([a, b, c]);
-            mesh.indices.push([a, c, d]);
-            mesh.tri_material.push(m);
-            mesh.tri_material.push(m);
-        }
-    }
-}
-
-/// A quad (two triangles, flat normal) centred at `center` with half-axes `u` and `v`,
-/// facing `u × v`.
-fn append_quad(mesh: &mut Mesh, center: Vec3, u: Vec3, v: Vec3, material: u32) {
-    let normal = u.cross(v).normalize();
-    let base = mesh.positions.len() as u32;
-    mesh.positions.extend([center - u - v, center + u - v, center + u + v, center - u + v]);
-    mesh.normals.extend([normal; 4]);
-    mesh.indices.push([base, base + 1, base + 2]);
-    mesh.indices.push([base, base + 2, base + 3]);
-    mesh.tri_material.extend([material; 2]);
-}
+// ------------------------------------------------------------- scene helpers ---
 
 fn object(mesh: Mesh, model: Mat4, cull_back_faces: bool) -> Object {
     Object { mesh, model, cull_back_faces }
@@ -854,13 +551,8 @@ pub fn large_with(quads: u32, singles: u32) -> Scene {
         let material = materials[k as usize % 5];
         if (k + 1) * singles / count > k * singles / count {
             // A single triangle: -u-v, +u-v, +v (counter-clockwise, facing u × v).
-            let (a, b, c) = (center - u - v, center + u - v, center + v);
-            let normal = u.cross(v).normalize();
-            let base = mesh.positions.len() as u32;
-            mesh.positions.extend([a, b, c]);
-            mesh.normals.extend([normal; 3]);
-            mesh.indices.push([base, base + 1, base + 2]);
-            mesh.tri_material.push(material);
+            let corners = [center - u - v, center + u - v, center + v];
+            mesh.push_flat_triangle(corners, u.cross(v).normalize(), material);
         } else {
             append_quad(&mut mesh, center, u, v, material);
         }
@@ -904,9 +596,9 @@ pub fn scaling_triangles_count(n: u64) -> u64 {
 
 /// A `scaling-triangles` scene: a 16 × 9 grid of unit spheres, 2.2 apart, filling most
 /// of the 1920×1080 view from the same camera at every `n`; only their tessellation
-/// changes, so that the grid holds `n` triangles (within a few per cent: 10 k is 10 368).
-/// All spheres are one object, built straight into its arrays (10 M triangles take
-/// about 300 MB).
+/// changes, so that the grid holds `n` triangles (within a few per cent: 10 k is 10 080).
+/// Each sphere is a copy of one [`Mesh::uv_sphere`], and all are one object, copied
+/// straight into its arrays (10 M triangles take about 300 MB).
 pub fn scaling_triangles(n: u64) -> Scene {
     note_generated();
     let (cols, rows) = SCALING_GRID;
@@ -927,14 +619,10 @@ pub fn scaling_triangles(n: u64) -> Scene {
     };
     let materials = palette(&mut scene);
     let (around, rings) = scaling_tessellation(n);
+    let sphere = Mesh::uv_sphere(around, rings, 0);
     let spheres = (cols * rows) as usize;
     let mut mesh = Mesh::default();
-    let vertices = spheres * (2 + (rings as usize - 1) * around as usize);
-    let triangles = spheres * sphere_triangles(around, rings) as usize;
-    mesh.positions.reserve_exact(vertices);
-    mesh.normals.reserve_exact(vertices);
-    mesh.indices.reserve_exact(triangles);
-    mesh.tri_material.reserve_exact(triangles);
+    mesh.reserve_exact(spheres * sphere.positions.len(), spheres * sphere.indices.len());
     for row in 0..rows {
         for col in 0..cols {
             let center = Vec3::new(
@@ -943,7 +631,7 @@ pub fn scaling_triangles(n: u64) -> Scene {
                 0.0,
             );
             let material = materials[((row + 2 * col) % 5) as usize];
-            append_sphere(&mut mesh, center, 1.0, around, rings, material);
+            append_translated(&mut mesh, &sphere, center, material);
         }
     }
     scene.objects.push(object(mesh, Mat4::IDENTITY, true));
@@ -958,28 +646,9 @@ pub fn scaling_triangles(n: u64) -> Scene {
 // ----------------------------------------------------------------------- tests ---
 
 #[cfg(test)]
-thread_local! {
-    /// Scenes generated on this thread, so a test can tell that `standard()` builds none.
-    static GENERATED: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
-}
-
-#[inline]
-fn note_generated() {
-    #[cfg(test)]
-    GENERATED.with(|g| g.set(g.get() + 1));
-}
-
-#[cfg(test)]
 mod tests {
     use super::*;
-
-    fn generated() -> u32 {
-        GENERATED.with(|g| g.get())
-    }
-
-    fn within(actual: u64, target: u64, tolerance: f64) -> bool {
-        (actual as f64 - target as f64).abs() <= tolerance * target as f64
-    }
+    use crate::tools::bench::suite::tests::within;
 
     /// Unit normals, finite positions, valid indices and materials, unit light directions,
     /// and every vertex strictly between the camera's near and far planes.
@@ -1051,78 +720,6 @@ mod tests {
     fn median(mut v: Vec<f32>) -> f32 {
         v.sort_by(f32::total_cmp);
         v[v.len() / 2]
-    }
-
-    #[test]
-    fn names_groups_and_order() {
-        let entries = standard();
-        let names: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
-        assert_eq!(
-            names,
-            [
-                "lecture",
-                "medium",
-                "medium-ssaa-2",
-                "medium-shadows",
-                "micro",
-                "large",
-                "many-lights-1",
-                "many-lights-8",
-                "many-lights-64",
-                "many-lights-256",
-                "many-lights-1024",
-                "scaling-tris-10000",
-                "scaling-tris-100000",
-                "scaling-tris-1000000",
-                "scaling-tris-3000000",
-                "scaling-tris-10000000",
-                "scaling-px-256x256",
-                "scaling-px-512x512",
-                "scaling-px-1024x768",
-                "scaling-px-1920x1080",
-                "scaling-px-3840x2160",
-            ]
-        );
-        for e in &entries {
-            let expected = match e.name.as_str() {
-                n if n.starts_with("many-lights-") => "many-lights",
-                n if n.starts_with("scaling-tris-") => "scaling-triangles",
-                n if n.starts_with("scaling-px-") => "scaling-pixels",
-                "medium-ssaa-2" | "medium-shadows" => "medium",
-                n => n,
-            };
-            assert_eq!(e.group, expected, "{}", e.name);
-            assert_eq!(e.ssaa, if e.name == "medium-ssaa-2" { 2 } else { 1 }, "{}", e.name);
-        }
-    }
-
-    #[test]
-    fn standard_builds_nothing_until_asked() {
-        let before = generated();
-        let entries = standard();
-        assert_eq!(generated(), before, "standard() generated a scene");
-        let large = entries.iter().find(|e| e.name == "large").unwrap();
-        let scene = large.build().unwrap();
-        assert_eq!(generated(), before + 1);
-        assert_eq!(scene.triangle_count() as u64, large.triangles_hint);
-    }
-
-    #[test]
-    fn triangle_hints_are_near_their_targets() {
-        for e in standard() {
-            let target = match e.group {
-                "medium" | "many-lights" => MEDIUM_TRIANGLES,
-                "micro" => 2_000_000,
-                "scaling-pixels" => SCALING_PIXELS_TRIANGLES,
-                "scaling-triangles" => e.name["scaling-tris-".len()..].parse().unwrap(),
-                _ => continue,
-            };
-            let tolerance = if e.group == "micro" { 0.15 } else { 0.05 };
-            assert!(within(e.triangles_hint, target, tolerance), "{}: {} vs {target}", e.name, e.triangles_hint);
-        }
-        for n in SCALING_TRIANGLES {
-            assert!(within(scaling_triangles_count(n), n, 0.05), "{n}: {}", scaling_triangles_count(n));
-        }
     }
 
     #[test]
@@ -1239,35 +836,5 @@ mod tests {
         let (a, b) = (front(10_000), front(100_000));
         assert!((a / b - 1.0).abs() < 0.1, "{a} vs {b}");
         assert!(b > 0.4 * 1920.0 * 1080.0);
-    }
-
-    #[test]
-    fn generated_shapes_wind_with_their_normals() {
-        let mut mesh = Mesh::default();
-        append_sphere(&mut mesh, Vec3::new(1.0, 2.0, 3.0), 0.5, 9, 5, 0);
-        append_box(&mut mesh, Vec3::ZERO, Vec3::new(1.0, 0.5, 2.0), 3, 0);
-        append_quad(&mut mesh, Vec3::ZERO, Vec3::X, Vec3::new(0.0, 1.0, 1.0), 0);
-        append_height_field(&mut mesh, (-1.0, 1.0, -1.0, 1.0), (4, 3), |x, _| (0.1 * x, Vec3::Y), |_, _| 0);
-        assert_eq!(mesh.indices.len() as u64, sphere_triangles(9, 5) + box_triangles(3) + 2 + 24);
-        for t in &mesh.indices {
-            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
-            let face = (b - a).cross(c - a);
-            let n: Vec3 = t.iter().map(|&i| mesh.normals[i as usize]).sum();
-            assert!(face.dot(n) > 0.0, "triangle {t:?} is wound against its normals");
-        }
-        // Same topology as the built-in sphere.
-        let mut ours = Mesh::default();
-        append_sphere(&mut ours, Vec3::ZERO, 1.0, 16, 8, 0);
-        let builtin = Mesh::sphere(16, 0);
-        assert_eq!(ours.indices.len(), builtin.indices.len());
-        assert_eq!(ours.positions.len(), builtin.positions.len());
-    }
-
-    #[test]
-    fn sphere_tessellation_hits_targets() {
-        for target in [100u64, 1_000, 10_000, 69_444, 1_000_000] {
-            let (around, rings) = sphere_tessellation(target);
-            assert!(within(sphere_triangles(around, rings), target, 0.05), "{target}: {around}×{rings}");
-        }
     }
 }

@@ -1,0 +1,232 @@
+//! The benchmark suite: every scene is generated in code (nothing is downloaded), and
+//! each is built only when its [`SuiteEntry::build`] is called, one at a time, because
+//! the largest holds ten million triangles.
+//!
+//! | group | what it stresses |
+//! | --- | --- |
+//! | `lecture` | the example scene of `examples/lecture.toml`, 800×600, its shadows off |
+//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, and `medium-shadows`, the same with shadows from every light (both compute and cpu) |
+//! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
+//! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
+//! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights |
+//! | `scaling-triangles` | one grid of spheres, 10 k to 10 M triangles, 1920×1080 |
+//! | `scaling-pixels` | the `medium` layout at ~100 k triangles, 256×256 to 3840×2160 |
+//!
+//! This module is the table: [`standard`] names the scenes, their groups and sizes.
+//! `scenes.rs` holds the generators, each public and taking its sizes as parameters, so a
+//! size is easy to tune; random choices come from a fixed-seed [`Lcg`], so every build of
+//! a scene is bit-identical. `shapes.rs` holds the shapes they are made of, on top of
+//! [`Mesh`](crate::scene::Mesh)'s own.
+
+mod scenes;
+mod shapes;
+
+use crate::scene::Scene;
+use scenes::LECTURE_TRIANGLES;
+pub use scenes::{
+    field, large, large_with, lecture, medium, medium_shadows, micro, micro_grid, scaling_pixels, scaling_triangles,
+    scaling_triangles_count, FieldParams, Lcg, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA, FIELD_MAX_STACK,
+    FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID,
+};
+pub use shapes::{
+    append_box, append_cube_sphere, append_translated, box_triangles, sphere_tessellation, sphere_triangles,
+};
+
+/// One scene of the suite: its name, its group (for plots), about how many triangles it
+/// has, and how to build it.
+pub struct SuiteEntry {
+    pub name: String,
+    pub group: &'static str,
+    /// The scene's triangle count, known without building it (exact for every
+    /// generated scene).
+    pub triangles_hint: u64,
+    /// Samples a pixel along each axis (SSAA) the scene is rendered with.
+    pub ssaa: u32,
+    build: Box<dyn Fn() -> crate::Result<Scene> + Send + Sync>,
+}
+
+impl SuiteEntry {
+    pub fn new(
+        name: impl Into<String>,
+        group: &'static str,
+        triangles_hint: u64,
+        build: impl Fn() -> crate::Result<Scene> + Send + Sync + 'static,
+    ) -> SuiteEntry {
+        SuiteEntry { name: name.into(), group, triangles_hint, ssaa: 1, build: Box::new(build) }
+    }
+
+    /// The same entry rendered with `n` × `n` samples a pixel.
+    pub fn with_ssaa(self, n: u32) -> SuiteEntry {
+        SuiteEntry { ssaa: n, ..self }
+    }
+
+    /// Generates the scene (for the largest entries this takes a moment and ~300 MB).
+    pub fn build(&self) -> crate::Result<Scene> {
+        (self.build)()
+    }
+}
+
+impl std::fmt::Debug for SuiteEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SuiteEntry")
+            .field("name", &self.name)
+            .field("group", &self.group)
+            .field("triangles_hint", &self.triangles_hint)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Light counts of the `many-lights` group.
+pub const MANY_LIGHTS: [u32; 5] = [1, 8, 64, 256, 1024];
+/// Triangle counts of the `scaling-triangles` group.
+pub const SCALING_TRIANGLES: [u64; 5] = [10_000, 100_000, 1_000_000, 3_000_000, 10_000_000];
+/// Image sizes of the `scaling-pixels` group.
+pub const SCALING_PIXELS: [(u32, u32); 5] = [(256, 256), (512, 512), (1024, 768), (1920, 1080), (3840, 2160)];
+/// Triangles of the `medium` and `many-lights` scenes.
+pub const MEDIUM_TRIANGLES: u64 = 500_000;
+/// Triangles of the `scaling-pixels` scenes.
+pub const SCALING_PIXELS_TRIANGLES: u64 = 100_000;
+/// Point and spot lights of the `medium` and `scaling-pixels` scenes.
+pub const MEDIUM_LIGHTS: u32 = 8;
+
+/// The standard suite, in a fixed order. Nothing is generated until an entry's
+/// [`SuiteEntry::build`] is called.
+pub fn standard() -> Vec<SuiteEntry> {
+    let mut entries = vec![
+        SuiteEntry::new("lecture", "lecture", LECTURE_TRIANGLES, lecture),
+        SuiteEntry::new("medium", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium(MEDIUM_LIGHTS))
+        }),
+        SuiteEntry::new("medium-ssaa-2", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium(MEDIUM_LIGHTS))
+        })
+        .with_ssaa(2),
+        SuiteEntry::new("medium-shadows", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+            Ok(medium_shadows())
+        }),
+        SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
+        SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
+    ];
+    for lights in MANY_LIGHTS {
+        entries.push(SuiteEntry::new(
+            format!("many-lights-{lights}"),
+            "many-lights",
+            FieldParams::medium(lights).triangle_count(),
+            move || Ok(medium(lights)),
+        ));
+    }
+    for n in SCALING_TRIANGLES {
+        entries.push(SuiteEntry::new(
+            format!("scaling-tris-{n}"),
+            "scaling-triangles",
+            scaling_triangles_count(n),
+            move || Ok(scaling_triangles(n)),
+        ));
+    }
+    for (w, h) in SCALING_PIXELS {
+        entries.push(SuiteEntry::new(
+            format!("scaling-px-{w}x{h}"),
+            "scaling-pixels",
+            FieldParams::scaling_pixels(w, h).triangle_count(),
+            move || Ok(scaling_pixels(w, h)),
+        ));
+    }
+    entries
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Scenes generated on this thread, so a test can tell that `standard()` builds none.
+    static GENERATED: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
+}
+
+#[inline]
+fn note_generated() {
+    #[cfg(test)]
+    GENERATED.with(|g| g.set(g.get() + 1));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn generated() -> u32 {
+        GENERATED.with(|g| g.get())
+    }
+
+    pub(super) fn within(actual: u64, target: u64, tolerance: f64) -> bool {
+        (actual as f64 - target as f64).abs() <= tolerance * target as f64
+    }
+
+    #[test]
+    fn names_groups_and_order() {
+        let entries = standard();
+        let names: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "lecture",
+                "medium",
+                "medium-ssaa-2",
+                "medium-shadows",
+                "micro",
+                "large",
+                "many-lights-1",
+                "many-lights-8",
+                "many-lights-64",
+                "many-lights-256",
+                "many-lights-1024",
+                "scaling-tris-10000",
+                "scaling-tris-100000",
+                "scaling-tris-1000000",
+                "scaling-tris-3000000",
+                "scaling-tris-10000000",
+                "scaling-px-256x256",
+                "scaling-px-512x512",
+                "scaling-px-1024x768",
+                "scaling-px-1920x1080",
+                "scaling-px-3840x2160",
+            ]
+        );
+        for e in &entries {
+            let expected = match e.name.as_str() {
+                n if n.starts_with("many-lights-") => "many-lights",
+                n if n.starts_with("scaling-tris-") => "scaling-triangles",
+                n if n.starts_with("scaling-px-") => "scaling-pixels",
+                "medium-ssaa-2" | "medium-shadows" => "medium",
+                n => n,
+            };
+            assert_eq!(e.group, expected, "{}", e.name);
+            assert_eq!(e.ssaa, if e.name == "medium-ssaa-2" { 2 } else { 1 }, "{}", e.name);
+        }
+    }
+
+    #[test]
+    fn standard_builds_nothing_until_asked() {
+        let before = generated();
+        let entries = standard();
+        assert_eq!(generated(), before, "standard() generated a scene");
+        let large = entries.iter().find(|e| e.name == "large").unwrap();
+        let scene = large.build().unwrap();
+        assert_eq!(generated(), before + 1);
+        assert_eq!(scene.triangle_count() as u64, large.triangles_hint);
+    }
+
+    #[test]
+    fn triangle_hints_are_near_their_targets() {
+        for e in standard() {
+            let target = match e.group {
+                "medium" | "many-lights" => MEDIUM_TRIANGLES,
+                "micro" => 2_000_000,
+                "scaling-pixels" => SCALING_PIXELS_TRIANGLES,
+                "scaling-triangles" => e.name["scaling-tris-".len()..].parse().unwrap(),
+                _ => continue,
+            };
+            let tolerance = if e.group == "micro" { 0.15 } else { 0.05 };
+            assert!(within(e.triangles_hint, target, tolerance), "{}: {} vs {target}", e.name, e.triangles_hint);
+        }
+        for n in SCALING_TRIANGLES {
+            assert!(within(scaling_triangles_count(n), n, 0.05), "{n}: {}", scaling_triangles_count(n));
+        }
+    }
+}
