@@ -86,6 +86,8 @@ fn macros(compute: bool) -> Vec<(String, String)> {
 }
 
 enum Compiler {
+    // With the `shaderc` feature, only the crate compiles.
+    #[cfg_attr(feature = "shaderc", allow(dead_code))]
     Glslc {
         program: PathBuf,
         version: String,
