@@ -1,5 +1,10 @@
 //! The library's one error type. Every variant says what failed and, where it helps,
 //! what to do about it; nothing a user's input or a driver can break is `unwrap()`ed.
+//!
+//! Messages speak of the library's API: where one names a setting that would avoid the
+//! error, it names it as a Rust program sets it, one of the [`Setting`]s. A front end
+//! with names of its own for them (the command line's flags) puts its names in their
+//! place.
 
 use std::path::PathBuf;
 
@@ -48,9 +53,17 @@ pub enum Error {
     #[error("{0}")]
     NoDevice(String),
 
-    /// A request that cannot be carried out as given (an output path pattern, say).
+    /// A value that cannot be carried out as given (an output path pattern, an SSAA
+    /// factor out of range): the value is wrong, whoever chose it.
     #[error("{0}")]
     Usage(String),
+
+    /// The caller broke the API's contract: a scene rendered by a renderer that did not
+    /// upload it, an encoder asked for an output the frame was not rendered with, a GPU
+    /// renderer made without a context. A bug in the calling program, not in tilelight
+    /// (that is [`Error::Internal`]) and not in the scene.
+    #[error("misuse of the API: {0}")]
+    Misuse(String),
 
     /// Something this backend does not make (the message names what, and which backend does).
     #[error("{0}")]
@@ -66,8 +79,8 @@ pub enum Error {
     Vulkan { call: &'static str, result: vk::Result },
 
     #[error(
-        "the GPU did not finish the frame within {} s (the frame timeout; `--timeout` sets it): the device may be \
-         hung; this renderer can no longer be used",
+        "the GPU did not finish the frame within {} s (the frame timeout; `Renderer::set_frame_timeout` sets it): the \
+         device may be hung; this renderer can no longer be used",
         .0.as_secs_f64()
     )]
     Timeout(std::time::Duration),
@@ -101,7 +114,8 @@ pub enum Error {
     #[error("buffer `{0}` is not host-visible, so the host cannot read or write it")]
     NotMapped(String),
 
-    /// A broken invariant inside tilelight itself (a bug, not a bad input).
+    /// A broken invariant inside tilelight itself (a bug, not a bad input, and not the
+    /// caller's misuse, which is [`Error::Misuse`]).
     #[error("internal error: {0}")]
     Internal(String),
 
@@ -123,6 +137,50 @@ pub enum Error {
     },
 }
 
+/// A setting of the library's API that an error message names as the way around it
+/// ("use the cpu backend (`Backend::Cpu`)", say), written as a Rust program sets it: its
+/// `Display`, [`Setting::api_name`]. A front end that offers the settings under names
+/// of its own (the command line's flags) replaces each of [`Setting::ALL`] in the
+/// message by its own name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Setting {
+    /// Which Vulkan device: `RendererOptions::device`, `ContextDesc::device`.
+    Device,
+    /// How long a frame may take on the device: `Renderer::set_frame_timeout`.
+    FrameTimeout,
+    /// Samples a pixel along each axis: `Renderer::set_ssaa`.
+    Ssaa,
+    /// The linear float color: `FrameOutputs::hdr`.
+    Hdr,
+    /// The cpu backend, which needs no Vulkan: `Backend::Cpu`.
+    CpuBackend,
+    /// Every light's shadows off: `Scene::remove_shadows`.
+    NoShadows,
+}
+
+impl Setting {
+    pub const ALL: [Setting; 6] =
+        [Setting::Device, Setting::FrameTimeout, Setting::Ssaa, Setting::Hdr, Setting::CpuBackend, Setting::NoShadows];
+
+    /// How messages name it: the Rust item, in backticks.
+    pub fn api_name(self) -> &'static str {
+        match self {
+            Setting::Device => "`ContextDesc::device`",
+            Setting::FrameTimeout => "`Renderer::set_frame_timeout`",
+            Setting::Ssaa => "`Renderer::set_ssaa`",
+            Setting::Hdr => "`FrameOutputs::hdr`",
+            Setting::CpuBackend => "`Backend::Cpu`",
+            Setting::NoShadows => "`Scene::remove_shadows`",
+        }
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.api_name())
+    }
+}
+
 /// Attaches the name of the Vulkan call to a raw `vk::Result`.
 pub trait VkResultExt<T> {
     fn vk(self, call: &'static str) -> Result<T>;
@@ -136,5 +194,30 @@ impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
             vk::Result::ERROR_OUT_OF_DEVICE_MEMORY => Error::OutOfMemory { call, host: false },
             result => Error::Vulkan { call, result },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_setting_is_listed_once_with_a_name_of_its_own() {
+        // A new setting must get a place here (the match is exhaustive) and in `ALL`.
+        let place = |s: Setting| match s {
+            Setting::Device => 0,
+            Setting::FrameTimeout => 1,
+            Setting::Ssaa => 2,
+            Setting::Hdr => 3,
+            Setting::CpuBackend => 4,
+            Setting::NoShadows => 5,
+        };
+        let mut places: Vec<usize> = Setting::ALL.iter().map(|&s| place(s)).collect();
+        places.sort();
+        assert_eq!(places, (0..Setting::ALL.len()).collect::<Vec<_>>());
+        // Quoted as code, so that a front end's replacement cannot hit plain words.
+        for s in Setting::ALL {
+            assert!(s.api_name().len() > 2 && s.api_name().starts_with('`') && s.api_name().ends_with('`'), "{s}");
+        }
     }
 }

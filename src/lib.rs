@@ -41,7 +41,7 @@ pub mod tools;
 pub use api::output;
 pub use api::renderer::{GpuScene, Renderer, RendererOptions};
 pub use backend::{cpu, Backend};
-pub use error::{Error, Result, SceneError};
+pub use error::{Error, Result, SceneError, Setting};
 pub use gpu::constants;
 pub use gpu::frame::{Frame, FrameOutputs, FrameStats};
 /// The GLSL compiler that made the embedded SPIR-V, with its version (`build.rs`).

@@ -12,7 +12,7 @@ use tilelight::debug_view::DebugView;
 use tilelight::scene::{Scene, View};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
 use tilelight::Backend;
-use tilelight::{Frame, Renderer};
+use tilelight::{Frame, Renderer, Setting};
 
 #[derive(Parser)]
 #[command(name = "tilelight", version, about = "Headless Phong renderer in Vulkan compute shaders")]
@@ -386,6 +386,25 @@ enum Suite {
     Standard,
 }
 
+/// The flag that changes `setting`, as the command line's messages name it in place of
+/// the library's name for it.
+fn setting_flag(setting: Setting) -> &'static str {
+    match setting {
+        Setting::Device => "`--device`",
+        Setting::FrameTimeout => "`--timeout`",
+        Setting::Ssaa => "`--ssaa`",
+        Setting::Hdr => "`--hdr`",
+        Setting::CpuBackend => "`--backend cpu`",
+        Setting::NoShadows => "`--no-shadows`",
+    }
+}
+
+/// A library message in the command line's words: each setting it names as the API sets
+/// it (`Renderer::set_ssaa`) named by its flag (`--ssaa`).
+fn cli_wording(message: &str) -> String {
+    Setting::ALL.iter().fold(message.to_string(), |text, &s| text.replace(s.api_name(), setting_flag(s)))
+}
+
 /// With `--keep-going`, how many views failed (each already reported): the exit status.
 #[derive(Debug, thiserror::Error)]
 #[error("{0} views failed")]
@@ -430,7 +449,7 @@ fn main() -> ExitCode {
             ExitCode::from(failed.min(125) as u8)
         }
         Err(e) => {
-            eprintln!("error: {}", chain_text(&e));
+            eprintln!("error: {}", cli_wording(&chain_text(&e)));
             ExitCode::FAILURE
         }
     }
@@ -517,7 +536,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     bar.finish_and_clear();
                     return Err(e.context(format!("rendering {}", args.scene.display())));
                 }
-                bar.suspend(|| eprintln!("error: view `{}` (index {}): {}", view.name, view.index, chain_text(&e)));
+                let text = cli_wording(&chain_text(&e));
+                bar.suspend(|| eprintln!("error: view `{}` (index {}): {text}", view.name, view.index));
                 failed.push(view.name.clone());
                 if !keep_going {
                     bar.finish_and_clear();
@@ -743,4 +763,22 @@ fn info(device: Option<DeviceSelector>) -> anyhow::Result<()> {
     println!("picked: {}: {}", picked, devices[picked].name);
     println!("shaders compiled by {}", tilelight::SHADER_COMPILER);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_setting_the_library_names_is_worded_as_its_flag() {
+        for s in Setting::ALL {
+            let text = cli_wording(&format!("use {s}, or {s} again"));
+            let flag = setting_flag(s);
+            assert_eq!(text, format!("use {flag}, or {flag} again"));
+            assert!(flag.contains("--"), "{flag}");
+        }
+        let timeout = tilelight::Error::Timeout(std::time::Duration::from_secs(2)).to_string();
+        assert!(timeout.contains("`Renderer::set_frame_timeout`"), "{timeout}");
+        assert!(cli_wording(&timeout).contains("(the frame timeout; `--timeout` sets it)"), "{timeout}");
+    }
 }

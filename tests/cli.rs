@@ -66,6 +66,8 @@ fn unknown_device_is_a_clear_error() {
     assert!(!result.status.success());
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(stderr.contains("no-such-gpu") && stderr.contains("the devices are"), "{stderr}");
+    // The command line names its flag, not the library's setting.
+    assert!(stderr.contains("`--device`") && !stderr.contains("ContextDesc"), "{stderr}");
 }
 
 #[test]
@@ -150,6 +152,24 @@ fn without_a_driver_the_error_suggests_the_cpu_backend() {
     assert!(!result.status.success());
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(stderr.contains("mesa-vulkan-drivers") && stderr.contains("--backend cpu"), "{stderr}");
+    assert!(!stderr.contains("Backend::Cpu"), "{stderr}");
+    assert!(!out.exists());
+}
+
+/// What the library names as a setting (`Renderer::set_ssaa`), the command line names as
+/// its flag.
+#[test]
+fn library_errors_name_the_flag_on_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ssaa.png");
+    let result = tilelight()
+        .args(["render", &format!("{EXAMPLES}/cornell-box.toml"), "--backend", "pipeline", "--ssaa", "2", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains("does not do SSAA (`--ssaa`)") && !stderr.contains("Renderer::"), "{stderr}");
     assert!(!out.exists());
 }
 
@@ -270,6 +290,7 @@ fn no_shadows_turns_every_light_s_shadows_off() {
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("casts shadows") && stderr.contains("--no-shadows"), "{stderr}");
+    assert!(!stderr.contains("Scene::remove_shadows"), "{stderr}");
     assert!(!out.exists());
     let (ok, _) = render("pipeline.png", &["--backend", "pipeline", "--no-shadows"]);
     assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));

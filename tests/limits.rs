@@ -117,7 +117,7 @@ fn device_buffer_limits_are_checked_up_front() {
     let max_triangles = (info.max_storage_buffer_range as u64 / 12).min(info.max_texel_buffer_elements as u64 / 3);
     if (scene.triangle_count() as u64) > max_triangles {
         let e = compute.upload(&scene).err().expect("refused").to_string();
-        assert!(e.contains(&format!("at most {max_triangles} triangles")) && e.contains("--backend cpu"), "{e}");
+        assert!(e.contains(&format!("at most {max_triangles} triangles")) && e.contains("`Backend::Cpu`"), "{e}");
     }
     // The largest image side every backend accepts, 16384²: per-pixel buffers of 8 bytes
     // (2 GiB) beyond a 128 MiB binding, or attachments beyond one allocation.

@@ -264,7 +264,7 @@ fn the_pipeline_backend_refuses_hdr_clearly() {
     })
     .unwrap();
     let e = r.set_outputs(FrameOutputs { hdr: true, ..FrameOutputs::default() }).unwrap_err().to_string();
-    assert!(e.contains("--hdr") && e.contains("compute or cpu"), "{e}");
+    assert!(e.contains("`FrameOutputs::hdr`") && e.contains("compute or cpu"), "{e}");
 }
 
 fn tilelight() -> Command {

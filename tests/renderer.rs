@@ -422,7 +422,7 @@ fn lights_beyond_culling_sum_fully_and_beyond_the_loop_limit_are_refused() {
             continue; // a device without the limiter renders them
         }
         let e = renderer.upload(&too_many).err().expect("refused").to_string();
-        assert!(e.contains(&format!("{} lights", limited + 1)) && e.contains("--backend cpu"), "{backend}: {e}");
+        assert!(e.contains(&format!("{} lights", limited + 1)) && e.contains("`Backend::Cpu`"), "{backend}: {e}");
         assert_no_messages(&renderer);
     }
 }
@@ -442,7 +442,10 @@ fn a_frame_past_its_timeout_is_a_clear_error() {
         renderer.set_frame_timeout(std::time::Duration::from_nanos(1));
         let Err(e) = renderer.render(&gpu_scene, &View::of(&scene)) else { panic!("{backend}: no timeout") };
         let e = e.to_string();
-        assert!(e.contains("did not finish the frame within") && e.contains("--timeout"), "{backend}: {e}");
+        assert!(
+            e.contains("did not finish the frame within") && e.contains("`Renderer::set_frame_timeout`"),
+            "{backend}: {e}"
+        );
         renderer.set_frame_timeout(std::time::Duration::from_secs(60));
         let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
         assert_eq!(got.triangle, want.triangle, "{backend}: the next frame is right");

@@ -121,7 +121,7 @@ fn ssaa_is_refused_where_it_cannot_be_done() {
     let mut pipeline =
         Renderer::new(&RendererOptions { backend: Backend::Pipeline, validation: true, device: None }).unwrap();
     let e = pipeline.set_ssaa(2).unwrap_err().to_string();
-    assert!(e.contains("--ssaa") && e.contains("compute or cpu"), "{e}");
+    assert!(e.contains("`Renderer::set_ssaa`") && e.contains("compute or cpu"), "{e}");
     pipeline.set_ssaa(1).unwrap();
     let mut compute =
         Renderer::new(&RendererOptions { backend: Backend::Compute, validation: true, device: None }).unwrap();
@@ -145,6 +145,6 @@ fn ssaa_is_refused_where_it_cannot_be_done() {
     if 8 * 8192 * 8192 > max {
         let uploaded = compute.upload(&scene).unwrap();
         let e = compute.render(&uploaded, &tilelight::scene::View::of(&scene)).expect_err("too large").to_string();
-        assert!(e.contains("--ssaa 4") && e.contains("8192x8192"), "{e}");
+        assert!(e.contains("SSAA of 4 (`Renderer::set_ssaa`)") && e.contains("8192x8192"), "{e}");
     }
 }

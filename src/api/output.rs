@@ -34,7 +34,10 @@ fn png(path: &Path, bytes: &[u8], width: u32, height: u32, color: image::Extende
 }
 
 fn missing(path: &Path, what: &str) -> Error {
-    Error::Internal(format!("{}: the frame has no {what} (the renderer was not asked for it)", path.display()))
+    Error::Misuse(format!(
+        "{}: the frame has no {what} (the renderer was not asked for it: `Renderer::set_outputs`)",
+        path.display()
+    ))
 }
 
 /// The world-space normals as an RGB8 PNG of `0.5 · n + 0.5` (black: background).
@@ -58,8 +61,16 @@ pub fn encode_mask_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
 
 /// A 16-bit grey PNG of per-pixel ids: 0 for the background, else `1 + owner[triangle]`
 /// (`owner` maps each triangle to its object, or to its material). `what` names the ids
-/// in the error when there are too many for 16 bits.
+/// in the error when there are too many for 16 bits. An `owner` without an entry for
+/// every visible triangle (made for another scene) is [`Error::Misuse`].
 pub fn encode_id_png(path: &Path, frame: &Frame, owner: &[u32], what: &str) -> Result<Vec<u8>> {
+    if let Some(&t) = frame.triangle.iter().filter(|&&t| t != NO_TRIANGLE).find(|&&t| t as usize >= owner.len()) {
+        return Err(Error::Misuse(format!(
+            "{}: triangle {t} is visible, but the {what} list has {} triangles (made for another scene?)",
+            path.display(),
+            owner.len()
+        )));
+    }
     let count = owner.iter().max().map_or(0, |&m| m as u64 + 1);
     if count > u16::MAX as u64 {
         return Err(Error::TooLarge(format!(

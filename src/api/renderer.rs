@@ -34,7 +34,7 @@ use crate::backend::cpu::CpuScene;
 use crate::backend::pipeline::PipelineRenderer;
 use crate::backend::upload::VulkanScene;
 use crate::backend::Backend;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Setting};
 use crate::gpu::frame::{Frame, FrameOutputs};
 use crate::scene::{Scene, View};
 use crate::vulkan::{Context, ContextDesc, DeviceSelector};
@@ -111,9 +111,9 @@ impl Renderer {
     }
 
     /// A renderer on an existing context, so that several backends share one device.
-    /// `ctx` may be `None` only for the cpu backend.
+    /// `ctx` may be `None` only for the cpu backend ([`Error::Misuse`] otherwise).
     pub fn with_context(backend: Backend, ctx: Option<&Arc<Context>>) -> Result<Self> {
-        let need = || Error::NoDevice(format!("backend `{backend}` needs a Vulkan context"));
+        let need = || Error::Misuse(format!("backend `{backend}` needs a Vulkan context, and none was given"));
         let inner = match backend {
             Backend::Compute => Inner::Compute(Box::new(ComputeRenderer::new(ctx.ok_or_else(need)?)?)),
             Backend::Pipeline => Inner::Pipeline(Box::new(PipelineRenderer::new(ctx.ok_or_else(need)?)?)),
@@ -165,10 +165,10 @@ impl Renderer {
     /// target, so asking it for `hdr` fails. Targets for them are made at the next frame.
     pub fn set_outputs(&mut self, outputs: FrameOutputs) -> Result<()> {
         if outputs.hdr && self.backend == Backend::Pipeline {
-            return Err(Error::Unsupported(
-                "the pipeline backend does not make the linear float color (--hdr); use the compute or cpu backend"
-                    .into(),
-            ));
+            return Err(Error::Unsupported(format!(
+                "the pipeline backend does not make the linear float color ({}); use the compute or cpu backend",
+                Setting::Hdr
+            )));
         }
         self.outputs = outputs;
         Ok(())
@@ -184,14 +184,17 @@ impl Renderer {
     pub fn set_ssaa(&mut self, n: u32) -> Result<()> {
         let max = crate::gpu::constants::MAX_SSAA;
         if !(1..=max).contains(&n) {
-            return Err(Error::Usage(format!("--ssaa {n}: allowed 1 to {max} samples a pixel along each axis")));
+            return Err(Error::Usage(format!(
+                "SSAA of {n} ({}): allowed 1 to {max} samples a pixel along each axis",
+                Setting::Ssaa
+            )));
         }
         if n > 1 && self.backend == Backend::Pipeline {
-            return Err(Error::Unsupported(
-                "the pipeline backend does not do SSAA (--ssaa): it has no linear color to filter; use the compute or \
-                 cpu backend"
-                    .into(),
-            ));
+            return Err(Error::Unsupported(format!(
+                "the pipeline backend does not do SSAA ({}): it has no linear color to filter; use the compute or cpu \
+                 backend",
+                Setting::Ssaa
+            )));
         }
         self.ssaa = n;
         Ok(())
@@ -240,7 +243,8 @@ impl Renderer {
         })
     }
 
-    /// Renders one view of an uploaded scene.
+    /// Renders one view of a scene this renderer uploaded (one another renderer uploaded
+    /// is [`Error::Misuse`]).
     pub fn render(&mut self, scene: &GpuScene, view: &View) -> Result<Frame> {
         let mut frame = Frame::default();
         self.render_into(scene, view, &mut frame)?;
@@ -258,7 +262,7 @@ impl Renderer {
             ctx.settle()?;
         }
         if scene.owner != self.id {
-            return Err(Error::Internal(
+            return Err(Error::Misuse(
                 "this scene was uploaded by another renderer; upload it with the one that renders it".into(),
             ));
         }
@@ -267,7 +271,8 @@ impl Renderer {
         let side = crate::scene::MAX_EXTENT;
         if n > 1 && (view.width * n > side || view.height * n > side) {
             return Err(Error::TooLarge(format!(
-                "--ssaa {n} at {}x{} renders {}x{} samples; at most {side} samples a side",
+                "SSAA of {n} ({}) at {}x{} renders {}x{} samples; at most {side} samples a side",
+                Setting::Ssaa,
                 view.width,
                 view.height,
                 view.width * n,
@@ -286,7 +291,8 @@ impl Renderer {
         // Limits met at the samples' size say so.
         result.map_err(|e| match e {
             Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
-                "{what} (with --ssaa {n} the passes render {n}x{n} samples a pixel: {}x{})",
+                "{what}; with SSAA of {n} ({}) the passes render {n}x{n} samples a pixel: {}x{}",
+                Setting::Ssaa,
                 view.width * n,
                 view.height * n
             )),
@@ -297,9 +303,10 @@ impl Renderer {
 
 fn suggest_cpu(e: Error) -> Error {
     match e {
-        Error::NoLoader(_) | Error::NoDevice(_) => {
-            Error::NoDevice(format!("{e}\nto render without Vulkan, use `--backend cpu` (the CPU reference renderer)"))
-        }
+        Error::NoLoader(_) | Error::NoDevice(_) => Error::NoDevice(format!(
+            "{e}\nto render without Vulkan, use the cpu backend ({}), the CPU reference renderer",
+            Setting::CpuBackend
+        )),
         other => other,
     }
 }

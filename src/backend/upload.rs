@@ -395,8 +395,9 @@ fn check_light_count(ctx: &Context, lights: usize) -> Result<()> {
         Some(limit) if lights > max as usize => Err(Error::TooLarge(format!(
             "the scene has {lights} lights; on {} a shader invocation runs at most {limit} loop iterations in all \
              (the driver ends longer loops silently), and shading takes one per light, so at most {max} lights \
-             render here; use fewer lights, or `--backend cpu`",
-            ctx.info().name
+             render here; use fewer lights, or the cpu backend ({cpu})",
+            ctx.info().name,
+            cpu = crate::error::Setting::CpuBackend
         ))),
         _ => Ok(()),
     }
@@ -415,8 +416,9 @@ fn check_scene_size(ctx: &Context, vertices: u64, triangles: u64, reads_texels: 
         return Err(Error::TooLarge(format!(
             "the scene has {triangles} triangles and {vertices} vertices; {} keeps them in buffers of at most \
              {range} bytes (12 bytes a triangle, 16 a vertex), so it renders at most {max_triangles} triangles \
-             and {max_vertices} vertices; use fewer (a coarser mesh), or `--backend cpu`",
-            ctx.info().name
+             and {max_vertices} vertices; use fewer (a coarser mesh), or the cpu backend ({cpu})",
+            ctx.info().name,
+            cpu = crate::error::Setting::CpuBackend
         )));
     }
     Ok(())

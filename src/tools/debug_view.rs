@@ -44,10 +44,14 @@ pub fn triangles(frame: &Frame) -> image::RgbImage {
     image::RgbImage::from_raw(frame.width, frame.height, rgb).expect("three bytes a pixel")
 }
 
-/// The overdraw heat map: `Frame::coverage` per pixel (the frame must have counted it).
+/// The overdraw heat map: `Frame::coverage` per pixel (the frame must have counted it:
+/// [`Error::Misuse`] otherwise).
 pub fn overdraw(frame: &Frame) -> Result<image::RgbImage> {
     if frame.coverage.len() != frame.triangle.len() {
-        return Err(Error::Internal("the frame has no coverage counts".into()));
+        return Err(Error::Misuse(
+            "the frame has no coverage counts (the renderer was not asked for them: `Renderer::set_count_coverage`)"
+                .into(),
+        ));
     }
     heat_map(
         frame.width,
@@ -58,11 +62,11 @@ pub fn overdraw(frame: &Frame) -> Result<image::RgbImage> {
 }
 
 /// The tile heat map: `counts` per tile of `tiles` (x, y), each tile's count over its
-/// pixels; `frame` gives the size.
+/// pixels; `frame` gives the size, which the tiles must cover ([`Error::Misuse`] otherwise).
 pub fn tiles(frame: &Frame, counts: &[u32], tiles: [u32; 2]) -> Result<image::RgbImage> {
     let fits = tiles[0] * TILE_SIZE >= frame.width && tiles[1] * TILE_SIZE >= frame.height;
     if !fits || counts.len() != (tiles[0] * tiles[1]) as usize {
-        return Err(Error::Internal(format!(
+        return Err(Error::Misuse(format!(
             "{} tile counts for {}x{} tiles do not cover a {}x{} frame",
             counts.len(),
             tiles[0],

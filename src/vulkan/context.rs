@@ -17,7 +17,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::debug::{self, MessageLog, Namer};
-use crate::error::{Error, Result, VkResultExt};
+use crate::error::{Error, Result, Setting, VkResultExt};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -321,13 +321,17 @@ fn pick(infos: &[DeviceInfo], selector: Option<&DeviceSelector>) -> Result<usize
         infos.iter().map(|d| format!("  {}: {} ({})", d.index, d.name, d.kind_name())).collect::<Vec<_>>().join("\n")
     };
     let chosen = match selector {
-        Some(DeviceSelector::Index(i)) => infos
-            .get(*i)
-            .ok_or_else(|| Error::NoDevice(format!("--device {i}: no such device; the devices are:\n{}", list())))?,
+        Some(DeviceSelector::Index(i)) => infos.get(*i).ok_or_else(|| {
+            Error::NoDevice(format!("device {i} ({}): no such device; the devices are:\n{}", Setting::Device, list()))
+        })?,
         Some(DeviceSelector::Name(name)) => {
             let lower = name.to_lowercase();
             infos.iter().find(|d| d.name.to_lowercase().contains(&lower)).ok_or_else(|| {
-                Error::NoDevice(format!("--device {name:?}: no device name contains it; the devices are:\n{}", list()))
+                Error::NoDevice(format!(
+                    "device {name:?} ({}): no device name contains it; the devices are:\n{}",
+                    Setting::Device,
+                    list()
+                ))
             })?
         }
         None => infos

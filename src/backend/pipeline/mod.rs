@@ -108,7 +108,8 @@ impl PipelineRenderer {
         if let Some(i) = scene.lights.iter().position(|l| crate::gpu::shadow::layer_count(l) > 0) {
             return Err(Error::Unsupported(format!(
                 "light[{i}] of the scene casts shadows (`shadows = true`), and the pipeline backend draws no \
-                 shadows; render with the compute or cpu backend, or turn them off (`--no-shadows`)"
+                 shadows; render with the compute or cpu backend, or turn them off ({})",
+                crate::error::Setting::NoShadows
             )));
         }
         VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, false)
