@@ -4,14 +4,40 @@
 //!
 //! Every view of a batch has an index (its place in the whole batch, before sharding) and
 //! a name; an output path pattern puts either into the file name, so that the files of
-//! different views, and of different shards, never collide.
+//! different views, and of different shards, never collide. An [`OutputPlan`] holds the
+//! patterns of every file a view gets (the color image, depth, ids, debug views, ...),
+//! checked against all the batch's views before anything renders: no two files of the
+//! batch may be one file. It then encodes and writes each view's files.
+//!
+//! ```no_run
+//! use tilelight::batch::{self, Output, OutputPlan};
+//! let scene = tilelight::scene::load("examples/lecture.toml".as_ref())?;
+//! let views = batch::views(&scene, 36);
+//! let outputs = [(Output::Color, "out/{name}.png".as_ref()), (Output::Depth, "out/{name}.exr".as_ref())];
+//! let plan = OutputPlan::new(&outputs, &views)?;
+//! let mut renderer = tilelight::Renderer::new(&Default::default())?;
+//! renderer.set_outputs(plan.frame_outputs(false))?;
+//! let gpu_scene = renderer.upload(&scene)?;
+//! let owners = plan.owners(&scene);
+//! let mut frame = tilelight::Frame::default();
+//! for view in &views {
+//!     renderer.render_into(&gpu_scene, &view.view, &mut frame)?;
+//!     plan.write(view, &frame, &owners)?;
+//! }
+//! # Ok::<(), tilelight::Error>(())
+//! ```
 
-use std::path::PathBuf;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use glam::{Quat, Vec3};
 
+use crate::api::output as out;
+use crate::backend::cpu::{self, CpuScene};
 use crate::error::{Error, Result};
+use crate::gpu::frame::{Frame, FrameOutputs};
 use crate::scene::{Camera, NamedCamera, Scene, View};
+use crate::tools::debug_view::{self, DebugView};
 
 /// One view of a batch.
 #[derive(Clone, Debug)]
@@ -140,6 +166,259 @@ impl OutputPattern {
     }
 }
 
+/// One file a batch writes for each view: what it holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Output {
+    /// The 8-bit color PNG.
+    Color,
+    /// The unclamped linear color, 32-bit float RGB OpenEXR (frames with
+    /// [`FrameOutputs::hdr`]).
+    Hdr,
+    /// The eye depth, one-channel (`Z`) 32-bit float OpenEXR (frames with
+    /// [`FrameOutputs::surface`]).
+    Depth,
+    /// The world-space shading normals as a PNG of 0.5·n + 0.5 (frames with
+    /// [`FrameOutputs::surface`]).
+    Normals,
+    /// Object ids, a 16-bit grey PNG: 0 background, k for the k-th object.
+    ObjectIds,
+    /// Material ids, a 16-bit grey PNG: 0 background, 1 + the material's index.
+    MaterialIds,
+    /// The coverage mask, an 8-bit grey PNG: 255 where a triangle is visible.
+    Mask,
+    /// A debug view of the rasterizer ([`debug_view`]); the overdraw view needs frames
+    /// that count coverage ([`OutputPlan::counts_coverage`]).
+    Debug(DebugView),
+}
+
+impl std::fmt::Display for Output {
+    /// Its Rust name, in backticks, as [`PlanError`]'s messages name it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Output::Debug(kind) => write!(f, "`Output::Debug(DebugView::{kind:?})`"),
+            other => write!(f, "`Output::{other:?}`"),
+        }
+    }
+}
+
+/// Which output of which view of a batch a file holds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FileOwner {
+    pub output: Output,
+    /// The view's name and index ([`BatchView`]).
+    pub view: String,
+    pub index: usize,
+}
+
+/// Why an [`OutputPlan`] cannot write a batch's files, before anything renders. The
+/// outputs are typed, so that a front end can name each its own way
+/// ([`PlanError::describe`]); `Display` names them as Rust does ([`Output`]'s `Display`).
+#[derive(Debug)]
+pub enum PlanError {
+    /// An output is listed twice.
+    Repeated(Output),
+    /// An output's path is not UTF-8 (a pattern is text).
+    NotUtf8(Output),
+    /// An output's path is not a valid pattern ([`OutputPattern::new`]'s error).
+    Pattern { output: Output, source: Error },
+    /// The batch has several views, and an output's path names the same file for all.
+    SameFile { output: Output, path: String, views: usize },
+    /// Two files of the batch are one file: two outputs of one view, or outputs of two
+    /// views; `views` is the number of views in the batch.
+    Collision { path: PathBuf, first: FileOwner, second: FileOwner, views: usize },
+}
+
+impl PlanError {
+    /// The message, with each output named by `name` (the command line names its flag).
+    pub fn describe(&self, name: impl Fn(Output) -> String) -> String {
+        match self {
+            PlanError::Repeated(output) => format!("{}: given twice", name(*output)),
+            PlanError::NotUtf8(output) => format!("{}: the path is not UTF-8", name(*output)),
+            PlanError::Pattern { output, source } => format!("{}: {source}", name(*output)),
+            PlanError::SameFile { output, path, views } => format!(
+                "{} `{path}`: the batch has {views} views, which would all write this one file; put {{name}} or \
+                 {{index:04}} in the path",
+                name(*output)
+            ),
+            PlanError::Collision { path, first, second, views: 1 } => format!(
+                "{} and {} both name `{}`; give each output its own file",
+                name(first.output),
+                name(second.output),
+                path.display()
+            ),
+            PlanError::Collision { path, first, second, .. } => format!(
+                "{} of view `{}` and {} of view `{}` both name `{}`; give each output its own file",
+                name(first.output),
+                first.view,
+                name(second.output),
+                second.view,
+                path.display()
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for PlanError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(|output| output.to_string()))
+    }
+}
+
+impl std::error::Error for PlanError {}
+
+impl From<PlanError> for Error {
+    fn from(e: PlanError) -> Error {
+        Error::Usage(e.to_string())
+    }
+}
+
+/// The files a batch writes for each view: one path pattern per output, checked against
+/// every view of the batch ([`OutputPlan::new`]).
+#[derive(Clone, Debug)]
+pub struct OutputPlan {
+    outputs: Vec<(Output, OutputPattern)>,
+}
+
+impl OutputPlan {
+    /// The plan for `outputs`, each with its path pattern, for the batch of `views` (all
+    /// of them, not one shard's: the files of all shards must differ). Each output may be
+    /// listed once; with more than one view each path must name every view's file
+    /// differently (`{name}`, `{index}`); and no two files of the batch may be one file.
+    pub fn new(outputs: &[(Output, &Path)], views: &[BatchView]) -> std::result::Result<OutputPlan, PlanError> {
+        let mut planned: Vec<(Output, OutputPattern)> = Vec::new();
+        for &(output, path) in outputs {
+            if planned.iter().any(|(o, _)| *o == output) {
+                return Err(PlanError::Repeated(output));
+            }
+            let text = path.to_str().ok_or(PlanError::NotUtf8(output))?;
+            let pattern = OutputPattern::new(text).map_err(|source| PlanError::Pattern { output, source })?;
+            if views.len() > 1 && !pattern.varies() {
+                return Err(PlanError::SameFile { output, path: text.to_string(), views: views.len() });
+            }
+            planned.push((output, pattern));
+        }
+        let plan = OutputPlan { outputs: planned };
+        // Every file of the batch, once: two outputs of one view, or of two views, naming
+        // the same file would overwrite one with the other.
+        let mut owners: HashMap<PathBuf, FileOwner> = HashMap::new();
+        for (path, owner) in plan.files(views).map_err(|(output, source)| PlanError::Pattern { output, source })? {
+            if let Some(first) = owners.insert(path.clone(), owner.clone()) {
+                return Err(PlanError::Collision { path, first, second: owner, views: views.len() });
+            }
+        }
+        Ok(plan)
+    }
+
+    /// The outputs, in the order given.
+    pub fn outputs(&self) -> impl Iterator<Item = Output> + '_ {
+        self.outputs.iter().map(|(o, _)| *o)
+    }
+
+    pub fn contains(&self, output: Output) -> bool {
+        self.outputs().any(|o| o == output)
+    }
+
+    /// What the frames must produce for these outputs ([`Renderer::set_outputs`]), the
+    /// color PNG with the sRGB curve when `srgb`.
+    ///
+    /// [`Renderer::set_outputs`]: crate::Renderer::set_outputs
+    pub fn frame_outputs(&self, srgb: bool) -> FrameOutputs {
+        FrameOutputs {
+            surface: self.contains(Output::Depth) || self.contains(Output::Normals),
+            hdr: self.contains(Output::Hdr),
+            srgb,
+        }
+    }
+
+    /// Whether the frames must count the primitives covering each pixel (the overdraw
+    /// debug view; [`Renderer::set_count_coverage`], which the pipeline backend cannot).
+    ///
+    /// [`Renderer::set_count_coverage`]: crate::Renderer::set_count_coverage
+    pub fn counts_coverage(&self) -> bool {
+        self.contains(Output::Debug(DebugView::Overdraw))
+    }
+
+    /// The files of `view`, one per output, in the outputs' order.
+    pub fn paths(&self, view: &BatchView) -> Result<Vec<(Output, PathBuf)>> {
+        self.outputs.iter().map(|(output, pattern)| Ok((*output, pattern.expand(&view.name, view.index)?))).collect()
+    }
+
+    /// Every file of the batch of `views`, view by view, each with the output and view it
+    /// belongs to.
+    pub fn files(&self, views: &[BatchView]) -> std::result::Result<Vec<(PathBuf, FileOwner)>, (Output, Error)> {
+        let mut files = Vec::with_capacity(views.len() * self.outputs.len());
+        for view in views {
+            for (output, pattern) in &self.outputs {
+                let path = pattern.expand(&view.name, view.index).map_err(|e| (*output, e))?;
+                files.push((path, FileOwner { output: *output, view: view.name.clone(), index: view.index }));
+            }
+        }
+        Ok(files)
+    }
+
+    /// What the outputs need from `scene`, made once for the whole batch (empty where
+    /// not asked for).
+    pub fn owners(&self, scene: &Scene) -> Owners {
+        Owners {
+            objects: if self.contains(Output::ObjectIds) { scene.triangle_objects() } else { Vec::new() },
+            materials: if self.contains(Output::MaterialIds) { scene.triangle_materials() } else { Vec::new() },
+            binning: self.contains(Output::Debug(DebugView::Tiles)).then(|| CpuScene::new(scene)),
+        }
+    }
+
+    /// Every file of `view`, encoded from `frame` (rendered with
+    /// [`OutputPlan::frame_outputs`], and counting coverage where
+    /// [`OutputPlan::counts_coverage`]): each path and its bytes. `owners` is
+    /// [`OutputPlan::owners`] of the scene.
+    pub fn encode(&self, view: &BatchView, frame: &Frame, owners: &Owners) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+        let mut files = Vec::with_capacity(self.outputs.len());
+        for (output, path) in self.paths(view)? {
+            let bytes = match output {
+                Output::Color => out::encode_png(frame, &path)?,
+                Output::Hdr => out::encode_hdr_exr(&path, frame)?,
+                Output::Depth => out::encode_depth_exr(&path, frame)?,
+                Output::Normals => out::encode_normals_png(&path, frame)?,
+                Output::ObjectIds => out::encode_id_png(&path, frame, &owners.objects, "object")?,
+                Output::MaterialIds => out::encode_id_png(&path, frame, &owners.materials, "material")?,
+                Output::Mask => out::encode_mask_png(&path, frame)?,
+                Output::Debug(DebugView::Tiles) => {
+                    let binning = owners.binning.as_ref().ok_or_else(|| {
+                        Error::Misuse(format!(
+                            "{}: the owners were made without the scene prepared for binning (by another plan?)",
+                            path.display()
+                        ))
+                    })?;
+                    let (counts, tiles) = cpu::tile_counts(binning, &view.view);
+                    out::encode_rgb_png(&path, &debug_view::tiles(frame, &counts, tiles)?)?
+                }
+                Output::Debug(DebugView::Overdraw) => out::encode_rgb_png(&path, &debug_view::overdraw(frame)?)?,
+                Output::Debug(DebugView::Triangles) => out::encode_rgb_png(&path, &debug_view::triangles(frame))?,
+            };
+            files.push((path, bytes));
+        }
+        Ok(files)
+    }
+
+    /// Encodes every file of `view` first ([`OutputPlan::encode`]), then writes them
+    /// ([`output::write_file`](crate::output::write_file)), so that an encoding error
+    /// writes nothing.
+    pub fn write(&self, view: &BatchView, frame: &Frame, owners: &Owners) -> Result<()> {
+        for (path, bytes) in self.encode(view, frame, owners)? {
+            out::write_file(&path, &bytes)?;
+        }
+        Ok(())
+    }
+}
+
+/// What a plan's outputs need from the scene, made once for the whole batch
+/// ([`OutputPlan::owners`]): per triangle the object and the material that own it (for
+/// the id outputs), and the scene prepared for binning (for the tiles debug view).
+pub struct Owners {
+    objects: Vec<u32>,
+    materials: Vec<u32>,
+    binning: Option<CpuScene>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,6 +434,168 @@ mod tests {
             let e = OutputPattern::new(bad).unwrap_err().to_string();
             assert!(e.contains(bad) && e.contains("{name}"), "{e}");
         }
+    }
+
+    fn batch(names: &[&str]) -> Vec<BatchView> {
+        let view = View { camera: Camera::default(), width: 8, height: 8 };
+        names.iter().enumerate().map(|(index, name)| BatchView { index, name: name.to_string(), view }).collect()
+    }
+
+    fn plan(outputs: &[(Output, &str)], views: &[BatchView]) -> std::result::Result<OutputPlan, PlanError> {
+        let outputs: Vec<(Output, &Path)> = outputs.iter().map(|(o, p)| (*o, Path::new(*p))).collect();
+        OutputPlan::new(&outputs, views)
+    }
+
+    #[test]
+    fn a_plan_names_each_view_s_files_by_its_patterns() {
+        let views = batch(&["front", "side"]);
+        let plan = plan(&[(Output::Color, "{name}.png"), (Output::Depth, "depth/{index:04}.exr")], &views).unwrap();
+        assert_eq!(
+            plan.paths(&views[1]).unwrap(),
+            vec![(Output::Color, PathBuf::from("side.png")), (Output::Depth, PathBuf::from("depth/0001.exr"))]
+        );
+        let files = plan.files(&views).unwrap();
+        assert_eq!(files.len(), 4);
+        assert_eq!(files[2].0, PathBuf::from("side.png"));
+        assert_eq!(files[2].1, FileOwner { output: Output::Color, view: "side".into(), index: 1 });
+        assert_eq!(plan.outputs().collect::<Vec<_>>(), vec![Output::Color, Output::Depth]);
+        // One view may write a plain path.
+        assert!(OutputPlan::new(&[(Output::Color, Path::new("out.png"))], &views[..1]).is_ok());
+    }
+
+    #[test]
+    fn a_batch_refuses_a_path_that_names_one_file_for_every_view() {
+        let views = batch(&["a", "b", "c"]);
+        let e = plan(&[(Output::Color, "{name}.png"), (Output::Depth, "depth.exr")], &views).unwrap_err();
+        assert!(matches!(&e, PlanError::SameFile { output: Output::Depth, views: 3, .. }), "{e:?}");
+        let text = e.to_string();
+        assert!(text.contains("`Output::Depth` `depth.exr`") && text.contains("3 views") && text.contains("{name}"));
+        // The command line names its flag instead.
+        let flagged = e.describe(|o| if o == Output::Depth { "--depth".into() } else { o.to_string() });
+        assert!(flagged.starts_with("--depth `depth.exr`: the batch has 3 views"), "{flagged}");
+    }
+
+    #[test]
+    fn two_outputs_of_one_view_naming_one_file_collide() {
+        let views = batch(&["only"]);
+        let e =
+            plan(&[(Output::Color, "a.png"), (Output::Normals, "b.png"), (Output::Mask, "a.png")], &views).unwrap_err();
+        let PlanError::Collision { path, first, second, views: 1 } = &e else { panic!("{e:?}") };
+        assert_eq!(path, &PathBuf::from("a.png"));
+        assert_eq!((first.output, second.output), (Output::Color, Output::Mask));
+        assert_eq!(
+            e.to_string(),
+            "`Output::Color` and `Output::Mask` both name `a.png`; give each output its own file"
+        );
+    }
+
+    #[test]
+    fn outputs_of_two_views_naming_one_file_collide() {
+        // A camera named like a turntable view: `{name}` gives both one file.
+        let views = batch(&["turntable-0", "b", "turntable-0"]);
+        let e = plan(&[(Output::Color, "{name}.png")], &views).unwrap_err();
+        let PlanError::Collision { first, second, views: 3, .. } = &e else { panic!("{e:?}") };
+        assert_eq!((first.index, second.index), (0, 2));
+        let text = e.to_string();
+        assert!(text.contains("of view `turntable-0`") && text.contains("both name `turntable-0.png`"), "{text}");
+        // With the index in the path they differ.
+        assert!(plan(&[(Output::Color, "{index}-{name}.png")], &views).is_ok());
+        // And an output of one view may collide with another output of another view.
+        let views = batch(&["x", "y"]);
+        let apart = [(Output::Color, "{name}.png"), (Output::Mask, "{index}.png"), (Output::Depth, "y{index}.exr")];
+        assert!(plan(&apart, &views).is_ok(), "x.png, 0.png, y0.exr, y.png, 1.png, y1.exr differ");
+        let e = plan(&[(Output::Color, "{name}.png"), (Output::Mask, "{index}.png")], &batch(&["1", "0"])).unwrap_err();
+        let PlanError::Collision { first, second, .. } = &e else { panic!("{e:?}") };
+        assert_eq!(
+            (first.output, first.index, second.output, second.index),
+            (Output::Mask, 0, Output::Color, 1),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_plan_refuses_bad_patterns_and_repeated_outputs() {
+        let views = batch(&["a"]);
+        let e = plan(&[(Output::Color, "a.png"), (Output::Hdr, "{nme}.exr")], &views).unwrap_err();
+        assert!(matches!(&e, PlanError::Pattern { output: Output::Hdr, .. }), "{e:?}");
+        assert!(e.to_string().starts_with("`Output::Hdr`: output path `{nme}.exr`"), "{e}");
+        let tiles = Output::Debug(DebugView::Tiles);
+        let e = plan(&[(tiles, "t.png"), (Output::Color, "a.png"), (tiles, "u.png")], &views).unwrap_err();
+        assert!(matches!(e, PlanError::Repeated(o) if o == tiles), "{e:?}");
+        assert_eq!(e.to_string(), "`Output::Debug(DebugView::Tiles)`: given twice");
+        // Into the library's error, as a usage error.
+        assert!(matches!(Error::from(e), Error::Usage(_)));
+    }
+
+    #[test]
+    fn a_plan_asks_frames_for_what_its_outputs_need() {
+        let views = batch(&["a"]);
+        let color = plan(&[(Output::Color, "a.png")], &views).unwrap();
+        assert_eq!(color.frame_outputs(true), FrameOutputs { surface: false, hdr: false, srgb: true });
+        assert!(!color.counts_coverage());
+        let all = plan(
+            &[
+                (Output::Color, "a.png"),
+                (Output::Normals, "n.png"),
+                (Output::Hdr, "h.exr"),
+                (Output::Debug(DebugView::Overdraw), "o.png"),
+            ],
+            &views,
+        )
+        .unwrap();
+        assert_eq!(all.frame_outputs(false), FrameOutputs { surface: true, hdr: true, srgb: false });
+        assert!(all.counts_coverage());
+        let depth = plan(&[(Output::Depth, "d.exr")], &views).unwrap();
+        assert!(depth.frame_outputs(false).surface);
+    }
+
+    #[test]
+    fn owners_are_made_only_for_the_outputs_that_need_them() {
+        let mut scene = crate::scene::parse(
+            "[[object]]\nshape = \"cube\"\n[[object]]\nshape = \"sphere\"\nsegments = 4\n",
+            Path::new("s.toml"),
+        )
+        .unwrap();
+        scene.width = 8;
+        scene.height = 8;
+        let views = batch(&["a"]);
+        let none = plan(&[(Output::Color, "a.png")], &views).unwrap().owners(&scene);
+        assert!(none.objects.is_empty() && none.materials.is_empty() && none.binning.is_none());
+        let ids = plan(&[(Output::ObjectIds, "o.png"), (Output::Debug(DebugView::Tiles), "t.png")], &views)
+            .unwrap()
+            .owners(&scene);
+        assert_eq!(ids.objects.len(), scene.triangle_count());
+        assert_eq!((ids.objects[0], *ids.objects.last().unwrap()), (0, 1));
+        assert!(ids.materials.is_empty() && ids.binning.is_some());
+    }
+
+    #[test]
+    fn a_plan_encodes_every_file_of_a_view_or_none() {
+        let views = batch(&["a"]);
+        let frame = Frame {
+            width: 2,
+            height: 1,
+            rgb: vec![0; 6],
+            triangle: vec![crate::gpu::constants::NO_TRIANGLE; 2],
+            depth: vec![1.0; 2],
+            coverage: vec![0; 2],
+            ..Frame::default()
+        };
+        let plan = plan(&[(Output::Color, "c.png"), (Output::Mask, "m.png")], &views).unwrap();
+        let files =
+            plan.encode(&views[0], &frame, &Owners { objects: vec![], materials: vec![], binning: None }).unwrap();
+        assert_eq!(
+            files.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>(),
+            vec![PathBuf::from("c.png"), PathBuf::from("m.png")]
+        );
+        assert!(files.iter().all(|(_, bytes)| bytes.starts_with(b"\x89PNG")));
+        // Depth the frame was not rendered with: the caller's mistake, and nothing encoded.
+        let depth =
+            OutputPlan::new(&[(Output::Color, Path::new("c.png")), (Output::Depth, Path::new("d.exr"))], &views)
+                .unwrap();
+        let e =
+            depth.encode(&views[0], &frame, &Owners { objects: vec![], materials: vec![], binning: None }).unwrap_err();
+        assert!(matches!(e, Error::Misuse(_)), "{e}");
     }
 
     #[test]

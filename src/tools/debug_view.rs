@@ -12,7 +12,7 @@ use crate::gpu::constants::{NO_TRIANGLE, TILE_SIZE};
 use crate::gpu::frame::Frame;
 
 /// Which debug view.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum DebugView {
     /// Triangles binned per 16×16 tile (setup's tile rectangles), as a heat map.
     Tiles,
