@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context as _};
 use clap::{Parser, Subcommand};
 use tilelight::batch::{BatchView, OutputPattern};
+use tilelight::bench::Stage;
 use tilelight::compare::Tolerances;
 use tilelight::debug_view::DebugView;
 use tilelight::scene::{Scene, View};
@@ -647,13 +648,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     s
                 })
             };
-            let report = match suite {
+            let mut report = match suite {
                 Some(Suite::Standard) => {
-                    let scenes = tilelight::bench::standard_suite(&only)?.map(shadows_off);
-                    bench(&mut renderers, scenes, &options)?
+                    let scenes = tilelight::bench::standard_suite(&only)
+                        .with_context(|| format!("--only {}", only.join(",")))?;
+                    bench(&mut renderers, scenes.map(shadows_off), &options)?
                 }
                 None => bench(&mut renderers, tilelight::bench::scene_files(&scenes).map(shadows_off), &options)?,
             };
+            for e in report.results.iter_mut().filter_map(|r| r.error.as_mut()) {
+                e.message = cli_wording(&e.message);
+            }
             // The report comes first: validation messages fail the run, but what was
             // measured is still shown.
             if json {
@@ -672,8 +677,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             check_validation(&renderers)?;
             // Scenes that could not be loaded are in the report, and fail the run.
-            let mut unloaded: Vec<&str> =
-                report.results.iter().filter_map(|r| r.error.as_deref()?.strip_prefix("scene: ")).collect();
+            let mut unloaded: Vec<&str> = report
+                .results
+                .iter()
+                .filter_map(|r| r.error.as_ref().filter(|e| e.stage == Stage::Scene).map(|e| e.message.as_str()))
+                .collect();
             unloaded.dedup();
             if !unloaded.is_empty() {
                 bail!("{} scene(s) could not be loaded:\n{}", unloaded.len(), unloaded.join("\n"));

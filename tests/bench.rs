@@ -132,6 +132,11 @@ fn bench_refuses_bad_arguments() {
     let out = tilelight().arg("bench").output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--suite standard"));
+    let out =
+        tilelight().args(["bench", "--suite", "standard", "--only", "nope", "--backends", "cpu"]).output().unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--only nope") && stderr.contains("no scene `nope`"), "{stderr}");
     let out = tilelight().args(["bench", "missing.toml", "--backends", "cpu"]).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));

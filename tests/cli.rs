@@ -314,9 +314,11 @@ fn bench_no_shadows_lets_the_pipeline_measure_the_lecture() {
             .unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        report["results"][0]["error"].as_str().map(String::from)
+        let error = &report["results"][0]["error"];
+        (!error.is_null()).then(|| (error["stage"].clone(), error["message"].as_str().unwrap_or("").to_string()))
     };
-    let refused = run(&[]).expect("an error with shadows on");
-    assert!(refused.contains("casts shadows"), "{refused}");
+    let (stage, refused) = run(&[]).expect("an error with shadows on");
+    assert!(refused.contains("casts shadows") && refused.contains("`--no-shadows`"), "{refused}");
+    assert_eq!(stage, "upload");
     assert_eq!(run(&["--no-shadows"]), None);
 }

@@ -5,6 +5,7 @@ use std::sync::OnceLock;
 
 use plotters::style::FontStyle;
 
+/// DejaVu Sans 2.37 (Bitstream Vera license, see assets/DejaVuSans-LICENSE.txt).
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Registers the embedded font as plotters' "sans-serif", once per process.

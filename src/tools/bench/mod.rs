@@ -32,7 +32,7 @@ use crate::backend::Backend;
 use crate::error::{Error, Result};
 use crate::gpu::frame::Frame;
 use crate::scene::{Scene, View};
-pub use result::BenchResult;
+pub use result::{BenchError, BenchResult, Stage};
 
 /// How a benchmark runs.
 #[derive(Clone, Debug)]
@@ -100,14 +100,14 @@ struct Run {
     rendered: u32,
     over_budget: bool,
     done: bool,
-    error: Option<String>,
+    error: Option<BenchError>,
     upload_ms: f64,
 }
 
 impl Run {
     /// A backend's run on one scene: `scene` is the uploaded scene, or why the backend
     /// cannot render it (the run then reports that error and renders nothing).
-    fn new(backend: Backend, scene: std::result::Result<GpuScene, String>) -> Run {
+    fn new(backend: Backend, scene: std::result::Result<GpuScene, BenchError>) -> Run {
         let (scene, error) = match scene {
             Ok(s) => (Some(s), None),
             Err(e) => (None, Some(e)),
@@ -135,7 +135,7 @@ impl Run {
         let seconds = start.elapsed().as_secs_f64();
         self.spent_s += seconds;
         if let Err(e) = result {
-            self.error = Some(e.to_string());
+            self.error = Some(BenchError::new(Stage::Frame, e.to_string()));
             self.done = true;
             return None;
         }
@@ -189,7 +189,7 @@ where
                         scene: format!("#{}", index + 1),
                         group: "file".into(),
                         backend: r.backend().name().into(),
-                        error: Some(format!("scene: {e}")),
+                        error: Some(BenchError::new(Stage::Scene, e.to_string())),
                         ..BenchResult::default()
                     };
                     progress(Progress::Result(&result));
@@ -222,8 +222,8 @@ fn measure_scene(
             let start = std::time::Instant::now();
             let uploaded = r
                 .set_ssaa(entry.ssaa)
-                .map_err(|e| e.to_string())
-                .and_then(|()| r.upload(&entry.scene).map_err(|e| format!("upload: {e}")));
+                .map_err(|e| BenchError::new(Stage::Ssaa, e.to_string()))
+                .and_then(|()| r.upload(&entry.scene).map_err(|e| BenchError::new(Stage::Upload, e.to_string())));
             let mut run = Run::new(r.backend(), uploaded);
             run.upload_ms = start.elapsed().as_secs_f64() * 1e3;
             run
@@ -294,7 +294,7 @@ fn summarize(entry: &BenchScene, view: &View, mut run: Run) -> BenchResult {
         ..BenchResult::default()
     };
     if run.times_ms.is_empty() {
-        result.error = Some(run.error.take().unwrap_or_else(|| "no frame was measured".into()));
+        result.error = Some(run.error.take().unwrap_or_else(|| BenchError::new(Stage::Frame, "no frame was measured")));
         return result;
     }
     // An error after some frames were measured still belongs in the result.
@@ -320,7 +320,7 @@ pub fn standard_suite(only: &[String]) -> Result<impl ExactSizeIterator<Item = R
     if let Some(unknown) = only.iter().find(|n| !entries.iter().any(|e| &e.name == *n)) {
         let all: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
         return Err(Error::InvalidOption(format!(
-            "--only {unknown}: the standard suite has no such scene; it has {}",
+            "the standard suite has no scene `{unknown}`; it has {}",
             all.join(", ")
         )));
     }
@@ -404,7 +404,7 @@ pub fn write_csv(path: &Path, results: &[BenchResult]) -> Result<()> {
                 format!("{:.0}", r.pixels_per_s),
                 r.ratio_to_compute.map(|x| format!("{x:.3}")).unwrap_or_default(),
                 r.over_budget.to_string(),
-                r.error.clone().unwrap_or_default(),
+                r.error.as_ref().map(|e| e.to_string()).unwrap_or_default(),
             ];
             row.extend(passes.iter().map(|p| r.passes_ms.get(p).map(|t| format!("{t:.3}")).unwrap_or_default()));
             w.write_record(&row).map_err(csv_err)?;
@@ -451,4 +451,48 @@ pub fn write_table(out: &mut dyn Write, report: &BenchReport) -> std::io::Result
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_that_cannot_be_built_is_a_scene_error_of_every_backend() {
+        let mut renderers = vec![
+            Renderer::new(&crate::RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap(),
+            Renderer::new(&crate::RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap(),
+        ];
+        let missing = crate::scene::load(Path::new("no-such-scene.toml"))
+            .map_err(Error::from)
+            .map(|scene| BenchScene { name: "missing".into(), group: "file".into(), scene, ssaa: 1 });
+        let options = BenchOptions { frames: 1, warmup: 0, max_seconds: 1.0 };
+        let report = run(&mut renderers, vec![missing].into_iter(), &options, &mut |_| {}).unwrap();
+        assert_eq!(report.results.len(), 2);
+        for r in &report.results {
+            let e = r.error.as_ref().expect("an error");
+            assert_eq!(e.stage, Stage::Scene, "{e}");
+            assert!(e.message.contains("no-such-scene.toml"), "{e}");
+            assert_eq!(r.frames, 0);
+        }
+    }
+
+    #[test]
+    fn a_refused_ssaa_is_an_ssaa_error_and_the_csv_says_so() {
+        let mut renderers =
+            vec![Renderer::new(&crate::RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap()];
+        let mut scene =
+            crate::scene::parse("[[object]]\nshape = \"cube\"\n", Path::new("cube.toml")).expect("a cube scene");
+        (scene.width, scene.height) = (8, 8);
+        let entry = BenchScene { name: "cube".into(), group: "file".into(), scene, ssaa: 9 };
+        let options = BenchOptions { frames: 1, warmup: 0, max_seconds: 1.0 };
+        let report = run(&mut renderers, vec![Ok(entry)].into_iter(), &options, &mut |_| {}).unwrap();
+        let e = report.results[0].error.as_ref().expect("SSAA 9 refused");
+        assert_eq!(e.stage, Stage::Ssaa, "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("r.csv");
+        write_csv(&csv, &report.results).unwrap();
+        let text = std::fs::read_to_string(&csv).unwrap();
+        assert!(text.contains("ssaa: SSAA of 9"), "{text}");
+    }
 }

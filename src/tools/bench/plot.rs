@@ -13,8 +13,6 @@ use plotters::prelude::*;
 use super::result::BenchResult;
 use crate::{Error, Result};
 
-/// DejaVu Sans 2.37 (Bitstream Vera license, see assets/DejaVuSans-LICENSE.txt).
-
 /// Size of every plot, in pixels.
 pub const PLOT_SIZE: (u32, u32) = (1200, 800);
 
@@ -239,6 +237,7 @@ fn draw(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tools::bench::result::{BenchError, Stage};
 
     fn result(group: &str, backend: &str, triangles: u64, lights: u32, (w, h): (u32, u32), ms: f64) -> BenchResult {
         BenchResult {
@@ -283,12 +282,12 @@ mod tests {
         }
         // An error is skipped, not plotted at 0.
         results.push(BenchResult {
-            error: Some("device lost".into()),
+            error: Some(BenchError::new(Stage::Frame, "device lost")),
             ..result("scaling-triangles", "pipeline", 20_000_000, 3, (1920, 1080), 0.0)
         });
         // `many-lights` only has failures: no plot.
         results.push(BenchResult {
-            error: Some("too many lights".into()),
+            error: Some(BenchError::new(Stage::Upload, "too many lights")),
             ..result("many-lights", "compute", 500_000, 1024, (1920, 1080), 0.0)
         });
         results.push(result("medium", "compute", 500_000, 8, (1920, 1080), 4.0));

@@ -41,8 +41,84 @@ pub struct BenchResult {
     /// The warm-up frame alone took longer than the time budget, so that one frame is
     /// the measurement.
     pub over_budget: bool,
-    /// What went wrong, if anything: the scene could not be built or uploaded, or a frame
-    /// failed. With no frame measured every time is 0; a failure after some frames keeps
-    /// their times.
-    pub error: Option<String>,
+    /// What went wrong, if anything: the scene could not be built, the backend refused
+    /// its SSAA, its upload failed, or a frame failed. With no frame measured every time is
+    /// 0; a failure after some frames keeps their times.
+    pub error: Option<BenchError>,
+}
+
+/// Why a (scene, backend) pair has no measurement, or fewer frames than asked for: at
+/// which stage it failed, and the error's message. In JSON `{"stage": "upload",
+/// "message": "…"}`; in the CSV and the table `stage: message` ([`Display`](std::fmt::Display)).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BenchError {
+    pub stage: Stage,
+    pub message: String,
+}
+
+impl BenchError {
+    pub fn new(stage: Stage, message: impl Into<String>) -> BenchError {
+        BenchError { stage, message: message.into() }
+    }
+}
+
+impl std::fmt::Display for BenchError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.stage.name(), self.message)
+    }
+}
+
+/// Where a (scene, backend) pair failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// The scene could not be loaded or built: every backend's result has this error.
+    Scene,
+    /// The backend refused the scene's SSAA ([`Renderer::set_ssaa`](crate::Renderer::set_ssaa)).
+    Ssaa,
+    /// The backend could not upload the scene (too large for the device, shadows on the
+    /// pipeline backend, ...).
+    Upload,
+    /// A frame failed, or none was measured.
+    Frame,
+}
+
+impl Stage {
+    /// Its name in JSON, the CSV and the table.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Scene => "scene",
+            Stage::Ssaa => "ssaa",
+            Stage::Upload => "upload",
+            Stage::Frame => "frame",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_error_is_its_stage_and_message_in_json_and_stage_colon_message_in_text() {
+        let failed = BenchResult {
+            scene: "medium-shadows".into(),
+            backend: "pipeline".into(),
+            error: Some(BenchError::new(Stage::Upload, "light[0] casts shadows")),
+            ..BenchResult::default()
+        };
+        let json = serde_json::to_value(&failed).unwrap();
+        assert_eq!(json["error"], serde_json::json!({"stage": "upload", "message": "light[0] casts shadows"}));
+        assert_eq!(failed.error.as_ref().unwrap().to_string(), "upload: light[0] casts shadows");
+        let back: BenchResult = serde_json::from_value(json).unwrap();
+        assert_eq!(back, failed);
+        // No error is null, as in the reports already written.
+        assert!(serde_json::to_value(BenchResult::default()).unwrap()["error"].is_null());
+        for (stage, name) in
+            [(Stage::Scene, "scene"), (Stage::Ssaa, "ssaa"), (Stage::Upload, "upload"), (Stage::Frame, "frame")]
+        {
+            assert_eq!(serde_json::to_value(stage).unwrap(), name);
+            assert_eq!(stage.name(), name);
+        }
+    }
 }
