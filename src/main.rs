@@ -1,19 +1,21 @@
 //! The `tilelight` command line: `render` a scene file to a PNG, `compare` backends,
-//! or show device `info`.
+//! `bench` them, or show device `info`. It parses the arguments and hands them to the
+//! library, one function per subcommand; what the library reports, it says in the
+//! command line's words (a setting's flag, not its Rust name: [`cli_wording`]).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{bail, Context as _};
+use anyhow::{anyhow, bail, Context as _};
 use clap::{Parser, Subcommand};
-use tilelight::batch::{BatchView, OutputPattern};
-use tilelight::bench::Stage;
+use tilelight::batch::{BatchView, Output, OutputPlan, Shard};
+use tilelight::bench::{BenchOptions, BenchScene, Stage};
 use tilelight::compare::Tolerances;
+use tilelight::constants::MAX_SSAA;
 use tilelight::debug_view::DebugView;
-use tilelight::scene::{Scene, View};
+use tilelight::scene::{Scene, View, MAX_EXTENT};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
-use tilelight::Backend;
-use tilelight::{Frame, Renderer, Setting};
+use tilelight::{Backend, Frame, Renderer, Setting};
 
 #[derive(Parser)]
 #[command(name = "tilelight", version, about = "Headless Phong renderer in Vulkan compute shaders")]
@@ -22,29 +24,68 @@ struct Cli {
     command: Command,
 }
 
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to a PNG image.
+    Render(RenderArgs),
+    /// Render a scene with several backends and report how they differ, pixel by pixel.
+    Compare(CompareArgs),
+    /// Measure warm frame times of several backends on the same scenes, interleaved.
+    Bench(BenchArgs),
+    /// List the Vulkan devices and the one `render` would pick.
+    Info(InfoArgs),
+}
+
+/// Which Vulkan device (`info` takes only this).
 #[derive(clap::Args)]
-struct SceneArgs {
-    /// The scene file (TOML).
-    scene: PathBuf,
-    /// Image width in pixels (overrides [output] width).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    width: Option<u32>,
-    /// Image height in pixels (overrides [output] height).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: Option<u32>,
-    /// Draw no shadows, whatever the scene's lights say (`shadows = true`); the pipeline
-    /// backend draws none.
-    #[arg(long)]
-    no_shadows: bool,
+struct DeviceArg {
     /// Device index (as listed by `tilelight info`) or part of its name.
     #[arg(long)]
     device: Option<DeviceSelector>,
+}
+
+/// The device arguments every rendering subcommand shares.
+#[derive(clap::Args)]
+struct DeviceArgs {
+    #[command(flatten)]
+    select: DeviceArg,
     /// Enable the Khronos validation layers; any message they report is an error.
     #[arg(long)]
     validation: bool,
     /// Seconds a frame may take on the device before it is an error (a hung device).
     #[arg(long, default_value_t = tilelight::vulkan::DEFAULT_FRAME_TIMEOUT.as_secs_f64(), value_parser = parse_seconds)]
     timeout: f64,
+}
+
+impl DeviceArgs {
+    /// One renderer per backend on one shared device, with the frame timeout set.
+    fn renderers(&self, backends: &[Backend]) -> anyhow::Result<Vec<Renderer>> {
+        let desc = ContextDesc { validation: self.validation, device: self.select.device.clone() };
+        let renderers = Renderer::for_backends(backends, &desc)?;
+        for r in &renderers {
+            r.set_frame_timeout(std::time::Duration::from_secs_f64(self.timeout));
+        }
+        Ok(renderers)
+    }
+}
+
+/// The scene file and what the command line changes in it (`render` and `compare`).
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Image width in pixels (overrides [output] width).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_EXTENT)))]
+    width: Option<u32>,
+    /// Image height in pixels (overrides [output] height).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_EXTENT)))]
+    height: Option<u32>,
+    /// Draw no shadows, whatever the scene's lights say (`shadows = true`); the pipeline
+    /// backend draws none.
+    #[arg(long)]
+    no_shadows: bool,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 impl SceneArgs {
@@ -62,10 +103,36 @@ impl SceneArgs {
         }
         Ok(scene)
     }
+}
 
-    fn context_desc(&self) -> ContextDesc {
-        ContextDesc { validation: self.validation, device: self.device.clone() }
-    }
+#[derive(clap::Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Where to write the PNG. Nothing is written if the render fails. With several
+    /// views, a pattern: `{name}` is the view's name, `{index}` or `{index:04}` its index.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Add N views orbiting the first camera's target, at its distance and height.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    turntable: u32,
+    /// Render only the views whose index is K modulo N (0 <= K < N), to split one batch
+    /// over N processes or machines.
+    #[arg(long, value_name = "K/N", default_value = "0/1")]
+    shard: Shard,
+    /// Go on with the other views when one fails; the exit status is then the number
+    /// of views that failed (at most 125).
+    #[arg(long)]
+    keep_going: bool,
+    /// compute (tiled compute shaders), pipeline (Vulkan's graphics pipeline) or cpu
+    /// (the reference renderer, no Vulkan needed).
+    #[arg(long, default_value = "compute")]
+    backend: Backend,
+    /// Print the GPU time of each pass.
+    #[arg(long)]
+    timings: bool,
+    #[command(flatten)]
+    images: ImageArgs,
 }
 
 /// What `render` writes besides the color PNG (docs: README, "Outputs").
@@ -73,7 +140,7 @@ impl SceneArgs {
 struct ImageArgs {
     /// Anti-aliasing: N×N samples a pixel (1 to 4), box-filtered in linear color; depth,
     /// normals and ids take the sample nearest the pixel centre (compute and cpu backends).
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4))]
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SSAA)))]
     ssaa: u32,
     /// Encode the color PNG with the sRGB transfer curve (default: the spec's linear values).
     #[arg(long)]
@@ -105,16 +172,8 @@ struct ImageArgs {
 }
 
 impl ImageArgs {
-    fn outputs(&self) -> tilelight::FrameOutputs {
-        tilelight::FrameOutputs {
-            surface: self.depth.is_some() || self.normals.is_some(),
-            hdr: self.hdr.is_some(),
-            srgb: self.srgb,
-        }
-    }
-
     /// Every file to write with `color` as the color PNG: what it holds and its path.
-    fn paths<'a>(&'a self, color: &'a std::path::Path) -> anyhow::Result<Vec<(Output, &'a std::path::Path)>> {
+    fn outputs<'a>(&'a self, color: &'a Path) -> anyhow::Result<Vec<(Output, &'a Path)>> {
         let named = [
             (Output::Color, Some(color)),
             (Output::Hdr, self.hdr.as_deref()),
@@ -124,107 +183,21 @@ impl ImageArgs {
             (Output::MaterialIds, self.material_ids.as_deref()),
             (Output::Mask, self.mask.as_deref()),
         ];
-        let debug =
-            self.debug_views()?.into_iter().map(|(kind, path)| (Output::Debug(kind), Some(std::path::Path::new(path))));
+        let debug = self.debug_views()?.into_iter().map(|(kind, path)| (Output::Debug(kind), Some(Path::new(path))));
         Ok(named.into_iter().chain(debug).filter_map(|(output, path)| path.map(|p| (output, p))).collect())
-    }
-
-    /// The output paths as patterns, checked for a batch of `views`: with more than one
-    /// view each must name every view's file differently, and no two outputs may name one
-    /// file.
-    fn patterns(&self, color: &std::path::Path, views: &[BatchView]) -> anyhow::Result<Vec<(Output, OutputPattern)>> {
-        let mut patterns = Vec::new();
-        for (output, path) in self.paths(color)? {
-            let flag = output.flag();
-            let text = path.to_str().with_context(|| format!("{flag}: the path is not UTF-8"))?;
-            let pattern = OutputPattern::new(text).with_context(|| flag.to_string())?;
-            if views.len() > 1 && !pattern.varies() {
-                bail!(
-                    "{flag} `{text}`: the batch has {} views, which would all write this one file; put {{name}} or \
-                     {{index:04}} in the path",
-                    views.len()
-                );
-            }
-            patterns.push((output, pattern));
-        }
-        // Every file of the batch, once: two outputs of one view, or of two views, naming
-        // the same file would overwrite one with the other.
-        let mut files: std::collections::HashMap<PathBuf, (Output, &str)> = std::collections::HashMap::new();
-        for view in views {
-            for (output, pattern) in &patterns {
-                let path = pattern.expand(&view.name, view.index)?;
-                if let Some((other, other_view)) = files.insert(path.clone(), (*output, &view.name)) {
-                    let (other, flag) = (other.flag(), output.flag());
-                    if views.len() == 1 {
-                        bail!("{other} and {flag} both name `{}`; give each output its own file", path.display());
-                    }
-                    bail!(
-                        "{other} of view `{other_view}` and {flag} of view `{}` both name `{}`; give each output its own \
-                         file",
-                        view.name,
-                        path.display()
-                    );
-                }
-            }
-        }
-        Ok(patterns)
-    }
-
-    /// Encodes every output of one view first, then writes them, so that an encoding error
-    /// writes nothing.
-    fn write(
-        &self,
-        patterns: &[(Output, OutputPattern)],
-        view: &BatchView,
-        frame: &Frame,
-        owners: &Owners,
-    ) -> anyhow::Result<()> {
-        use tilelight::debug_view as debug;
-        use tilelight::output as out;
-        let mut files = Vec::new();
-        for (output, pattern) in patterns {
-            let path = pattern.expand(&view.name, view.index)?;
-            let bytes = match output {
-                Output::Color => out::encode_png(frame, &path)?,
-                Output::Hdr => out::encode_hdr_exr(&path, frame)?,
-                Output::Depth => out::encode_depth_exr(&path, frame)?,
-                Output::Normals => out::encode_normals_png(&path, frame)?,
-                Output::ObjectIds => out::encode_id_png(&path, frame, &owners.objects, "object")?,
-                Output::MaterialIds => out::encode_id_png(&path, frame, &owners.materials, "material")?,
-                Output::Mask => out::encode_mask_png(&path, frame)?,
-                Output::Debug(DebugView::Tiles) => {
-                    let binning = owners.binning.as_ref().context("the scene prepared for binning")?;
-                    let (counts, tiles) = tilelight::cpu::tile_counts(binning, &view.view);
-                    out::encode_rgb_png(&path, &debug::tiles(frame, &counts, tiles)?)?
-                }
-                Output::Debug(DebugView::Overdraw) => out::encode_rgb_png(&path, &debug::overdraw(frame)?)?,
-                Output::Debug(DebugView::Triangles) => out::encode_rgb_png(&path, &debug::triangles(frame))?,
-            };
-            files.push((path, bytes));
-        }
-        for (path, bytes) in files {
-            out::write_file(&path, &bytes)?;
-        }
-        Ok(())
-    }
-
-    /// What the outputs in `patterns` need from the scene (empty where not asked for),
-    /// made once for the whole batch.
-    fn owners(scene: &Scene, patterns: &[(Output, OutputPattern)]) -> Owners {
-        let asked = |output: Output| patterns.iter().any(|(o, _)| *o == output);
-        Owners {
-            objects: if asked(Output::ObjectIds) { scene.triangle_objects() } else { Vec::new() },
-            materials: if asked(Output::MaterialIds) { scene.triangle_materials() } else { Vec::new() },
-            binning: asked(Output::Debug(DebugView::Tiles)).then(|| tilelight::cpu::CpuScene::new(scene)),
-        }
     }
 
     /// The `--debug-view KIND OUT` pairs: each kind at most once.
     fn debug_views(&self) -> anyhow::Result<Vec<(DebugView, &str)>> {
+        use clap::ValueEnum;
         let mut views: Vec<(DebugView, &str)> = Vec::new();
         for pair in self.debug_view.chunks(2) {
-            let kind = <DebugView as clap::ValueEnum>::from_str(&pair[0], false).map_err(|_| {
-                anyhow::anyhow!("--debug-view `{}`: allowed kinds: tiles, overdraw, triangles", pair[0])
+            let kind = DebugView::from_str(&pair[0], false).map_err(|_| {
+                let kinds: Vec<String> = DebugView::value_variants()
+                    .iter()
+                    .filter_map(|k| k.to_possible_value().map(|v| v.get_name().to_string()))
+                    .collect();
+                anyhow!("--debug-view `{}`: allowed kinds: {}", pair[0], kinds.join(", "))
             })?;
             if views.iter().any(|(k, _)| *k == kind) {
                 bail!("--debug-view {}: given twice", pair[0]);
@@ -235,156 +208,94 @@ impl ImageArgs {
     }
 }
 
-/// One file `render` writes for each view.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Output {
-    Color,
-    Hdr,
-    Depth,
-    Normals,
-    ObjectIds,
-    MaterialIds,
-    Mask,
-    Debug(DebugView),
+#[derive(clap::Args)]
+struct CompareArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Comma-separated backends to compare pairwise.
+    #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
+    backends: Vec<Backend>,
+    /// Write each backend's image and a heat map per pair into this directory.
+    #[arg(long)]
+    diff_out: Option<PathBuf>,
+    /// Fail if more pixels than this differ in coverage (triangle id) for any pair.
+    #[arg(long)]
+    max_coverage_diff: Option<usize>,
+    /// Fail if any channel differs by more than this many 1/255 steps for any pair.
+    #[arg(long)]
+    max_color_diff: Option<u8>,
+    /// Fail if a larger share (0 to 1) of pixels differs by more than 1/255 for any pair.
+    #[arg(long)]
+    max_share_over_one: Option<f64>,
 }
 
-impl Output {
-    /// The command-line flag that names its file.
-    fn flag(self) -> &'static str {
-        match self {
-            Output::Color => "--output",
-            Output::Hdr => "--hdr",
-            Output::Depth => "--depth",
-            Output::Normals => "--normals",
-            Output::ObjectIds => "--object-ids",
-            Output::MaterialIds => "--material-ids",
-            Output::Mask => "--mask",
-            Output::Debug(DebugView::Tiles) => "--debug-view tiles",
-            Output::Debug(DebugView::Overdraw) => "--debug-view overdraw",
-            Output::Debug(DebugView::Triangles) => "--debug-view triangles",
-        }
-    }
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Scene files to measure (or `--suite standard`).
+    scenes: Vec<PathBuf>,
+    /// A built-in suite of procedural scenes instead of files: `standard`.
+    #[arg(long, conflicts_with = "scenes")]
+    suite: Option<Suite>,
+    /// With `--suite`: only these of its scenes (comma-separated names, as the table
+    /// prints them), in the suite's order.
+    #[arg(long, value_delimiter = ',', requires = "suite")]
+    only: Vec<String>,
+    /// Turn every light's shadows off in the scenes measured (the pipeline backend
+    /// draws none, and reports a scene with shadows as an error).
+    #[arg(long)]
+    no_shadows: bool,
+    /// Comma-separated backends, all on the same device.
+    #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
+    backends: Vec<Backend>,
+    /// Timed frames per scene and backend, after warm-up.
+    #[arg(long, default_value_t = tilelight::bench::DEFAULT_FRAMES)]
+    frames: u32,
+    /// Untimed frames first (shader variants are compiled at the first dispatch).
+    #[arg(long, default_value_t = tilelight::bench::DEFAULT_WARMUP)]
+    warmup: u32,
+    /// Time budget per scene and backend in seconds; a backend whose first frame
+    /// alone takes longer is measured on that frame and marked over budget.
+    #[arg(long, default_value_t = tilelight::bench::DEFAULT_MAX_SECONDS)]
+    max_seconds: f64,
+    /// Print the results as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Also write the results as CSV, one row per scene and backend.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Also write PNG plots of time against triangles, pixels and lights into DIR.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
-/// What the outputs need from the scene, made once for the whole batch: per triangle its
-/// object and material (for the id outputs), and the scene prepared for binning (for
-/// the tiles debug view).
-struct Owners {
-    objects: Vec<u32>,
-    materials: Vec<u32>,
-    binning: Option<tilelight::cpu::CpuScene>,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Render a scene file to a PNG image.
-    Render {
-        #[command(flatten)]
-        args: SceneArgs,
-        /// Where to write the PNG. Nothing is written if the render fails. With several
-        /// views, a pattern: `{name}` is the view's name, `{index}` or `{index:04}` its index.
-        #[arg(short, long)]
-        output: PathBuf,
-        /// Add N views orbiting the first camera's target, at its distance and height.
-        #[arg(long, value_name = "N", default_value_t = 0)]
-        turntable: u32,
-        /// Render only the views whose index is K modulo N (0 <= K < N), to split one batch
-        /// over N processes or machines.
-        #[arg(long, value_name = "K/N", default_value = "0/1")]
-        shard: tilelight::batch::Shard,
-        /// Go on with the other views when one fails; the exit status is then the number
-        /// of views that failed (at most 125).
-        #[arg(long)]
-        keep_going: bool,
-        /// compute (tiled compute shaders), pipeline (Vulkan's graphics pipeline) or cpu
-        /// (the reference renderer, no Vulkan needed).
-        #[arg(long, default_value = "compute")]
-        backend: Backend,
-        /// Print the GPU time of each pass.
-        #[arg(long)]
-        timings: bool,
-        #[command(flatten)]
-        images: ImageArgs,
-    },
-    /// Render a scene with several backends and report how they differ, pixel by pixel.
-    Compare {
-        #[command(flatten)]
-        args: SceneArgs,
-        /// Comma-separated backends to compare pairwise.
-        #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
-        backends: Vec<Backend>,
-        /// Write each backend's image and a heat map per pair into this directory.
-        #[arg(long)]
-        diff_out: Option<PathBuf>,
-        /// Fail if more pixels than this differ in coverage (triangle id) for any pair.
-        #[arg(long)]
-        max_coverage_diff: Option<usize>,
-        /// Fail if any channel differs by more than this many 1/255 steps for any pair.
-        #[arg(long)]
-        max_color_diff: Option<u8>,
-        /// Fail if a larger share (0 to 1) of pixels differs by more than 1/255 for any pair.
-        #[arg(long)]
-        max_share_over_one: Option<f64>,
-    },
-    /// Measure warm frame times of several backends on the same scenes, interleaved.
-    Bench {
-        /// Scene files to measure (or `--suite standard`).
-        scenes: Vec<PathBuf>,
-        /// A built-in suite of procedural scenes instead of files: `standard`.
-        #[arg(long, conflicts_with = "scenes")]
-        suite: Option<Suite>,
-        /// With `--suite`: only these of its scenes (comma-separated names, as the table
-        /// prints them), in the suite's order.
-        #[arg(long, value_delimiter = ',', requires = "suite")]
-        only: Vec<String>,
-        /// Turn every light's shadows off in the scenes measured (the pipeline backend
-        /// draws none, and reports a scene with shadows as an error).
-        #[arg(long)]
-        no_shadows: bool,
-        /// Comma-separated backends, all on the same device.
-        #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
-        backends: Vec<Backend>,
-        /// Timed frames per scene and backend, after warm-up.
-        #[arg(long, default_value_t = tilelight::bench::DEFAULT_FRAMES)]
-        frames: u32,
-        /// Untimed frames first (shader variants are compiled at the first dispatch).
-        #[arg(long, default_value_t = tilelight::bench::DEFAULT_WARMUP)]
-        warmup: u32,
-        /// Time budget per scene and backend in seconds; a backend whose first frame
-        /// alone takes longer is measured on that frame and marked over budget.
-        #[arg(long, default_value_t = tilelight::bench::DEFAULT_MAX_SECONDS)]
-        max_seconds: f64,
-        /// Print the results as JSON on stdout.
-        #[arg(long)]
-        json: bool,
-        /// Also write the results as CSV, one row per scene and backend.
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// Also write PNG plots of time against triangles, pixels and lights into DIR.
-        #[arg(long, value_name = "DIR")]
-        plot: Option<PathBuf>,
-        /// Device index (as listed by `tilelight info`) or part of its name.
-        #[arg(long)]
-        device: Option<DeviceSelector>,
-        /// Enable the Khronos validation layers; any message they report is an error.
-        #[arg(long)]
-        validation: bool,
-        /// Seconds a frame may take on the device before it is an error (a hung device).
-        #[arg(long, default_value_t = tilelight::vulkan::DEFAULT_FRAME_TIMEOUT.as_secs_f64(), value_parser = parse_seconds)]
-        timeout: f64,
-    },
-    /// List the Vulkan devices and the one `render` would pick.
-    Info {
-        /// Show which device this selector picks.
-        #[arg(long)]
-        device: Option<DeviceSelector>,
-    },
+#[derive(clap::Args)]
+struct InfoArgs {
+    #[command(flatten)]
+    device: DeviceArg,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Suite {
     /// lecture, medium, micro, large, many-lights and the scaling series.
     Standard,
+}
+
+/// The flag that names `output`'s file.
+fn output_flag(output: Output) -> &'static str {
+    match output {
+        Output::Color => "--output",
+        Output::Hdr => "--hdr",
+        Output::Depth => "--depth",
+        Output::Normals => "--normals",
+        Output::ObjectIds => "--object-ids",
+        Output::MaterialIds => "--material-ids",
+        Output::Mask => "--mask",
+        Output::Debug(DebugView::Tiles) => "--debug-view tiles",
+        Output::Debug(DebugView::Overdraw) => "--debug-view overdraw",
+        Output::Debug(DebugView::Triangles) => "--debug-view triangles",
+    }
 }
 
 /// The flag that changes `setting`, as the command line's messages name it in place of
@@ -405,6 +316,13 @@ fn setting_flag(setting: Setting) -> &'static str {
 fn cli_wording(message: &str) -> String {
     Setting::ALL.iter().fold(message.to_string(), |text, &s| text.replace(s.api_name(), setting_flag(s)))
 }
+
+/// The largest exit status `--keep-going` gives for failed views: above it, statuses
+/// mean the shell's own failures (126 not executable, 127 not found, 128 + N a signal).
+const MAX_FAILED_STATUS: usize = 125;
+
+/// The longest `--timeout`, far beyond any frame, well within what a `Duration` holds.
+const MAX_SECONDS: f64 = 1e9;
 
 /// With `--keep-going`, how many views failed (each already reported): the exit status.
 #[derive(Debug, thiserror::Error)]
@@ -447,7 +365,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<ViewsFailed>().is_some() => {
             let failed = e.downcast_ref::<ViewsFailed>().map_or(1, |f| f.0);
-            ExitCode::from(failed.min(125) as u8)
+            ExitCode::from(failed.min(MAX_FAILED_STATUS) as u8)
         }
         Err(e) => {
             eprintln!("error: {}", cli_wording(&chain_text(&e)));
@@ -479,10 +397,10 @@ fn print_warnings(scene: &Scene) {
     }
 }
 
-/// A positive, finite number of seconds.
+/// A positive, finite number of seconds, under [`MAX_SECONDS`].
 fn parse_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
-        Ok(s) if s > 0.0 && s.is_finite() && s < 1e9 => Ok(s),
+        Ok(s) if s > 0.0 && s.is_finite() && s < MAX_SECONDS => Ok(s),
         _ => Err(format!("`{text}` is not a number of seconds; allowed: a positive number, e.g. 600 or 0.5")),
     }
 }
@@ -498,208 +416,214 @@ fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Render { args, output, backend, timings, images, turntable, shard, keep_going } => {
-            let scene = args.load()?;
-            let views = tilelight::batch::views(&scene, turntable);
-            let patterns = images.patterns(&output, &views)?;
-            let batch = views.len() > 1;
-            let views: Vec<BatchView> = views.into_iter().filter(|v| shard.contains(v.index)).collect();
-            let mut renderers = Renderer::for_backends(&[backend], &args.context_desc())?;
-            renderers[0].set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout));
-            renderers[0].set_outputs(images.outputs())?;
-            renderers[0].set_ssaa(images.ssaa)?;
-            if patterns.iter().any(|(o, _)| *o == Output::Debug(DebugView::Overdraw)) {
-                if backend == Backend::Pipeline {
-                    bail!("--debug-view overdraw: the pipeline backend cannot count the primitives covering a pixel; use the compute or cpu backend");
-                }
-                renderers[0].set_count_coverage(true);
-            }
-            let gpu_scene =
-                renderers[0].upload(&scene).with_context(|| format!("uploading {}", args.scene.display()))?;
-            let owners = ImageArgs::owners(&scene, &patterns);
-            let bar = views_progress(views.len());
-            let mut frame = Frame::default();
-            let mut failed = Vec::new();
-            for view in &views {
-                let result = renderers[0]
-                    .render_into(&gpu_scene, &view.view, &mut frame)
-                    .map_err(anyhow::Error::from)
-                    .and_then(|()| check_validation(&renderers))
-                    .and_then(|()| images.write(&patterns, view, &frame, &owners));
-                bar.inc(1);
-                let Err(e) = result else {
-                    if timings {
-                        print_timings(backend, &scene, view, &frame);
-                    }
-                    continue;
-                };
-                if !batch {
-                    bar.finish_and_clear();
-                    return Err(e.context(format!("rendering {}", args.scene.display())));
-                }
-                let text = cli_wording(&chain_text(&e));
-                bar.suspend(|| eprintln!("error: view `{}` (index {}): {text}", view.name, view.index));
-                failed.push(view.name.clone());
-                if !keep_going {
-                    bar.finish_and_clear();
-                    bail!("stopped at view `{}`; --keep-going renders the other views", view.name);
-                }
-            }
-            bar.finish_and_clear();
-            if !failed.is_empty() {
-                eprintln!("error: {} of {} views failed: {}", failed.len(), views.len(), failed.join(", "));
-                return Err(ViewsFailed(failed.len()).into());
-            }
-            Ok(())
-        }
-        Command::Compare { args, backends, diff_out, max_coverage_diff, max_color_diff, max_share_over_one } => {
-            if backends.len() < 2 {
-                bail!("--backends needs at least two backends to compare, got {}", backends.len());
-            }
-            if max_share_over_one.is_some_and(|m| !(0.0..=1.0).contains(&m)) {
-                bail!("--max-share-over-one must be between 0 and 1");
-            }
-            let tolerances = Tolerances { max_coverage_diff, max_color_diff, max_share_over_one };
-            let scene = args.load()?;
-            let mut renderers = Renderer::for_backends(&backends, &args.context_desc())?;
-            renderers.iter().for_each(|r| r.set_frame_timeout(std::time::Duration::from_secs_f64(args.timeout)));
-            let mut images = Vec::new();
-            for renderer in &mut renderers {
-                let b = renderer.backend();
-                let image = render_once(renderer, &scene).with_context(|| format!("rendering with {b}"))?;
-                images.push((b, image));
-            }
-            check_validation(&renderers)?;
-            if let Some(dir) = &diff_out {
-                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-                for (b, image) in &images {
-                    tilelight::output::write_png(&dir.join(format!("{b}.png")), image)?;
-                }
-            }
-            println!(
-                "{} ({}x{}, {} pixels)",
-                args.scene.display(),
-                scene.width,
-                scene.height,
-                scene.width * scene.height
-            );
-            println!("{:<20} {:>14} {:>10} {:>10} {:>12}", "pair", "coverage diff", "max diff", "mean diff", "> 1/255");
-            let mut failures = Vec::new();
-            for i in 0..images.len() {
-                for j in i + 1..images.len() {
-                    let ((a, ia), (b, ib)) = (&images[i], &images[j]);
-                    let c = tilelight::compare::compare(ia, ib);
-                    let pair = format!("{a} vs {b}");
-                    println!(
-                        "{pair:<20} {:>14} {:>10} {:>10.4} {:>11.4}%",
-                        c.coverage_differs,
-                        c.max_diff,
-                        c.mean_diff,
-                        100.0 * c.share_over_one()
-                    );
-                    if let Some(dir) = &diff_out {
-                        let heat = tilelight::compare::heat_map(ia, ib);
-                        tilelight::output::write_png(&dir.join(format!("diff-{a}-{b}.png")), &heat)?;
-                    }
-                    failures.extend(tolerances.violations(&pair, &c));
-                }
-            }
-            if !failures.is_empty() {
-                bail!("tolerance exceeded:\n  {}", failures.join("\n  "));
-            }
-            Ok(())
-        }
-        Command::Bench {
-            scenes,
-            suite,
-            only,
-            no_shadows,
-            backends,
-            frames,
-            warmup,
-            max_seconds,
-            json,
-            csv,
-            plot,
-            device,
-            validation,
-            timeout,
-        } => {
-            if scenes.is_empty() && suite.is_none() {
-                bail!("bench needs scene files or `--suite standard`");
-            }
-            if frames == 0 {
-                bail!("--frames must be at least 1");
-            }
-            if !(max_seconds > 0.0 && max_seconds.is_finite()) {
-                bail!("--max-seconds must be a positive number of seconds");
-            }
-            if let Some(b) = backends.iter().enumerate().find_map(|(i, b)| backends[..i].contains(b).then_some(b)) {
-                bail!("--backends lists `{b}` twice");
-            }
-            let options = tilelight::bench::BenchOptions { frames, warmup, max_seconds };
-            let mut renderers = Renderer::for_backends(&backends, &ContextDesc { validation, device })?;
-            renderers.iter().for_each(|r| r.set_frame_timeout(std::time::Duration::from_secs_f64(timeout)));
-            let shadows_off = |scene: tilelight::Result<tilelight::bench::BenchScene>| {
-                scene.map(|mut s| {
-                    if no_shadows {
-                        s.scene.remove_shadows();
-                    }
-                    s
-                })
-            };
-            let mut report = match suite {
-                Some(Suite::Standard) => {
-                    let scenes = tilelight::bench::standard_suite(&only)
-                        .with_context(|| format!("--only {}", only.join(",")))?;
-                    bench(&mut renderers, scenes.map(shadows_off), &options)?
-                }
-                None => bench(&mut renderers, tilelight::bench::scene_files(&scenes).map(shadows_off), &options)?,
-            };
-            for e in report.results.iter_mut().filter_map(|r| r.error.as_mut()) {
-                e.message = cli_wording(&e.message);
-            }
-            // The report comes first: validation messages fail the run, but what was
-            // measured is still shown.
-            if json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
-            } else {
-                tilelight::bench::write_table(&mut std::io::stdout().lock(), &report)?;
-            }
-            if let Some(path) = &csv {
-                tilelight::bench::write_csv(path, &report.results)?;
-            }
-            if let Some(dir) = &plot {
-                let title = format!("{}, {}", report.device, report.date);
-                for path in tilelight::bench::plot::write_plots(dir, &report.results, &title)? {
-                    eprintln!("wrote {}", path.display());
-                }
-            }
-            check_validation(&renderers)?;
-            // Scenes that could not be loaded are in the report, and fail the run.
-            let mut unloaded: Vec<&str> = report
-                .results
-                .iter()
-                .filter_map(|r| r.error.as_ref().filter(|e| e.stage == Stage::Scene).map(|e| e.message.as_str()))
-                .collect();
-            unloaded.dedup();
-            if !unloaded.is_empty() {
-                bail!("{} scene(s) could not be loaded:\n{}", unloaded.len(), unloaded.join("\n"));
-            }
-            Ok(())
-        }
-        Command::Info { device } => info(device),
+        Command::Render(args) => render(args),
+        Command::Compare(args) => compare(args),
+        Command::Bench(args) => bench(args),
+        Command::Info(args) => info(args),
     }
 }
 
+/// `render`: every view of the batch (or of its shard), each view's files written as soon
+/// as it is rendered.
+fn render(args: RenderArgs) -> anyhow::Result<()> {
+    let file = &args.scene.scene;
+    let scene = args.scene.load()?;
+    let views = tilelight::batch::views(&scene, args.turntable);
+    let outputs = args.images.outputs(&args.output)?;
+    let plan =
+        OutputPlan::new(&outputs, &views).map_err(|e| anyhow!(e.describe(|output| output_flag(output).to_string())))?;
+    let batch = views.len() > 1;
+    let views: Vec<BatchView> = views.into_iter().filter(|v| args.shard.contains(v.index)).collect();
+    let mut renderers = args.scene.device.renderers(&[args.backend])?;
+    let renderer = &mut renderers[0];
+    renderer.set_outputs(plan.frame_outputs(args.images.srgb))?;
+    renderer.set_ssaa(args.images.ssaa)?;
+    if plan.counts_coverage() {
+        if args.backend == Backend::Pipeline {
+            bail!(
+                "{}: the pipeline backend cannot count the primitives covering a pixel; use the compute or cpu backend",
+                output_flag(Output::Debug(DebugView::Overdraw))
+            );
+        }
+        renderer.set_count_coverage(true);
+    }
+    let gpu_scene = renderer.upload(&scene).with_context(|| format!("uploading {}", file.display()))?;
+    let owners = plan.owners(&scene);
+    let bar = views_progress(views.len());
+    let mut frame = Frame::default();
+    let mut failed = Vec::new();
+    for view in &views {
+        let result = renderers[0]
+            .render_into(&gpu_scene, &view.view, &mut frame)
+            .map_err(anyhow::Error::from)
+            .and_then(|()| check_validation(&renderers))
+            .and_then(|()| plan.write(view, &frame, &owners).map_err(anyhow::Error::from));
+        bar.inc(1);
+        let Err(e) = result else {
+            if args.timings {
+                print_timings(args.backend, &scene, view, &frame);
+            }
+            continue;
+        };
+        if !batch {
+            bar.finish_and_clear();
+            return Err(e.context(format!("rendering {}", file.display())));
+        }
+        let text = cli_wording(&chain_text(&e));
+        bar.suspend(|| eprintln!("error: view `{}` (index {}): {text}", view.name, view.index));
+        failed.push(view.name.clone());
+        if !args.keep_going {
+            bar.finish_and_clear();
+            bail!("stopped at view `{}`; --keep-going renders the other views", view.name);
+        }
+    }
+    bar.finish_and_clear();
+    if !failed.is_empty() {
+        eprintln!("error: {} of {} views failed: {}", failed.len(), views.len(), failed.join(", "));
+        return Err(ViewsFailed(failed.len()).into());
+    }
+    Ok(())
+}
+
+/// `compare`: one frame of the scene's own view from each backend, every pair compared.
+fn compare(args: CompareArgs) -> anyhow::Result<()> {
+    let CompareArgs { scene: scene_args, backends, diff_out, max_coverage_diff, max_color_diff, max_share_over_one } =
+        args;
+    if backends.len() < 2 {
+        bail!("--backends needs at least two backends to compare, got {}", backends.len());
+    }
+    if max_share_over_one.is_some_and(|m| !(0.0..=1.0).contains(&m)) {
+        bail!("--max-share-over-one must be between 0 and 1");
+    }
+    let tolerances = Tolerances { max_coverage_diff, max_color_diff, max_share_over_one };
+    let scene = scene_args.load()?;
+    let mut renderers = scene_args.device.renderers(&backends)?;
+    let mut images = Vec::new();
+    for renderer in &mut renderers {
+        let b = renderer.backend();
+        let image = render_once(renderer, &scene).with_context(|| format!("rendering with {b}"))?;
+        images.push((b, image));
+    }
+    check_validation(&renderers)?;
+    if let Some(dir) = &diff_out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        for (b, image) in &images {
+            tilelight::output::write_png(&dir.join(format!("{b}.png")), image)?;
+        }
+    }
+    println!(
+        "{} ({}x{}, {} pixels)",
+        scene_args.scene.display(),
+        scene.width,
+        scene.height,
+        scene.width * scene.height
+    );
+    println!("{:<20} {:>14} {:>10} {:>10} {:>12}", "pair", "coverage diff", "max diff", "mean diff", "> 1/255");
+    let mut failures = Vec::new();
+    for i in 0..images.len() {
+        for j in i + 1..images.len() {
+            let ((a, ia), (b, ib)) = (&images[i], &images[j]);
+            let c = tilelight::compare::compare(ia, ib);
+            let pair = format!("{a} vs {b}");
+            println!(
+                "{pair:<20} {:>14} {:>10} {:>10.4} {:>11.4}%",
+                c.coverage_differs,
+                c.max_diff,
+                c.mean_diff,
+                100.0 * c.share_over_one()
+            );
+            if let Some(dir) = &diff_out {
+                let heat = tilelight::compare::heat_map(ia, ib);
+                tilelight::output::write_png(&dir.join(format!("diff-{a}-{b}.png")), &heat)?;
+            }
+            failures.extend(tolerances.violations(&pair, &c));
+        }
+    }
+    if !failures.is_empty() {
+        bail!("tolerance exceeded:\n  {}", failures.join("\n  "));
+    }
+    Ok(())
+}
+
+/// `bench`: the scene files or the suite, measured with every backend; the report on
+/// stdout (and in the CSV and plots), then any validation messages or unloaded scenes
+/// fail the run.
+fn bench(args: BenchArgs) -> anyhow::Result<()> {
+    if args.scenes.is_empty() && args.suite.is_none() {
+        bail!("bench needs scene files or `--suite standard`");
+    }
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if !(args.max_seconds > 0.0 && args.max_seconds.is_finite()) {
+        bail!("--max-seconds must be a positive number of seconds");
+    }
+    let backends = &args.backends;
+    if let Some(b) = backends.iter().enumerate().find_map(|(i, b)| backends[..i].contains(b).then_some(b)) {
+        bail!("--backends lists `{b}` twice");
+    }
+    let options = BenchOptions { frames: args.frames, warmup: args.warmup, max_seconds: args.max_seconds };
+    let mut renderers = args.device.renderers(backends)?;
+    let shadows_off = |scene: tilelight::Result<BenchScene>| {
+        scene.map(|mut s| {
+            if args.no_shadows {
+                s.scene.remove_shadows();
+            }
+            s
+        })
+    };
+    let mut report = match args.suite {
+        Some(Suite::Standard) => {
+            let only = &args.only;
+            let scenes =
+                tilelight::bench::standard_suite(only).with_context(|| format!("--only {}", only.join(",")))?;
+            bench_with_progress(&mut renderers, scenes.map(shadows_off), &options)?
+        }
+        None => {
+            bench_with_progress(&mut renderers, tilelight::bench::scene_files(&args.scenes).map(shadows_off), &options)?
+        }
+    };
+    for e in report.results.iter_mut().filter_map(|r| r.error.as_mut()) {
+        e.message = cli_wording(&e.message);
+    }
+    // The report comes first: validation messages fail the run, but what was
+    // measured is still shown.
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        tilelight::bench::write_table(&mut std::io::stdout().lock(), &report)?;
+    }
+    if let Some(path) = &args.csv {
+        tilelight::bench::write_csv(path, &report.results)?;
+    }
+    if let Some(dir) = &args.plot {
+        let title = format!("{}, {}", report.device, report.date);
+        for path in tilelight::bench::plot::write_plots(dir, &report.results, &title)? {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    check_validation(&renderers)?;
+    // Scenes that could not be loaded are in the report, and fail the run.
+    let mut unloaded: Vec<&str> = report
+        .results
+        .iter()
+        .filter_map(|r| r.error.as_ref().filter(|e| e.stage == Stage::Scene).map(|e| e.message.as_str()))
+        .collect();
+    unloaded.dedup();
+    if !unloaded.is_empty() {
+        bail!("{} scene(s) could not be loaded:\n{}", unloaded.len(), unloaded.join("\n"));
+    }
+    Ok(())
+}
+
 /// Runs the benchmark with a progress bar on stderr (shown only on a terminal).
-fn bench<I>(
+fn bench_with_progress<I>(
     renderers: &mut [Renderer],
     scenes: I,
-    options: &tilelight::bench::BenchOptions,
+    options: &BenchOptions,
 ) -> anyhow::Result<tilelight::bench::BenchReport>
 where
-    I: ExactSizeIterator<Item = tilelight::Result<tilelight::bench::BenchScene>>,
+    I: ExactSizeIterator<Item = tilelight::Result<BenchScene>>,
 {
     let bar = indicatif::ProgressBar::with_draw_target(
         Some((scenes.len() * renderers.len()) as u64),
@@ -734,8 +658,9 @@ fn render_once(renderer: &mut Renderer, scene: &Scene) -> tilelight::Result<Fram
     renderer.render(&gpu_scene, &View::of(scene))
 }
 
-fn info(device: Option<DeviceSelector>) -> anyhow::Result<()> {
-    let (devices, picked) = vulkan::enumerate_devices(device.as_ref())?;
+/// `info`: every device, what bounds it, and the one picked.
+fn info(args: InfoArgs) -> anyhow::Result<()> {
+    let (devices, picked) = vulkan::enumerate_devices(args.device.device.as_ref())?;
     for d in &devices {
         let status = match &d.unusable {
             Some(why) => format!("unusable: {why}"),
@@ -788,5 +713,18 @@ mod tests {
         let timeout = tilelight::Error::Timeout(std::time::Duration::from_secs(2)).to_string();
         assert!(timeout.contains("`Renderer::set_frame_timeout`"), "{timeout}");
         assert!(cli_wording(&timeout).contains("(the frame timeout; `--timeout` sets it)"), "{timeout}");
+    }
+
+    #[test]
+    fn every_output_has_its_own_flag() {
+        let outputs = [Output::Color, Output::Hdr, Output::Depth, Output::Normals, Output::ObjectIds]
+            .into_iter()
+            .chain([Output::MaterialIds, Output::Mask])
+            .chain(<DebugView as clap::ValueEnum>::value_variants().iter().map(|&k| Output::Debug(k)));
+        let mut flags: Vec<&str> = outputs.map(output_flag).collect();
+        let count = flags.len();
+        flags.sort();
+        flags.dedup();
+        assert_eq!(flags.len(), count, "{flags:?}");
     }
 }

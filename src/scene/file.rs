@@ -11,11 +11,11 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{limits, obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, Shadows, DEFAULT_MATERIAL};
+use super::{
+    limits, obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, Shadows, DEFAULT_MATERIAL, MAX_EXTENT,
+};
 use crate::error::SceneError;
 
-/// Largest image side accepted, in pixels.
-pub const MAX_EXTENT: u32 = 16384;
 const MAX_SEGMENTS: u32 = 4096;
 /// Texels a side of a shadow map: the smallest and largest allowed (`shadow_map`).
 pub const MIN_SHADOW_MAP: u32 = 16;
