@@ -1,6 +1,8 @@
-// Data layouts shared by every shader. The host mirrors each struct in src/layout.rs
-// (#[repr(C)], bytemuck::Pod, with a compile-time size check). Constants such as
-// TILE_SIZE and the binding numbers are injected by build.rs from src/shader_constants.rs.
+// Data layouts shared by every shader. The host mirrors each struct and block the two
+// sides share in src/gpu/structs.rs (#[repr(C)], bytemuck::Pod, the same member names,
+// with a compile-time size check).
+// Constants such as TILE_SIZE and the binding numbers are injected by build.rs from
+// src/gpu/constants.rs.
 #ifndef COMMON_GLSL
 #define COMMON_GLSL
 
@@ -11,8 +13,12 @@ struct SceneConstants {
     uint triangle_count;
     uint light_count;
     uint flags;          // SCENE_* bits
-    uvec4 light_first;   // the lights are grouped by kind: ambient from 0, directional
-                         // from x, point from y, spot from z to w
+    // The lights are grouped by kind: ambient ones from 0, then directional, point and
+    // spot lights, each group from its first index to the next group's.
+    uint directional_first;
+    uint point_first;
+    uint spot_first;
+    uint spot_end;       // the end of the spot lights (and of every light)
     vec4 ambient;        // rgb: the ambient lights' summed intensity
 };
 
@@ -40,48 +46,71 @@ struct VertexPosition {
 struct Object {
     mat4 model;
     mat4 normal_matrix;  // inverse transpose of the model matrix's upper 3x3
-    uvec4 flags;         // x: OBJECT_* bits
+    uint flags;          // OBJECT_* bits
+    uint pad0;
+    uint pad1;
+    uint pad2;
 };
 
 // Phong material: k_a, k_d, k_s and shininess alpha.
 struct Material {
     vec4 ambient;        // rgb: k_a
     vec4 diffuse;        // rgb: k_d
-    vec4 specular;       // rgb: k_s, w: shininess alpha
+    vec3 specular;       // k_s
+    float shininess;     // alpha
 };
 
-// A light source; see docs/lighting-model.md.
+// A light source; see docs/lighting-model.md. Read from a std430 buffer and a std140
+// uniform block, with the same layout in both; SUBGROUP_LIGHTS reads it as LIGHT_WORDS
+// vec4 words (lighting.glsl, shuffled_light).
 struct Light {
     uint kind;           // LIGHT_AMBIENT, LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL
     float cos_cutoff;    // spot: cos(theta_max)
     float exponent;      // spot: e
     float range;         // point, spot: no light beyond this distance; 0: no limit
     vec4 position;       // point, spot: xyz
-    vec4 direction;      // spot, directional: unit travel direction
-    vec4 ambient;
-    vec4 diffuse;
-    vec4 specular;
+    vec4 direction;      // spot, directional: xyz, the direction the light travels
+    vec3 ambient;        // I_a
+    uint shadow_first;   // its first shadow map in shadow_layers (0 without shadows)
+    vec3 diffuse;        // I_d
+    uint shadow_count;   // its shadow maps: 0 (no shadows), 1, or 6 (the faces of a cube)
+    vec4 specular;       // rgb: I_s
 };
 
-// One shadow map (src/shadow.rs): the light's view it was rendered from.
+// One shadow map (src/gpu/shadow.rs): the light's view it was rendered from.
 struct ShadowLayer {
     mat4 view_proj;      // world to the map's clip space
-    vec4 depth;          // x, y: near and far distance along the view; z: world size of a
-                         // texel (orthographic) or of a texel at distance 1 (perspective);
-                         // w: the light's depth bias, in texels
-    uvec4 map;           // x: texels a side; y: its first texel in shadow_maps; z: 1 if orthographic
+    float near;          // near and far distance along the view
+    float far;
+    float texel_size;    // world size of a texel (orthographic) or of a texel at distance 1 (perspective)
+    float depth_bias;    // the light's depth bias, in texels
+    uint size;           // texels a side
+    uint first_texel;    // its first texel in shadow_maps
+    uint orthographic;   // 1 for an orthographic map, 0 for a perspective one
+    uint pad0;
 };
 
 // A triangle after setup: the convex polygon left by clipping, snapped to fixed point
 // and wound so that the interior has positive edge functions. count == 0: culled.
 struct Prim {
     ivec2 v[MAX_POLY_VERTS]; // fixed-point screen positions, SUBPIXEL_BITS fraction bits
-    vec4 depth_plane;        // NDC depth = z + x * (px - v[0].x) + y * (py - v[0].y), fixed-point px, py
-    ivec4 tile_rect;         // first tile x, y and last tile x, y (inclusive)
+    // NDC depth = depth_origin + depth_slope.x * (px - v[0].x) + depth_slope.y * (py - v[0].y),
+    // fixed-point px, py
+    vec2 depth_slope;
+    float depth_origin;      // NDC depth at v[0]
+    uint pad0;
+    ivec2 tile_first;        // first tile x, y of the tile rectangle
+    ivec2 tile_last;         // last tile x, y (inclusive)
     uint count;              // vertices in v, 0 when the triangle was culled
     uint triangle;           // index of the source triangle
-    uint pad0;
     uint pad1;
+    uint pad2;
+};
+
+// A job of the tile path: up to JOB_TILES tiles of one primitive's tile rectangle.
+struct Job {
+    uint prim;               // index into prims
+    uint first_tile;         // the job's first tile in the primitive's tile rectangle (row-major)
 };
 
 // The scene set: what `Renderer::upload` puts on the device.
@@ -93,14 +122,14 @@ layout(set = SET_SCENE, binding = B_TRI_MATERIAL, std430) readonly buffer TriMat
 layout(set = SET_SCENE, binding = B_MATERIALS, std430) readonly buffer MaterialBlock { Material materials[]; };
 layout(set = SET_SCENE, binding = B_OBJECTS, std430) readonly buffer ObjectBlock { Object objects[]; };
 #ifdef SUBGROUP_LIGHTS
-// The same bytes as a Light array, six vec4 to a light, for reading a light word by word.
+// The same bytes as a Light array, LIGHT_WORDS vec4 to a light, for reading a light word by word.
 layout(set = SET_SCENE, binding = B_LIGHTS, std430) readonly buffer LightBlock { vec4 light_words[]; };
 #else
 layout(set = SET_SCENE, binding = B_LIGHTS, std430) readonly buffer LightBlock { Light lights[]; };
 #endif
 #ifdef SUBGROUP_LIGHTS
-// The same bytes as below, six vec4 to a light, for reading a light word by word.
-layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { vec4 ubo_light_words[6u * UBO_LIGHTS]; };
+// The same bytes as below, LIGHT_WORDS vec4 to a light, for reading a light word by word.
+layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { vec4 ubo_light_words[LIGHT_WORDS * UBO_LIGHTS]; };
 #else
 layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { Light ubo_lights[UBO_LIGHTS]; };
 #endif
@@ -127,15 +156,15 @@ layout(set = SET_TARGETS, binding = B_CLIP, std430) buffer ClipBlock { vec4 clip
 layout(set = SET_TARGETS, binding = B_WORLD, std430) buffer WorldBlock { vec4 world_positions[]; };
 layout(set = SET_TARGETS, binding = B_NORMAL, std430) buffer NormalOutBlock { vec4 world_normals[]; };
 layout(set = SET_TARGETS, binding = B_PRIMS, std430) buffer PrimBlock { Prim prims[]; };
-// x: index into prims, y: the job's first tile in the primitive's tile rectangle (row-major).
-layout(set = SET_TARGETS, binding = B_JOBS, std430) buffer JobBlock { uvec2 jobs[]; };
+layout(set = SET_TARGETS, binding = B_JOBS, std430) buffer JobBlock { Job jobs[]; };
 // What setup queued for the tile path, and the indirect dispatch that runs it.
 layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
     uint prim_count;      // primitives setup queued (may exceed prims.length(): then nothing fits)
     uint job_count;       // jobs setup queued
     uint wrapped;         // non-zero if job_count overflowed 32 bits
-    uint pad;
-    uvec4 dispatch;       // xyz: workgroups of the tile path, written by the queue pass
+    uint pad0;
+    uvec3 dispatch;       // workgroups of the tile path in x, y, z, written by the queue pass
+    uint pad1;
 };
 // Per pixel: (NDC depth bits << 32) | triangle id of the nearest hit, by atomic minimum;
 // all ones (depth bits of NaN, NO_TRIANGLE) where nothing was hit.

@@ -59,7 +59,7 @@ void main() {
     uint n = 0u;
     uint points = 0u;
     bool overflow = false;
-    for (uint l = scene.light_first.y; !empty && !too_many && l < scene.light_first.w; l++) {
+    for (uint l = scene.point_first; !empty && !too_many && l < scene.spot_end; l++) {
         Light L = lights[l];
         vec3 d = max(max(box_lo - L.position.xyz, L.position.xyz - box_hi), vec3(0.0));
         bool reaches = L.range <= 0.0 || dot(d, d) <= L.range * L.range;
@@ -68,7 +68,7 @@ void main() {
         }
         overflow = overflow || (reaches && n >= TILE_LIGHTS);
         n += reaches ? 1u : 0u;
-        points += reaches && l < scene.light_first.z ? 1u : 0u;
+        points += reaches && l < scene.spot_first ? 1u : 0u;
     }
     if (real) {
         tile_light_count[tile] = too_many || overflow ? ALL_LIGHTS : (empty ? 0u : points | ((n - points) << 16));

@@ -21,7 +21,7 @@ float specular_factor(float r_dot_v, float alpha) {
     return c > 0.0 ? pow(c, alpha) : 0.0;
 }
 
-// Which form the specular term takes (src/compute/passes/shade.rs specializes it per
+// Which form the specular term takes (src/backend/compute/passes/shade.rs specializes it per
 // scene; the graphics pipeline reads the scene's flag).
 layout(constant_id = SPEC_REFLECTION) const uint SHADE_REFLECTION = REFLECTION_RUNTIME;
 
@@ -30,7 +30,7 @@ bool blinn_phong() {
            (SHADE_REFLECTION == REFLECTION_RUNTIME && (scene.flags & SCENE_BLINN_PHONG) != 0u);
 }
 
-// Whether the shading code looks up shadow maps (src/compute/passes/shade.rs specializes
+// Whether the shading code looks up shadow maps (src/backend/compute/passes/shade.rs specializes
 // it per scene; the graphics pipeline has none).
 layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 
@@ -40,7 +40,7 @@ const float MAX_SHADOW_SLOPE = 16.0;
 
 // The map of a light whose maps begin at `first` that point x is looked up in: for a cube
 // (six maps), the face x's direction from the light falls on (its largest component; ties
-// go to x, then y), as src/shadow.rs chooses.
+// go to x, then y), as src/gpu/shadow.rs chooses.
 uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
     vec3 d = x - light;
     vec3 a = abs(d);
@@ -53,48 +53,48 @@ uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
 // 1 where texel t of map s does not occlude a point at distance `reach` (already less the
 // bias), else 0.
 float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
-    return texelFetch(shadow_texels, int(s.map.y + uint(t.y) * s.map.x + uint(t.x))).x >= reach ? 1.0 : 0.0;
+    return texelFetch(shadow_texels, int(s.first_texel + uint(t.y) * s.size + uint(t.x))).x >= reach ? 1.0 : 0.0;
 }
 
 // The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a
 // point with unit normal n and unit direction i toward the light (docs/lighting-model.md,
 // "Shadows"). 1 for a light without shadows.
 float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
-    uint first = floatBitsToUint(L.ambient.w);   // first layer + 1, 0 without shadows
-    if (SHADE_SHADOWS == 0u || first == 0u) {
+    if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
         return 1.0;
     }
-    bool cube = floatBitsToUint(L.diffuse.w) == 6u;
-    uint layer = shadow_layer_of(first - 1u, cube, L.position.xyz, p);
+    uint first = L.shadow_first;
+    bool cube = L.shadow_count == 6u;
+    uint layer = shadow_layer_of(first, cube, L.position.xyz, p);
     ShadowLayer s = shadow_layers[layer];
-    bool ortho = s.map.z != 0u;
+    bool ortho = s.orthographic != 0u;
     // The bias: depth_bias texels of the map at p, in world units.
-    float texel = ortho ? s.depth.z : (s.view_proj * vec4(p, 1.0)).w * s.depth.z;
-    float bias = s.depth.w * texel;
+    float texel = ortho ? s.texel_size : (s.view_proj * vec4(p, 1.0)).w * s.texel_size;
+    float bias = s.depth_bias * texel;
     // Looked up from p moved off the surface, along its normal toward the light, by the bias;
     // a tap occludes it when nearer the light by more than the bias times (1 + the slope).
     float c = dot(n, i);
     vec3 q = p + (c >= 0.0 ? n : -n) * bias;
     c = abs(c);
     // Near a cube's seam q may fall on the next face: it is looked up where it lies.
-    uint q_layer = shadow_layer_of(first - 1u, cube, L.position.xyz, q);
+    uint q_layer = shadow_layer_of(first, cube, L.position.xyz, q);
     if (q_layer != layer) {
         s = shadow_layers[q_layer];
-        ortho = s.map.z != 0u;
+        ortho = s.orthographic != 0u;
     }
     float slope = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), MAX_SHADOW_SLOPE);
     vec4 clip = s.view_proj * vec4(q, 1.0);
-    float distance = ortho ? s.depth.x + clip.z * (s.depth.y - s.depth.x) : clip.w;
+    float distance = ortho ? s.near + clip.z * (s.far - s.near) : clip.w;
     float reach = distance - bias * (1.0 + slope);
     // The texel q falls in, as the raster lays out the map (row 0 at the top).
     vec2 ndc = clip.xy / clip.w;
-    float size = float(s.map.x);
+    float size = float(s.size);
     ivec2 centre = ivec2(floor(vec2((ndc.x * 0.5 + 0.5) * size, (0.5 - ndc.y * 0.5) * size)));
     // Percentage-closer filtering: the share of the 3 × 3 texels around it that do not
     // occlude q (taps beyond the map's edge read its edge). Written out, not looped: a
     // loop here would run once per tap and light, and llvmpipe ends every loop of an
     // invocation after 65 535 iterations in all.
-    ivec2 last = ivec2(int(s.map.x) - 1);
+    ivec2 last = ivec2(int(s.size) - 1);
     float lit = shadow_tap(s, clamp(centre + ivec2(-1, -1), ivec2(0), last), reach) +
                 shadow_tap(s, clamp(centre + ivec2(0, -1), ivec2(0), last), reach) +
                 shadow_tap(s, clamp(centre + ivec2(1, -1), ivec2(0), last), reach) +
@@ -114,12 +114,12 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
 // where i = −v and there is no halfway direction). Where the light casts shadows, its
 // diffuse and specular parts are scaled by the share of it that reaches p.
 vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 v, vec3 i, float scale) {
-    vec3 result = m.ambient.rgb * L.ambient.rgb * scale;
+    vec3 result = m.ambient.rgb * L.ambient * scale;
     float i_dot_n = dot(i, n);
     if (SHADE_SHADOWS != 0u && i_dot_n > 0.0 && scale > 0.0) {
         scale *= shadow_visibility(L, p, n, i);
     }
-    result += m.diffuse.rgb * L.diffuse.rgb * (scale * max(i_dot_n, 0.0));
+    result += m.diffuse.rgb * L.diffuse * (scale * max(i_dot_n, 0.0));
     if (i_dot_n > 0.0) {
         float cosine;
         if (blinn_phong()) {
@@ -130,7 +130,7 @@ vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 v, vec3 i, float scal
             vec3 r = 2.0 * i_dot_n * n - i;
             cosine = dot(r, v);
         }
-        result += m.specular.rgb * L.specular.rgb * (scale * specular_factor(cosine, m.specular.w));
+        result += m.specular * L.specular.rgb * (scale * specular_factor(cosine, m.shininess));
     }
     return result;
 }
@@ -164,10 +164,11 @@ vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
 }
 
 #ifdef SUBGROUP_LIGHTS
-// A light handed round the subgroup: invocation i holds word min(i, 5) of it (one gather
-// for the subgroup) and shuffles give each word to every invocation: on llvmpipe six
-// vpermd instead of a gather per field. Every invocation of the subgroup must be active,
-// and the subgroup at least six wide.
+// A light handed round the subgroup: invocation i holds word min(i, LIGHT_WORDS - 1) of
+// it (one gather for the subgroup) and shuffles give each word to every invocation: on
+// llvmpipe six vpermd instead of a gather per field. Every invocation of the subgroup must
+// be active, and the subgroup at least LIGHT_WORDS wide. The words are Light's members in
+// its order, four 32-bit members to a word.
 Light shuffled_light(vec4 mine) {
     vec4 head = subgroupShuffle(mine, 0u);
     Light L;
@@ -177,20 +178,24 @@ Light shuffled_light(vec4 mine) {
     L.range = head.w;
     L.position = subgroupShuffle(mine, 1u);
     L.direction = subgroupShuffle(mine, 2u);
-    L.ambient = subgroupShuffle(mine, 3u);
-    L.diffuse = subgroupShuffle(mine, 4u);
+    vec4 ambient = subgroupShuffle(mine, 3u);
+    L.ambient = ambient.xyz;
+    L.shadow_first = floatBitsToUint(ambient.w);
+    vec4 diffuse = subgroupShuffle(mine, 4u);
+    L.diffuse = diffuse.xyz;
+    L.shadow_count = floatBitsToUint(diffuse.w);
     L.specular = subgroupShuffle(mine, 5u);
     return L;
 }
 
 // Light l of the light block.
 Light block_light(uint l) {
-    return shuffled_light(ubo_light_words[6u * l + min(gl_SubgroupInvocationID, 5u)]);
+    return shuffled_light(ubo_light_words[LIGHT_WORDS * l + min(gl_SubgroupInvocationID, LIGHT_WORDS - 1u)]);
 }
 
 // Light l of the storage buffer.
 Light storage_light(uint l) {
-    return shuffled_light(light_words[6u * l + min(gl_SubgroupInvocationID, 5u)]);
+    return shuffled_light(light_words[LIGHT_WORDS * l + min(gl_SubgroupInvocationID, LIGHT_WORDS - 1u)]);
 }
 #else
 Light block_light(uint l) {
@@ -202,7 +207,7 @@ Light storage_light(uint l) {
 }
 #endif
 
-// What the shading code was specialized for (src/compute/passes/shade.rs): the kinds of
+// What the shading code was specialized for (src/backend/compute/passes/shade.rs): the kinds of
 // light the scene has (KIND_* bits), and where its lights are read from (SOURCE_*). The
 // defaults suit any scene. A kind left out drops its loop from the shader altogether.
 layout(constant_id = SPEC_LIGHT_KINDS) const uint SHADE_LIGHT_KINDS = KINDS_ALL;
@@ -237,16 +242,15 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
     // Every light fits in the uniform block, or they are read from the storage buffer.
     bool block = SHADE_LIGHT_SOURCE == SOURCE_BLOCK ||
                  (SHADE_LIGHT_SOURCE == SOURCE_RUNTIME && scene.light_count <= UBO_LIGHTS);
-    uvec4 first = scene.light_first;
     if ((SHADE_LIGHT_KINDS & KIND_DIRECTIONAL) != 0u) {
-        for (uint l = first.x; l < first.y; l++) {
+        for (uint l = scene.directional_first; l < scene.point_first; l++) {
             color += directional_light(scene_light(l, block), m, p, n, v);
         }
     }
     // Point and spot lights: all of them, or the tile's list when culling made one
     // (lights left out of it are beyond their range at p, so the sum is the same).
-    uvec2 points = first.yz;
-    uvec2 spots = first.zw;
+    uvec2 points = uvec2(scene.point_first, scene.spot_first);
+    uvec2 spots = uvec2(scene.spot_first, scene.spot_end);
     bool listed = false;
     uint base = 0u;
 #ifdef STAGE_COMPUTE

@@ -21,7 +21,7 @@ layout(location = 1) out uvec4 out_visibility;
 void main() {
     // Per-object back-face culling. frontFace is counter-clockwise, and the vertex stage's
     // y flip keeps what is counter-clockwise on screen counter-clockwise for Vulkan.
-    if (!gl_FrontFacing && (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u) {
+    if (!gl_FrontFacing && (objects[object].flags & OBJECT_CULL_BACK_FACES) != 0u) {
         discard;
     }
     vec3 N = triangle_normal;

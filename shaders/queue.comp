@@ -11,7 +11,7 @@ layout(local_size_x = 1) in;
 void main() {
     uint n = queue_fits() ? job_count : 0u;
     uint rows = (n + DISPATCH_ROW - 1u) / DISPATCH_ROW;
-    dispatch = uvec4(rows > 1u ? DISPATCH_ROW : n, max(rows, 1u), 1u, 0u);
+    dispatch = uvec3(rows > 1u ? DISPATCH_ROW : n, max(rows, 1u), 1u);
     if (n == 0u) {
         dispatch.x = 0u;
     }

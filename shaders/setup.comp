@@ -206,7 +206,7 @@ void main() {
     // Rows grow downward, so a polygon wound counter-clockwise on screen (a front face)
     // has a negative area here.
     uint object = vertices[indices[3u * t]].object;
-    bool culls = (objects[object].flags.x & OBJECT_CULL_BACK_FACES) != 0u && (view.flags & VIEW_SHADOW_MAP) == 0u;
+    bool culls = (objects[object].flags & OBJECT_CULL_BACK_FACES) != 0u && (view.flags & VIEW_SHADOW_MAP) == 0u;
     if (area > 0 && culls) {
         write_culled(t);
         return;
@@ -280,13 +280,15 @@ void main() {
     for (uint k = 0u; k < MAX_POLY_VERTS; k++) {
         prims[slot].v[k] = k < poly_count ? v[k] : ivec2(0);
     }
-    prims[slot].depth_plane = vec4(depth_plane, 0.0);
-    prims[slot].tile_rect = rect;
+    prims[slot].depth_slope = depth_plane.xy;
+    prims[slot].depth_origin = depth_plane.z;
+    prims[slot].tile_first = rect.xy;
+    prims[slot].tile_last = rect.zw;
     prims[slot].count = poly_count;
     prims[slot].triangle = t;
     // At most 2^20 tiles (a 16384-pixel square) / JOB_TILES iterations: far below the
     // 65 535 at which llvmpipe's loop limiter would cut a loop short.
     for (uint j = 0u; j < job_total; j++) {
-        jobs[first_job + j] = uvec2(slot, j * JOB_TILES);
+        jobs[first_job + j] = Job(slot, j * JOB_TILES);
     }
 }

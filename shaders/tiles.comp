@@ -24,14 +24,15 @@ void main() {
     // The last row may run past the jobs: those workgroups walk no tile.
     uint raw = gl_WorkGroupID.y * DISPATCH_ROW + gl_WorkGroupID.x;
     uint job = min(raw, job_count - 1u);
-    uvec2 jb = jobs[job];
-    Prim prim = prims[jb.x];
-    ivec4 rect = prim.tile_rect;
-    uint width = uint(rect.z - rect.x + 1);
-    uint tiles = width * uint(rect.w - rect.y + 1);
-    uint first = jb.y;
+    Job jb = jobs[job];
+    Prim prim = prims[jb.prim];
+    ivec2 rect_first = prim.tile_first;
+    ivec2 rect_last = prim.tile_last;
+    uint width = uint(rect_last.x - rect_first.x + 1);
+    uint tiles = width * uint(rect_last.y - rect_first.y + 1);
+    uint first = jb.first_tile;
     uint last = raw < job_count ? min(first + JOB_TILES, tiles) : first;
-    ivec2 tile = ivec2(rect.x + int(first % width), rect.y + int(first / width));
+    ivec2 tile = ivec2(rect_first.x + int(first % width), rect_first.y + int(first / width));
 
     // The edge functions e = A px + B py + C of the polygon's edges (a -> b: A = -dy,
     // B = dx, C = dy a.x - dx a.y), exact in 64 bits within the guard band (|C| < 2^59, far inside int64),
@@ -55,7 +56,7 @@ void main() {
         top_left[k] = (dy == 0 && dx > 0) || dy < 0;
     }
     ivec2 v0 = prim.v[0];
-    vec3 plane = prim.depth_plane.xyz;
+    vec3 plane = vec3(prim.depth_slope, prim.depth_origin);
     uint triangle = prim.triangle;
 
     const int one = int(1u << SUBPIXEL_BITS);
@@ -78,8 +79,8 @@ void main() {
             record_pixel(pixel, px, py, v0, plane, triangle);
         }
         t.x++;
-        if (t.x > rect.z) {
-            t = ivec2(rect.x, t.y + 1);
+        if (t.x > rect_last.x) {
+            t = ivec2(rect_first.x, t.y + 1);
         }
     }
     t = tile;
@@ -96,8 +97,8 @@ void main() {
             record_pixel(pixel, px, py, v0, plane, triangle);
         }
         t.x++;
-        if (t.x > rect.z) {
-            t = ivec2(rect.x, t.y + 1);
+        if (t.x > rect_last.x) {
+            t = ivec2(rect_first.x, t.y + 1);
         }
     }
 }

@@ -36,6 +36,9 @@ pub const GUARD_BAND_PX: u32 = 1 << 20;
 /// Vulkan device binds as one uniform buffer. A light read from a uniform buffer in a loop
 /// costs llvmpipe a gather; from a storage buffer, a masked scalar load per lane and field.
 pub const UBO_LIGHTS: u32 = 128;
+/// 16-byte words of one `Light` (`gpu::structs::Light`, 96 bytes): the subgroup shading
+/// variant reads a light word by word (`shaders/lighting.glsl`, `shuffled_light`).
+pub const LIGHT_WORDS: u32 = 6;
 
 /// Light kinds, as stored in `Light::kind`.
 pub const LIGHT_AMBIENT: u32 = 0;
@@ -265,6 +268,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("ALL_LIGHTS", ALL_LIGHTS),
     ("CULL_MAX_LIGHTS", CULL_MAX_LIGHTS),
     ("UBO_LIGHTS", UBO_LIGHTS),
+    ("LIGHT_WORDS", LIGHT_WORDS),
     ("B_VIEW_CONSTANTS", B_VIEW_CONSTANTS),
     ("B_CLIP", B_CLIP),
     ("B_PRIMS", B_PRIMS),

@@ -61,7 +61,10 @@ pub fn flatten(scene: &Scene) -> FlatScene {
         flat.objects.push(structs::Object {
             model: object.model.to_cols_array_2d(),
             normal_matrix: Mat4::from_mat3(normal_matrix(object.model)).to_cols_array_2d(),
-            flags: [if object.cull_back_faces { sc::OBJECT_CULL_BACK_FACES } else { 0 }, 0, 0, 0],
+            flags: if object.cull_back_faces { sc::OBJECT_CULL_BACK_FACES } else { 0 },
+            pad0: 0,
+            pad1: 0,
+            pad2: 0,
         });
     }
     flat
@@ -71,7 +74,8 @@ fn material_to_gpu(m: &Material) -> structs::Material {
     structs::Material {
         ambient: m.ambient.extend(0.0).to_array(),
         diffuse: m.diffuse.extend(0.0).to_array(),
-        specular: m.specular.extend(m.shininess).to_array(),
+        specular: m.specular.to_array(),
+        shininess: m.shininess,
     }
 }
 
@@ -93,8 +97,10 @@ fn light_to_gpu(l: &Light) -> structs::Light {
         range: l.range.unwrap_or(0.0),
         position: [0.0; 4],
         direction: [0.0; 4],
-        ambient: l.ambient.extend(0.0).to_array(),
-        diffuse: l.diffuse.extend(0.0).to_array(),
+        ambient: l.ambient.to_array(),
+        shadow_first: 0,
+        diffuse: l.diffuse.to_array(),
+        shadow_count: 0,
         specular: l.specular.extend(0.0).to_array(),
     };
     match l.kind {
@@ -130,16 +136,18 @@ impl SceneConstants {
                 crate::scene::Reflection::Phong => 0,
                 crate::scene::Reflection::BlinnPhong => crate::gpu::constants::SCENE_BLINN_PHONG,
             } | if scene.has_shadows() { crate::gpu::constants::SCENE_SHADOWS } else { 0 },
-            light_first: light_first(&flat.lights),
+            directional_first: first_of(&flat.lights, 1),
+            point_first: first_of(&flat.lights, 2),
+            spot_first: first_of(&flat.lights, 3),
+            spot_end: flat.lights.len() as u32,
             ambient: ambient_sum(&flat.lights),
         }
     }
 }
 
-/// `SceneConstants::light_first` of kind-grouped lights.
-fn light_first(lights: &[structs::Light]) -> [u32; 4] {
-    let first = |order: u32| lights.iter().take_while(|l| light_order(l.kind) < order).count() as u32;
-    [first(1), first(2), first(3), lights.len() as u32]
+/// Where the lights of `light_order` `order` begin in kind-grouped lights.
+fn first_of(lights: &[structs::Light], order: u32) -> u32 {
+    lights.iter().take_while(|l| light_order(l.kind) < order).count() as u32
 }
 
 fn ambient_sum(lights: &[structs::Light]) -> [f32; 4] {
@@ -159,7 +167,7 @@ impl ViewConstants {
     /// The view that shadow map `index` (its `layer`) is rendered from: the light's.
     pub fn shadow_map(layer: &ShadowLayer, index: u32) -> ViewConstants {
         let view_proj = glam::Mat4::from_cols_array_2d(&layer.view_proj);
-        let size = layer.map[0];
+        let size = layer.size;
         ViewConstants {
             shadow_layer: index,
             flags: sc::VIEW_SHADOW_MAP,

@@ -10,8 +10,8 @@
 //!
 //! Every view depends on the scene only (never on the camera), so a scene's maps are
 //! rendered once, when it is uploaded, and serve every frame of it. The layers are
-//! numbered in the scene's light order; [`crate::scene::Scene::flatten`] gives each
-//! light its first layer and layer count.
+//! numbered in the scene's light order; [`crate::gpu::pack::flatten`] gives each light
+//! its first layer and layer count ([`mark_light`]).
 
 use glam::{Mat4, Vec3};
 
@@ -104,8 +104,14 @@ pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
         let mut push = |view_proj: Mat4, near: f32, far: f32, texel: f32, ortho: bool| {
             layers.push(ShadowLayer {
                 view_proj: view_proj.to_cols_array_2d(),
-                depth: [near, far, texel, shadows.bias],
-                map: [size, offset as u32, ortho as u32, 0],
+                near,
+                far,
+                texel_size: texel,
+                depth_bias: shadows.bias,
+                size,
+                first_texel: offset as u32,
+                orthographic: ortho as u32,
+                pad0: 0,
             });
             offset += size as u64 * size as u64;
         };
@@ -145,7 +151,7 @@ pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
 
 /// Texels every map of `scene` holds together (the shadow atlas, one float each).
 pub fn atlas_texels(layers: &[ShadowLayer]) -> u64 {
-    layers.iter().map(|l| l.map[0] as u64 * l.map[0] as u64).sum()
+    layers.iter().map(|l| l.size as u64 * l.size as u64).sum()
 }
 
 fn pick(bit: usize, a: f32, b: f32) -> f32 {
@@ -199,11 +205,11 @@ fn orthographic_fit(direction: Vec3, corners: &[Vec3]) -> (Mat4, f32, f32, f32) 
     (proj * view, near, far, side)
 }
 
-/// The light's fields that say where its maps are: `ambient.w` holds the bits of its first
-/// layer plus one (0: no shadows) and `diffuse.w` those of its layer count.
+/// Tells the light where its maps are: its first layer and how many it has (`count`
+/// layers from `first_layer`; none, and a first layer of 0, without shadows).
 pub fn mark_light(gpu: &mut structs::Light, first_layer: u32, count: u32) {
-    gpu.ambient[3] = f32::from_bits(if count > 0 { first_layer + 1 } else { 0 });
-    gpu.diffuse[3] = f32::from_bits(count);
+    gpu.shadow_first = if count > 0 { first_layer } else { 0 };
+    gpu.shadow_count = count;
 }
 
 /// The map of `layers` that a point `p` is looked up in, for a light whose maps begin at
@@ -219,12 +225,11 @@ pub fn layer_of(first: usize, count: u32, position: Vec3, p: Vec3) -> usize {
 /// The world-space size of one texel of `layer` at point `p`: fixed for an orthographic
 /// map, growing with the distance along the view for a perspective one.
 pub fn texel_size(layer: &ShadowLayer, p: Vec3) -> f32 {
-    let [_, _, texel, _] = layer.depth;
-    if layer.map[2] != 0 {
-        texel
+    if layer.orthographic != 0 {
+        layer.texel_size
     } else {
         let clip = Mat4::from_cols_array_2d(&layer.view_proj) * p.extend(1.0);
-        clip.w * texel
+        clip.w * layer.texel_size
     }
 }
 
@@ -269,7 +274,8 @@ mod tests {
         let layers = layers(&scene);
         assert_eq!(layers.len(), 1);
         assert_inside(&scene, &layers[0]);
-        assert_eq!(layers[0].map, [1024, 0, 1, 0]);
+        let l = &layers[0];
+        assert_eq!([l.size, l.first_texel, l.orthographic, l.pad0], [1024, 0, 1, 0]);
     }
 
     #[test]
@@ -278,7 +284,7 @@ mod tests {
         let scene = scene_with(LightKind::Point { position });
         let layers = layers(&scene);
         assert_eq!(layers.len(), 6);
-        assert_eq!(layers[1].map[1], 1024 * 1024, "the second face follows the first in the atlas");
+        assert_eq!(layers[1].first_texel, 1024 * 1024, "the second face follows the first in the atlas");
         for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::new(0.3, -0.9, 0.2)] {
             let face = layer_of(0, 6, position, position + d);
             let clip = Mat4::from_cols_array_2d(&layers[face].view_proj) * (position + d).extend(1.0);

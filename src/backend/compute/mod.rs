@@ -135,7 +135,7 @@ impl ComputeRenderer {
         std::mem::swap(&mut self.targets, &mut maps);
         let rendered = (|| {
             for (index, layer) in scene.shadow_layers.iter().enumerate() {
-                let size = layer.map[0];
+                let size = layer.size;
                 let constants = ViewConstants::shadow_map(layer, index as u32);
                 self.ctx.check_extent(size, size)?;
                 self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;

@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::constants as sc;
 use crate::gpu::frame::FrameOutputs;
-use crate::gpu::structs::Prim;
+use crate::gpu::structs::{Job, Prim, Queue};
 use crate::vulkan::commands::{self, Recorder};
 use crate::vulkan::{write_set, Buffer, BufferView, Context, Image, Memory, Resource};
 
@@ -29,10 +29,12 @@ const STORAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::STORAGE_BUFFER;
 const TRANSFER: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
     vk::BufferUsageFlags::TRANSFER_DST.as_raw() | vk::BufferUsageFlags::TRANSFER_SRC.as_raw(),
 );
-/// Bytes of the queue buffer (`QueueBlock` in `common.glsl`): four counters, then the
-/// indirect dispatch at [`DISPATCH_OFFSET`].
-const QUEUE_BYTES: u64 = 32;
-pub const DISPATCH_OFFSET: u64 = 16;
+/// Bytes of the queue buffer (one [`Queue`]: `QueueBlock` in `common.glsl`).
+const QUEUE_BYTES: u64 = std::mem::size_of::<Queue>() as u64;
+/// Where the tile path's indirect dispatch lies in the queue buffer.
+pub const DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, dispatch) as u64;
+const PRIM_BYTES: u64 = std::mem::size_of::<Prim>() as u64;
+const JOB_BYTES: u64 = std::mem::size_of::<Job>() as u64;
 
 /// Buffers and images whose size follows the image extent.
 struct ExtentTargets {
@@ -116,7 +118,7 @@ impl Targets {
             queue_readback: Buffer::new(
                 ctx,
                 "raster queue readback",
-                16,
+                QUEUE_BYTES,
                 vk::BufferUsageFlags::TRANSFER_DST,
                 Memory::Readback,
             )?,
@@ -242,14 +244,13 @@ impl Targets {
         };
         // From here on the set must be rewritten, whether or not the allocations succeed.
         self.set_current = false;
-        let prim_bytes = std::mem::size_of::<Prim>() as u64;
         if status.prims > self.prim_capacity() {
-            let n = room(status.prims, prim_bytes, "primitives")?;
+            let n = room(status.prims, PRIM_BYTES, "primitives")?;
             self.prims = prim_buffer(&self.ctx, 0)?;
             self.prims = prim_buffer(&self.ctx, n)?;
         }
         if status.jobs > self.job_capacity() {
-            let n = room(status.jobs, 8, "jobs")?;
+            let n = room(status.jobs, JOB_BYTES, "jobs")?;
             self.jobs = job_buffer(&self.ctx, 0)?;
             self.jobs = job_buffer(&self.ctx, n)?;
         }
@@ -258,11 +259,11 @@ impl Targets {
 
     /// Entries the buffers hold (the shaders see the same numbers as the buffers' lengths).
     pub fn prim_capacity(&self) -> u64 {
-        self.prims.size / std::mem::size_of::<Prim>() as u64
+        self.prims.size / PRIM_BYTES
     }
 
     pub fn job_capacity(&self) -> u64 {
-        self.jobs.size / 8
+        self.jobs.size / JOB_BYTES
     }
 
     pub fn fits(&self, status: &QueueStatus) -> bool {
@@ -343,7 +344,7 @@ impl Targets {
     }
 
     /// Records the copies of the color image, the visibility, the coverage counts and the
-    /// queue's counters into host memory.
+    /// queue into host memory.
     /// With SSAA the image comes from the resolve pass's buffers, else from the passes' own.
     pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
         let e = self.extent_targets()?;
@@ -377,18 +378,18 @@ impl Targets {
         Ok(())
     }
 
-    /// Records the copy of the queue's counters into host memory (`status` reads them),
+    /// Records the copy of the queue into host memory (`status` reads its counters),
     /// between the caller's barriers: compute writes before it, the host read after.
     pub fn record_queue_copy(&self, rec: &Recorder) {
-        rec.copy_buffer(&self.queue, &self.queue_readback, 16);
+        rec.copy_buffer(&self.queue, &self.queue_readback, QUEUE_BYTES);
     }
 
     /// What the frame queued for the tile path, once it has completed.
     pub fn status(&self) -> Result<QueueStatus> {
-        let [prims, jobs, wrapped, _] = self.queue_readback.read::<u32>(4)?[..] else {
-            return Err(Error::Internal("the queue is four words".into()));
+        let [queue] = self.queue_readback.read::<Queue>(1)?[..] else {
+            return Err(Error::Internal("the queue readback holds one queue".into()));
         };
-        Ok(QueueStatus { prims: prims as u64, jobs: jobs as u64, wrapped: wrapped != 0 })
+        Ok(QueueStatus { prims: queue.prim_count as u64, jobs: queue.job_count as u64, wrapped: queue.wrapped != 0 })
     }
 
     pub fn readback(&self) -> Result<&Readback> {
@@ -397,9 +398,9 @@ impl Targets {
 }
 
 fn prim_buffer(ctx: &Arc<Context>, n: u64) -> Result<Buffer> {
-    Buffer::new(ctx, "tile-path primitives", n * std::mem::size_of::<Prim>() as u64, STORAGE, Memory::GpuOnly)
+    Buffer::new(ctx, "tile-path primitives", n * PRIM_BYTES, STORAGE, Memory::GpuOnly)
 }
 
 fn job_buffer(ctx: &Arc<Context>, n: u64) -> Result<Buffer> {
-    Buffer::new(ctx, "tile-path jobs", n * 8, STORAGE, Memory::GpuOnly)
+    Buffer::new(ctx, "tile-path jobs", n * JOB_BYTES, STORAGE, Memory::GpuOnly)
 }

@@ -1,7 +1,7 @@
 //! Shadows on the CPU: a ray from the shaded point toward the light, through a bounding
 //! volume hierarchy of the scene's world-space triangles (`obvhs`). The point is moved off
 //! its surface by the same normal offset the compute backend's lookup uses (a bias in
-//! shadow-map texels at the point, from the same map views: `src/shadow.rs`), so both
+//! shadow-map texels at the point, from the same map views: `src/gpu/shadow.rs`), so both
 //! backends decide for the same point; the CPU then asks the geometry itself, with no map
 //! resolution and no filter: a light reaches the point fully or not at all.
 
@@ -68,7 +68,7 @@ impl Occluders {
         let Some((first, count)) = self.maps[index] else { return 1.0 };
         let position = light.position().unwrap_or(Vec3::ZERO);
         let layer = &self.layers[crate::gpu::shadow::layer_of(first, count, position, p.as_vec3())];
-        let bias = (layer.depth[3] * crate::gpu::shadow::texel_size(layer, p.as_vec3())) as f64;
+        let bias = (layer.depth_bias * crate::gpu::shadow::texel_size(layer, p.as_vec3())) as f64;
         let q = p + if n.dot(i) >= 0.0 { n } else { -n } * bias;
         let tmax = match light.kind {
             LightKind::Directional { .. } => f32::INFINITY,

@@ -15,7 +15,7 @@ use crate::gpu::structs::SceneConstants;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 
 /// What a scene's shading pipeline is specialized for: the kinds of light it has and
-/// where they are read from (`SPEC_LIGHT_*` in `src/shader_constants.rs`).
+/// where they are read from (`SPEC_LIGHT_*` in `src/gpu/constants.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
     kinds: u32,
@@ -26,7 +26,9 @@ pub struct Variant {
 
 impl Variant {
     pub fn of(constants: &SceneConstants) -> Variant {
-        let [directional, point, spot, end] = constants.light_first;
+        let SceneConstants {
+            directional_first: directional, point_first: point, spot_first: spot, spot_end: end, ..
+        } = *constants;
         let kind = |bit: u32, begin: u32, end: u32| if end > begin { bit } else { 0 };
         Variant {
             kinds: kind(KIND_DIRECTIONAL, directional, point)
