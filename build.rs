@@ -4,7 +4,8 @@
 //! warnings are errors, `#include "x.glsl"` resolves inside `shaders/`, and every constant
 //! of `src/gpu/constants.rs` arrives as a `#define` (plus `STAGE_COMPUTE` in compute
 //! shaders). The SPIR-V lands in `OUT_DIR`; `shaders.rs` there embeds it with
-//! `include_bytes!` and names the compiler that made it. A GLSL error stops the build with
+//! `include_bytes!`, lists every shader by file name (`ALL`, which the layout test reads)
+//! and names the compiler that made it. A GLSL error stops the build with
 //! glslang's message, which names file and line.
 //!
 //! Two compilers give the same result, and both are shaderc (glslang for the front end,
@@ -46,6 +47,7 @@ fn main() {
     writeln!(embedded, "/// The compiler that made this SPIR-V.").unwrap();
     writeln!(embedded, "pub const COMPILER: &str = {:?};", compiler.describe()).unwrap();
     let mut failed = false;
+    let mut all = String::new();
     for path in &entries {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         let Some(&(_, compute)) = STAGES.iter().find(|(e, _)| *e == ext) else {
@@ -61,6 +63,7 @@ fn main() {
                     "pub const {name}: &[u8] = include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{file}.spv\"));"
                 )
                 .unwrap();
+                writeln!(all, "    ({file:?}, {name}),").unwrap();
             }
             Err(message) => {
                 eprintln!("{message}");
@@ -72,6 +75,9 @@ fn main() {
         eprintln!("error: shader compilation failed (messages above name file and line)");
         std::process::exit(1);
     }
+    writeln!(embedded, "/// Every shader above, by its file name.").unwrap();
+    writeln!(embedded, "#[allow(dead_code)]").unwrap();
+    writeln!(embedded, "pub const ALL: &[(&str, &[u8])] = &[\n{all}];").unwrap();
     std::fs::write(out_dir.join("shaders.rs"), embedded).expect("write shaders.rs");
 }
 

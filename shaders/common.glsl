@@ -1,6 +1,6 @@
 // Data layouts shared by every shader. The host mirrors each struct and block the two
-// sides share in src/gpu/structs.rs (#[repr(C)], bytemuck::Pod, the same member names,
-// with a compile-time size check).
+// sides share in src/gpu/structs.rs (#[repr(C)], bytemuck::Pod, the same member names),
+// and a test there compares every member's offset and size with the compiled SPIR-V.
 // Constants such as TILE_SIZE and the binding numbers are injected by build.rs from
 // src/gpu/constants.rs.
 #ifndef COMMON_GLSL

@@ -168,7 +168,8 @@ vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
 // it (one gather for the subgroup) and shuffles give each word to every invocation: on
 // llvmpipe six vpermd instead of a gather per field. Every invocation of the subgroup must
 // be active, and the subgroup at least LIGHT_WORDS wide. The words are Light's members in
-// its order, four 32-bit members to a word.
+// its order, four 32-bit members to a word (the layout test of src/gpu/structs.rs holds
+// Light to those offsets).
 Light shuffled_light(vec4 mine) {
     vec4 head = subgroupShuffle(mine, 0u);
     Light L;

@@ -4,8 +4,31 @@
 //! it (std430 for storage buffers, std140 for the uniform blocks), with the GLSL member
 //! names for its field names and one field for each member: no word carries two meanings,
 //! and a vector holds one quantity (a color, a position, x and y), never values known by
-//! their place in it. A compile-time size check fails the build when a struct's size
-//! changes.
+//! their place in it.
+//!
+//! The layout test (`structs/layout.rs`, run by `cargo test --lib layout`) guards against a change made
+//! on one side only. It reads every block of every compiled shader (the embedded SPIR-V,
+//! through `rspirv`), finds each struct there by name, and compares each member's offset,
+//! size and kind of number with the Rust field of the same name (`offset_of!`,
+//! `size_of`), and the struct's size (its array stride) with `size_of`; a block or member
+//! with no entry in its table, and a Rust field with no member, fail it too. A `uint
+//! extra;` added after `direction` in GLSL's `Light` alone, for one, fails it with
+//! (abridged; each line ends with the shaders that declare the block):
+//!
+//! ```text
+//! the Rust mirrors of src/gpu/structs.rs disagree with the compiled shaders (shaders/common.glsl):
+//!   GLSL Light in LightBlock.lights[] vs Rust Light: 112 bytes an element in the shader (its array stride), 96 in Rust (size_of) [cull.comp, pipeline.frag, shade.comp]
+//!   GLSL Light in LightBlock.lights[] vs Rust Light: member `ambient`: offset 64 in the shader, 48 in Rust [cull.comp, pipeline.frag, shade.comp]
+//!   ... (`shadow_first`, `diffuse`, `shadow_count`, `specular` moved by 16 bytes too)
+//!   GLSL Light in LightBlock.lights[] vs Rust Light: member `extra` (offset 48, 4 bytes) in the shader has no Rust field [cull.comp, pipeline.frag, shade.comp]
+//!   GLSL Light in LightUniformBlock.ubo_lights[128] vs Rust Light: 112 bytes an element in the shader (its array stride), 96 in Rust (size_of) [pipeline.frag, shade.comp]
+//!   ... (the same lines for the std140 copy)
+//! ```
+//!
+//! What the test cannot see is a shader that reads a struct's bytes by position: the
+//! subgroup shading variant reads a [`Light`] as [`LIGHT_WORDS`](crate::gpu::constants::LIGHT_WORDS)
+//! vec4 words (`shaders/lighting.glsl`, `shuffled_light`), whose meaning follows Light's
+//! offsets; the rendering tests cover it.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -225,16 +248,8 @@ pub struct ShadowLayer {
     pub pad0: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<SceneConstants>() == 64);
-const _: () = assert!(std::mem::size_of::<ShadowLayer>() == 96);
-const _: () = assert!(std::mem::size_of::<ViewConstants>() == 192);
-const _: () = assert!(std::mem::size_of::<Vertex>() == 32);
-const _: () = assert!(std::mem::size_of::<Object>() == 144);
-const _: () = assert!(std::mem::size_of::<VertexPosition>() == 16);
-const _: () = assert!(std::mem::size_of::<Material>() == 48);
-const _: () = assert!(std::mem::size_of::<Light>() == 96);
-const _: () = assert!(std::mem::size_of::<Prim>() == 112);
-const _: () = assert!(std::mem::size_of::<Job>() == 8);
-const _: () = assert!(std::mem::size_of::<Queue>() == 32);
 // The subgroup shading variant reads a light as LIGHT_WORDS words of 16 bytes.
 const _: () = assert!(std::mem::size_of::<Light>() == 16 * crate::gpu::constants::LIGHT_WORDS as usize);
+
+#[cfg(test)]
+mod layout;
