@@ -94,10 +94,7 @@ fn macros(compute: bool) -> Vec<(String, String)> {
 enum Compiler {
     // With the `shaderc` feature, only the crate compiles.
     #[cfg_attr(feature = "shaderc", allow(dead_code))]
-    Glslc {
-        program: PathBuf,
-        version: String,
-    },
+    Glslc { program: PathBuf, version: String },
     #[cfg(feature = "shaderc")]
     Shaderc(shaderc::Compiler),
 }
