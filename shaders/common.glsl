@@ -91,7 +91,8 @@ struct ShadowLayer {
 };
 
 // A triangle after setup: the convex polygon left by clipping, snapped to fixed point
-// and wound so that the interior has positive edge functions. count == 0: culled.
+// and wound so that the interior has positive edge functions. Setup writes only
+// the primitives it queues for the tile path; culled triangles get none.
 struct Prim {
     ivec2 v[MAX_POLY_VERTS]; // fixed-point screen positions, SUBPIXEL_BITS fraction bits
     // NDC depth = depth_origin + depth_slope.x * (px - v[0].x) + depth_slope.y * (py - v[0].y),
@@ -101,7 +102,7 @@ struct Prim {
     uint pad0;
     ivec2 tile_first;        // first tile x, y of the tile rectangle
     ivec2 tile_last;         // last tile x, y (inclusive)
-    uint count;              // vertices in v, 0 when the triangle was culled
+    uint count;              // vertices in v, 3 to MAX_POLY_VERTS
     uint triangle;           // index of the source triangle
     uint pad1;
     uint pad2;

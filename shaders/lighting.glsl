@@ -141,7 +141,8 @@ vec3 directional_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
     return phong_terms(L, m, p, n, v, -L.direction.xyz, 1.0);
 }
 
-// A point light's direction toward p and its falloff, 0 beyond its range (docs/lighting-model.md).
+// The unit direction i from p toward a point light, and its falloff, 0 beyond its range
+// (docs/lighting-model.md).
 float point_falloff(Light L, vec3 p, out vec3 i) {
     vec3 to_light = L.position.xyz - p;
     float dist2 = dot(to_light, to_light);

@@ -72,10 +72,6 @@ void clip_against(uint plane) {
     poly_count = n;
 }
 
-// A triangle that covers no pixel centre: nothing to write.
-void write_culled(uint t) {
-}
-
 // The small path: one invocation walks the pixel centres of a triangle's bounding box
 // (at most SMALL_PX on a side). The vertices span at most SMALL_PX pixels, so every edge
 // function, evaluated relative to a vertex, stays below 2^29 in magnitude: exact in 32-bit
@@ -132,7 +128,6 @@ void main() {
     // Non-finite positions (from overflowing transforms) have no place on screen.
     for (uint k = 0u; k < 3u; k++) {
         if (any(isnan(c[k])) || any(isinf(c[k]))) {
-            write_culled(t);
             return;
         }
     }
@@ -145,7 +140,6 @@ void main() {
     bvec3 out_b = bvec3(c[0].y < -c[0].w, c[1].y < -c[1].w, c[2].y < -c[2].w);
     bvec3 out_t = bvec3(c[0].y > c[0].w, c[1].y > c[1].w, c[2].y > c[2].w);
     if (all(out_near) || all(out_far) || all(out_l) || all(out_r) || all(out_b) || all(out_t)) {
-        write_culled(t);
         return;
     }
 
@@ -163,7 +157,6 @@ void main() {
         }
     }
     if (poly_count < 3u) {
-        write_culled(t);
         return;
     }
 
@@ -189,7 +182,6 @@ void main() {
     }
     poly_count = n;
     if (poly_count < 3u) {
-        write_culled(t);
         return;
     }
     // Twice the signed area; positive means the edge functions are positive inside.
@@ -200,15 +192,13 @@ void main() {
         area += int64_t(a.x) * int64_t(b.y) - int64_t(a.y) * int64_t(b.x);
     }
     if (area == 0) {
-        write_culled(t);   // degenerate after snapping
-        return;
+        return;   // degenerate after snapping
     }
     // Rows grow downward, so a polygon wound counter-clockwise on screen (a front face)
     // has a negative area here.
     uint object = vertices[indices[3u * t]].object;
     bool culls = (objects[object].flags & OBJECT_CULL_BACK_FACES) != 0u && (view.flags & VIEW_SHADOW_MAP) == 0u;
     if (area > 0 && culls) {
-        write_culled(t);
         return;
     }
     if (area < 0) {
@@ -256,8 +246,7 @@ void main() {
     px_lo = max(px_lo, ivec2(0));
     px_hi = min(px_hi, ivec2(view.extent) - 1);
     if (any(greaterThan(px_lo, px_hi))) {
-        write_culled(t);   // off-screen, or between pixel centres
-        return;
+        return;   // off-screen, or between pixel centres
     }
     // Small triangles are rasterized right here, one invocation each; large ones and
     // clipped polygons are queued for the tile path.

@@ -1,7 +1,8 @@
 // The body of the shading pass (shade.comp, shade_subgroup.comp): one invocation per
 // pixel. Rebuilds the perspective-correct world position and normal of the visible
 // triangle from its id (visibility-buffer shading), renormalizes the normal, sums the
-// Phong terms of every light and writes the color image.
+// Phong terms of every light and writes the color image (and, when the view asks, the
+// surface and the linear color).
 #ifndef SHADE_MAIN_GLSL
 #define SHADE_MAIN_GLSL
 #include "common.glsl"

@@ -1,6 +1,6 @@
 #version 460
-// Pass 5, shading (see shade_main.glsl), with each light of the light block read once per
-// subgroup and handed to every invocation by shuffles (lighting.glsl, SUBGROUP_LIGHTS).
+// Pass 6, shading (see shade_main.glsl), with each light (of the light block or the storage
+// buffer) read once per subgroup and handed to every invocation by shuffles (lighting.glsl, SUBGROUP_LIGHTS).
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
 #extension GL_KHR_shader_subgroup_basic : require

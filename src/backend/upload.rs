@@ -1,7 +1,8 @@
 //! The scene on a Vulkan device, shared in shape by the compute and pipeline backends:
 //! its arrays uploaded once through staging buffers into GPU-only memory, and the scene
-//! descriptor set (`bindings::SCENE`) that points at them. Also [`Readback`], the
-//! host-visible copies of the two images every GPU backend produces.
+//! descriptor set (`bindings::SCENE`) that points at them. Also [`ViewBuffer`], the view
+//! constants, and [`Readback`], the host-visible copies of a GPU backend's color image,
+//! visibility and the outputs its frames were asked for.
 
 use std::sync::Arc;
 

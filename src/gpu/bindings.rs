@@ -1,7 +1,7 @@
 //! tilelight's descriptor sets: the one table from which set layouts, pool sizes and
 //! descriptor writes are derived (`vulkan/descriptors.rs`). Binding numbers come from
-//! `shader_constants.rs`, which `build.rs` also injects into the GLSL of
-//! `shaders/common.glsl`, so each is written once.
+//! `gpu/constants.rs`, which `build.rs` also injects into every shader as a `#define`
+//! (`shaders/common.glsl` declares the bindings), so each is written once.
 //!
 //! The sets follow lifetimes:
 //! - [`SCENE`] (set 0): what `Renderer::upload` puts on the device; written once per upload.

@@ -5,7 +5,8 @@
 //! the same constants for dispatch sizes and descriptor writes, and checks the workgroup
 //! sizes read back from the compiled SPIR-V against them when it builds a pipeline.
 
-/// Side of a square screen tile in pixels; the raster pass runs one workgroup per tile.
+/// Side of a square screen tile in pixels: a tile-path workgroup covers one tile at a time,
+/// one invocation a pixel, and the culling pass lists lights per tile.
 pub const TILE_SIZE: u32 = 16;
 /// Fractional bits of the fixed-point screen coordinates used by the edge functions.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -21,7 +22,7 @@ pub const JOB_TILES: u32 = 256;
 /// Workgroups per row of an indirect dispatch: the smallest `maxComputeWorkGroupCount[0]`
 /// Vulkan allows, so the job index is the same on every device.
 pub const DISPATCH_ROW: u32 = 65535;
-/// Threads per workgroup of the one-dimensional passes (transform, setup).
+/// Threads per workgroup of the one-dimensional passes (transform, setup, cull, shadow store).
 pub const LINEAR_WG: u32 = 64;
 /// Workgroup shape of the shading pass.
 pub const SHADE_WG_X: u32 = 8;
@@ -101,7 +102,7 @@ pub const MAX_SSAA: u32 = 4;
 /// Workgroup size of the resolve pass.
 pub const RESOLVE_WG: u32 = 8;
 
-/// `Object::flags.x` bit: cull triangles that show the camera their back.
+/// `Object::flags` bit: cull triangles that show the camera their back.
 pub const OBJECT_CULL_BACK_FACES: u32 = 1;
 
 /// Descriptor sets, by lifetime (see `bindings.rs` for what each binding holds).
@@ -151,7 +152,7 @@ pub const B_CLIP: u32 = 0;
 pub const B_PRIMS: u32 = 1;
 /// The tile path's jobs: (primitive, first tile) pairs.
 pub const B_JOBS: u32 = 2;
-/// The raster queue: counts of primitives and jobs, overflow flags, the indirect dispatch.
+/// The raster queue: counts of primitives and jobs, the wrap flag, the indirect dispatch.
 pub const B_QUEUE: u32 = 3;
 /// Per pixel, the nearest (depth bits << 32 | triangle id), by 64-bit atomic minimum.
 pub const B_VISIBILITY: u32 = 4;

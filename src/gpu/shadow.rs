@@ -149,7 +149,7 @@ pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
     layers
 }
 
-/// Texels every map of `scene` holds together (the shadow atlas, one float each).
+/// Texels the maps of `layers` hold together (the shadow atlas, one float each).
 pub fn atlas_texels(layers: &[ShadowLayer]) -> u64 {
     layers.iter().map(|l| l.size as u64 * l.size as u64).sum()
 }

@@ -1,5 +1,5 @@
-//! What is built on the public API: batches of views, the benchmark, backend comparison
-//! and debug views. Nothing below imports from here.
+//! What is built on the public API: batches of views, the benchmark, backend comparison,
+//! debug views and the font they draw text with. Nothing below imports from here.
 
 pub mod batch;
 pub mod bench;

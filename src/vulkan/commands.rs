@@ -59,9 +59,6 @@ impl Commands {
         Ok(Recorder { ctx: &self.ctx, cmd: self.cmd })
     }
 
-    /// Ends, submits and waits for the command buffer to finish.
-    /// After a timeout the command buffer may still be pending: it must be neither reset
-    /// nor submitted again before it finishes.
     /// A submission whose wait timed out is waited for again (up to the frame timeout)
     /// before the pool is reset.
     fn settle_pending(&mut self) -> Result<()> {
@@ -73,6 +70,9 @@ impl Commands {
         Ok(())
     }
 
+    /// Ends, submits and waits for the command buffer to finish.
+    /// After a timeout the command buffer may still be pending: it must be neither reset
+    /// nor submitted again before it finishes.
     pub fn submit_and_wait(&mut self) -> Result<()> {
         let device = &self.ctx.device;
         unsafe { device.end_command_buffer(self.cmd) }.vk("vkEndCommandBuffer")?;
@@ -348,7 +348,7 @@ impl Timestamps {
     /// context has done graphics work, a timestamp is binned into llvmpipe's next scene
     /// and only takes its value at the next flush, which every later timestamp write
     /// triggers: without the spare write each pass would be timed as the one after it.
-    /// (Measured: lecture after a pipeline-backend frame read "scatter 89 ms, shade
+    /// (Measured with an earlier list of passes: lecture after a pipeline-backend frame read "scatter 89 ms, shade
     /// 0.1 ms" instead of "scatter 0.3 ms, raster 90 ms, shade 37 ms".) Elsewhere the
     /// spare write costs nothing that shows.
     pub fn mark(&mut self, rec: &Recorder, label: &'static str) {

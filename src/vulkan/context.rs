@@ -589,7 +589,6 @@ impl Context {
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// Warnings and errors reported by the validation layers since the last call.
     /// A handle on the message log that outlives the context: what the validation layers
     /// report while the device and instance are destroyed (objects left alive) lands
     /// there too.
@@ -597,10 +596,12 @@ impl Context {
         (*self.messages).clone()
     }
 
+    /// Warnings and errors reported by the validation layers since the last call.
     pub fn take_messages(&self) -> Vec<String> {
         self.messages.take()
     }
 
+    /// Every warning and error the validation layers reported and no call took yet.
     pub fn messages(&self) -> Vec<String> {
         self.messages.messages()
     }

@@ -1,5 +1,5 @@
 //! Headless Vulkan through `ash`, one file per concern:
-//! - `debug.rs`: the debug messenger, its message canary, and object names;
+//! - `debug.rs`: the debug messenger, its message log, and object names;
 //! - `context.rs`: loader, instance, device choice, logical device, queue, allocator,
 //!   and the teardown order;
 //! - `resources.rs`: buffers and images with their gpu-allocator memory (RAII);

@@ -7,11 +7,15 @@
 //!    with jobs of up to `JOB_TILES` tiles;
 //! 3. queue: the number of jobs becomes the tile path's indirect dispatch;
 //! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles;
-//! 5. shade: Phong lighting per pixel from the visibility buffer into the color image;
-//! 6. resolve (SSAA only): every earlier pass worked on N×N samples a pixel as if they
+//! 5. cull (only for scenes with more lights than the uniform block holds): per screen
+//!    tile, the point and spot lights that can reach what it shows;
+//! 6. shade: Phong lighting per pixel from the visibility buffer into the color image;
+//! 7. resolve (SSAA only): every earlier pass worked on N×N samples a pixel as if they
 //!    were pixels; each pixel's samples are box-filtered in linear color, then quantized;
+//! 8. readback: the image, the visibility and the queue's counts are copied to host
+//!    memory;
 //!
-//! then the image and the visibility are copied to host memory, all in one submission.
+//! all in one submission.
 //! A scene whose lights cast shadows gets its shadow maps once, at upload: passes 1 to 4
 //! from each map's view, then the shadow store, one submission per map
 //! ([`ComputeRenderer::render_shadow_maps`]).

@@ -315,7 +315,7 @@ impl Targets {
     }
 
     /// Records what comes before the first pass: a new color image into `GENERAL`, the
-    /// visibility cleared to "nothing hit", coverage and the queue to zero.
+    /// visibility cleared to "nothing hit", coverage (when counted) and the queue to zero.
     pub fn record_clear(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
         let e = self.extent_targets()?;
         if e.fresh {
@@ -343,8 +343,9 @@ impl Targets {
         }
     }
 
-    /// Records the copies of the color image, the visibility, the coverage counts and the
-    /// queue into host memory.
+    /// Records the copies of the color image, the visibility, the coverage counts (zeros
+    /// when not counted), the surface and linear color when asked for, and the queue into
+    /// host memory.
     /// With SSAA the image comes from the resolve pass's buffers, else from the passes' own.
     pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
         let e = self.extent_targets()?;

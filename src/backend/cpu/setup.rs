@@ -65,7 +65,6 @@ fn cross(a: IVec2, b: IVec2) -> i64 {
     a.x as i64 * b.y as i64 - a.y as i64 * b.x as i64
 }
 
-/// `cull_back_faces`: drop the triangle if it is wound clockwise on screen.
 impl Prim {
     /// NDC depth of the polygon's plane at fixed-point point (px, py), evaluated exactly as
     /// the compute raster does (not clamped).
@@ -77,6 +76,9 @@ impl Prim {
     }
 }
 
+/// Triangle `triangle` with clip positions `c` through setup, as the compute setup pass
+/// does it: `None` where it is culled.
+/// `cull_back_faces`: drop the triangle if it is wound clockwise on screen.
 pub fn setup(view: &ViewConstants, c: [Vec4; 3], triangle: u32, cull_back_faces: bool) -> Option<Prim> {
     if !c.iter().all(|v| v.is_finite()) {
         return None; // non-finite positions (from overflowing transforms)

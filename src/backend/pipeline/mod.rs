@@ -3,14 +3,14 @@
 //! A vertex shader with the compute transform's arithmetic, the driver's own rasterizer
 //! with a depth attachment, and a fragment shader that calls the same `lighting.glsl` as
 //! the compute shading pass, so only rasterization (and attribute interpolation) differs.
-//! It writes the same two images as the compute backend (color, and visibility with depth
-//! and triangle id; the coverage count is 0 here, as the fixed-function raster does not
-//! report it). On lavapipe the rasterizer is llvmpipe's: an implementation of Vulkan's
+//! It writes two images: color, and visibility with depth and triangle id (and the eye
+//! depth and normal), as the compute backend's buffers hold them; the coverage count is 0
+//! here, as the fixed-function raster does not report it. On lavapipe the rasterizer is llvmpipe's: an implementation of Vulkan's
 //! rasterization rules written by other people, and so the oracle for coverage.
 //!
 //! Like the compute backend it keeps its device objects (render pass, pipeline, command
 //! buffer, timestamps, view buffer) for its whole life and its targets (attachments,
-//! framebuffer, readback buffers) for as long as the extent stays the same.
+//! framebuffer, readback buffers) for as long as the extent and the outputs stay the same.
 
 use std::sync::Arc;
 

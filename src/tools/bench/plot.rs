@@ -2,7 +2,7 @@
 //! lights, one line per backend, on log–log axes.
 //!
 //! Drawn with `plotters`' bitmap backend into a buffer that the `image` crate encodes.
-//! Text uses the DejaVu Sans font embedded from `assets/` through `ab_glyph`, so plots
+//! Text uses the DejaVu Sans font embedded from `assets/` (`tools::font`), so plots
 //! come out the same on a bare machine with no system fonts or fontconfig.
 
 use std::path::{Path, PathBuf};

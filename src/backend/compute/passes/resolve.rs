@@ -1,4 +1,4 @@
-//! The SSAA resolve. Reads the samples' linear color (`hdr`), `visibility`, `coverage` and
+//! The SSAA resolve. Reads the samples' linear color (`hdr_color`), `visibility`, `coverage` and
 //! `surface`; writes the image's `resolved_*` buffers. One invocation per image pixel;
 //! recorded only when the view has more than one sample a pixel.
 

@@ -1,5 +1,5 @@
-//! Triangle setup and the small path. Reads `xformed`, `indices`, `objects`, `scene` and
-//! `view` constants. A triangle whose snapped vertices span at most `SMALL_PX` pixels is
+//! Triangle setup and the small path. Reads `clip_positions`, `indices`, `vertices` (for
+//! the object), `objects`, `scene` and `view` constants. A triangle whose snapped vertices span at most `SMALL_PX` pixels is
 //! rasterized right here into `visibility` and `coverage`; any other (and every polygon
 //! left by clipping) becomes a `Prim` (snapped polygon, depth plane, tile rectangle) with
 //! its jobs, counted in the queue. One invocation per triangle.

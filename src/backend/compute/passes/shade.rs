@@ -1,6 +1,8 @@
-//! Shading. Reads `visibility` (the triangle id of each pixel), `xformed`, `indices`, `tri_material`, `materials`,
-//! `lights`, `scene` and `view` constants, and for a scene with shadows `shadow_layers` and
-//! `shadow_maps`; writes the `color` image. One invocation per pixel.
+//! Shading. Reads `visibility` (the triangle id of each pixel), the indices, world
+//! positions and normals as texels, `tri_material`, `materials`, the lights (the light
+//! block, or the storage buffer and each tile's light list), `scene` and `view` constants,
+//! and for a scene with shadows `shadow_layers` and the maps as texels; writes the color
+//! image, and when the view asks `surface` and `hdr_color`. One invocation per pixel.
 
 use std::sync::Arc;
 
@@ -14,8 +16,9 @@ use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 
-/// What a scene's shading pipeline is specialized for: the kinds of light it has and
-/// where they are read from (`SPEC_LIGHT_*` in `src/gpu/constants.rs`).
+/// What a scene's shading pipeline is specialized for: the kinds of light it has, where
+/// they are read from, the specular term's form and whether it has shadows (`SPEC_*` in
+/// `src/gpu/constants.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
     kinds: u32,

@@ -1,5 +1,6 @@
-//! Vertex transform. Reads `vertices`, `objects`, `scene` and `view` constants; writes `xformed`
-//! (clip position, world position, world normal), one invocation per vertex.
+//! Vertex transform. Reads `vertices`, `vertex_normals`, `objects`, `scene` and `view`
+//! constants; writes `clip_positions`, `world_positions` and `world_normals`, one
+//! invocation per vertex.
 
 use std::sync::Arc;
 
