@@ -40,7 +40,9 @@ pub fn flatten(scene: &Scene) -> FlatScene {
     for light in &scene.lights {
         let mut gpu = light_to_gpu(light);
         let count = crate::gpu::shadow::layer_count(light);
-        crate::gpu::shadow::mark_light(&mut gpu, layer, count);
+        if count > 0 {
+            (gpu.shadow_first, gpu.shadow_count) = (layer, count);
+        }
         layer += count;
         flat.lights.push(gpu);
     }

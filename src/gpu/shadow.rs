@@ -11,11 +11,11 @@
 //! Every view depends on the scene only (never on the camera), so a scene's maps are
 //! rendered once, when it is uploaded, and serve every frame of it. The layers are
 //! numbered in the scene's light order; [`crate::gpu::pack::flatten`] gives each light
-//! its first layer and layer count ([`mark_light`]).
+//! its first layer and layer count (`Light::shadow_first`, `shadow_count`).
 
 use glam::{Mat4, Vec3};
 
-use crate::gpu::structs::{self, ShadowLayer};
+use crate::gpu::structs::ShadowLayer;
 use crate::scene::{Light, LightKind, Scene};
 
 /// A spot light whose cutoff is at most this many degrees gets one map; a wider one the
@@ -62,11 +62,11 @@ pub fn cube_face(d: Vec3) -> u32 {
 
 /// How many maps a light has: 0 without shadows.
 pub fn layer_count(light: &Light) -> u32 {
-    if light.shadows.is_none() {
+    if !light.casts_shadows() {
         return 0;
     }
     match light.kind {
-        LightKind::Ambient => 0,
+        LightKind::Ambient => 0, // never casts shadows
         LightKind::Directional { .. } => 1,
         LightKind::Spot { cutoff_deg, .. } if cutoff_deg <= SINGLE_MAP_CUTOFF_DEG => 1,
         LightKind::Spot { .. } | LightKind::Point { .. } => 6,
@@ -203,13 +203,6 @@ fn orthographic_fit(direction: Vec3, corners: &[Vec3]) -> (Mat4, f32, f32, f32) 
     let (near, far) = ((-hi.z - margin).max(0.0), -lo.z + margin);
     let proj = Mat4::orthographic_rh(cx - side / 2.0, cx + side / 2.0, cy - side / 2.0, cy + side / 2.0, near, far);
     (proj * view, near, far, side)
-}
-
-/// Tells the light where its maps are: its first layer and how many it has (`count`
-/// layers from `first_layer`; none, and a first layer of 0, without shadows).
-pub fn mark_light(gpu: &mut structs::Light, first_layer: u32, count: u32) {
-    gpu.shadow_first = if count > 0 { first_layer } else { 0 };
-    gpu.shadow_count = count;
 }
 
 /// The map of `layers` that a point `p` is looked up in, for a light whose maps begin at

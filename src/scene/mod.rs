@@ -84,6 +84,12 @@ impl Light {
             _ => None,
         }
     }
+
+    /// Whether the light casts shadows: it asks for them and is not ambient (ambient
+    /// light has no direction to be blocked from).
+    pub fn casts_shadows(&self) -> bool {
+        self.shadows.is_some() && self.kind != LightKind::Ambient
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -252,7 +258,7 @@ impl Scene {
 
     /// Whether any light casts shadows.
     pub fn has_shadows(&self) -> bool {
-        self.lights.iter().any(|l| l.shadows.is_some() && l.kind != LightKind::Ambient)
+        self.lights.iter().any(Light::casts_shadows)
     }
 
     /// Adds a material and returns its index.
