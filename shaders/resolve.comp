@@ -2,8 +2,10 @@
 // The SSAA resolve, after shading, only when the view renders N×N samples a pixel
 // (view.ssaa = N > 1; every earlier pass then worked on the samples as if they were
 // pixels): one invocation per image pixel box-filters its N×N linear samples (the shading
-// pass's linear color) and quantizes the mean; the visibility, coverage count and surface
-// of the sample nearest the pixel centre, (N/2, N/2) of its block, are copied, never averaged.
+// pass's linear color, the hdr plane) and quantizes the mean; the visibility, coverage
+// count and surface of the sample nearest the pixel centre, (N/2, N/2) of its block, are
+// copied, never averaged. The output planes the view asks for follow their own rule
+// (resolve_planes, generated from src/gpu/planes.rs).
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
@@ -22,7 +24,7 @@ void main() {
     for (uint j = 0u; j < n; j++) {
         for (uint i = 0u; i < n; i++) {
             uint s = (pixel.y * n + j) * view.extent.x + pixel.x * n + i;
-            sum += vec3(hdr_color[3u * s], hdr_color[3u * s + 1u], hdr_color[3u * s + 2u]);
+            sum += vec3(hdr_plane[3u * s], hdr_plane[3u * s + 1u], hdr_plane[3u * s + 2u]);
         }
     }
     vec3 color = sum / float(n * n);
@@ -35,9 +37,5 @@ void main() {
     if ((view.flags & VIEW_SURFACE) != 0u) {
         resolved_surface[o] = surface[centre];
     }
-    if ((view.flags & VIEW_RESOLVE_HDR) != 0u) {
-        resolved_hdr[3u * o] = color.r;
-        resolved_hdr[3u * o + 1u] = color.g;
-        resolved_hdr[3u * o + 2u] = color.b;
-    }
+    resolve_planes(o, (pixel.y * n) * view.extent.x + pixel.x * n, n, view.extent.x, centre);
 }

@@ -2,7 +2,7 @@
 // pixel. Rebuilds the perspective-correct world position and normal of the visible
 // triangle from its id (visibility-buffer shading), renormalizes the normal, sums the
 // Phong terms of every light and writes the color image (and, when the view asks, the
-// surface and the linear color).
+// surface and the output planes of planes.glsl).
 #ifndef SHADE_MAIN_GLSL
 #define SHADE_MAIN_GLSL
 #include "common.glsl"
@@ -23,6 +23,7 @@ void main() {
     vec3 color = scene.background.rgb;
     float depth = 0.0;
     uint normal = 0u;
+    vec3 albedo = vec3(0.0);
     if (scene.triangle_count > 0u) {   // the same for every invocation
         uint t = hit != NO_TRIANGLE ? hit : 0u;
         // Through texel buffers: on llvmpipe a fetch is a gather, a storage-buffer read at
@@ -47,8 +48,10 @@ void main() {
         vec3 v = unit_or_zero(view.eye.xyz - p);
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
-        vec3 lit = shade_point(materials[tri_material[t]], p, n, tile_xy.y * view.tiles.x + tile_xy.x);
+        Material m = materials[tri_material[t]];
+        vec3 lit = shade_point(m, p, n, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
+        albedo = hit != NO_TRIANGLE ? m.diffuse.rgb : albedo;
         if ((view.flags & VIEW_SURFACE) != 0u && hit != NO_TRIANGLE) {   // only where stored below
             depth = eye_depth(p);
             normal = pack_normal(n);
@@ -60,12 +63,8 @@ void main() {
         if ((view.flags & VIEW_SURFACE) != 0u) {
             surface[index] = uvec2(floatBitsToUint(depth), normal);
         }
-        if ((view.flags & VIEW_HDR) != 0u) {
-            color = mix(color, vec3(0.0), isnan(color));
-            hdr_color[3u * index] = color.r;
-            hdr_color[3u * index + 1u] = color.g;
-            hdr_color[3u * index + 2u] = color.b;
-        }
+        store_hdr(index, mix(color, vec3(0.0), isnan(color)));
+        store_albedo(index, albedo);
     }
 }
 

@@ -150,8 +150,6 @@ pub enum Setting {
     FrameTimeout,
     /// Samples a pixel along each axis: `Renderer::set_ssaa`.
     Ssaa,
-    /// The linear float color: `FrameOutputs::hdr`.
-    Hdr,
     /// The cpu backend, which needs no Vulkan: `Backend::Cpu`.
     CpuBackend,
     /// Every light's shadows off: `Scene::remove_shadows`.
@@ -159,8 +157,8 @@ pub enum Setting {
 }
 
 impl Setting {
-    pub const ALL: [Setting; 6] =
-        [Setting::Device, Setting::FrameTimeout, Setting::Ssaa, Setting::Hdr, Setting::CpuBackend, Setting::NoShadows];
+    pub const ALL: [Setting; 5] =
+        [Setting::Device, Setting::FrameTimeout, Setting::Ssaa, Setting::CpuBackend, Setting::NoShadows];
 
     /// How messages name it: the Rust item, in backticks.
     pub fn api_name(self) -> &'static str {
@@ -168,7 +166,6 @@ impl Setting {
             Setting::Device => "`ContextDesc::device`",
             Setting::FrameTimeout => "`Renderer::set_frame_timeout`",
             Setting::Ssaa => "`Renderer::set_ssaa`",
-            Setting::Hdr => "`FrameOutputs::hdr`",
             Setting::CpuBackend => "`Backend::Cpu`",
             Setting::NoShadows => "`Scene::remove_shadows`",
         }
@@ -208,9 +205,8 @@ mod tests {
             Setting::Device => 0,
             Setting::FrameTimeout => 1,
             Setting::Ssaa => 2,
-            Setting::Hdr => 3,
-            Setting::CpuBackend => 4,
-            Setting::NoShadows => 5,
+            Setting::CpuBackend => 3,
+            Setting::NoShadows => 4,
         };
         let mut places: Vec<usize> = Setting::ALL.iter().map(|&s| place(s)).collect();
         places.sort();

@@ -18,7 +18,7 @@
 //! |---|---|---|
 //! | 0 | [`error`] | the one error type every layer returns |
 //! | 1 | [`scene`], [`vulkan`] | the scene model and its file formats; Vulkan with nothing of tilelight in it |
-//! | 2 | `gpu` | the contract with the shaders: constants, structs, bindings, packing, shadow plan, frame |
+//! | 2 | `gpu` | the contract with the shaders: constants, structs, bindings, output [`planes`], packing, shadow plan, frame |
 //! | 3 | `backend` | compute, pipeline and cpu |
 //! | 4 | `api` | [`Renderer`] and the [`output`] encoders |
 //! | 5 | [`tools`] | batches, the benchmark, comparison, debug views |
@@ -44,6 +44,7 @@ pub use backend::{cpu, Backend};
 pub use error::{Error, Result, SceneError, Setting};
 pub use gpu::constants;
 pub use gpu::frame::{Frame, FrameOutputs, FrameStats};
+pub use gpu::planes;
 /// The GLSL compiler that made the embedded SPIR-V, with its version (`build.rs`).
 pub use gpu::shaders::COMPILER as SHADER_COMPILER;
 pub use scene::View;

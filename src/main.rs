@@ -13,6 +13,7 @@ use tilelight::bench::{BenchOptions, BenchScene, Stage};
 use tilelight::compare::Tolerances;
 use tilelight::constants::MAX_SSAA;
 use tilelight::debug_view::DebugView;
+use tilelight::planes::{Encoding, PlaneId};
 use tilelight::scene::{Scene, View, MAX_EXTENT};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
 use tilelight::{Backend, Frame, Renderer, Setting};
@@ -145,9 +146,8 @@ struct ImageArgs {
     /// Encode the color PNG with the sRGB transfer curve (default: the spec's linear values).
     #[arg(long)]
     srgb: bool,
-    /// Write the unclamped linear color as 32-bit float RGB OpenEXR (compute and cpu backends).
-    #[arg(long, value_name = "OUT.exr")]
-    hdr: Option<PathBuf>,
+    #[command(flatten)]
+    planes: PlaneArgs,
     /// Write the eye depth (distance along the viewing direction; 0: background) as a
     /// one-channel (`Z`) 32-bit float OpenEXR.
     #[arg(long, value_name = "OUT.exr")]
@@ -176,15 +176,20 @@ impl ImageArgs {
     fn outputs<'a>(&'a self, color: &'a Path) -> anyhow::Result<Vec<(Output, &'a Path)>> {
         let named = [
             (Output::Color, Some(color)),
-            (Output::Hdr, self.hdr.as_deref()),
             (Output::Depth, self.depth.as_deref()),
             (Output::Normals, self.normals.as_deref()),
             (Output::ObjectIds, self.object_ids.as_deref()),
             (Output::MaterialIds, self.material_ids.as_deref()),
             (Output::Mask, self.mask.as_deref()),
         ];
+        let planes = self.planes.0.iter().map(|(id, path)| (Output::Plane(*id), Some(path.as_path())));
         let debug = self.debug_views()?.into_iter().map(|(kind, path)| (Output::Debug(kind), Some(Path::new(path))));
-        Ok(named.into_iter().chain(debug).filter_map(|(output, path)| path.map(|p| (output, p))).collect())
+        Ok(named
+            .into_iter()
+            .chain(planes)
+            .chain(debug)
+            .filter_map(|(output, path)| path.map(|p| (output, p)))
+            .collect())
     }
 
     /// The `--debug-view KIND OUT` pairs: each kind at most once.
@@ -282,11 +287,46 @@ enum Suite {
     Standard,
 }
 
+/// `--<name> OUT` for each output plane, made from the planes' table (`tilelight::planes`):
+/// its file, by plane.
+#[derive(Clone, Debug, Default)]
+struct PlaneArgs(Vec<(PlaneId, PathBuf)>);
+
+impl clap::FromArgMatches for PlaneArgs {
+    fn from_arg_matches(matches: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let files = PlaneId::all().filter_map(|id| Some((id, matches.get_one::<PathBuf>(id.plane().name)?.clone())));
+        Ok(PlaneArgs(files.collect()))
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = PlaneArgs::from_arg_matches(matches)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for PlaneArgs {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        PlaneId::all().fold(command, |command, id| {
+            let plane = id.plane();
+            let file = match plane.encoding {
+                Encoding::Exr { .. } => "OUT.exr",
+                Encoding::Png8 => "OUT.png",
+            };
+            let arg = clap::Arg::new(plane.name).long(plane.name).value_name(file);
+            command.arg(arg.value_parser(clap::value_parser!(PathBuf)).help(plane.help))
+        })
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        PlaneArgs::augment_args(command)
+    }
+}
+
 /// The flag that names `output`'s file.
-fn output_flag(output: Output) -> &'static str {
-    match output {
+fn output_flag(output: Output) -> String {
+    let flag = match output {
+        Output::Plane(id) => return format!("--{}", id.plane().name),
         Output::Color => "--output",
-        Output::Hdr => "--hdr",
         Output::Depth => "--depth",
         Output::Normals => "--normals",
         Output::ObjectIds => "--object-ids",
@@ -295,7 +335,8 @@ fn output_flag(output: Output) -> &'static str {
         Output::Debug(DebugView::Tiles) => "--debug-view tiles",
         Output::Debug(DebugView::Overdraw) => "--debug-view overdraw",
         Output::Debug(DebugView::Triangles) => "--debug-view triangles",
-    }
+    };
+    flag.to_string()
 }
 
 /// The flag that changes `setting`, as the command line's messages name it in place of
@@ -305,16 +346,17 @@ fn setting_flag(setting: Setting) -> &'static str {
         Setting::Device => "`--device`",
         Setting::FrameTimeout => "`--timeout`",
         Setting::Ssaa => "`--ssaa`",
-        Setting::Hdr => "`--hdr`",
         Setting::CpuBackend => "`--backend cpu`",
         Setting::NoShadows => "`--no-shadows`",
     }
 }
 
 /// A library message in the command line's words: each setting it names as the API sets
-/// it (`Renderer::set_ssaa`) named by its flag (`--ssaa`).
+/// it (`Renderer::set_ssaa`) named by its flag (`--ssaa`), and so each output plane
+/// (`planes::HDR`: `--hdr`).
 fn cli_wording(message: &str) -> String {
-    Setting::ALL.iter().fold(message.to_string(), |text, &s| text.replace(s.api_name(), setting_flag(s)))
+    let text = Setting::ALL.iter().fold(message.to_string(), |text, &s| text.replace(s.api_name(), setting_flag(s)));
+    PlaneId::all().fold(text, |text, id| text.replace(id.plane().api, &format!("`--{}`", id.plane().name)))
 }
 
 /// The largest exit status `--keep-going` gives for failed views: above it, statuses
@@ -430,8 +472,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let scene = args.scene.load()?;
     let views = tilelight::batch::views(&scene, args.turntable);
     let outputs = args.images.outputs(&args.output)?;
-    let plan =
-        OutputPlan::new(&outputs, &views).map_err(|e| anyhow!(e.describe(|output| output_flag(output).to_string())))?;
+    let plan = OutputPlan::new(&outputs, &views).map_err(|e| anyhow!(e.describe(output_flag)))?;
     let batch = views.len() > 1;
     let views: Vec<BatchView> = views.into_iter().filter(|v| args.shard.contains(v.index)).collect();
     let mut renderers = args.scene.device.renderers(&[args.backend])?;
@@ -717,11 +758,12 @@ mod tests {
 
     #[test]
     fn every_output_has_its_own_flag() {
-        let outputs = [Output::Color, Output::Hdr, Output::Depth, Output::Normals, Output::ObjectIds]
+        let outputs = [Output::Color, Output::Depth, Output::Normals, Output::ObjectIds]
             .into_iter()
             .chain([Output::MaterialIds, Output::Mask])
+            .chain(PlaneId::all().map(Output::Plane))
             .chain(<DebugView as clap::ValueEnum>::value_variants().iter().map(|&k| Output::Debug(k)));
-        let mut flags: Vec<&str> = outputs.map(output_flag).collect();
+        let mut flags: Vec<String> = outputs.map(output_flag).collect();
         let count = flags.len();
         flags.sort();
         flags.dedup();

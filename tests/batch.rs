@@ -228,7 +228,11 @@ fn two_hundred_turntable_views_create_nothing_after_the_first() {
     let views = tilelight::batch::views(&scene, 200);
     assert_eq!(views.len(), 201);
     let mut renderer = validated(Backend::Compute);
-    renderer.set_outputs(FrameOutputs { surface: true, hdr: true, srgb: false }).unwrap();
+    renderer
+        .set_outputs(
+            FrameOutputs { surface: true, srgb: false, ..FrameOutputs::default() }.with(tilelight::planes::HDR),
+        )
+        .unwrap();
     let gpu_scene = renderer.upload(&scene).unwrap();
     let (objects, materials) = (scene.triangle_objects(), scene.triangle_materials());
     let mut frame = Frame::default();
@@ -241,7 +245,7 @@ fn two_hundred_turntable_views_create_nothing_after_the_first() {
         bytes += tilelight::output::encode_png(&frame, path).unwrap().len()
             + tilelight::output::encode_depth_exr(path, &frame).unwrap().len()
             + tilelight::output::encode_normals_png(path, &frame).unwrap().len()
-            + tilelight::output::encode_hdr_exr(path, &frame).unwrap().len()
+            + tilelight::output::encode_plane(path, &frame, tilelight::planes::HDR).unwrap().len()
             + tilelight::output::encode_id_png(path, &frame, &objects, "object").unwrap().len()
             + tilelight::output::encode_id_png(path, &frame, &materials, "material").unwrap().len()
             + tilelight::output::encode_mask_png(path, &frame).unwrap().len();

@@ -1,5 +1,5 @@
 //! The outputs beside the color image (eye depth, normals, object and material ids, the
-//! coverage mask, the linear float color) and the sRGB encoding, on every backend that
+//! coverage mask, the linear float color, the albedo) and the sRGB encoding, on every backend that
 //! makes them, against the geometry and the formulas computed here.
 
 mod common;
@@ -88,7 +88,7 @@ fn inside(x: u32, y: u32) -> Option<(usize, DVec3, DVec3)> {
     same.then_some(here)
 }
 
-const SURFACE: FrameOutputs = FrameOutputs { surface: true, hdr: false, srgb: false };
+const SURFACE: FrameOutputs = FrameOutputs { surface: true, planes: tilelight::planes::PlaneSet::EMPTY, srgb: false };
 
 #[test]
 fn eye_depth_is_the_distance_along_the_viewing_direction() {
@@ -224,13 +224,14 @@ fn hdr_is_the_unclamped_linear_color() {
         TestLight::Point { pos: DVec3::new(0.0, 0.5, 1.5), ia: DVec3::ZERO, id: DVec3::splat(6.0), is: DVec3::ZERO },
     ];
     for backend in [Backend::Compute, Backend::Cpu] {
-        let out = render_outputs(backend, &scene, FrameOutputs { hdr: true, ..FrameOutputs::default() });
-        assert_eq!(out.hdr.len(), 3 * (W * H) as usize);
+        let out = render_outputs(backend, &scene, FrameOutputs::default().with(tilelight::planes::HDR));
+        let hdr = out.plane(tilelight::planes::HDR);
+        assert_eq!(hdr.len(), 3 * (W * H) as usize);
         let (mut checked, mut over_one) = (0, 0);
         for y in 0..H {
             for x in 0..W {
                 let i = out.index(x, y);
-                let got = DVec3::new(out.hdr[3 * i] as f64, out.hdr[3 * i + 1] as f64, out.hdr[3 * i + 2] as f64);
+                let got = DVec3::new(hdr[3 * i] as f64, hdr[3 * i + 1] as f64, hdr[3 * i + 2] as f64);
                 if out.triangle_at(x, y).is_none() {
                     assert!(
                         (got - DVec3::new(0.1, 0.2, 0.3)).abs().max_element() < 1e-6,
@@ -263,8 +264,93 @@ fn the_pipeline_backend_refuses_hdr_clearly() {
         device: None,
     })
     .unwrap();
-    let e = r.set_outputs(FrameOutputs { hdr: true, ..FrameOutputs::default() }).unwrap_err().to_string();
-    assert!(e.contains("`FrameOutputs::hdr`") && e.contains("compute or cpu"), "{e}");
+    let e = r.set_outputs(FrameOutputs::default().with(tilelight::planes::HDR)).unwrap_err().to_string();
+    assert!(e.contains("`planes::HDR`") && e.contains("compute or cpu"), "{e}");
+}
+
+/// The albedo plane is the visible surface's diffuse reflectance, unlit: exactly the
+/// material's `k_d` on each object and 0 on the background, on both backends that make it.
+#[test]
+fn albedo_is_the_visible_materials_diffuse_reflectance() {
+    use tilelight::planes::ALBEDO;
+    let scene = parse(&scene_text(""));
+    let kd = [0.5f32, 0.9f32];
+    for backend in [Backend::Compute, Backend::Cpu] {
+        let out = render_outputs(backend, &scene, FrameOutputs::default().with(ALBEDO));
+        let albedo = out.plane(ALBEDO);
+        assert_eq!(albedo.len(), 3 * (W * H) as usize, "{backend}");
+        let mut checked = [0; 2];
+        for y in 0..H {
+            for x in 0..W {
+                let i = out.index(x, y);
+                let got = &albedo[3 * i..3 * i + 3];
+                match (out.triangle_at(x, y), inside(x, y)) {
+                    (None, _) => assert_eq!(got, [0.0; 3], "{backend} ({x}, {y}): background"),
+                    (Some(_), Some((object, ..))) => {
+                        assert_eq!(got, [kd[object]; 3], "{backend} ({x}, {y})");
+                        checked[object] += 1;
+                    }
+                    (Some(_), None) => assert!(got == [kd[0]; 3] || got == [kd[1]; 3], "{backend} ({x}, {y}): {got:?}"),
+                }
+            }
+        }
+        assert!(checked.iter().all(|&n| n > 200), "{backend}: {checked:?}");
+    }
+}
+
+/// `--albedo` writes the plane as an 8-bit PNG stored like the color: `round(255 k_d)`,
+/// through the sRGB curve with `--srgb`; the pipeline backend refuses it by its flag, and
+/// writes nothing.
+#[test]
+fn the_albedo_file_holds_k_d_as_the_color_is_stored() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, scene_text("")).unwrap();
+    let (color, albedo) = (dir.path().join("c.png"), dir.path().join("a.png"));
+    // The materials' k_d as the scene stores them (f32), through the color's rule.
+    let store = |k: f32, curve: bool| {
+        let c = k as f64;
+        ((if curve { srgb(c) } else { c }) * 255.0).round_ties_even() as u8
+    };
+    for srgb_flag in [false, true] {
+        let want = [store(0.5, srgb_flag), store(0.9, srgb_flag)];
+        let mut command = tilelight();
+        command.arg("render").arg(&scene).args(["--validation", "-o"]).arg(&color).arg("--albedo").arg(&albedo);
+        if srgb_flag {
+            command.arg("--srgb");
+        }
+        let run = command.output().unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let image = decode(&albedo).to_rgb8();
+        assert_eq!(image.dimensions(), (W, H));
+        let mut checked = 0;
+        for (x, y, p) in image.enumerate_pixels() {
+            match (seen(x, y), inside(x, y)) {
+                (None, _) => assert_eq!(p.0, [0; 3], "({x}, {y})"),
+                (Some(_), Some((object, ..))) => {
+                    assert_eq!(p.0, [want[object]; 3], "srgb {srgb_flag} ({x}, {y})");
+                    checked += 1;
+                }
+                _ => {}
+            }
+        }
+        assert!(checked > 2000, "{checked}");
+    }
+    std::fs::remove_file(&color).unwrap();
+    std::fs::remove_file(&albedo).unwrap();
+    let run = tilelight()
+        .arg("render")
+        .arg(&scene)
+        .args(["--backend", "pipeline", "-o"])
+        .arg(&color)
+        .arg("--albedo")
+        .arg(&albedo)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("does not make the diffuse reflectance (albedo) (`--albedo`)"), "{err}");
+    assert!(!color.exists() && !albedo.exists());
 }
 
 fn tilelight() -> Command {
@@ -375,6 +461,6 @@ fn two_outputs_naming_one_file_are_refused_before_rendering() {
         .output()
         .unwrap();
     assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("does not make the linear float color"));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("does not make the unclamped linear color"));
     assert!(!out.exists() && !dir.path().join("h.exr").exists());
 }

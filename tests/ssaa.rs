@@ -100,13 +100,13 @@ fn ssaa_on_compute_matches_the_cpu_backend() {
         s.remove_shadows();
         s
     };
-    let outputs = FrameOutputs { hdr: true, ..FrameOutputs::default() };
+    let outputs = FrameOutputs::default().with(tilelight::planes::HDR);
     let compute = render_ssaa(Backend::Compute, &scene, 2, outputs);
     let cpu = render_ssaa(Backend::Cpu, &scene, 2, outputs);
     assert_eq!(compute.triangle, cpu.triangle);
     let over = compute.rgb.iter().zip(&cpu.rgb).filter(|(a, b)| a.abs_diff(**b) > 1).count();
     assert!(over * 1000 <= compute.rgb.len(), "{over} channels differ by more than 1/255");
-    for (i, (&c, &h)) in compute.rgb.iter().zip(&compute.hdr).enumerate() {
+    for (i, (&c, &h)) in compute.rgb.iter().zip(compute.plane(tilelight::planes::HDR)).enumerate() {
         let want = (h.clamp(0.0, 1.0) as f64 * 255.0).round_ties_even();
         assert!((c as f64 - want).abs() <= 1.0, "channel {i}: {c} from linear {h}");
     }
@@ -114,6 +114,32 @@ fn ssaa_on_compute_matches_the_cpu_backend() {
     let single = render_ssaa(Backend::Compute, &scene, 1, FrameOutputs::default());
     let changed = single.rgb.iter().zip(&compute.rgb).filter(|(a, b)| a.abs_diff(**b) > 8).count();
     assert!(changed > 100, "SSAA changed only {changed} channels");
+}
+
+/// Every output plane (`tilelight::planes`), by its own resolve rule: the compute
+/// backend's agrees with the cpu backend's at one sample a pixel and at 2×2, pixel by
+/// pixel where both see the same triangle.
+#[test]
+fn every_plane_agrees_between_compute_and_cpu_with_and_without_ssaa() {
+    use tilelight::planes::{PlaneId, PlaneSet};
+    let mut scene =
+        parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/lecture.toml")).unwrap());
+    (scene.width, scene.height) = (96, 72);
+    scene.remove_shadows();
+    let all = FrameOutputs { planes: PlaneSet::of(&PlaneId::all().collect::<Vec<_>>()), ..FrameOutputs::default() };
+    for n in [1, 2] {
+        let compute = render_ssaa(Backend::Compute, &scene, n, all);
+        let cpu = render_ssaa(Backend::Cpu, &scene, n, all);
+        assert_eq!(compute.triangle, cpu.triangle, "ssaa {n}");
+        for id in PlaneId::all() {
+            let (name, c) = (id.plane().name, id.plane().channels as usize);
+            let (a, b) = (compute.plane(id), cpu.plane(id));
+            assert_eq!((a.len(), b.len()), (c * compute.triangle.len(), c * cpu.triangle.len()), "{name}");
+            let worst = a.iter().zip(b).map(|(&a, &b)| (a - b).abs() / b.abs().max(1.0)).fold(0.0f32, f32::max);
+            assert!(worst <= 1e-3, "{name} at ssaa {n}: compute and cpu differ by {worst} (relative)");
+            assert!(b.iter().any(|&v| v > 0.0), "{name}: all zero, nothing compared");
+        }
+    }
 }
 
 #[test]

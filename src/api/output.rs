@@ -1,5 +1,5 @@
-//! Image output: the color PNG, and the extra outputs (OpenEXR depth and linear color,
-//! normals PNG, 16-bit id PNGs, coverage mask). A file appears whole or not at all: the image is encoded in memory, written to a temporary file beside the target, then
+//! Image output: the color PNG, and the extra outputs (OpenEXR depth, the output planes
+//! as their table says, normals PNG, 16-bit id PNGs, coverage mask). A file appears whole or not at all: the image is encoded in memory, written to a temporary file beside the target, then
 //! renamed over it. Standard output (`-`), FIFOs and devices are written straight into
 //! (see [`write_file`]).
 
@@ -10,7 +10,8 @@ use image::ImageEncoder;
 
 use crate::error::{Error, Result};
 use crate::gpu::constants::NO_TRIANGLE;
-use crate::gpu::frame::Frame;
+use crate::gpu::frame::{quantize_channel, Frame};
+use crate::gpu::planes::{Encoding, PlaneId};
 
 pub fn encode_png(image: &Frame, path: &Path) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
@@ -112,14 +113,29 @@ pub fn encode_depth_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
     encode_exr(path, frame.width, frame.height, "depth", vec![("Z", frame.eye_depth.clone())])
 }
 
-/// The unclamped linear color as a 32-bit float RGB OpenEXR.
-pub fn encode_hdr_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
-    if frame.hdr.len() != 3 * frame.triangle.len() {
-        return Err(missing(path, "linear color"));
+/// An output plane as its row of `gpu/planes.rs` says ([`Encoding`]): a 32-bit float
+/// OpenEXR, or an 8-bit PNG stored as the frame's color is (with the sRGB curve when
+/// [`Frame::srgb`]).
+pub fn encode_plane(path: &Path, frame: &Frame, id: PlaneId) -> Result<Vec<u8>> {
+    let srgb = frame.srgb;
+    let plane = id.plane();
+    let channels = plane.channels as usize;
+    let samples = frame.plane(id);
+    if samples.len() != channels * frame.triangle.len() || samples.is_empty() {
+        return Err(missing(path, plane.what));
     }
-    let channel = |k: usize| frame.hdr.iter().skip(k).step_by(3).copied().collect::<Vec<f32>>();
-    let channels = vec![("R", channel(0)), ("G", channel(1)), ("B", channel(2))];
-    encode_exr(path, frame.width, frame.height, "color", channels)
+    match plane.encoding {
+        Encoding::Exr { layer, channels: names } => {
+            let channel = |k: usize| samples.iter().skip(k).step_by(channels).copied().collect::<Vec<f32>>();
+            let list = names.iter().enumerate().map(|(k, &name)| (name, channel(k))).collect();
+            encode_exr(path, frame.width, frame.height, layer, list)
+        }
+        Encoding::Png8 => {
+            let bytes: Vec<u8> = samples.iter().map(|&c| quantize_channel(c as f64, srgb)).collect();
+            let color = if channels == 1 { image::ExtendedColorType::L8 } else { image::ExtendedColorType::Rgb8 };
+            png(path, &bytes, frame.width, frame.height, color)
+        }
+    }
 }
 
 /// Writes `bytes` to `path`:

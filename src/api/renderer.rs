@@ -165,14 +165,20 @@ impl Renderer {
     }
 
     /// What the following frames produce besides the color image: eye depth and normals,
-    /// the linear float color, the sRGB curve. The pipeline backend has no float color
-    /// target, so asking it for `hdr` fails. Targets for them are made at the next frame.
+    /// the output planes (`gpu::planes`: the linear float color, the albedo, ...), the
+    /// sRGB curve. The pipeline backend makes only the planes marked
+    /// [`Plane::pipeline`](crate::planes::Plane::pipeline) (none yet: it has no float
+    /// color targets), so asking it for another fails. Targets for them are made at the
+    /// next frame.
     pub fn set_outputs(&mut self, outputs: FrameOutputs) -> Result<()> {
-        if outputs.hdr && self.backend == Backend::Pipeline {
-            return Err(Error::Unsupported(format!(
-                "the pipeline backend does not make the linear float color ({}); use the compute or cpu backend",
-                Setting::Hdr
-            )));
+        if self.backend == Backend::Pipeline {
+            if let Some(id) = outputs.planes.iter().find(|id| !id.plane().pipeline) {
+                let plane = id.plane();
+                return Err(Error::Unsupported(format!(
+                    "the pipeline backend does not make the {} ({}); use the compute or cpu backend",
+                    plane.what, plane.api
+                )));
+            }
         }
         self.outputs = outputs;
         Ok(())

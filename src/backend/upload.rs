@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::constants::{self as sc, LOOP_LIMITED_MAX_LIGHTS};
 use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::gpu::planes::PlaneId;
 use crate::gpu::structs::SceneConstants;
 use crate::scene::Scene;
 use crate::vulkan::commands::{self, Recorder};
@@ -247,8 +248,8 @@ pub struct Readback {
     pub coverage: Option<Buffer>,
     /// The compute path's eye depth and packed normal, two words a pixel (when asked for).
     pub surface: Option<Buffer>,
-    /// The compute path's linear color, three floats a pixel (when asked for).
-    pub hdr: Option<Buffer>,
+    /// The compute path's output planes, one per plane, where asked for.
+    pub planes: Vec<Option<Buffer>>,
     outputs: FrameOutputs,
     layout: VisibilityLayout,
     width: u32,
@@ -287,7 +288,13 @@ impl Readback {
             } else {
                 None
             },
-            hdr: if packed && outputs.hdr { Some(readback("linear color readback", 12)?) } else { None },
+            planes: PlaneId::all()
+                .map(|id| {
+                    let p = id.plane();
+                    let asked = packed && outputs.planes.contains(id);
+                    asked.then(|| readback(&format!("{} readback", p.what), 4 * p.channels as u64)).transpose()
+                })
+                .collect::<Result<_>>()?,
             outputs,
             layout,
             width,
@@ -311,6 +318,7 @@ impl Readback {
         let surface = mapped(&self.surface, pixels * 8)?;
         frame.width = self.width;
         frame.height = self.height;
+        frame.srgb = self.outputs.srgb;
         resize(&mut frame.rgb, pixels * 3);
         resize(&mut frame.triangle, pixels);
         resize(&mut frame.depth, pixels);
@@ -365,9 +373,12 @@ impl Readback {
                 },
             );
         }
-        frame.hdr.clear();
-        if let Some(hdr) = &self.hdr {
-            frame.hdr.extend_from_slice(bytemuck::cast_slice(&hdr.mapped_bytes()?[..pixels * 12]));
+        frame.size_planes(FrameOutputs::default(), 0);
+        for ((id, plane), readback) in PlaneId::all().zip(frame.planes.iter_mut()).zip(&self.planes) {
+            if let Some(buffer) = readback {
+                let bytes = pixels * 4 * id.plane().channels as usize;
+                plane.extend_from_slice(bytemuck::cast_slice(&buffer.mapped_bytes()?[..bytes]));
+            }
         }
         Ok(())
     }

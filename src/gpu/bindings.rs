@@ -13,6 +13,7 @@
 use ash::vk::DescriptorType as Ty;
 
 use crate::gpu::constants as sc;
+use crate::gpu::planes;
 use crate::vulkan::{BindingDesc, SetDesc};
 
 const fn b(binding: u32, ty: Ty, what: &'static str) -> BindingDesc {
@@ -45,32 +46,46 @@ pub static VIEW: SetDesc = SetDesc {
     bindings: &[b(sc::B_VIEW_CONSTANTS, Ty::UNIFORM_BUFFER, "view constants")],
 };
 
-pub static TARGETS: SetDesc = SetDesc {
-    set: sc::SET_TARGETS,
-    name: "targets",
-    bindings: &[
-        b(sc::B_CLIP, Ty::STORAGE_BUFFER, "clip positions"),
-        b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
-        b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
-        b(sc::B_QUEUE, Ty::STORAGE_BUFFER, "raster queue"),
-        b(sc::B_VISIBILITY, Ty::STORAGE_BUFFER, "visibility"),
-        b(sc::B_COVERAGE, Ty::STORAGE_BUFFER, "coverage counts"),
-        b(sc::B_COLOR, Ty::STORAGE_IMAGE, "color image"),
-        b(sc::B_WORLD, Ty::STORAGE_BUFFER, "world positions"),
-        b(sc::B_NORMAL, Ty::STORAGE_BUFFER, "world normals"),
-        b(sc::B_WORLD_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world positions as texels"),
-        b(sc::B_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world normals as texels"),
-        b(sc::B_TILE_LIGHT_COUNT, Ty::STORAGE_BUFFER, "tile light counts"),
-        b(sc::B_TILE_LIGHTS, Ty::STORAGE_BUFFER, "tile light lists"),
-        b(sc::B_SURFACE, Ty::STORAGE_BUFFER, "eye depth and normals"),
-        b(sc::B_HDR, Ty::STORAGE_BUFFER, "linear color"),
-        b(sc::B_RESOLVED_COLOR, Ty::STORAGE_BUFFER, "resolved color"),
-        b(sc::B_RESOLVED_VISIBILITY, Ty::STORAGE_BUFFER, "resolved visibility"),
-        b(sc::B_RESOLVED_COVERAGE, Ty::STORAGE_BUFFER, "resolved coverage counts"),
-        b(sc::B_RESOLVED_SURFACE, Ty::STORAGE_BUFFER, "resolved eye depth and normals"),
-        b(sc::B_RESOLVED_HDR, Ty::STORAGE_BUFFER, "resolved linear color"),
-    ],
+pub static TARGETS: SetDesc = SetDesc { set: sc::SET_TARGETS, name: "targets", bindings: &TARGET_BINDINGS };
+
+/// The target set's bindings: the fixed ones, then two a plane (`gpu/planes.rs`).
+static TARGET_BINDINGS: [BindingDesc; FIXED_TARGETS.len() + 2 * planes::COUNT] = {
+    let mut all = [b(0, Ty::STORAGE_BUFFER, ""); FIXED_TARGETS.len() + 2 * planes::COUNT];
+    let mut i = 0;
+    while i < FIXED_TARGETS.len() {
+        all[i] = FIXED_TARGETS[i];
+        i += 1;
+    }
+    let mut p = 0;
+    while p < planes::COUNT {
+        let what = planes::TABLE[p].what;
+        all[i + 2 * p] = b(sc::B_PLANES + 2 * p as u32, Ty::STORAGE_BUFFER, what);
+        all[i + 2 * p + 1] = b(sc::B_PLANES + 2 * p as u32 + 1, Ty::STORAGE_BUFFER, what);
+        p += 1;
+    }
+    all
 };
+
+const FIXED_TARGETS: [BindingDesc; 18] = [
+    b(sc::B_CLIP, Ty::STORAGE_BUFFER, "clip positions"),
+    b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
+    b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
+    b(sc::B_QUEUE, Ty::STORAGE_BUFFER, "raster queue"),
+    b(sc::B_VISIBILITY, Ty::STORAGE_BUFFER, "visibility"),
+    b(sc::B_COVERAGE, Ty::STORAGE_BUFFER, "coverage counts"),
+    b(sc::B_COLOR, Ty::STORAGE_IMAGE, "color image"),
+    b(sc::B_WORLD, Ty::STORAGE_BUFFER, "world positions"),
+    b(sc::B_NORMAL, Ty::STORAGE_BUFFER, "world normals"),
+    b(sc::B_WORLD_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world positions as texels"),
+    b(sc::B_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "world normals as texels"),
+    b(sc::B_TILE_LIGHT_COUNT, Ty::STORAGE_BUFFER, "tile light counts"),
+    b(sc::B_TILE_LIGHTS, Ty::STORAGE_BUFFER, "tile light lists"),
+    b(sc::B_SURFACE, Ty::STORAGE_BUFFER, "eye depth and normals"),
+    b(sc::B_RESOLVED_COLOR, Ty::STORAGE_BUFFER, "resolved color"),
+    b(sc::B_RESOLVED_VISIBILITY, Ty::STORAGE_BUFFER, "resolved visibility"),
+    b(sc::B_RESOLVED_COVERAGE, Ty::STORAGE_BUFFER, "resolved coverage counts"),
+    b(sc::B_RESOLVED_SURFACE, Ty::STORAGE_BUFFER, "resolved eye depth and normals"),
+];
 
 #[cfg(test)]
 mod tests {
@@ -85,5 +100,10 @@ mod tests {
             assert_eq!(numbers.len(), set.bindings.len(), "set {} repeats a binding", set.name);
         }
         assert_eq!([SCENE.set, VIEW.set, TARGETS.set], [0, 1, 2]);
+        // The planes' bindings are where the planes say they are.
+        for id in planes::PlaneId::all() {
+            let at = |n: u32| TARGETS.bindings.iter().filter(|b| b.binding == n).count();
+            assert_eq!((at(id.binding()), at(id.resolved_binding())), (1, 1), "{}", id.plane().name);
+        }
     }
 }

@@ -86,17 +86,14 @@ pub const VIEW_COUNT_COVERAGE: u32 = 1;
 /// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
 /// (`B_SURFACE`).
 pub const VIEW_SURFACE: u32 = 2;
-/// `ViewConstants::flags` bit: the shading pass writes each pixel's unclamped linear
-/// color as three floats (`B_HDR`).
-pub const VIEW_HDR: u32 = 4;
 /// `ViewConstants::flags` bit: the stored 8-bit color is sRGB-encoded (else linear).
-pub const VIEW_SRGB: u32 = 8;
-/// `ViewConstants::flags` bit: the SSAA resolve pass writes the filtered linear color
-/// (`B_RESOLVED_HDR`).
-pub const VIEW_RESOLVE_HDR: u32 = 16;
+pub const VIEW_SRGB: u32 = 4;
 /// View bit: the view is a shadow map's, the light's. Setup culls no back faces there: an
 /// occluder blocks light whichever way it faces (as the cpu backend's rays see it).
-pub const VIEW_SHADOW_MAP: u32 = 32;
+pub const VIEW_SHADOW_MAP: u32 = 8;
+/// The first of the output planes' `ViewConstants::flags` bits, two a plane
+/// (`gpu/planes.rs`: `PlaneId::store_flag`, `PlaneId::resolve_flag`).
+pub const VIEW_PLANES: u32 = 16;
 /// Most samples a pixel along each axis (`--ssaa`).
 pub const MAX_SSAA: u32 = 4;
 /// Workgroup size of the resolve pass.
@@ -172,15 +169,15 @@ pub const B_TILE_LIGHTS: u32 = 12;
 /// Per pixel, when the view asks for it (`VIEW_SURFACE`): the eye depth's float bits and
 /// the world normal as `0.5 n + 0.5` in four unorm bytes (0 for the background).
 pub const B_SURFACE: u32 = 13;
-/// Per pixel, when the view asks for it (`VIEW_HDR`): the linear color, three floats.
-pub const B_HDR: u32 = 14;
 /// The SSAA resolve pass's outputs, per image pixel: the quantized color (rgba8 in a
-/// word), and the visibility, coverage counts, surface and linear color of the image.
-pub const B_RESOLVED_COLOR: u32 = 15;
-pub const B_RESOLVED_VISIBILITY: u32 = 16;
-pub const B_RESOLVED_COVERAGE: u32 = 17;
-pub const B_RESOLVED_SURFACE: u32 = 18;
-pub const B_RESOLVED_HDR: u32 = 19;
+/// word), and the visibility, coverage counts and surface of the image.
+pub const B_RESOLVED_COLOR: u32 = 14;
+pub const B_RESOLVED_VISIBILITY: u32 = 15;
+pub const B_RESOLVED_COVERAGE: u32 = 16;
+pub const B_RESOLVED_SURFACE: u32 = 17;
+/// The first of the output planes' bindings, two a plane, up to the end of the set
+/// (`gpu/planes.rs`: `PlaneId::binding`, `PlaneId::resolved_binding`).
+pub const B_PLANES: u32 = 18;
 
 /// Lights a tile's list holds; a tile reached by more shades with every light.
 pub const TILE_LIGHTS: u32 = 128;
@@ -211,10 +208,9 @@ pub const ALL: &[(&str, u32)] = &[
     ("OBJECT_CULL_BACK_FACES", OBJECT_CULL_BACK_FACES),
     ("VIEW_COUNT_COVERAGE", VIEW_COUNT_COVERAGE),
     ("VIEW_SURFACE", VIEW_SURFACE),
-    ("VIEW_HDR", VIEW_HDR),
     ("VIEW_SRGB", VIEW_SRGB),
-    ("VIEW_RESOLVE_HDR", VIEW_RESOLVE_HDR),
     ("VIEW_SHADOW_MAP", VIEW_SHADOW_MAP),
+    ("VIEW_PLANES", VIEW_PLANES),
     ("RESOLVE_WG", RESOLVE_WG),
     ("LIGHT_AMBIENT", LIGHT_AMBIENT),
     ("LIGHT_POINT", LIGHT_POINT),
@@ -259,12 +255,11 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_TILE_LIGHT_COUNT", B_TILE_LIGHT_COUNT),
     ("B_TILE_LIGHTS", B_TILE_LIGHTS),
     ("B_SURFACE", B_SURFACE),
-    ("B_HDR", B_HDR),
     ("B_RESOLVED_COLOR", B_RESOLVED_COLOR),
     ("B_RESOLVED_VISIBILITY", B_RESOLVED_VISIBILITY),
     ("B_RESOLVED_COVERAGE", B_RESOLVED_COVERAGE),
     ("B_RESOLVED_SURFACE", B_RESOLVED_SURFACE),
-    ("B_RESOLVED_HDR", B_RESOLVED_HDR),
+    ("B_PLANES", B_PLANES),
     ("TILE_LIGHTS", TILE_LIGHTS),
     ("ALL_LIGHTS", ALL_LIGHTS),
     ("CULL_MAX_LIGHTS", CULL_MAX_LIGHTS),

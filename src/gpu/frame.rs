@@ -1,6 +1,7 @@
 //! What rendering one view produces, whichever backend made it.
 
 use crate::gpu::constants::NO_TRIANGLE;
+use crate::gpu::planes::{PlaneId, PlaneSet, PLANES};
 
 /// One rendered frame: the image and the visibility data behind it, per pixel in
 /// row-major order with row 0 at the top.
@@ -10,6 +11,9 @@ pub struct Frame {
     pub height: u32,
     /// RGB8, three bytes per pixel.
     pub rgb: Vec<u8>,
+    /// Whether [`Frame::rgb`] holds sRGB-encoded values ([`FrameOutputs::srgb`]), else the
+    /// spec's linear ones.
+    pub srgb: bool,
     /// The visible triangle per pixel (its index in scene order), or [`NO_TRIANGLE`].
     pub triangle: Vec<u32>,
     /// NDC depth (0 at the near plane, 1 at the far plane) of the visible triangle; 1 for background.
@@ -27,9 +31,9 @@ pub struct Frame {
     /// else empty): RGB8 of `0.5 · n + 0.5`, the normal the lighting used (unit length, on
     /// the side of the surface the eye sees); 0, 0, 0 for the background.
     pub normals: Vec<u8>,
-    /// The unclamped linear color per pixel, when asked for ([`FrameOutputs::hdr`]; else
-    /// empty): RGB, three floats a pixel, before clamping and quantizing.
-    pub hdr: Vec<f32>,
+    /// The output planes, one per row of [`PLANES`], in order: `channels` floats a pixel
+    /// when asked for ([`FrameOutputs::planes`]), else empty. [`Frame::plane`] reads one.
+    pub planes: Vec<Vec<f32>>,
     /// Time per pass in milliseconds: GPU timestamps for the Vulkan backends (where the
     /// device has them), wall-clock time for the CPU backend.
     pub timings: Vec<(&'static str, f64)>,
@@ -44,20 +48,25 @@ pub struct Frame {
 pub struct FrameOutputs {
     /// Fill [`Frame::eye_depth`] and [`Frame::normals`].
     pub surface: bool,
-    /// Fill [`Frame::hdr`] (compute and cpu backends).
-    pub hdr: bool,
+    /// Fill these output planes ([`Frame::plane`]; `gpu::planes` lists them, and says
+    /// which backends make each).
+    pub planes: PlaneSet,
     /// Store [`Frame::rgb`] with the sRGB transfer curve instead of the spec's linear
     /// values (the curve is applied to the clamped linear value before rounding).
     pub srgb: bool,
 }
 
 impl FrameOutputs {
-    /// Its `VIEW_*` bits for the shaders.
+    /// These outputs and the plane `id` too.
+    pub fn with(self, id: PlaneId) -> FrameOutputs {
+        FrameOutputs { planes: self.planes.with(id), ..self }
+    }
+
+    /// Its `VIEW_*` bits for the shaders (each plane's store bit).
     pub fn view_flags(self) -> u32 {
-        use crate::gpu::constants::{VIEW_HDR, VIEW_SRGB, VIEW_SURFACE};
-        (if self.surface { VIEW_SURFACE } else { 0 })
-            | (if self.hdr { VIEW_HDR } else { 0 })
-            | (if self.srgb { VIEW_SRGB } else { 0 })
+        use crate::gpu::constants::{VIEW_SRGB, VIEW_SURFACE};
+        let planes = self.planes.iter().fold(0, |bits, id| bits | id.store_flag());
+        (if self.surface { VIEW_SURFACE } else { 0 }) | (if self.srgb { VIEW_SRGB } else { 0 }) | planes
     }
 }
 
@@ -112,6 +121,21 @@ impl Frame {
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
         let i = 3 * self.index(x, y);
         [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+
+    /// The plane `id`, `channels` floats a pixel; empty unless the frame was asked for it.
+    pub fn plane(&self, id: PlaneId) -> &[f32] {
+        self.planes.get(id.index()).map_or(&[], |p| p.as_slice())
+    }
+
+    /// Makes room for every plane ([`Frame::planes`]): `pixels` pixels of each asked for,
+    /// none of the others.
+    pub fn size_planes(&mut self, outputs: FrameOutputs, pixels: usize) {
+        self.planes.resize_with(PLANES.len(), Vec::new);
+        for (id, plane) in PlaneId::all().zip(&mut self.planes) {
+            let len = if outputs.planes.contains(id) { pixels * id.plane().channels as usize } else { 0 };
+            plane.resize(len, 0.0);
+        }
     }
 
     pub fn triangle_at(&self, x: u32, y: u32) -> Option<u32> {

@@ -36,6 +36,7 @@ use crate::api::output as out;
 use crate::backend::cpu::{self, CpuScene};
 use crate::error::{Error, Result};
 use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::gpu::planes::{PlaneId, PlaneSet};
 use crate::scene::{Camera, NamedCamera, Scene, View};
 use crate::tools::debug_view::{self, DebugView};
 
@@ -171,9 +172,9 @@ impl OutputPattern {
 pub enum Output {
     /// The 8-bit color PNG.
     Color,
-    /// The unclamped linear color, 32-bit float RGB OpenEXR (frames with
-    /// [`FrameOutputs::hdr`]).
-    Hdr,
+    /// An output plane (`gpu/planes.rs`: the unclamped linear color, the albedo, ...),
+    /// as its row encodes it (frames with the plane in [`FrameOutputs::planes`]).
+    Plane(PlaneId),
     /// The eye depth, one-channel (`Z`) 32-bit float OpenEXR (frames with
     /// [`FrameOutputs::surface`]).
     Depth,
@@ -196,6 +197,7 @@ impl std::fmt::Display for Output {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Output::Debug(kind) => write!(f, "`Output::Debug(DebugView::{kind:?})`"),
+            Output::Plane(id) => write!(f, "`Output::Plane({})`", id.plane().api.trim_matches('`')),
             other => write!(f, "`Output::{other:?}`"),
         }
     }
@@ -325,7 +327,12 @@ impl OutputPlan {
     pub fn frame_outputs(&self, srgb: bool) -> FrameOutputs {
         FrameOutputs {
             surface: self.contains(Output::Depth) || self.contains(Output::Normals),
-            hdr: self.contains(Output::Hdr),
+            planes: PlaneSet::of(
+                &self
+                    .outputs()
+                    .filter_map(|o| if let Output::Plane(id) = o { Some(id) } else { None })
+                    .collect::<Vec<_>>(),
+            ),
             srgb,
         }
     }
@@ -375,7 +382,7 @@ impl OutputPlan {
         for (output, path) in self.paths(view)? {
             let bytes = match output {
                 Output::Color => out::encode_png(frame, &path)?,
-                Output::Hdr => out::encode_hdr_exr(&path, frame)?,
+                Output::Plane(id) => out::encode_plane(&path, frame, id)?,
                 Output::Depth => out::encode_depth_exr(&path, frame)?,
                 Output::Normals => out::encode_normals_png(&path, frame)?,
                 Output::ObjectIds => out::encode_id_png(&path, frame, &owners.objects, "object")?,
@@ -516,9 +523,10 @@ mod tests {
     #[test]
     fn a_plan_refuses_bad_patterns_and_repeated_outputs() {
         let views = batch(&["a"]);
-        let e = plan(&[(Output::Color, "a.png"), (Output::Hdr, "{nme}.exr")], &views).unwrap_err();
-        assert!(matches!(&e, PlanError::Pattern { output: Output::Hdr, .. }), "{e:?}");
-        assert!(e.to_string().starts_with("`Output::Hdr`: output path `{nme}.exr`"), "{e}");
+        let hdr = Output::Plane(crate::planes::HDR);
+        let e = plan(&[(Output::Color, "a.png"), (hdr, "{nme}.exr")], &views).unwrap_err();
+        assert!(matches!(&e, PlanError::Pattern { output, .. } if *output == hdr), "{e:?}");
+        assert!(e.to_string().starts_with("`Output::Plane(planes::HDR)`: output path `{nme}.exr`"), "{e}");
         let tiles = Output::Debug(DebugView::Tiles);
         let e = plan(&[(tiles, "t.png"), (Output::Color, "a.png"), (tiles, "u.png")], &views).unwrap_err();
         assert!(matches!(e, PlanError::Repeated(o) if o == tiles), "{e:?}");
@@ -531,19 +539,20 @@ mod tests {
     fn a_plan_asks_frames_for_what_its_outputs_need() {
         let views = batch(&["a"]);
         let color = plan(&[(Output::Color, "a.png")], &views).unwrap();
-        assert_eq!(color.frame_outputs(true), FrameOutputs { surface: false, hdr: false, srgb: true });
+        assert_eq!(color.frame_outputs(true), FrameOutputs { surface: false, planes: PlaneSet::EMPTY, srgb: true });
         assert!(!color.counts_coverage());
         let all = plan(
             &[
                 (Output::Color, "a.png"),
                 (Output::Normals, "n.png"),
-                (Output::Hdr, "h.exr"),
+                (Output::Plane(crate::planes::HDR), "h.exr"),
                 (Output::Debug(DebugView::Overdraw), "o.png"),
             ],
             &views,
         )
         .unwrap();
-        assert_eq!(all.frame_outputs(false), FrameOutputs { surface: true, hdr: true, srgb: false });
+        let hdr = PlaneSet::of(&[crate::planes::HDR]);
+        assert_eq!(all.frame_outputs(false), FrameOutputs { surface: true, planes: hdr, srgb: false });
         assert!(all.counts_coverage());
         let depth = plan(&[(Output::Depth, "d.exr")], &views).unwrap();
         assert!(depth.frame_outputs(false).surface);

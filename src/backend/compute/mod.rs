@@ -171,10 +171,10 @@ impl ComputeRenderer {
         constants.flags |= outputs.view_flags();
         constants.ssaa = ssaa;
         if ssaa > 1 {
-            constants.flags |= crate::gpu::constants::VIEW_HDR;
-            if outputs.hdr {
-                constants.flags |= crate::gpu::constants::VIEW_RESOLVE_HDR;
-            }
+            // The resolve filters the samples' linear color into the image, and each plane
+            // asked for into its resolved image.
+            constants.flags |= crate::gpu::planes::HDR.store_flag();
+            constants.flags |= outputs.planes.iter().fold(0, |bits, id| bits | id.resolve_flag());
         }
         if self.count_coverage {
             constants.flags |= crate::gpu::constants::VIEW_COUNT_COVERAGE;

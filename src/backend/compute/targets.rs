@@ -3,8 +3,9 @@
 //!
 //! They live across frames. Each group is reallocated only when it no longer fits:
 //! - per extent, outputs and samples a pixel: the visibility and coverage buffers (one
-//!   entry per sample), the color image, the eye depth and normals and the linear color
-//!   when frames ask for them or SSAA needs them (else placeholders of one word), the SSAA
+//!   entry per sample), the color image, the eye depth and normals and the output planes
+//!   (`gpu/planes.rs`) when frames ask for them or SSAA needs them (the linear color
+//!   plane, which the resolve filters; else placeholders of one word), the SSAA
 //!   resolve's image-sized buffers (placeholders without SSAA), and the readback buffers;
 //! - per scene size: the transformed vertices, grown to the largest scene so far;
 //! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
@@ -21,6 +22,7 @@ use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::constants as sc;
 use crate::gpu::frame::FrameOutputs;
+use crate::gpu::planes::{self, PlaneId};
 use crate::gpu::structs::{Job, Prim, Queue};
 use crate::vulkan::commands::{self, Recorder};
 use crate::vulkan::{write_set, Buffer, BufferView, Context, Image, Memory, Resource};
@@ -46,7 +48,8 @@ struct ExtentTargets {
     visibility: Buffer,
     coverage: Buffer,
     surface: Buffer,
-    hdr: Buffer,
+    /// One per plane, in `PLANES` order.
+    planes: Vec<Buffer>,
     tile_light_count: Buffer,
     tile_lights: Buffer,
     color: Image,
@@ -56,13 +59,13 @@ struct ExtentTargets {
 }
 
 /// The SSAA resolve pass's outputs, one entry per image pixel (one-word placeholders
-/// without SSAA): `rgba8` color in a word, visibility, coverage, surface, linear color.
+/// without SSAA): `rgba8` color in a word, visibility, coverage, surface, the planes.
 struct Resolved {
     color: Buffer,
     visibility: Buffer,
     coverage: Buffer,
     surface: Buffer,
-    hdr: Buffer,
+    planes: Vec<Buffer>,
 }
 
 /// The transform pass's output: clip positions, world positions and normals (16 bytes a
@@ -171,7 +174,13 @@ impl Targets {
                     visibility: buffer("resolved visibility", resolved(true, 8))?,
                     coverage: buffer("resolved coverage counts", resolved(true, 4))?,
                     surface: buffer("resolved eye depth and normals", resolved(outputs.surface, 8))?,
-                    hdr: buffer("resolved linear color", resolved(outputs.hdr, 12))?,
+                    planes: PlaneId::all()
+                        .map(|id| {
+                            let p = id.plane();
+                            let bytes = 4 * p.channels as u64;
+                            buffer(&format!("resolved {}", p.what), resolved(outputs.planes.contains(id), bytes))
+                        })
+                        .collect::<Result<_>>()?,
                 },
                 visibility: Buffer::new(ctx, "visibility", pixels * 8, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 coverage: Buffer::new(
@@ -188,13 +197,13 @@ impl Targets {
                     STORAGE | TRANSFER,
                     Memory::GpuOnly,
                 )?,
-                hdr: Buffer::new(
-                    ctx,
-                    "linear color",
-                    per_pixel(outputs.hdr || ssaa > 1, 12),
-                    STORAGE | TRANSFER,
-                    Memory::GpuOnly,
-                )?,
+                planes: PlaneId::all()
+                    .map(|id| {
+                        let p = id.plane();
+                        let asked = outputs.planes.contains(id) || (id == planes::HDR && ssaa > 1);
+                        buffer(p.what, per_pixel(asked, 4 * p.channels as u64))
+                    })
+                    .collect::<Result<_>>()?,
                 tile_light_count: Buffer::new(ctx, "tile light counts", tiles * 4, STORAGE, Memory::GpuOnly)?,
                 tile_lights: Buffer::new(
                     ctx,
@@ -279,33 +288,31 @@ impl Targets {
             return Err(Error::Internal("targets written before they were prepared".into()));
         };
         let buffer = Resource::Buffer;
-        write_set(
-            &self.ctx,
-            set,
-            &bindings::TARGETS,
-            &[
-                (sc::B_CLIP, buffer(&x.clip)),
-                (sc::B_WORLD, buffer(&x.world)),
-                (sc::B_NORMAL, buffer(&x.normal)),
-                (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
-                (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
-                (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
-                (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
-                (sc::B_PRIMS, buffer(&self.prims)),
-                (sc::B_JOBS, buffer(&self.jobs)),
-                (sc::B_QUEUE, buffer(&self.queue)),
-                (sc::B_VISIBILITY, buffer(&e.visibility)),
-                (sc::B_COVERAGE, buffer(&e.coverage)),
-                (sc::B_COLOR, Resource::Image(&e.color)),
-                (sc::B_SURFACE, buffer(&e.surface)),
-                (sc::B_HDR, buffer(&e.hdr)),
-                (sc::B_RESOLVED_COLOR, buffer(&e.resolved.color)),
-                (sc::B_RESOLVED_VISIBILITY, buffer(&e.resolved.visibility)),
-                (sc::B_RESOLVED_COVERAGE, buffer(&e.resolved.coverage)),
-                (sc::B_RESOLVED_SURFACE, buffer(&e.resolved.surface)),
-                (sc::B_RESOLVED_HDR, buffer(&e.resolved.hdr)),
-            ],
-        )?;
+        let mut resources = vec![
+            (sc::B_CLIP, buffer(&x.clip)),
+            (sc::B_WORLD, buffer(&x.world)),
+            (sc::B_NORMAL, buffer(&x.normal)),
+            (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
+            (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
+            (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
+            (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
+            (sc::B_PRIMS, buffer(&self.prims)),
+            (sc::B_JOBS, buffer(&self.jobs)),
+            (sc::B_QUEUE, buffer(&self.queue)),
+            (sc::B_VISIBILITY, buffer(&e.visibility)),
+            (sc::B_COVERAGE, buffer(&e.coverage)),
+            (sc::B_COLOR, Resource::Image(&e.color)),
+            (sc::B_SURFACE, buffer(&e.surface)),
+            (sc::B_RESOLVED_COLOR, buffer(&e.resolved.color)),
+            (sc::B_RESOLVED_VISIBILITY, buffer(&e.resolved.visibility)),
+            (sc::B_RESOLVED_COVERAGE, buffer(&e.resolved.coverage)),
+            (sc::B_RESOLVED_SURFACE, buffer(&e.resolved.surface)),
+        ];
+        for (id, (samples, resolved)) in PlaneId::all().zip(e.planes.iter().zip(&e.resolved.planes)) {
+            resources.push((id.binding(), buffer(samples)));
+            resources.push((id.resolved_binding(), buffer(resolved)));
+        }
+        write_set(&self.ctx, set, &bindings::TARGETS, &resources)?;
         self.set_current = true;
         Ok(())
     }
@@ -344,7 +351,7 @@ impl Targets {
     }
 
     /// Records the copies of the color image, the visibility, the coverage counts (zeros
-    /// when not counted), the surface and linear color when asked for, and the queue into
+    /// when not counted), the surface and the planes when asked for, and the queue into
     /// host memory.
     /// With SSAA the image comes from the resolve pass's buffers, else from the passes' own.
     pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
@@ -369,8 +376,10 @@ impl Targets {
         if let Some(surface) = &e.readback.surface {
             copy(if ssaa { &r.surface } else { &e.surface }, surface);
         }
-        if let Some(hdr) = &e.readback.hdr {
-            copy(if ssaa { &r.hdr } else { &e.hdr }, hdr);
+        for ((samples, resolved), readback) in e.planes.iter().zip(&r.planes).zip(&e.readback.planes) {
+            if let Some(readback) = readback {
+                copy(if ssaa { resolved } else { samples }, readback);
+            }
         }
         self.record_queue_copy(rec);
         // Back to GENERAL for the next frame's shading.

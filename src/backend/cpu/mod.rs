@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use crate::gpu::constants::NO_TRIANGLE;
 use crate::gpu::frame::{Frame, FrameOutputs, FrameStats};
 use crate::gpu::pack::FlatScene;
+use crate::gpu::planes::{self, Resolve};
 use crate::gpu::structs::ViewConstants;
 use crate::scene::{normal_matrix, Scene, View};
 
@@ -96,8 +97,9 @@ pub fn render_view(prepared: &CpuScene, view: &View, frame: &mut Frame) {
 
 /// [`render_view_with`] at `ssaa` × `ssaa` samples a pixel: the view rendered at `ssaa`
 /// times its size, then each pixel's samples box-filtered in linear color (f64) and
-/// quantized, and the rest taken from the sample nearest the pixel centre, as the compute
-/// backend's resolve pass does.
+/// quantized, each plane resolved by its rule (the mean in f64, or the centre sample),
+/// and the rest taken from the sample nearest the pixel centre, as the compute backend's
+/// resolve pass does.
 pub fn render_view_ssaa(prepared: &CpuScene, view: &View, outputs: FrameOutputs, ssaa: u32, frame: &mut Frame) {
     if ssaa <= 1 {
         return render_view_with(prepared, view, outputs, frame);
@@ -105,20 +107,31 @@ pub fn render_view_ssaa(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     let n = ssaa as usize;
     let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
     let mut s = Frame::default();
-    render_view_with(prepared, &samples, FrameOutputs { hdr: true, ..outputs }, &mut s);
+    render_view_with(prepared, &samples, outputs.with(planes::HDR), &mut s);
     let (w, h, sw) = (view.width as usize, view.height as usize, samples.width as usize);
     let pixels = w * h;
     let centre = |p: usize| (p / w * n + n / 2) * sw + p % w * n + n / 2;
-    let mean = |p: usize, k: usize| {
+    // Component `k` of a plane of `channels` floats a pixel, at image pixel `p`: the mean
+    // of its samples.
+    let mean = |plane: &[f32], channels: usize, p: usize, k: usize| {
         let (x, y) = (p % w * n, p / w * n);
-        let sum: f64 = (0..n * n).map(|i| s.hdr[3 * ((y + i / n) * sw + x + i % n) + k] as f64).sum();
+        let sum: f64 = (0..n * n).map(|i| plane[channels * ((y + i / n) * sw + x + i % n) + k] as f64).sum();
         sum / (n * n) as f64
     };
     frame.width = view.width;
     frame.height = view.height;
-    let means: Vec<f64> = (0..3 * pixels).into_par_iter().map(|i| mean(i / 3, i % 3)).collect();
+    let hdr = s.plane(planes::HDR);
+    let means: Vec<f64> = (0..3 * pixels).into_par_iter().map(|i| mean(hdr, 3, i / 3, i % 3)).collect();
     frame.rgb = means.iter().map(|&c| crate::gpu::frame::quantize_channel(c, outputs.srgb)).collect();
-    frame.hdr = if outputs.hdr { means.iter().map(|&c| c as f32).collect() } else { Vec::new() };
+    frame.srgb = outputs.srgb;
+    frame.size_planes(FrameOutputs::default(), 0);
+    for id in outputs.planes.iter() {
+        let (samples, c) = (s.plane(id), id.plane().channels as usize);
+        frame.planes[id.index()] = match id.plane().resolve {
+            Resolve::Mean => (0..c * pixels).into_par_iter().map(|i| mean(samples, c, i / c, i % c) as f32).collect(),
+            Resolve::Centre => (0..c * pixels).map(|i| samples[c * centre(i / c) + i % c]).collect(),
+        };
+    }
     frame.triangle = (0..pixels).map(|p| s.triangle[centre(p)]).collect();
     frame.depth = (0..pixels).map(|p| s.depth[centre(p)]).collect();
     frame.coverage = (0..pixels).map(|p| s.coverage[centre(p)]).collect();
@@ -153,9 +166,10 @@ pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     frame.width = view.width;
     frame.height = view.height;
     frame.rgb = shaded.rgb;
+    frame.srgb = outputs.srgb;
     frame.eye_depth = shaded.eye_depth;
     frame.normals = shaded.normals;
-    frame.hdr = shaded.hdr;
+    frame.planes = shaded.planes;
     frame.triangle.clear();
     frame.triangle.extend(vis.iter().map(|v| v.triangle));
     frame.depth.clear();

@@ -10,15 +10,30 @@ use super::Transformed;
 use crate::gpu::constants::NO_TRIANGLE;
 use crate::gpu::frame::{encode_normal, quantize_channel, FrameOutputs};
 use crate::gpu::pack::FlatScene;
+use crate::gpu::planes::{self, PlaneId, PLANES};
 use crate::gpu::structs::ViewConstants;
-use crate::scene::{LightKind, Reflection, Scene};
+use crate::scene::{LightKind, Material, Reflection, Scene};
 
-/// What the shading pass makes: the 8-bit color, and the outputs asked for (else empty).
+/// What the shading pass makes: the 8-bit color, and the outputs asked for (else empty):
+/// the surface, and the planes (one per row of `PLANES`).
+#[derive(Default)]
 pub struct Shaded {
     pub rgb: Vec<u8>,
     pub eye_depth: Vec<f32>,
     pub normals: Vec<u8>,
-    pub hdr: Vec<f32>,
+    pub planes: Vec<Vec<f32>>,
+}
+
+/// The value of the plane `id` at a pixel whose linear color is `color` and whose visible
+/// surface has `material` (none: the background); its first `channels` components count.
+/// Each plane of `gpu/planes.rs` has its arm, as in the shading pass (`store_<name>`).
+fn plane_value(id: PlaneId, color: DVec3, material: Option<&Material>) -> [f64; 4] {
+    let rgb = |c: DVec3| [c.x, c.y, c.z, 0.0];
+    match id {
+        planes::HDR => rgb(color).map(|c| if c.is_nan() { 0.0 } else { c }),
+        planes::ALBEDO => rgb(material.map_or(DVec3::ZERO, |m| m.diffuse.as_dvec3())),
+        other => unreachable!("plane `{}` has no value in the cpu backend", other.plane().name),
+    }
 }
 
 pub fn shade(
@@ -39,16 +54,16 @@ pub fn shade(
         .par_chunks(width as usize)
         .enumerate()
         .map(|(y, row)| {
-            let mut out =
-                Shaded { rgb: Vec::with_capacity(3 * row.len()), eye_depth: vec![], normals: vec![], hdr: vec![] };
+            let mut out = Shaded { rgb: Vec::with_capacity(3 * row.len()), ..Shaded::default() };
+            out.planes.resize_with(PLANES.len(), Vec::new);
             for (x, v) in row.iter().enumerate() {
-                let (color, surface) = if v.triangle == NO_TRIANGLE {
-                    (background, None)
+                let (color, surface, material) = if v.triangle == NO_TRIANGLE {
+                    (background, None, None)
                 } else {
                     let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
                     let at = Pixel { x, y, width, height };
                     let (color, p, n) = shade_pixel(scene, flat, vertices, occluders, &inv_view_proj, eye, t, at);
-                    (color, Some((p, n)))
+                    (color, Some((p, n)), Some(&scene.materials[flat.tri_material[t] as usize]))
                 };
                 out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
                 if outputs.surface {
@@ -60,19 +75,23 @@ pub fn shade(
                     out.eye_depth.push(depth);
                     out.normals.extend(normal);
                 }
-                if outputs.hdr {
-                    out.hdr.extend(color.to_array().map(|c| if c.is_nan() { 0.0 } else { c as f32 }));
+                for id in outputs.planes.iter() {
+                    let value = plane_value(id, color, material);
+                    out.planes[id.index()].extend(value[..id.plane().channels as usize].iter().map(|&c| c as f32));
                 }
             }
             out
         })
         .collect();
-    let mut all = Shaded { rgb: Vec::with_capacity(vis.len() * 3), eye_depth: vec![], normals: vec![], hdr: vec![] };
+    let mut all = Shaded { rgb: Vec::with_capacity(vis.len() * 3), ..Shaded::default() };
+    all.planes.resize_with(PLANES.len(), Vec::new);
     for row in rows {
         all.rgb.extend_from_slice(&row.rgb);
         all.eye_depth.extend_from_slice(&row.eye_depth);
         all.normals.extend_from_slice(&row.normals);
-        all.hdr.extend_from_slice(&row.hdr);
+        for (plane, part) in all.planes.iter_mut().zip(&row.planes) {
+            plane.extend_from_slice(part);
+        }
     }
     all
 }

@@ -296,13 +296,34 @@ fn table() -> Vec<Entry> {
         plain::<u32>("TileLightCountBlock", "tile_light_count", Runtime),
         plain::<u32>("TileLightBlock", "tile_lights", Runtime),
         plain::<[u32; 2]>("SurfaceBlock", "surface", Runtime),
-        plain::<f32>("HdrBlock", "hdr_color", Runtime),
         plain::<u32>("ResolvedColorBlock", "resolved_color", Runtime),
         plain::<u64>("ResolvedVisibilityBlock", "resolved_visibility", Runtime),
         plain::<u32>("ResolvedCoverageBlock", "resolved_coverage", Runtime),
         plain::<[u32; 2]>("ResolvedSurfaceBlock", "resolved_surface", Runtime),
-        plain::<f32>("ResolvedHdrBlock", "resolved_hdr", Runtime),
     ]
+    .into_iter()
+    .chain(plane_entries())
+    .collect()
+}
+
+/// The output planes' buffers, as `build.rs` generates them from `gpu/planes.rs`: floats,
+/// `<name>_plane` in `<Name>PlaneBlock` and `resolved_<name>` in `Resolved<Name>PlaneBlock`.
+fn plane_entries() -> Vec<Entry> {
+    let leak = |text: String| -> &'static str { Box::leak(text.into_boxed_str()) };
+    crate::gpu::planes::PLANES
+        .iter()
+        .flat_map(|p| {
+            let block = p.name[..1].to_uppercase() + &p.name[1..];
+            [
+                plain::<f32>(leak(format!("{block}PlaneBlock")), leak(format!("{}_plane", p.name)), Count::Runtime),
+                plain::<f32>(
+                    leak(format!("Resolved{block}PlaneBlock")),
+                    leak(format!("resolved_{}", p.name)),
+                    Count::Runtime,
+                ),
+            ]
+        })
+        .collect()
 }
 
 fn light_fields() -> Vec<Field> {
