@@ -24,14 +24,21 @@ pub struct Shaded {
     pub planes: Vec<Vec<f32>>,
 }
 
-/// The value of the plane `id` at a pixel whose linear color is `color` and whose visible
-/// surface has `material` (none: the background); its first `channels` components count.
-/// Each plane of `gpu/planes.rs` has its arm, as in the shading pass (`store_<name>`).
-fn plane_value(id: PlaneId, color: DVec3, material: Option<&Material>) -> [f64; 4] {
+/// What a pixel sees: the visible point, the normal it was lit with, its material.
+struct Seen<'a> {
+    point: DVec3,
+    normal: DVec3,
+    material: &'a Material,
+}
+
+/// The value of the plane `id` at a pixel whose linear color is `color` and which sees
+/// `seen` (none: the background); its first `channels` components count. Each plane of
+/// `gpu/planes.rs` has its arm, as in the shading pass (`store_<name>`).
+fn plane_value(id: PlaneId, color: DVec3, seen: Option<&Seen>) -> [f64; 4] {
     let rgb = |c: DVec3| [c.x, c.y, c.z, 0.0];
     match id {
         planes::HDR => rgb(color).map(|c| if c.is_nan() { 0.0 } else { c }),
-        planes::ALBEDO => rgb(material.map_or(DVec3::ZERO, |m| m.diffuse.as_dvec3())),
+        planes::ALBEDO => rgb(seen.map_or(DVec3::ZERO, |s| s.material.diffuse.as_dvec3())),
         other => unreachable!("plane `{}` has no value in the cpu backend", other.plane().name),
     }
 }
@@ -57,26 +64,27 @@ pub fn shade(
             let mut out = Shaded { rgb: Vec::with_capacity(3 * row.len()), ..Shaded::default() };
             out.planes.resize_with(PLANES.len(), Vec::new);
             for (x, v) in row.iter().enumerate() {
-                let (color, surface, material) = if v.triangle == NO_TRIANGLE {
-                    (background, None, None)
+                let (color, seen) = if v.triangle == NO_TRIANGLE {
+                    (background, None)
                 } else {
                     let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
                     let at = Pixel { x, y, width, height };
                     let (color, p, n) = shade_pixel(scene, flat, vertices, occluders, &inv_view_proj, eye, t, at);
-                    (color, Some((p, n)), Some(&scene.materials[flat.tri_material[t] as usize]))
+                    let material = &scene.materials[flat.tri_material[t] as usize];
+                    (color, Some(Seen { point: p, normal: n, material }))
                 };
                 out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
                 if outputs.surface {
-                    let (depth, normal) = match surface {
+                    let (depth, normal) = match &seen {
                         // Eye depth: clip w, the distance along the viewing direction.
-                        Some((p, n)) => ((view_proj * p.extend(1.0)).w as f32, encode_normal(n.to_array())),
+                        Some(s) => ((view_proj * s.point.extend(1.0)).w as f32, encode_normal(s.normal.to_array())),
                         None => (0.0, [0; 3]),
                     };
                     out.eye_depth.push(depth);
                     out.normals.extend(normal);
                 }
                 for id in outputs.planes.iter() {
-                    let value = plane_value(id, color, material);
+                    let value = plane_value(id, color, seen.as_ref());
                     out.planes[id.index()].extend(value[..id.plane().channels as usize].iter().map(|&c| c as f32));
                 }
             }
