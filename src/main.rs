@@ -121,6 +121,11 @@ struct RenderArgs {
     /// over N processes or machines.
     #[arg(long, value_name = "K/N", default_value = "0/1")]
     shard: Shard,
+    /// Skip the views whose every file exists already (files appear whole or not at
+    /// all, so such a view was finished): reruns a stopped or preempted batch from where
+    /// it stopped.
+    #[arg(long)]
+    skip_existing: bool,
     /// Go on with the other views when one fails; the exit status is then the number
     /// of views that failed (at most 125).
     #[arg(long)]
@@ -359,6 +364,52 @@ fn cli_wording(message: &str) -> String {
     PlaneId::all().fold(text, |text, id| text.replace(id.plane().api, &format!("`--{}`", id.plane().name)))
 }
 
+/// Catches SIGINT and SIGTERM (how Slurm and Kubernetes stop a job): the number of the
+/// first one to arrive is stored, and the batch stops before its next view. A second
+/// SIGINT ends the process at once.
+fn stop_on_signals() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let asked = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    signal_hook::flag::register_conditional_shutdown(SIGINT, 128 + SIGINT, asked.clone())
+        .and_then(|_| signal_hook::flag::register(SIGINT, asked))
+        .and_then(|_| signal_hook::flag::register_usize(SIGINT, stop.clone(), SIGINT as usize))
+        .and_then(|_| signal_hook::flag::register_usize(SIGTERM, stop.clone(), SIGTERM as usize))
+        .context("installing the SIGINT and SIGTERM handlers")?;
+    Ok(stop)
+}
+
+/// The signal that asked the batch to stop, by name, if one did.
+fn stopped(stop: &std::sync::atomic::AtomicUsize) -> Option<&'static str> {
+    match stop.load(std::sync::atomic::Ordering::SeqCst) as i32 {
+        0 => None,
+        signal_hook::consts::SIGINT => Some("SIGINT"),
+        _ => Some("SIGTERM"),
+    }
+}
+
+/// Standard output was closed by its reader (`tilelight info | head -1`): the run ends
+/// there, quietly and successfully, as other command-line tools do.
+#[derive(Debug, thiserror::Error)]
+#[error("standard output was closed")]
+struct ClosedStdout;
+
+/// `println!` that returns an error instead of panicking when standard output fails:
+/// [`ClosedStdout`] for a closed pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*).map_err(stdout_error)?;
+    }};
+}
+
+fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    match e.kind() {
+        std::io::ErrorKind::BrokenPipe => ClosedStdout.into(),
+        _ => anyhow::Error::from(e).context("writing to standard output"),
+    }
+}
+
 /// The largest exit status `--keep-going` gives for failed views: above it, statuses
 /// mean the shell's own failures (126 not executable, 127 not found, 128 + N a signal).
 const MAX_FAILED_STATUS: usize = 125;
@@ -387,8 +438,8 @@ fn views_progress(views: usize) -> indicatif::ProgressBar {
     bar
 }
 
-fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Frame) {
-    println!(
+fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Frame) -> anyhow::Result<()> {
+    out!(
         "{backend}: view `{}`, {} triangles, {} lights, {}x{} pixels",
         view.name,
         scene.triangle_count(),
@@ -397,14 +448,16 @@ fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Fram
         frame.height
     );
     for (pass, ms) in &frame.timings {
-        println!("{pass:>10}: {ms:8.3} ms");
+        out!("{pass:>10}: {ms:8.3} ms");
     }
+    Ok(())
 }
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if closed_stdout(&e) => ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<ViewsFailed>().is_some() => {
             let failed = e.downcast_ref::<ViewsFailed>().map_or(1, |f| f.0);
             ExitCode::from(failed.min(MAX_FAILED_STATUS) as u8)
@@ -418,6 +471,16 @@ fn main() -> ExitCode {
 
 /// The error and its causes on one line, each cause once (an error whose message
 /// already includes its cause's text does not repeat it).
+/// Whether `e` is standard output closed by its reader: from this program's own output,
+/// or from the library writing an image to `-`.
+fn closed_stdout(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause.downcast_ref::<ClosedStdout>().is_some()
+            || matches!(cause.downcast_ref::<tilelight::Error>(),
+                Some(tilelight::Error::Io { path, source }) if path.as_os_str() == "-" && source.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
 fn chain_text(e: &anyhow::Error) -> String {
     let mut text = String::new();
     for cause in e.chain() {
@@ -475,6 +538,15 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let plan = OutputPlan::new(&outputs, &views).map_err(|e| anyhow!(e.describe(output_flag)))?;
     let batch = views.len() > 1;
     let views: Vec<BatchView> = views.into_iter().filter(|v| args.shard.contains(v.index)).collect();
+    plan.check_files(&views, &scene.sources).map_err(|e| anyhow!(e.describe(output_flag)))?;
+    let views: Vec<BatchView> = match args.skip_existing {
+        true => views
+            .into_iter()
+            .filter_map(|v| plan.view_written(&v).map(|done| (!done).then_some(v)).transpose())
+            .collect::<tilelight::Result<_>>()?,
+        false => views,
+    };
+    let stop = stop_on_signals()?;
     let mut renderers = args.scene.device.renderers(&[args.backend])?;
     let renderer = &mut renderers[0];
     renderer.set_outputs(plan.frame_outputs(args.images.srgb))?;
@@ -493,7 +565,17 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let bar = views_progress(views.len());
     let mut frame = Frame::default();
     let mut failed = Vec::new();
-    for view in &views {
+    for (done, view) in views.iter().enumerate() {
+        if let Some(signal) = stopped(&stop) {
+            bar.finish_and_clear();
+            tilelight::output::remove_temp_files();
+            eprintln!(
+                "tilelight: stopped by {signal} after {done} of {} views; every file written is whole, and \
+                 `--skip-existing` resumes the batch",
+                views.len()
+            );
+            std::process::exit(128 + stop.load(std::sync::atomic::Ordering::SeqCst) as i32);
+        }
         let result = renderers[0]
             .render_into(&gpu_scene, &view.view, &mut frame)
             .map_err(anyhow::Error::from)
@@ -502,7 +584,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         bar.inc(1);
         let Err(e) = result else {
             if args.timings {
-                print_timings(args.backend, &scene, view, &frame);
+                print_timings(args.backend, &scene, view, &frame)?;
             }
             continue;
         };
@@ -552,21 +634,15 @@ fn compare(args: CompareArgs) -> anyhow::Result<()> {
             tilelight::output::write_png(&dir.join(format!("{b}.png")), image)?;
         }
     }
-    println!(
-        "{} ({}x{}, {} pixels)",
-        scene_args.scene.display(),
-        scene.width,
-        scene.height,
-        scene.width * scene.height
-    );
-    println!("{:<20} {:>14} {:>10} {:>10} {:>12}", "pair", "coverage diff", "max diff", "mean diff", "> 1/255");
+    out!("{} ({}x{}, {} pixels)", scene_args.scene.display(), scene.width, scene.height, scene.width * scene.height);
+    out!("{:<20} {:>14} {:>10} {:>10} {:>12}", "pair", "coverage diff", "max diff", "mean diff", "> 1/255");
     let mut failures = Vec::new();
     for i in 0..images.len() {
         for j in i + 1..images.len() {
             let ((a, ia), (b, ib)) = (&images[i], &images[j]);
             let c = tilelight::compare::compare(ia, ib);
             let pair = format!("{a} vs {b}");
-            println!(
+            out!(
                 "{pair:<20} {:>14} {:>10} {:>10.4} {:>11.4}%",
                 c.coverage_differs,
                 c.max_diff,
@@ -630,7 +706,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     // The report comes first: validation messages fail the run, but what was
     // measured is still shown.
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        out!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         tilelight::bench::write_table(&mut std::io::stdout().lock(), &report)?;
     }
@@ -707,23 +783,16 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
             Some(why) => format!("unusable: {why}"),
             None => "usable".to_string(),
         };
-        println!(
-            "{}: {} ({}, Vulkan {}, {}) {status}",
-            d.index,
-            d.name,
-            d.kind_name(),
-            d.api_version_string(),
-            d.driver
-        );
+        out!("{}: {} ({}, Vulkan {}, {}) {status}", d.index, d.name, d.kind_name(), d.api_version_string(), d.driver);
         // What bounds the scenes it can render, and which shading variant it gets.
-        println!(
+        out!(
             "   storage buffers up to {} MiB, images up to {}², subgroups of {}{}",
             d.max_storage_buffer_range / (1 << 20),
             d.max_image_dimension_2d,
             d.subgroup_size,
             if d.subgroup_shuffle { " with shuffles" } else { "" }
         );
-        println!(
+        out!(
             "   allocations up to {} MiB, largest memory heap {} MiB{}",
             d.max_allocation_size >> 20,
             d.largest_heap >> 20,
@@ -734,8 +803,8 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
         );
     }
     let picked = picked?;
-    println!("picked: {}: {}", picked, devices[picked].name);
-    println!("shaders compiled by {}", tilelight::SHADER_COMPILER);
+    out!("picked: {}: {}", picked, devices[picked].name);
+    out!("shaders compiled by {}", tilelight::SHADER_COMPILER);
     Ok(())
 }
 

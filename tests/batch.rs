@@ -195,12 +195,15 @@ fn a_failed_view_is_named_and_keep_going_counts_failures() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), THREE);
     let out = tempfile::tempdir().unwrap();
-    std::fs::create_dir(out.path().join("side.png")).unwrap(); // the view `side` cannot be written
+    // The view `side` cannot be written, and only writing it tells: its file is a link to
+    // a full device. (A destination that is wrong before anything renders, a directory,
+    // say, stops the run before the first view: tests/outputs.rs.)
+    std::os::unix::fs::symlink("/dev/full", out.path().join("side.png")).unwrap();
     let pattern = out.path().join("{name}.png");
     let run = render(&scene, &["-o", pattern.to_str().unwrap()]);
     assert_eq!(run.status.code(), Some(1));
     let err = String::from_utf8_lossy(&run.stderr);
-    assert!(err.contains("view `side` (index 1)") && err.contains("is a directory"), "{err}");
+    assert!(err.contains("view `side` (index 1)") && err.contains("No space left on device"), "{err}");
     assert!(err.contains("stopped at view `side`"), "{err}");
     assert!(out.path().join("front.png").is_file() && !out.path().join("top.png").exists());
 
@@ -211,9 +214,8 @@ fn a_failed_view_is_named_and_keep_going_counts_failures() {
     assert!(out.path().join("top.png").is_file());
     assert!(!err.contains("views ["), "no progress bar off a terminal: {err}");
 
-    std::fs::create_dir(out.path().join("top.png.d")).unwrap();
     std::fs::remove_file(out.path().join("top.png")).unwrap();
-    std::fs::rename(out.path().join("top.png.d"), out.path().join("top.png")).unwrap();
+    std::os::unix::fs::symlink("/dev/full", out.path().join("top.png")).unwrap();
     let run = render(&scene, &["--keep-going", "-o", pattern.to_str().unwrap()]);
     assert_eq!(run.status.code(), Some(2), "two views failed: {}", String::from_utf8_lossy(&run.stderr));
 }

@@ -322,3 +322,32 @@ fn bench_no_shadows_lets_the_pipeline_measure_the_lecture() {
     assert_eq!(stage, "upload");
     assert_eq!(run(&["--no-shadows"]), None);
 }
+
+/// A reader that closes standard output early (`tilelight info | true`) ends the run
+/// quietly: exit status 0 and no panic, for every subcommand that prints.
+#[test]
+fn a_closed_stdout_ends_the_run_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, "[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n").unwrap();
+    let scene = scene.to_str().unwrap();
+    let runs: [&[&str]; 4] = [
+        &["info"],
+        &["compare", scene],
+        &["bench", scene, "--backends", "cpu", "--frames", "1", "--json"],
+        &["render", scene, "-o", "-"],
+    ];
+    for args in runs {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_tilelight"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader goes away before anything is printed
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+    }
+}

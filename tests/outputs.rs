@@ -464,3 +464,198 @@ fn two_outputs_naming_one_file_are_refused_before_rendering() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("does not make the unclamped linear color"));
     assert!(!out.exists() && !dir.path().join("h.exr").exists());
 }
+
+/// Runs `render` in `dir` (relative paths are the test's own) with `args`.
+fn render_in(dir: &Path, args: &[&str]) -> std::process::Output {
+    tilelight().current_dir(dir).arg("render").args(args).output().unwrap()
+}
+
+/// Every file under `dir` whose name ends in `.tmp`.
+fn temp_files(dir: &Path) -> Vec<String> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let entry = entry.unwrap();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if entry.file_type().unwrap().is_dir() {
+            found.extend(temp_files(&entry.path()));
+        } else if name.ends_with(".tmp") {
+            found.push(name);
+        }
+    }
+    found
+}
+
+/// Two paths that differ as text but name one file are refused before anything
+/// renders, whatever the spelling: `./`, `sub/..`, absolute, a symbolic link, standard
+/// output under two names, and in a batch. An existing file is left as it was.
+#[test]
+fn outputs_that_are_one_file_are_refused_however_they_are_spelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), scene_text("")).unwrap();
+    std::fs::create_dir(d.join("sub")).unwrap();
+    std::fs::write(d.join("a.png"), b"keep me").unwrap();
+    std::os::unix::fs::symlink("a.png", d.join("link.png")).unwrap();
+    let absolute = d.join("a.png").display().to_string();
+    for other in ["./a.png", "sub/../a.png", absolute.as_str(), "link.png"] {
+        let run = render_in(d, &["s.toml", "-o", "a.png", "--normals", other]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{other}: {err}");
+        assert!(err.contains("--output `a.png` and --normals") && err.contains("are the same file"), "{other}: {err}");
+        assert_eq!(std::fs::read(d.join("a.png")).unwrap(), b"keep me", "{other}");
+    }
+    // A file that does not exist yet, by two spellings.
+    let run = render_in(d, &["s.toml", "-o", "new.png", "--mask", "sub/../new.png"]);
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(!d.join("new.png").exists());
+    // Standard output under two names (the test's stdout is a pipe).
+    let run = render_in(d, &["s.toml", "-o", "/dev/stdout", "--mask", "/proc/self/fd/1"]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(run.stdout.is_empty());
+    let run = render_in(d, &["s.toml", "-o", "-", "--mask", "/dev/stdout"]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(run.stdout.is_empty());
+    // The null device may take several outputs.
+    let run = render_in(d, &["s.toml", "-o", "/dev/null", "--mask", "/dev/null"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    // A batch whose two patterns name one file per view.
+    std::fs::create_dir(d.join("out")).unwrap();
+    let run = render_in(d, &["s.toml", "--turntable", "2", "-o", "out/{name}.png", "--mask", "./out/{name}.png"]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(err.contains("are the same file"), "{err}");
+    assert_eq!(std::fs::read_dir(d.join("out")).unwrap().count(), 0);
+}
+
+/// A run never overwrites what it reads: the scene file, its OBJ or the OBJ's MTL, named
+/// by any output; the message names both roles, and the input is unchanged.
+#[test]
+fn outputs_that_are_inputs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mesh = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
+    let mtl = "newmtl red\nKd 0.8 0.1 0.1\n";
+    std::fs::write(d.join("t.obj"), mesh).unwrap();
+    std::fs::write(d.join("m.mtl"), mtl).unwrap();
+    let scene = format!("{}\n[[object]]\nmesh = \"t.obj\"\n", scene_text(""));
+    std::fs::write(d.join("victim.toml"), &scene).unwrap();
+    let cases = [
+        (vec!["-o", "victim.toml"], "--output `victim.toml` is the scene file"),
+        (vec!["-o", "a.png", "--mask", "./victim.toml"], "--mask `./victim.toml` is the scene file"),
+        (vec!["-o", "t.obj"], "--output `t.obj` is a mesh of the scene"),
+        (vec!["-o", "a.png", "--depth", "m.mtl"], "--depth `m.mtl` is a material library of `t.obj`"),
+    ];
+    for (args, want) in cases {
+        let run = render_in(d, &[&["victim.toml"], &args[..]].concat());
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(want) && err.contains("refusing to overwrite an input"), "{args:?}: {err}");
+    }
+    assert_eq!(std::fs::read_to_string(d.join("victim.toml")).unwrap(), scene);
+    assert_eq!(std::fs::read_to_string(d.join("t.obj")).unwrap(), mesh);
+    assert_eq!(std::fs::read_to_string(d.join("m.mtl")).unwrap(), mtl);
+    assert!(!d.join("a.png").exists());
+}
+
+/// Every destination is checked before rendering: a missing directory, a directory, or a
+/// file where a directory should be, for any output, writes nothing and leaves an
+/// existing color file as it was.
+#[test]
+fn a_destination_that_cannot_be_written_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), scene_text("")).unwrap();
+    std::fs::create_dir(d.join("adir")).unwrap();
+    std::fs::write(d.join("plain"), b"x").unwrap();
+    let cases = [
+        (vec!["--depth", "nodir/d.exr"], "the directory `nodir` does not exist"),
+        (vec!["--normals", "adir"], "is a directory"),
+        (vec!["--mask", "nodir/m.png"], "the directory `nodir` does not exist"),
+        (vec!["--hdr", "adir/"], "is a directory"),
+        (vec!["--albedo", "plain/a.png"], "`plain` is not a directory"),
+        (vec!["--debug-view", "tiles", "adir"], "is a directory"),
+    ];
+    for fresh in [true, false] {
+        if !fresh {
+            std::fs::write(d.join("a.png"), b"old").unwrap();
+        }
+        for (args, want) in &cases {
+            let run = render_in(d, &[&["s.toml", "-o", "a.png"], &args[..]].concat());
+            let err = String::from_utf8_lossy(&run.stderr);
+            assert_eq!(run.status.code(), Some(1), "{args:?}: {err}");
+            assert!(err.contains(want) && err.contains("nothing was written"), "{args:?}: {err}");
+            match fresh {
+                true => assert!(!d.join("a.png").exists(), "{args:?}"),
+                false => assert_eq!(std::fs::read(d.join("a.png")).unwrap(), b"old", "{args:?}"),
+            }
+        }
+    }
+    assert!(temp_files(d).is_empty());
+}
+
+/// The library writes a view's files as one: when one cannot be written, none is, and
+/// no temporary file stays behind.
+#[test]
+fn write_files_writes_all_or_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("a.png"), b"old").unwrap();
+    let files = vec![(d.join("a.png"), b"new".to_vec()), (d.join("nodir/b.png"), b"new".to_vec())];
+    assert!(tilelight::output::write_files(files).is_err());
+    assert_eq!(std::fs::read(d.join("a.png")).unwrap(), b"old");
+    assert!(temp_files(d).is_empty());
+    let files = vec![(d.join("a.png"), b"new".to_vec()), (d.join("b.png"), b"new".to_vec())];
+    tilelight::output::write_files(files).unwrap();
+    assert_eq!(std::fs::read(d.join("b.png")).unwrap(), b"new");
+    assert_eq!(std::fs::read(d.join("a.png")).unwrap(), b"new");
+}
+
+/// SIGTERM (and SIGINT) stop a batch between views: exit status 128 + the signal, no
+/// temporary file behind, every file written whole; `--skip-existing` then renders only
+/// the views that are missing.
+#[test]
+fn a_signal_stops_a_batch_cleanly_and_skip_existing_resumes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), scene_text("")).unwrap();
+    std::fs::create_dir(d.join("out")).unwrap();
+    let args = ["render", "s.toml", "--turntable", "400", "-o", "out/{index:04}.png", "--depth", "out/{index:04}.exr"];
+    for (signal, status) in [("TERM", 143), ("INT", 130)] {
+        let child = tilelight().current_dir(d).args(args).stderr(std::process::Stdio::piped()).spawn().unwrap();
+        let pngs = || {
+            std::fs::read_dir(d.join("out"))
+                .unwrap()
+                .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png"))
+                .count()
+        };
+        let start = std::time::Instant::now();
+        let before = pngs();
+        while pngs() < before + 5 && start.elapsed() < std::time::Duration::from_secs(120) {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let killed = Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().unwrap();
+        assert!(killed.success());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(status), "SIG{signal}: {err}");
+        assert!(err.contains(&format!("stopped by SIG{signal}")) && err.contains("--skip-existing"), "{err}");
+        assert!(temp_files(d).is_empty(), "SIG{signal}: {:?}", temp_files(d));
+        let written = pngs();
+        assert!(written < 401, "the batch finished before the signal ({written} views)");
+        // Each view has both files, and each file is whole.
+        for entry in std::fs::read_dir(d.join("out")).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|x| x == "png") {
+                decode(&path);
+                assert!(path.with_extension("exr").exists(), "{}", path.display());
+            }
+        }
+    }
+    // Resume: only the missing views render, and the files already there are kept.
+    let kept = d.join("out/0000.png");
+    let modified = std::fs::metadata(&kept).unwrap().modified().unwrap();
+    let run = tilelight().current_dir(d).args(args).arg("--skip-existing").output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert_eq!(std::fs::read_dir(d.join("out")).unwrap().count(), 2 * 401);
+    assert_eq!(std::fs::metadata(&kept).unwrap().modified().unwrap(), modified);
+}

@@ -148,26 +148,77 @@ pub fn encode_plane(path: &Path, frame: &Frame, id: PlaneId) -> Result<Vec<u8>> 
 ///
 /// A write that fails (no space left, `/dev/full`, a closed pipe) is an error.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    stage(path, bytes)?.finish()
+}
+
+/// Writes several files as one: every regular file's temporary file is written first,
+/// then the streams and devices, and only then are the temporary files renamed over
+/// their targets. A failure before the renames leaves every target as it was (and no
+/// temporary file behind).
+pub fn write_files(files: Vec<(PathBuf, Vec<u8>)>) -> Result<()> {
+    let mut staged = Vec::with_capacity(files.len());
+    let mut direct = Vec::new();
+    for (path, bytes) in &files {
+        match stage(path, bytes)? {
+            s @ Staged::Temp { .. } => staged.push(s),
+            s => direct.push(s),
+        }
+    }
+    for s in direct.into_iter().chain(staged) {
+        s.finish()?;
+    }
+    Ok(())
+}
+
+/// A file on its way to its target ([`stage`]): a temporary file already written beside
+/// it (removed if dropped unfinished), or bytes for a stream or device.
+enum Staged<'a> {
+    Temp { tmp: TempFile, target: PathBuf, path: &'a Path },
+    Stdout { bytes: &'a [u8] },
+    Device { target: PathBuf, bytes: &'a [u8], path: &'a Path },
+}
+
+fn stage<'a>(path: &'a Path, bytes: &'a [u8]) -> Result<Staged<'a>> {
     let io = |source| Error::Io { path: path.to_path_buf(), source };
     if path == Path::new("-") {
-        let mut out = std::io::stdout().lock();
-        return out.write_all(bytes).and_then(|_| out.flush()).map_err(io);
+        return Ok(Staged::Stdout { bytes });
     }
     let target = follow_links(path).map_err(io)?;
     match std::fs::metadata(&target) {
         Ok(meta) if meta.is_dir() => Err(io(std::io::Error::other("is a directory; give a file name"))),
-        Ok(meta) if !meta.is_file() => std::fs::OpenOptions::new()
-            .write(true)
-            .open(&target)
-            .and_then(|mut f| f.write_all(bytes).and_then(|_| f.flush()))
-            .map_err(io),
-        existing => replace_whole(&target, bytes, existing.ok().map(|m| m.permissions())).map_err(io),
+        Ok(meta) if !meta.is_file() => Ok(Staged::Device { target, bytes, path }),
+        existing => {
+            let tmp = TempFile::write(&target, bytes, existing.ok().map(|m| m.permissions()))?;
+            Ok(Staged::Temp { tmp, target, path })
+        }
+    }
+}
+
+impl Staged<'_> {
+    /// Writes the stream or device, or renames the temporary file over the target.
+    fn finish(self) -> Result<()> {
+        match self {
+            Staged::Stdout { bytes } => {
+                let mut out = std::io::stdout().lock();
+                out.write_all(bytes)
+                    .and_then(|_| out.flush())
+                    .map_err(|source| Error::Io { path: PathBuf::from("-"), source })
+            }
+            Staged::Device { target, bytes, path } => std::fs::OpenOptions::new()
+                .write(true)
+                .open(&target)
+                .and_then(|mut f| f.write_all(bytes).and_then(|_| f.flush()))
+                .map_err(|source| Error::Io { path: path.to_path_buf(), source }),
+            Staged::Temp { tmp, target, path } => {
+                tmp.rename(&target).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+            }
+        }
     }
 }
 
 /// `path` with every symbolic link along its last component followed (a dangling link
 /// gives the path it points to, which the write then creates).
-fn follow_links(path: &Path) -> std::io::Result<PathBuf> {
+pub(crate) fn follow_links(path: &Path) -> std::io::Result<PathBuf> {
     let mut current = path.to_path_buf();
     for _ in 0..40 {
         match std::fs::symlink_metadata(&current) {
@@ -181,21 +232,74 @@ fn follow_links(path: &Path) -> std::io::Result<PathBuf> {
     Err(std::io::Error::other("too many levels of symbolic links"))
 }
 
-/// A temporary file beside `path`, written and synced, then renamed over it.
-fn replace_whole(path: &Path, bytes: &[u8], mode: Option<std::fs::Permissions>) -> std::io::Result<()> {
-    let file_name = path.file_name().ok_or_else(|| std::io::Error::other("not a file name"))?;
-    let tmp = path.with_file_name(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| {
-            f.write_all(bytes)?;
-            if let Some(mode) = mode {
-                f.set_permissions(mode)?;
-            }
-            f.sync_all()
-        })
-        .and_then(|_| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+/// The temporary files written and not yet renamed or removed, process-wide, so that a
+/// signal handler can remove them ([`remove_temp_files`]).
+static LIVE_TEMP_FILES: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes every temporary file of this process that is not yet renamed over its target:
+/// for a front end that stops on a signal (SIGINT, SIGTERM) while files are being written.
+pub fn remove_temp_files() {
+    let mut live = LIVE_TEMP_FILES.lock().unwrap_or_else(|p| p.into_inner());
+    for tmp in live.drain(..) {
+        let _ = std::fs::remove_file(tmp);
     }
-    result
+}
+
+/// A temporary file beside a target (`.<name>.<pid>.tmp`), written and synced; removed
+/// when dropped unless renamed.
+struct TempFile {
+    path: Option<PathBuf>,
+}
+
+impl TempFile {
+    fn write(target: &Path, bytes: &[u8], mode: Option<std::fs::Permissions>) -> Result<TempFile> {
+        let file_name = target.file_name().ok_or_else(|| Error::Io {
+            path: target.to_path_buf(),
+            source: std::io::Error::other("not a file name"),
+        })?;
+        let path = target.with_file_name(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));
+        LIVE_TEMP_FILES.lock().unwrap_or_else(|p| p.into_inner()).push(path.clone());
+        let tmp = TempFile { path: Some(path.clone()) };
+        let dir = || path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let mut file = std::fs::File::create(&path).map_err(|source| Error::Io {
+            path: target.to_path_buf(),
+            source: std::io::Error::new(
+                source.kind(),
+                format!("cannot create the temporary file beside it in `{}`: {source}", dir().display()),
+            ),
+        })?;
+        let written = file.write_all(bytes).and_then(|_| match mode {
+            Some(mode) => file.set_permissions(mode),
+            None => Ok(()),
+        });
+        written.and_then(|_| file.sync_all()).map_err(|source| Error::Io { path: target.to_path_buf(), source })?;
+        Ok(tmp)
+    }
+
+    fn rename(mut self, target: &Path) -> std::io::Result<()> {
+        let path = self.path.take().expect("a temporary file is renamed once");
+        let renamed = std::fs::rename(&path, target);
+        if renamed.is_err() {
+            let _ = std::fs::remove_file(&path);
+        }
+        forget(&path);
+        renamed
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if let Some(path) = self.path.take() {
+            let _ = std::fs::remove_file(&path);
+            forget(&path);
+        }
+    }
+}
+
+/// Takes a temporary file off the list of live ones.
+fn forget(path: &Path) {
+    let mut live = LIVE_TEMP_FILES.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(i) = live.iter().position(|p| p == path) {
+        live.swap_remove(i);
+    }
 }

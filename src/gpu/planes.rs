@@ -72,7 +72,7 @@ pub struct Plane {
 
 /// A row of [`PLANES`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct PlaneId(usize);
+pub struct PlaneId(u8);
 
 /// The unclamped linear color, before clamping and quantizing (NaN stored as 0).
 pub const HDR: PlaneId = PlaneId(0);
@@ -113,16 +113,16 @@ pub const TABLE: [Plane; COUNT] = [
 impl PlaneId {
     /// Every plane's id, in order.
     pub fn all() -> impl Iterator<Item = PlaneId> {
-        (0..PLANES.len()).map(PlaneId)
+        (0..COUNT as u8).map(PlaneId)
     }
 
     pub fn plane(self) -> &'static Plane {
-        &PLANES[self.0]
+        &PLANES[self.0 as usize]
     }
 
     /// Its place in [`PLANES`].
     pub fn index(self) -> usize {
-        self.0
+        self.0 as usize
     }
 
     /// The target-set binding of its samples (`<name>_plane` in the shaders).
@@ -137,12 +137,12 @@ impl PlaneId {
 
     /// View bit: the shading pass stores it.
     pub const fn store_flag(self) -> u32 {
-        VIEW_PLANES << (2 * self.0)
+        VIEW_PLANES << (2 * self.0 as u32)
     }
 
     /// View bit: the SSAA resolve pass filters it into the resolved image.
     pub const fn resolve_flag(self) -> u32 {
-        VIEW_PLANES << (2 * self.0 + 1)
+        VIEW_PLANES << (2 * self.0 as u32 + 1)
     }
 }
 

@@ -136,7 +136,9 @@ struct MaterialDef {
 /// Reads and loads a scene file, with the meshes it names.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let text = super::input::read_text(path, "scene file", super::input::MAX_TEXT_BYTES)?;
-    parse(&text, path)
+    let mut scene = parse(&text, path)?;
+    scene.sources.insert(0, super::Source { path: path.to_path_buf(), role: "the scene file".into() });
+    Ok(scene)
 }
 
 /// Parses scene text; `path` names the file in errors and anchors relative mesh paths.
@@ -191,6 +193,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         }
     }
 
+    // The names so far, and where each was first given: one look-up a camera.
+    let mut names: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     for (i, camera) in cameras.iter().enumerate() {
         let table = if several { format!("camera[{i}]") } else { "camera".to_string() };
         let at = ctx.at(camera, &table);
@@ -204,7 +208,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
                 )
             }
         };
-        if let Some(first) = scene.views.iter().position(|v| v.name == name) {
+        if let Some(first) = names.insert(name.clone(), i) {
             return Err(at.err("name", format!("`{name}` is already the name of camera[{first}]; names must differ")));
         }
         if i == 0 {

@@ -206,6 +206,18 @@ pub struct Scene {
     /// `[camera]` is named `camera` unless it says otherwise. Empty for a scene made in
     /// code, which has only `camera`. `camera` is the first of them.
     pub views: Vec<NamedCamera>,
+    /// Every file the scene was read from, in the order read: the scene file, its
+    /// meshes and their material libraries. Empty for a scene made in code. A run that
+    /// writes files refuses to overwrite one of them.
+    pub sources: Vec<Source>,
+}
+
+/// A file a scene was read from, and what it is to the scene.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Source {
+    pub path: std::path::PathBuf,
+    /// "the scene file", "a mesh of the scene", "a material library of `chair.obj`".
+    pub role: String,
 }
 
 /// A camera with the name that output paths use for its view (`{name}`).
@@ -238,6 +250,7 @@ impl Default for Scene {
             warnings: Vec::new(),
             reflection: Reflection::Phong,
             views: Vec::new(),
+            sources: Vec::new(),
         }
     }
 }

@@ -25,6 +25,7 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
     let dir = path.parent().unwrap_or(Path::new(""));
     let mtl_error: RefCell<Option<SceneError>> = RefCell::new(None);
     let warnings: RefCell<Vec<Warning>> = RefCell::new(Vec::new());
+    let libraries: RefCell<Vec<std::path::PathBuf>> = RefCell::new(Vec::new());
     let load_mtl = |name: &Path| -> tobj::MTLLoadResult {
         let full = dir.join(name);
         let line = keyword_lines(&text, "mtllib").find(|(_, rest)| Path::new(rest) == name).map(|(n, _)| n);
@@ -40,6 +41,7 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
             });
             return Ok(Default::default());
         }
+        libraries.borrow_mut().push(full.clone());
         let parsed = input::read_text(&full, "material library", input::MAX_TEXT_BYTES).and_then(|mtl| {
             check_mtl_lines(&mtl).map_err(|(line, message)| SceneError {
                 file: full.clone(),
@@ -64,17 +66,30 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
         return Err(e);
     }
     scene.warnings.extend(warnings.into_inner());
+    scene.sources.push(super::Source { path: path.to_path_buf(), role: "a mesh of the scene".into() });
+    let of = path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    for library in libraries.into_inner() {
+        scene.sources.push(super::Source { path: library, role: format!("a material library of `{of}`") });
+    }
     let materials = materials.map_err(|e| err(None, format!("cannot load its material libraries: {e}")))?;
 
     // `usemtl` naming no material of the libraries: those faces take the default material.
-    let mut undefined: Vec<(String, usize)> = Vec::new();
+    // Sets, so that a file of many materials and switches stays linear.
+    let defined: std::collections::HashSet<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+    let mut reported: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    let mut undefined: Vec<(&str, usize)> = Vec::new();
     for (line, name) in keyword_lines(&text, "usemtl") {
-        if !materials.iter().any(|m| m.name == name) && !undefined.iter().any(|(n, _)| n == name) {
-            undefined.push((name.to_string(), line));
+        if !defined.contains(name) && reported.insert(name) {
+            undefined.push((name, line));
         }
     }
     if let Some(&(_, first)) = undefined.first() {
-        let names: Vec<String> = undefined.iter().map(|(n, l)| format!("`{n}` (line {l})")).collect();
+        // The first few by name, then how many more: the warning stays one readable line.
+        const LISTED: usize = 10;
+        let mut names: Vec<String> = undefined.iter().take(LISTED).map(|(n, l)| format!("`{n}` (line {l})")).collect();
+        if undefined.len() > LISTED {
+            names.push(format!("and {} more", undefined.len() - LISTED));
+        }
         let libraries = if keyword_lines(&text, "mtllib").next().is_none() { " (it names no mtllib)" } else { "" };
         scene.warnings.push(Warning {
             file: path.to_path_buf(),

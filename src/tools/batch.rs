@@ -27,7 +27,7 @@
 //! # Ok::<(), tilelight::Error>(())
 //! ```
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use glam::{Quat, Vec3};
@@ -37,7 +37,7 @@ use crate::backend::cpu::{self, CpuScene};
 use crate::error::{Error, Result};
 use crate::gpu::frame::{Frame, FrameOutputs};
 use crate::gpu::planes::{PlaneId, PlaneSet};
-use crate::scene::{Camera, NamedCamera, Scene, View};
+use crate::scene::{Camera, NamedCamera, Scene, Source, View};
 use crate::tools::debug_view::{self, DebugView};
 
 /// One view of a batch.
@@ -228,6 +228,24 @@ pub enum PlanError {
     /// Two files of the batch are one file: two outputs of one view, or outputs of two
     /// views; `views` is the number of views in the batch.
     Collision { path: PathBuf, first: FileOwner, second: FileOwner, views: usize },
+    /// Two paths that differ as text name one file (`a.png`, `./a.png`, a link to it,
+    /// `/dev/stdout` and `-`), found by [`OutputPlan::check_files`].
+    SameIdentity(Box<SameIdentity>),
+    /// A file of the batch is one the scene was read from.
+    Input { owner: FileOwner, path: PathBuf, input: Source },
+    /// A file cannot be written: its directory is missing, not a directory or not
+    /// writable, or the path is a directory.
+    Destination { owner: FileOwner, path: PathBuf, problem: String },
+}
+
+/// Two files of a batch that are one file ([`PlanError::SameIdentity`]): which output of
+/// which view each is, and its path as given.
+#[derive(Debug)]
+pub struct SameIdentity {
+    pub first: FileOwner,
+    pub first_path: PathBuf,
+    pub second: FileOwner,
+    pub second_path: PathBuf,
 }
 
 impl PlanError {
@@ -256,6 +274,35 @@ impl PlanError {
                 second.view,
                 path.display()
             ),
+            PlanError::SameIdentity(same) => {
+                let SameIdentity { first, first_path, second, second_path } = same.as_ref();
+                let of = |o: &FileOwner| {
+                    if first.index == second.index {
+                        String::new()
+                    } else {
+                        format!(" of view `{}`", o.view)
+                    }
+                };
+                format!(
+                    "{} `{}`{} and {} `{}`{} are the same file; give each output its own file",
+                    name(first.output),
+                    first_path.display(),
+                    of(first),
+                    name(second.output),
+                    second_path.display(),
+                    of(second)
+                )
+            }
+            PlanError::Input { owner, path, input } => format!(
+                "{} `{}` is {} (`{}`), which this run reads; refusing to overwrite an input",
+                name(owner.output),
+                path.display(),
+                input.role,
+                input.path.display()
+            ),
+            PlanError::Destination { owner, path, problem } => {
+                format!("{} `{}`: {problem}; nothing was written", name(owner.output), path.display())
+            }
         }
     }
 }
@@ -294,7 +341,7 @@ impl OutputPlan {
             }
             let text = path.to_str().ok_or(PlanError::NotUtf8(output))?;
             let pattern = OutputPattern::new(text).map_err(|source| PlanError::Pattern { output, source })?;
-            if views.len() > 1 && !pattern.varies() {
+            if views.len() > 1 && !pattern.varies() && path != Path::new("/dev/null") {
                 return Err(PlanError::SameFile { output, path: text.to_string(), views: views.len() });
             }
             planned.push((output, pattern));
@@ -304,11 +351,68 @@ impl OutputPlan {
         // the same file would overwrite one with the other.
         let mut owners: HashMap<PathBuf, FileOwner> = HashMap::new();
         for (path, owner) in plan.files(views).map_err(|(output, source)| PlanError::Pattern { output, source })? {
+            // The null device may take any number of outputs.
+            if path == Path::new("/dev/null") {
+                continue;
+            }
             if let Some(first) = owners.insert(path.clone(), owner.clone()) {
                 return Err(PlanError::Collision { path, first, second: owner, views: views.len() });
             }
         }
         Ok(plan)
+    }
+
+    /// Checks every file that `views` will write against the file system, before
+    /// anything renders: that it can be written (its directory exists and is writable,
+    /// and it is not a directory), that no two of them are one file however their paths
+    /// are spelled (by device and inode, or by canonical directory and name for a file
+    /// that does not exist yet; `-` is standard output), and that none is one of the
+    /// scene's `inputs`. The null and full devices may be named by several outputs.
+    pub fn check_files(&self, views: &[BatchView], inputs: &[Source]) -> std::result::Result<(), PlanError> {
+        // The null and full devices keep nothing, so any number of outputs may name them.
+        let sinks: Vec<FileId> =
+            ["/dev/null", "/dev/full"].iter().filter_map(|p| file_identity(Path::new(p)).ok()).collect();
+        let inputs: Vec<(FileId, &Source)> =
+            inputs.iter().filter_map(|s| Some((file_identity(&s.path).ok()?, s))).collect();
+        let mut writable: HashSet<PathBuf> = HashSet::new();
+        let mut seen: HashMap<FileId, (PathBuf, FileOwner)> = HashMap::new();
+        let files = self.files(views).map_err(|(output, source)| PlanError::Pattern { output, source })?;
+        for (path, owner) in files {
+            let id = destination(&path, &mut writable).map_err(|problem| PlanError::Destination {
+                owner: owner.clone(),
+                path: path.clone(),
+                problem,
+            })?;
+            if sinks.contains(&id) {
+                continue;
+            }
+            if let Some((_, input)) = inputs.iter().find(|(i, _)| *i == id) {
+                return Err(PlanError::Input { owner, path, input: (*input).clone() });
+            }
+            if let Some((first_path, first)) = seen.get(&id) {
+                return Err(PlanError::SameIdentity(Box::new(SameIdentity {
+                    first: first.clone(),
+                    first_path: first_path.clone(),
+                    second: owner,
+                    second_path: path,
+                })));
+            }
+            seen.insert(id, (path, owner));
+        }
+        Ok(())
+    }
+
+    /// Whether every file of `view` exists already as a regular file (`--skip-existing`):
+    /// files appear whole or not at all, so such a view was written completely. A view
+    /// with an output to a stream or a device is never done.
+    pub fn view_written(&self, view: &BatchView) -> Result<bool> {
+        for (_, path) in self.paths(view)? {
+            let target = out::follow_links(&path).map_err(|source| Error::Io { path: path.clone(), source })?;
+            if path == Path::new("-") || !std::fs::metadata(&target).is_ok_and(|m| m.is_file()) {
+                return Ok(false);
+            }
+        }
+        Ok(true)
     }
 
     /// The outputs, in the order given.
@@ -406,15 +510,79 @@ impl OutputPlan {
         Ok(files)
     }
 
-    /// Encodes every file of `view` first ([`OutputPlan::encode`]), then writes them
-    /// ([`output::write_file`](crate::output::write_file)), so that an encoding error
-    /// writes nothing.
+    /// Encodes every file of `view` first ([`OutputPlan::encode`]), then writes them as
+    /// one ([`output::write_files`](crate::output::write_files)): every temporary file is
+    /// written before any is renamed over its target, so that an encoding or write error
+    /// leaves every target as it was.
     pub fn write(&self, view: &BatchView, frame: &Frame, owners: &Owners) -> Result<()> {
-        for (path, bytes) in self.encode(view, frame, owners)? {
-            out::write_file(&path, &bytes)?;
-        }
-        Ok(())
+        out::write_files(self.encode(view, frame, owners)?)
     }
+}
+
+/// What makes two paths one file: the device and inode of one that exists, else its
+/// directory's canonical path and its name.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+enum FileId {
+    Inode(u64, u64),
+    Path(PathBuf),
+}
+
+fn file_identity(path: &Path) -> std::io::Result<FileId> {
+    use std::os::unix::fs::MetadataExt;
+    let meta = std::fs::metadata(path)?;
+    Ok(FileId::Inode(meta.dev(), meta.ino()))
+}
+
+/// The identity of the file that writing `path` would write, once it is known that it
+/// can be written; else what is wrong. `writable` holds the directories already found
+/// writable.
+fn destination(path: &Path, writable: &mut HashSet<PathBuf>) -> std::result::Result<FileId, String> {
+    if path == Path::new("-") {
+        return Ok(file_identity(Path::new("/dev/stdout")).unwrap_or(FileId::Path(PathBuf::from("-"))));
+    }
+    let target = out::follow_links(path).map_err(|e| e.to_string())?;
+    match std::fs::metadata(&target) {
+        Ok(meta) if meta.is_dir() => return Err("is a directory; give a file name".into()),
+        // A stream or a device is written into, where it is.
+        Ok(meta) if !meta.is_file() => return file_identity(&target).map_err(|e| e.to_string()),
+        Ok(_) => {}
+        // Missing, or a file where a directory should be: the directory says which below.
+        Err(e) if matches!(e.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory) => {}
+        Err(e) => return Err(e.to_string()),
+    }
+    let name = target.file_name().ok_or("does not end in a file name")?;
+    let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => {}
+        Ok(_) => return Err(format!("`{}` is not a directory", dir.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(format!("the directory `{}` does not exist", dir.display()))
+        }
+        Err(e) => return Err(format!("the directory `{}`: {e}", dir.display())),
+    }
+    let canonical = std::fs::canonicalize(dir).map_err(|e| format!("the directory `{}`: {e}", dir.display()))?;
+    if !writable.contains(&canonical) {
+        probe_writable(&canonical).map_err(|e| {
+            format!(
+                "cannot create the temporary file beside it: the directory `{}` is not writable ({e})",
+                dir.display()
+            )
+        })?;
+        writable.insert(canonical.clone());
+    }
+    let existing = std::fs::metadata(&target).is_ok();
+    match existing {
+        true => file_identity(&target).map_err(|e| e.to_string()),
+        false => Ok(FileId::Path(canonical.join(name))),
+    }
+}
+
+/// Whether a file can be made in `dir`: made and removed at once, as the writes' temporary
+/// files will be.
+fn probe_writable(dir: &Path) -> std::io::Result<()> {
+    let probe = dir.join(format!(".tilelight-probe.{}.tmp", std::process::id()));
+    std::fs::OpenOptions::new().write(true).create_new(true).open(&probe)?;
+    std::fs::remove_file(&probe)
 }
 
 /// What a plan's outputs need from the scene, made once for the whole batch
