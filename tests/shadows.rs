@@ -291,3 +291,135 @@ fn shadows_over_an_empty_scene_show_the_background(backend: Backend) {
     assert!(out.triangle.iter().all(|&t| t == tilelight::constants::NO_TRIANGLE));
     assert!(out.rgb.chunks(3).all(|p| p == [51, 102, 153]), "{backend}: {:?}", &out.rgb[..3]);
 }
+
+/// The cpu backend's shadow rays, against the analytic answer: where nothing lies between
+/// a point and the light, the pixel equals the same scene rendered with no shadows (the
+/// unshadowed Phong sum), bit for bit. Three lights close to or on a surface.
+fn unshadowed_where_nothing_occludes(scene_text: &str, seen: impl Fn(u32, u32, usize) -> Option<bool>) {
+    let scene = parse(scene_text);
+    let mut plain = scene.clone();
+    plain.remove_shadows();
+    let shadowed = render_with(Backend::Cpu, &scene);
+    let unshadowed = render_with(Backend::Cpu, &plain);
+    let objects = scene.triangle_objects();
+    let (mut lit, mut dark) = (0, 0);
+    for y in 0..shadowed.height {
+        for x in 0..shadowed.width {
+            let Some(t) = shadowed.triangle_at(x, y) else { continue };
+            match seen(x, y, objects[t as usize] as usize) {
+                Some(true) => {
+                    assert_eq!(shadowed.pixel(x, y), unshadowed.pixel(x, y), "({x}, {y}): nothing occludes the light");
+                    lit += 1;
+                }
+                Some(false) => {
+                    let (a, b) = (shadowed.pixel(x, y), unshadowed.pixel(x, y));
+                    assert!(
+                        a.iter().zip(b).all(|(a, b)| *a <= b) && a != b,
+                        "({x}, {y}): in the shadow, {a:?} vs {b:?}"
+                    );
+                    dark += 1;
+                }
+                None => {}
+            }
+        }
+    }
+    assert!(lit > 500, "{lit} unoccluded pixels checked ({dark} in shadow)");
+}
+
+/// A room (a cube of half-size 5) with a point light 1 mm under its ceiling and a sphere
+/// on its floor: the floor is lit wherever the segment to the light misses the sphere.
+#[test]
+fn a_light_just_under_the_ceiling_lights_the_floor_on_the_cpu_backend() {
+    let (light, centre, r) = (DVec3::new(0.0, 4.999, 0.0), DVec3::new(1.5, -4.0, 0.0), 1.0);
+    let text = r#"
+        [output]
+        width = 160
+        height = 120
+        [camera]
+        eye = [0.0, 0.0, 4.5]
+        target = [0.0, -4.0, -1.0]
+        fov_y = 70.0
+        [[light]]
+        type = "point"
+        position = [0.0, 4.999, 0.0]
+        diffuse = [30.0, 30.0, 30.0]
+        shadows = true
+        [[object]]
+        shape = "cube"
+        scale = 5.0
+        [[object]]
+        shape = "sphere"
+        segments = 64
+        translate = [1.5, -4.0, 0.0]
+        "#;
+    let cam = TestCamera::new([0.0, 0.0, 4.5], [0.0, -4.0, -1.0], [0.0, 1.0, 0.0], 70.0, 160, 120);
+    unshadowed_where_nothing_occludes(text, |x, y, object| {
+        let p = cam.hit_plane(x, y, DVec3::Y, -5.0).filter(|p| object == 0 && p.x.abs() < 4.9 && p.z.abs() < 4.9)?;
+        // The segment from the floor point to the light, against the true sphere.
+        let d = light - p;
+        let t = ((centre - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+        let miss = (p + t * d - centre).length() - r;
+        (miss.abs() > 0.05).then_some(miss > 0.0)
+    });
+}
+
+/// A point light at the bottom pole of a sphere (one of the sphere's vertices) over a
+/// plane: nothing lies between the floor and the light, so all of the floor is lit.
+#[test]
+fn a_light_on_a_spheres_vertex_lights_the_floor_on_the_cpu_backend() {
+    let text = r#"
+        [output]
+        width = 128
+        height = 96
+        [camera]
+        eye = [2.4, 1.9, 4.2]
+        target = [0.0, 0.5, 0.0]
+        [[light]]
+        type = "ambient"
+        ambient = [0.2, 0.2, 0.2]
+        [[light]]
+        type = "point"
+        position = [0.0, 0.3, 0.0]
+        diffuse = [6.0, 6.0, 6.0]
+        shadows = true
+        [[object]]
+        shape = "plane"
+        scale = 4.0
+        [[object]]
+        shape = "sphere"
+        translate = [0.0, 0.8, 0.0]
+        scale = 0.5
+        "#;
+    unshadowed_where_nothing_occludes(text, |_, _, object| (object == 0).then_some(true));
+}
+
+/// A point light at a corner vertex of the plane a sphere floats over: every segment from
+/// the sphere to the light runs above the plane, so the sphere is lit as without shadows.
+#[test]
+fn a_light_on_a_planes_corner_lights_the_sphere_on_the_cpu_backend() {
+    let text = r#"
+        [output]
+        width = 128
+        height = 96
+        [camera]
+        eye = [2.4, 1.9, 4.2]
+        target = [0.0, 0.5, 0.0]
+        fov_y = 30.0
+        [[light]]
+        type = "ambient"
+        ambient = [0.2, 0.2, 0.2]
+        [[light]]
+        type = "point"
+        position = [4.0, 0.0, 4.0]
+        diffuse = [20.0, 20.0, 20.0]
+        shadows = true
+        [[object]]
+        shape = "plane"
+        scale = 4.0
+        [[object]]
+        shape = "sphere"
+        translate = [0.0, 0.8, 0.0]
+        scale = 0.5
+        "#;
+    unshadowed_where_nothing_occludes(text, |_, _, object| (object == 1).then_some(true));
+}

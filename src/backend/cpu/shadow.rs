@@ -18,6 +18,11 @@ use crate::gpu::pack::FlatScene;
 use crate::gpu::structs::ShadowLayer;
 use crate::scene::{Light, LightKind, Scene};
 
+/// The share of the distance to a point or spot light, at the light's end, in which a
+/// shadow ray finds no occluder: 10⁻⁴, far above f32's error in the hit distance, so
+/// that the surface a light sits on does not shadow it.
+pub const LIGHT_CLEARANCE: f64 = 1e-4;
+
 /// The occluders of a scene whose lights cast shadows.
 pub struct Occluders {
     bvh: Bvh2,
@@ -64,17 +69,30 @@ impl Occluders {
 
     /// The share of light `index` (`light`) that reaches point `p` with unit normal `n`,
     /// for the unit direction `i` toward the light: 1 or 0 (1 for a light without shadows).
+    ///
+    /// The ray leaves the offset point `q` toward the light itself (for a point or spot
+    /// light, the direction from `q`, not from `p`, or it would pass beside a light close
+    /// to the surface), and ends just short of the light ([`LIGHT_CLEARANCE`] of the
+    /// distance), so that a light on a surface (at a mesh's vertex, say) is not hidden by
+    /// the triangles it sits on.
     pub fn visibility(&self, index: usize, light: &Light, p: DVec3, n: DVec3, i: DVec3) -> f64 {
         let Some((first, count)) = self.maps[index] else { return 1.0 };
         let position = light.position().unwrap_or(Vec3::ZERO);
         let layer = &self.layers[crate::gpu::shadow::layer_of(first, count, position, p.as_vec3())];
         let bias = (layer.depth_bias * crate::gpu::shadow::texel_size(layer, p.as_vec3())) as f64;
         let q = p + if n.dot(i) >= 0.0 { n } else { -n } * bias;
-        let tmax = match light.kind {
-            LightKind::Directional { .. } => f32::INFINITY,
-            _ => position.as_dvec3().distance(q) as f32,
+        let (direction, tmax) = match light.kind {
+            LightKind::Directional { .. } => (i, f32::INFINITY),
+            _ => {
+                let to = position.as_dvec3() - q;
+                let distance = to.length();
+                if distance == 0.0 {
+                    return 1.0;
+                }
+                (to / distance, (distance * (1.0 - LIGHT_CLEARANCE)) as f32)
+            }
         };
-        let ray = Ray::new(a(q.as_vec3()), a(i.as_vec3()), 0.0, tmax);
+        let ray = Ray::new(a(q.as_vec3()), a(direction.as_vec3()), 0.0, tmax);
         let miss = self
             .bvh
             .ray_traverse_miss(ray, |ray, id| self.triangles[self.bvh.primitive_indices[id] as usize].intersect(ray));
