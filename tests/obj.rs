@@ -288,3 +288,46 @@ fn smooth_normals_are_shared_across_usemtl_groups() {
         assert!((n - expected(p)).length() < 1e-6, "normal at {p} is {n}, expected {}", expected(p));
     }
 }
+
+/// An OBJ of `n` triangles, each after a `usemtl` of its own: material `m{i % materials}`
+/// (`materials` of them in the MTL), or an undefined one when `materials` is 0.
+fn switching(dir: &std::path::Path, n: usize, materials: usize) -> tilelight::scene::Scene {
+    use std::fmt::Write as _;
+    let mut mtl = String::new();
+    for i in 0..materials {
+        writeln!(mtl, "newmtl m{i}\nKd 0.5 0.5 0.5").unwrap();
+    }
+    let mut obj = String::from("mtllib m.mtl\n");
+    for i in 0..n {
+        let name = if materials == 0 { format!("nope{i}") } else { format!("m{}", i % materials) };
+        writeln!(obj, "v {i} 0 0\nv {i} 1 0\nv {i}.5 0 1\nusemtl {name}\nf {} {} {}", 3 * i + 1, 3 * i + 2, 3 * i + 3)
+            .unwrap();
+    }
+    std::fs::write(dir.join("m.obj"), obj).unwrap();
+    std::fs::write(dir.join("m.mtl"), mtl).unwrap();
+    std::fs::write(dir.join("s.toml"), "[[object]]\nmesh = \"m.obj\"\n").unwrap();
+    tilelight::scene::load(&dir.join("s.toml")).unwrap()
+}
+
+/// Loading stays linear in the `usemtl` switches and the materials: 80 000 switches
+/// among 4 materials, 80 000 materials each used once, 40 000 undefined names (which took
+/// 25 s, 63 s and 3.5 s when each switch searched every material). The bound is far
+/// above the linear time (about a second each in a debug build) and far below the
+/// quadratic one.
+#[test]
+fn many_usemtl_switches_and_materials_load_in_linear_time() {
+    let dir = tempfile::tempdir().unwrap();
+    for (n, materials, bound) in [(80_000, 4, 10.0), (80_000, 80_000, 15.0), (40_000, 0, 5.0)] {
+        let start = std::time::Instant::now();
+        let scene = switching(dir.path(), n, materials);
+        let seconds = start.elapsed().as_secs_f64();
+        assert_eq!(scene.triangle_count(), n);
+        assert!(seconds < bound, "{n} switches among {materials} materials took {seconds:.1} s");
+        if materials == 0 {
+            // One warning, of bounded length: the first names and a count.
+            let w = warnings(&scene);
+            assert_eq!(w.len(), 1, "{w:?}");
+            assert!(w[0].len() < 600 && w[0].contains("`nope9` (line 50), and 39990 more"), "{}", w[0]);
+        }
+    }
+}

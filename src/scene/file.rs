@@ -598,6 +598,27 @@ mod tests {
         parse(text, Path::new("scene.toml")).unwrap_err().to_string()
     }
 
+    /// 160 000 named cameras load in linear time: each name is checked against the ones
+    /// before it through a map (a search of every earlier name took 63 s). The bound is
+    /// far above the linear time and far below the quadratic one.
+    #[test]
+    fn many_cameras_load_in_linear_time() {
+        use std::fmt::Write as _;
+        let mut text = String::new();
+        for i in 0..160_000 {
+            writeln!(text, "[[camera]]\nname = \"c{i}\"\neye = [0.0, 0.0, 5.0]").unwrap();
+        }
+        let start = std::time::Instant::now();
+        let scene = parse(&text, Path::new("scene.toml")).unwrap();
+        let seconds = start.elapsed().as_secs_f64();
+        assert_eq!(scene.views.len(), 160_000);
+        assert!(seconds < 30.0, "160 000 cameras took {seconds:.1} s");
+        // And a repeated name is still found, and named with its first place.
+        text.push_str("[[camera]]\nname = \"c7\"\neye = [0.0, 0.0, 5.0]\n");
+        let e = parse(&text, Path::new("scene.toml")).unwrap_err().to_string();
+        assert!(e.contains("`c7` is already the name of camera[7]"), "{e}");
+    }
+
     #[test]
     fn reflection_is_phong_unless_asked_and_a_wrong_one_names_the_choices() {
         let at = Path::new("scene.toml");
