@@ -248,7 +248,7 @@ struct BenchArgs {
     suite: Option<Suite>,
     /// With `--suite`: only these of its scenes (comma-separated names, as the table
     /// prints them), in the suite's order.
-    #[arg(long, value_delimiter = ',', requires = "suite")]
+    #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Turn every light's shadows off in the scenes measured (the pipeline backend
     /// draws none, and reports a scene with shadows as an error).
@@ -257,15 +257,15 @@ struct BenchArgs {
     /// Comma-separated backends, all on the same device.
     #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
     backends: Vec<Backend>,
-    /// Timed frames per scene and backend, after warm-up.
-    #[arg(long, default_value_t = tilelight::bench::DEFAULT_FRAMES)]
+    /// Timed frames per scene and backend, after warm-up (at least 1).
+    #[arg(long, default_value_t = tilelight::bench::DEFAULT_FRAMES, value_parser = clap::value_parser!(u32).range(1..))]
     frames: u32,
     /// Untimed frames first (shader variants are compiled at the first dispatch).
     #[arg(long, default_value_t = tilelight::bench::DEFAULT_WARMUP)]
     warmup: u32,
     /// Time budget per scene and backend in seconds; a backend whose first frame
     /// alone takes longer is measured on that frame and marked over budget.
-    #[arg(long, default_value_t = tilelight::bench::DEFAULT_MAX_SECONDS)]
+    #[arg(long, default_value_t = tilelight::bench::DEFAULT_MAX_SECONDS, value_parser = parse_seconds)]
     max_seconds: f64,
     /// Print the results as JSON on stdout.
     #[arg(long)]
@@ -273,7 +273,8 @@ struct BenchArgs {
     /// Also write the results as CSV, one row per scene and backend.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Also write PNG plots of time against triangles, pixels and lights into DIR.
+    /// Also write PNG plots of time against triangles, pixels and lights into DIR: of
+    /// the suite's scaling series and many-lights group (`--suite standard`).
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
     #[command(flatten)]
@@ -431,8 +432,11 @@ fn views_progress(views: usize) -> indicatif::ProgressBar {
     }
     let bar = indicatif::ProgressBar::new(views as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{pos}/{len} views [{bar:30}] {per_sec}, {eta} left")
+        indicatif::ProgressStyle::with_template("{pos}/{len} views [{bar:30}] {rate}, {eta} left")
             .expect("valid template")
+            .with_key("rate", |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.1} views/s", state.per_sec());
+            })
             .progress_chars("=> "),
     );
     bar
@@ -505,9 +509,22 @@ fn print_warnings(scene: &Scene) {
 /// A positive, finite number of seconds, under [`MAX_SECONDS`].
 fn parse_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
-        Ok(s) if s > 0.0 && s.is_finite() && s < MAX_SECONDS => Ok(s),
-        _ => Err(format!("`{text}` is not a number of seconds; allowed: a positive number, e.g. 600 or 0.5")),
+        Ok(s) if s > 0.0 && s < MAX_SECONDS => Ok(s),
+        Ok(s) if s >= MAX_SECONDS => Err(format!("{text} seconds is too long; allowed: at most {MAX_SECONDS:e}")),
+        Ok(_) => Err(format!("{text} is not a positive number of seconds; allowed: above 0, e.g. 600 or 0.5")),
+        Err(_) => Err(format!("`{text}` is not a number of seconds; allowed: a positive number, e.g. 600 or 0.5")),
     }
+}
+
+/// `bench --plot DIR`: the directory is made if missing, so it must be a directory or
+/// have a writable parent.
+fn check_plot_dir(dir: &Path) -> anyhow::Result<()> {
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => tilelight::output::check_destination(&dir.join("plot.png")),
+        Ok(_) => bail!("--plot `{}`: not a directory", dir.display()),
+        Err(_) => tilelight::output::check_destination(dir),
+    }
+    .context("--plot")
 }
 
 fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
@@ -669,11 +686,26 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     if args.scenes.is_empty() && args.suite.is_none() {
         bail!("bench needs scene files or `--suite standard`");
     }
-    if args.frames == 0 {
-        bail!("--frames must be at least 1");
+    // Options of the suite alone (clap's `requires` does not see through the positional
+    // scene list): usage errors, status 2.
+    if args.suite.is_none() {
+        use clap::CommandFactory;
+        let flag = if !args.only.is_empty() { Some("--only") } else { args.plot.as_ref().map(|_| "--plot") };
+        if let Some(flag) = flag {
+            Cli::command()
+                .error(
+                    clap::error::ErrorKind::MissingRequiredArgument,
+                    format!("{flag} applies to the built-in suite only: add `--suite standard`, or drop {flag}"),
+                )
+                .exit();
+        }
     }
-    if !(args.max_seconds > 0.0 && args.max_seconds.is_finite()) {
-        bail!("--max-seconds must be a positive number of seconds");
+    // The files come last: check that they can be written before measuring anything.
+    if let Some(path) = &args.csv {
+        tilelight::output::check_destination(path).context("--csv")?;
+    }
+    if let Some(dir) = &args.plot {
+        check_plot_dir(dir)?;
     }
     let backends = &args.backends;
     if let Some(b) = backends.iter().enumerate().find_map(|(i, b)| backends[..i].contains(b).then_some(b)) {
@@ -715,8 +747,15 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     }
     if let Some(dir) = &args.plot {
         let title = format!("{}, {}", report.device, report.date);
-        for path in tilelight::bench::plot::write_plots(dir, &report.results, &title)? {
+        let written = tilelight::bench::plot::write_plots(dir, &report.results, &title)?;
+        for path in &written {
             eprintln!("wrote {}", path.display());
+        }
+        if written.is_empty() {
+            bail!(
+                "--plot: no plot to draw; the plots show the suite's scaling-triangles, scaling-pixels and \
+                 many-lights groups, and none of their scenes was measured (see --only)"
+            );
         }
     }
     check_validation(&renderers)?;

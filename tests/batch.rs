@@ -267,3 +267,31 @@ fn two_hundred_turntable_views_create_nothing_after_the_first() {
     let messages = renderer.take_messages();
     assert!(messages.is_empty(), "{messages:#?}");
 }
+
+/// What cannot be written stops a batch before its first frame, with `--keep-going` too:
+/// a missing directory in every view's path, or one view's name too long for a file.
+#[test]
+fn a_batch_whose_files_cannot_be_written_stops_before_rendering() {
+    let _serial = one_at_a_time();
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), THREE);
+    let missing = dir.path().join("nodir/{index}.png");
+    let start = std::time::Instant::now();
+    let run = render(&scene, &["--turntable", "50", "--keep-going", "-o", missing.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(err.contains("does not exist; nothing was written") && !err.contains("views failed"), "{err}");
+    assert!(start.elapsed() < std::time::Duration::from_secs(20), "it rendered first: {:?}", start.elapsed());
+
+    let long = format!(
+        "{THREE}\n[[camera]]\nname = \"{}\"\neye = [0.0, 1.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n",
+        "a".repeat(300)
+    );
+    let scene = write_scene(dir.path(), &long);
+    let out = tempfile::tempdir().unwrap();
+    let run = render(&scene, &["--keep-going", "-o", out.path().join("{name}.png").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(err.contains("File name too long") && err.contains("nothing was written"), "{err}");
+    assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "no view was written");
+}

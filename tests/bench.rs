@@ -129,6 +129,36 @@ fn bench_refuses_bad_arguments() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
+    // Range errors are usage errors, status 2, like every other bad value.
+    for args in [vec!["--frames", "0"], vec!["--max-seconds", "0"], vec!["--max-seconds", "1e30"]] {
+        let out = tilelight().arg("bench").arg(&a).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let out = tilelight().arg("bench").arg(&a).args(["--max-seconds", "1e30"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("too long"));
+    // Files that cannot be written fail before anything is measured.
+    let out =
+        tilelight().arg("bench").arg(&a).args(["--backends", "cpu", "--csv", "/nonexistent/x.csv"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--csv") && stderr.contains("`/nonexistent` does not exist"), "{stderr}");
+    assert!(out.stdout.is_empty(), "nothing measured");
+    let file = dir.path().join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let out = tilelight()
+        .args(["bench", "--suite", "standard", "--only", "lecture", "--backends", "cpu", "--plot"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a directory") && out.stdout.is_empty());
+    // Plots are of the suite's series: with scene files `--plot` is a usage error.
+    let out = tilelight().arg("bench").arg(&a).args(["--backends", "cpu", "--plot"]).arg(dir.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--suite standard"));
+    let out = tilelight().arg("bench").arg(&a).args(["--backends", "cpu", "--only", "lecture"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--only applies to the built-in suite only"));
     let out = tilelight().arg("bench").output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--suite standard"));

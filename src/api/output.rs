@@ -3,6 +3,7 @@
 //! renamed over it. Standard output (`-`), FIFOs and devices are written straight into
 //! (see [`write_file`]).
 
+use std::collections::HashSet;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -214,6 +215,75 @@ impl Staged<'_> {
             }
         }
     }
+}
+
+/// Checks that `path` can be written as [`write_file`] writes it, before the work that
+/// makes its bytes: its directory exists, is a directory and is writable (a file is made
+/// there and removed at once, as the write's temporary file will be), and the path is not
+/// a directory. Standard output (`-`), devices and FIFOs pass.
+pub fn check_destination(path: &Path) -> Result<()> {
+    destination(path, &mut HashSet::new())
+        .map(|_| ())
+        .map_err(|problem| Error::Io { path: path.to_path_buf(), source: std::io::Error::other(problem) })
+}
+
+/// Where writing a path goes ([`destination`]).
+pub(crate) enum Destination {
+    Stdout,
+    /// An existing file, device or FIFO, links followed.
+    Existing(PathBuf),
+    /// A file to be made: its directory's canonical path joined with its name.
+    New(PathBuf),
+}
+
+/// Where writing `path` would write, once it is known that it can be written; else what
+/// is wrong. `writable` holds the directories already found writable (checked once each).
+pub(crate) fn destination(path: &Path, writable: &mut HashSet<PathBuf>) -> std::result::Result<Destination, String> {
+    if path == Path::new("-") {
+        return Ok(Destination::Stdout);
+    }
+    let target = follow_links(path).map_err(|e| e.to_string())?;
+    match std::fs::metadata(&target) {
+        Ok(meta) if meta.is_dir() => return Err("is a directory; give a file name".into()),
+        // A stream or a device is written into, where it is.
+        Ok(meta) if !meta.is_file() => return Ok(Destination::Existing(target)),
+        Ok(_) => {}
+        // Missing, or a file where a directory should be: the directory says which below.
+        Err(e) if matches!(e.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory) => {}
+        Err(e) => return Err(e.to_string()),
+    }
+    let name = target.file_name().ok_or("does not end in a file name")?;
+    let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => {}
+        Ok(_) => return Err(format!("`{}` is not a directory", dir.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(format!("the directory `{}` does not exist", dir.display()))
+        }
+        Err(e) => return Err(format!("the directory `{}`: {e}", dir.display())),
+    }
+    let canonical = std::fs::canonicalize(dir).map_err(|e| format!("the directory `{}`: {e}", dir.display()))?;
+    if !writable.contains(&canonical) {
+        probe_writable(&canonical).map_err(|e| {
+            format!(
+                "cannot create the temporary file beside it: the directory `{}` is not writable ({e})",
+                dir.display()
+            )
+        })?;
+        writable.insert(canonical.clone());
+    }
+    match std::fs::metadata(&target) {
+        Ok(_) => Ok(Destination::Existing(target)),
+        Err(_) => Ok(Destination::New(canonical.join(name))),
+    }
+}
+
+/// Whether a file can be made in `dir`: made and removed at once, as the writes' temporary
+/// files will be.
+fn probe_writable(dir: &Path) -> std::io::Result<()> {
+    let probe = dir.join(format!(".tilelight-probe.{}.tmp", std::process::id()));
+    std::fs::OpenOptions::new().write(true).create_new(true).open(&probe)?;
+    std::fs::remove_file(&probe)
 }
 
 /// `path` with every symbolic link along its last component followed (a dangling link

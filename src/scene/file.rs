@@ -133,6 +133,15 @@ struct MaterialDef {
     shininess: Option<f32>,
 }
 
+/// "a" or "an" before `word`, by its first letter.
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
 /// Reads and loads a scene file, with the meshes it names.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let text = super::input::read_text(path, "scene file", super::input::MAX_TEXT_BYTES)?;
@@ -418,8 +427,14 @@ impl At<'_> {
         ];
         for (field, present) in given {
             if present && !allowed.contains(&field) {
-                return Err(self
-                    .err(field, format!("a {name} light has no `{field}`; its fields: type, {}", allowed.join(", "))));
+                return Err(self.err(
+                    field,
+                    format!(
+                        "{} {name} light has no `{field}`; its fields: type, {}",
+                        article(&name),
+                        allowed.join(", ")
+                    ),
+                ));
             }
         }
         let need = |field: &str, v: Option<[f32; 3]>| {
@@ -570,7 +585,10 @@ impl At<'_> {
             Some(ScaleDef::PerAxis(v)) => self.finite("scale", v)?,
         };
         if scale.abs().min_element() < 1e-12 {
-            return Err(self.err("scale", format!("{scale} has a zero component; allowed: non-zero scale factors")));
+            return Err(self.err(
+                "scale",
+                format!("{scale} has a component under 1e-12 in magnitude; allowed: scale factors of at least 1e-12"),
+            ));
         }
         // Rotate about X, then Y, then Z: R = Rz · Ry · Rx.
         let r = rotate * (std::f32::consts::PI / 180.0);
@@ -688,7 +706,15 @@ mod tests {
             assert!(e.starts_with("scene.toml:") && e.contains(expected), "{extra:?}: {e}");
         }
         let e = error_of("[[light]]\ntype = \"ambient\"\nshadows = true\n");
-        assert!(e.contains("an ambient light has no `shadows`") || e.contains("ambient light has no `shadows`"), "{e}");
+        assert!(e.contains("an ambient light has no `shadows`"), "{e}");
+        let e = error_of("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\ndirection = [0, 1, 0]\n");
+        assert!(e.contains("a point light has no `direction`"), "{e}");
+    }
+
+    #[test]
+    fn a_tiny_scale_is_named_for_what_it_is() {
+        let e = error_of("[[object]]\nshape = \"cube\"\nscale = 1e-20\n");
+        assert!(e.contains("has a component under 1e-12 in magnitude") && !e.contains("zero"), "{e}");
     }
 
     #[test]

@@ -139,28 +139,34 @@ impl OutputPattern {
     pub fn expand(&self, name: &str, index: usize) -> Result<PathBuf> {
         let bad = |what: &str| {
             Error::Usage(format!(
-                "output path `{}`: {what}; allowed placeholders: {{name}}, {{index}}, {{index:04}} (zero-padded \
-                 to 4 digits)",
+                "output path `{}`: {what}; allowed: {{name}}, {{index}}, {{index:0W}} (zero-padded to W digits, W \
+                 1 to 20, e.g. {{index:04}}), and {{{{ or }}}} for a literal brace",
                 self.text
             ))
         };
         let mut out = String::new();
         let mut rest = self.text.as_str();
-        while let Some(open) = rest.find('{') {
-            out.push_str(&rest[..open]);
-            let close = rest[open..].find('}').ok_or_else(|| bad("a `{` is not closed"))? + open;
-            match &rest[open + 1..close] {
+        while let Some(at) = rest.find(['{', '}']) {
+            out.push_str(&rest[..at]);
+            let tail = &rest[at..];
+            if tail.starts_with("{{") || tail.starts_with("}}") {
+                out.push_str(&tail[..1]);
+                rest = &tail[2..];
+                continue;
+            }
+            if tail.starts_with('}') {
+                return Err(bad("a `}` has no `{` (write `}}` for a literal one)"));
+            }
+            let close = tail.find('}').ok_or_else(|| bad("a `{` is not closed (write `{{` for a literal one)"))?;
+            match &tail[1..close] {
                 "name" => out.push_str(name),
                 "index" => out.push_str(&index.to_string()),
                 spec => match spec.strip_prefix("index:0").and_then(|w| w.parse::<usize>().ok()) {
-                    Some(width) if width <= 20 => out.push_str(&format!("{index:0width$}")),
+                    Some(width) if (1..=20).contains(&width) => out.push_str(&format!("{index:0width$}")),
                     _ => return Err(bad(&format!("`{{{spec}}}` is not a placeholder"))),
                 },
             }
-            rest = &rest[close + 1..];
-        }
-        if rest.contains('}') {
-            return Err(bad("a `}` has no `{`"));
+            rest = &tail[close + 1..];
         }
         out.push_str(rest);
         Ok(PathBuf::from(out))
@@ -534,55 +540,16 @@ fn file_identity(path: &Path) -> std::io::Result<FileId> {
 }
 
 /// The identity of the file that writing `path` would write, once it is known that it
-/// can be written; else what is wrong. `writable` holds the directories already found
-/// writable.
+/// can be written ([`out::destination`]); else what is wrong. `writable` holds the
+/// directories already found writable.
 fn destination(path: &Path, writable: &mut HashSet<PathBuf>) -> std::result::Result<FileId, String> {
-    if path == Path::new("-") {
-        return Ok(file_identity(Path::new("/dev/stdout")).unwrap_or(FileId::Path(PathBuf::from("-"))));
-    }
-    let target = out::follow_links(path).map_err(|e| e.to_string())?;
-    match std::fs::metadata(&target) {
-        Ok(meta) if meta.is_dir() => return Err("is a directory; give a file name".into()),
-        // A stream or a device is written into, where it is.
-        Ok(meta) if !meta.is_file() => return file_identity(&target).map_err(|e| e.to_string()),
-        Ok(_) => {}
-        // Missing, or a file where a directory should be: the directory says which below.
-        Err(e) if matches!(e.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory) => {}
-        Err(e) => return Err(e.to_string()),
-    }
-    let name = target.file_name().ok_or("does not end in a file name")?;
-    let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    match std::fs::metadata(dir) {
-        Ok(meta) if meta.is_dir() => {}
-        Ok(_) => return Err(format!("`{}` is not a directory", dir.display())),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(format!("the directory `{}` does not exist", dir.display()))
+    match out::destination(path, writable)? {
+        out::Destination::Stdout => {
+            Ok(file_identity(Path::new("/dev/stdout")).unwrap_or(FileId::Path(PathBuf::from("-"))))
         }
-        Err(e) => return Err(format!("the directory `{}`: {e}", dir.display())),
+        out::Destination::Existing(target) => file_identity(&target).map_err(|e| e.to_string()),
+        out::Destination::New(canonical) => Ok(FileId::Path(canonical)),
     }
-    let canonical = std::fs::canonicalize(dir).map_err(|e| format!("the directory `{}`: {e}", dir.display()))?;
-    if !writable.contains(&canonical) {
-        probe_writable(&canonical).map_err(|e| {
-            format!(
-                "cannot create the temporary file beside it: the directory `{}` is not writable ({e})",
-                dir.display()
-            )
-        })?;
-        writable.insert(canonical.clone());
-    }
-    let existing = std::fs::metadata(&target).is_ok();
-    match existing {
-        true => file_identity(&target).map_err(|e| e.to_string()),
-        false => Ok(FileId::Path(canonical.join(name))),
-    }
-}
-
-/// Whether a file can be made in `dir`: made and removed at once, as the writes' temporary
-/// files will be.
-fn probe_writable(dir: &Path) -> std::io::Result<()> {
-    let probe = dir.join(format!(".tilelight-probe.{}.tmp", std::process::id()));
-    std::fs::OpenOptions::new().write(true).create_new(true).open(&probe)?;
-    std::fs::remove_file(&probe)
 }
 
 /// What a plan's outputs need from the scene, made once for the whole batch
@@ -605,10 +572,16 @@ mod tests {
         assert!(p.varies());
         assert_eq!(OutputPattern::new("{index}").unwrap().expand("a", 12).unwrap(), PathBuf::from("12"));
         assert!(!OutputPattern::new("out.png").unwrap().varies());
-        for bad in ["{nam}.png", "{index:4}.png", "{name.png", "a}.png"] {
+        for bad in ["{nam}.png", "{index:4}.png", "{name.png", "a}.png", "{index:00}.png", "{index:021}.png"] {
             let e = OutputPattern::new(bad).unwrap_err().to_string();
             assert!(e.contains(bad) && e.contains("{name}"), "{e}");
+            // The message lists every form that is allowed, the widths and the escapes.
+            assert!(e.contains("{index:0W}") && e.contains("W 1 to 20") && e.contains("{{ or }}"), "{e}");
         }
+        // Literal braces, doubled.
+        let p = OutputPattern::new("{{set}}-{index:02}.png").unwrap();
+        assert_eq!(p.expand("a", 3).unwrap(), PathBuf::from("{set}-03.png"));
+        assert!(p.varies());
     }
 
     fn batch(names: &[&str]) -> Vec<BatchView> {
