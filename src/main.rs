@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Context as _};
 use clap::{Parser, Subcommand};
-use tilelight::batch::{BatchView, Output, OutputPlan, Shard};
+use tilelight::batch::{Batch, BatchView, Output, OutputPlan, Shard, MAX_TURNTABLE};
 use tilelight::bench::{BenchOptions, BenchScene, Stage};
 use tilelight::compare::Tolerances;
 use tilelight::constants::MAX_SSAA;
@@ -114,8 +114,11 @@ struct RenderArgs {
     /// views, a pattern: `{name}` is the view's name, `{index}` or `{index:04}` its index.
     #[arg(short, long)]
     output: PathBuf,
-    /// Add N views orbiting the first camera's target, at its distance and height.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    /// Add N views orbiting the first camera's target, at its distance and height, after
+    /// the scene file's own cameras (so the batch has those and N more; turntable view 0
+    /// is the first camera itself). N at most 100000.
+    #[arg(long, value_name = "N", default_value_t = 0,
+          value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_TURNTABLE)))]
     turntable: u32,
     /// Render only the views whose index is K modulo N (0 <= K < N), to split one batch
     /// over N processes or machines.
@@ -550,11 +553,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
 fn render(args: RenderArgs) -> anyhow::Result<()> {
     let file = &args.scene.scene;
     let scene = args.scene.load()?;
-    let views = tilelight::batch::views(&scene, args.turntable);
+    let all = Batch::new(&scene, args.turntable)?;
     let outputs = args.images.outputs(&args.output)?;
-    let plan = OutputPlan::new(&outputs, &views).map_err(|e| anyhow!(e.describe(output_flag)))?;
-    let batch = views.len() > 1;
-    let views: Vec<BatchView> = views.into_iter().filter(|v| args.shard.contains(v.index)).collect();
+    let plan = OutputPlan::for_batch(&outputs, &all).map_err(|e| anyhow!(e.describe(output_flag)))?;
+    let batch = all.len() > 1;
+    // Only this shard's views are made.
+    let views: Vec<BatchView> = all.shard(args.shard).collect();
     plan.check_files(&views, &scene.sources).map_err(|e| anyhow!(e.describe(output_flag)))?;
     let views: Vec<BatchView> = match args.skip_existing {
         true => views

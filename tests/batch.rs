@@ -295,3 +295,41 @@ fn a_batch_whose_files_cannot_be_written_stops_before_rendering() {
     assert!(err.contains("File name too long") && err.contains("nothing was written"), "{err}");
     assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "no view was written");
 }
+
+/// `--turntable N` is bounded, with the bound in the message; a shard makes only its own
+/// views; turntable view 0 is the first camera exactly, so it renders the same image.
+#[test]
+fn turntables_are_bounded_made_per_shard_and_start_at_the_camera() {
+    let _serial = one_at_a_time();
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = write_scene(dir.path(), "[camera]\neye = [0.3, 1.0, 4.0]\ntarget = [0.0, 0.2, 0.0]\n");
+    let out = tempfile::tempdir().unwrap();
+    let pattern = out.path().join("{index:06}.png");
+    let run = render(&scene_path, &["--turntable", "100001", "-o", pattern.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("100001 is not in 0..=100000"));
+
+    // The library: a batch of 100 001 views, of which a shard makes one.
+    let scene = tilelight::scene::load(&scene_path).unwrap();
+    let batch = tilelight::batch::Batch::new(&scene, 100_000).unwrap();
+    assert_eq!(batch.len(), 100_001);
+    let shard: Vec<_> = batch.shard(tilelight::batch::Shard { k: 77_777, n: 100_001 }).collect();
+    assert_eq!((shard.len(), shard[0].index, shard[0].name.as_str()), (1, 77_777, "turntable-77776"));
+    assert!(tilelight::batch::Batch::new(&scene, 100_001).is_err());
+    let (camera, first) = (batch.view(0), batch.view(1));
+    assert_eq!(first.name, "turntable-00000");
+    assert_eq!(first.view.camera, camera.view.camera, "turntable view 0 is the camera itself");
+
+    // The command line: one view of the largest turntable, planned in seconds.
+    let start = std::time::Instant::now();
+    let run = render(&scene_path, &["--turntable", "100000", "--shard", "1/100001", "-o", pattern.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(start.elapsed() < std::time::Duration::from_secs(30), "{:?}", start.elapsed());
+    let written: Vec<_> = std::fs::read_dir(out.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(written, ["000001.png"]);
+    // View 0 (the camera) and view 1 (turntable view 0) are the same image.
+    let run = render(&scene_path, &["--turntable", "4", "-o", pattern.to_str().unwrap()]);
+    assert!(run.status.success());
+    let read = |i: usize| std::fs::read(out.path().join(format!("{i:06}.png"))).unwrap();
+    assert_eq!(read(0), read(1));
+}

@@ -30,7 +30,7 @@
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use glam::{Quat, Vec3};
+use glam::Quat;
 
 use crate::api::output as out;
 use crate::backend::cpu::{self, CpuScene};
@@ -49,41 +49,102 @@ pub struct BatchView {
     pub view: View,
 }
 
-/// The scene file's cameras in order (or the scene's one camera, named `camera`), then
-/// `turntable` views orbiting the first camera's target (see [`turntable`]), all at the
-/// scene's image size.
-pub fn views(scene: &Scene, turntable: u32) -> Vec<BatchView> {
-    let mut cameras = scene.views.clone();
-    if cameras.is_empty() {
-        cameras.push(NamedCamera { name: "camera".into(), camera: scene.camera });
+/// The most views `--turntable` (or [`Batch::new`]) makes: a view every 0.0036°, far
+/// more than any orbit needs, and few enough that checking every file of the batch
+/// against every other takes a few megabytes.
+pub const MAX_TURNTABLE: u32 = 100_000;
+
+/// The views of a batch: the scene file's cameras in order (or the scene's one camera,
+/// named `camera`), then `turntable` views orbiting the first camera's target (see
+/// [`turntable`]), all at the scene's image size. Each view is made when it is asked for
+/// ([`Batch::view`], [`Batch::views`], [`Batch::shard`]), so a shard makes only its own.
+#[derive(Clone, Debug)]
+pub struct Batch {
+    cameras: Vec<NamedCamera>,
+    turntable: u32,
+    width: u32,
+    height: u32,
+}
+
+impl Batch {
+    /// The batch of `scene` with `turntable` orbiting views, at most [`MAX_TURNTABLE`].
+    pub fn new(scene: &Scene, turntable: u32) -> Result<Batch> {
+        if turntable > MAX_TURNTABLE {
+            return Err(Error::Usage(format!(
+                "a turntable of {turntable} views; allowed: at most {MAX_TURNTABLE} (a view every {:.4}°)",
+                360.0 / MAX_TURNTABLE as f64
+            )));
+        }
+        let mut cameras = scene.views.clone();
+        if cameras.is_empty() {
+            cameras.push(NamedCamera { name: "camera".into(), camera: scene.camera });
+        }
+        Ok(Batch { cameras, turntable, width: scene.width, height: scene.height })
     }
-    let orbit = self::turntable(&cameras[0].camera, turntable);
-    cameras
-        .into_iter()
-        .chain(orbit)
-        .enumerate()
-        .map(|(index, c)| BatchView {
+
+    /// How many views: the cameras and the turntable.
+    pub fn len(&self) -> usize {
+        self.cameras.len() + self.turntable as usize
+    }
+
+    /// Never: a batch has at least the scene's camera.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// View `index` (below [`Batch::len`]).
+    pub fn view(&self, index: usize) -> BatchView {
+        let named = match self.cameras.get(index) {
+            Some(c) => c.clone(),
+            None => orbit_camera(&self.cameras[0].camera, (index - self.cameras.len()) as u32, self.turntable),
+        };
+        BatchView {
             index,
-            name: c.name,
-            view: View { camera: c.camera, width: scene.width, height: scene.height },
-        })
-        .collect()
+            name: named.name,
+            view: View { camera: named.camera, width: self.width, height: self.height },
+        }
+    }
+
+    /// Every view, in order, each made as the iterator reaches it.
+    pub fn views(&self) -> impl Iterator<Item = BatchView> + '_ {
+        (0..self.len()).map(|i| self.view(i))
+    }
+
+    /// The views of `shard`, in order: only they are made.
+    pub fn shard(&self, shard: Shard) -> impl Iterator<Item = BatchView> + '_ {
+        (shard.k..self.len()).step_by(shard.n).map(|i| self.view(i))
+    }
+}
+
+/// Every view of the batch of `scene` with `turntable` orbiting views ([`Batch`]), made
+/// at once; `turntable` is capped at [`MAX_TURNTABLE`].
+pub fn views(scene: &Scene, turntable: u32) -> Vec<BatchView> {
+    match Batch::new(scene, turntable.min(MAX_TURNTABLE)) {
+        Ok(batch) => batch.views().collect(),
+        Err(_) => Vec::new(),
+    }
 }
 
 /// `n` cameras orbiting `camera`'s target: the eye turned about the axis through the
 /// target along `up`, by 360°·k/n for k = 0 … n − 1, so that each keeps the first
 /// camera's distance from the target and its height along `up`. Named `turntable-K`,
-/// K zero-padded to the digits of n − 1.
+/// K zero-padded to the digits of n − 1. View 0 is `camera` itself, exactly.
 pub fn turntable(camera: &Camera, n: u32) -> Vec<NamedCamera> {
-    let axis = camera.up.normalize();
+    (0..n).map(|k| orbit_camera(camera, k, n)).collect()
+}
+
+/// View `k` of an `n`-view orbit ([`turntable`]).
+fn orbit_camera(camera: &Camera, k: u32, n: u32) -> NamedCamera {
     let digits = n.saturating_sub(1).max(1).ilog10() as usize + 1;
-    (0..n)
-        .map(|k| {
-            let turn = Quat::from_axis_angle(axis, std::f32::consts::TAU * k as f32 / n as f32);
-            let eye: Vec3 = camera.target + turn * (camera.eye - camera.target);
-            NamedCamera { name: format!("turntable-{k:0digits$}"), camera: Camera { eye, ..*camera } }
-        })
-        .collect()
+    let eye = match k {
+        // No turn: the camera's own eye, not one rounded through a rotation.
+        0 => camera.eye,
+        _ => {
+            let turn = Quat::from_axis_angle(camera.up.normalize(), std::f32::consts::TAU * k as f32 / n as f32);
+            camera.target + turn * (camera.eye - camera.target)
+        }
+    };
+    NamedCamera { name: format!("turntable-{k:0digits$}"), camera: Camera { eye, ..*camera } }
 }
 
 /// Shard `k` of `n`: the views whose index is ≡ k (mod n).
@@ -340,6 +401,20 @@ impl OutputPlan {
     /// listed once; with more than one view each path must name every view's file
     /// differently (`{name}`, `{index}`); and no two files of the batch may be one file.
     pub fn new(outputs: &[(Output, &Path)], views: &[BatchView]) -> std::result::Result<OutputPlan, PlanError> {
+        OutputPlan::for_views(outputs, views.len(), views.iter().cloned())
+    }
+
+    /// [`OutputPlan::new`] for every view of `batch`, made one at a time: only the files'
+    /// paths are kept while they are checked.
+    pub fn for_batch(outputs: &[(Output, &Path)], batch: &Batch) -> std::result::Result<OutputPlan, PlanError> {
+        OutputPlan::for_views(outputs, batch.len(), batch.views())
+    }
+
+    fn for_views(
+        outputs: &[(Output, &Path)],
+        count: usize,
+        views: impl Iterator<Item = BatchView>,
+    ) -> std::result::Result<OutputPlan, PlanError> {
         let mut planned: Vec<(Output, OutputPattern)> = Vec::new();
         for &(output, path) in outputs {
             if planned.iter().any(|(o, _)| *o == output) {
@@ -347,23 +422,34 @@ impl OutputPlan {
             }
             let text = path.to_str().ok_or(PlanError::NotUtf8(output))?;
             let pattern = OutputPattern::new(text).map_err(|source| PlanError::Pattern { output, source })?;
-            if views.len() > 1 && !pattern.varies() && path != Path::new("/dev/null") {
-                return Err(PlanError::SameFile { output, path: text.to_string(), views: views.len() });
+            if count > 1 && !pattern.varies() && path != Path::new("/dev/null") {
+                return Err(PlanError::SameFile { output, path: text.to_string(), views: count });
             }
             planned.push((output, pattern));
         }
         let plan = OutputPlan { outputs: planned };
         // Every file of the batch, once: two outputs of one view, or of two views, naming
-        // the same file would overwrite one with the other.
-        let mut owners: HashMap<PathBuf, FileOwner> = HashMap::new();
-        for (path, owner) in plan.files(views).map_err(|(output, source)| PlanError::Pattern { output, source })? {
-            // The null device may take any number of outputs.
-            if path == Path::new("/dev/null") {
-                continue;
+        // the same file would overwrite one with the other. The map keeps each path with
+        // its output and view index; names are made again only for a message.
+        let mut owners: HashMap<PathBuf, (usize, usize)> = HashMap::new();
+        let mut names: HashMap<usize, String> = HashMap::new();
+        for view in views {
+            for (k, (output, pattern)) in plan.outputs.iter().enumerate() {
+                let path = pattern
+                    .expand(&view.name, view.index)
+                    .map_err(|source| PlanError::Pattern { output: *output, source })?;
+                // The null device may take any number of outputs.
+                if path == Path::new("/dev/null") {
+                    continue;
+                }
+                if let Some((first_k, first_index)) = owners.insert(path.clone(), (k, view.index)) {
+                    let first_name = names.get(&first_index).cloned().unwrap_or_else(|| view.name.clone());
+                    let first = FileOwner { output: plan.outputs[first_k].0, view: first_name, index: first_index };
+                    let second = FileOwner { output: *output, view: view.name.clone(), index: view.index };
+                    return Err(PlanError::Collision { path, first, second, views: count });
+                }
             }
-            if let Some(first) = owners.insert(path.clone(), owner.clone()) {
-                return Err(PlanError::Collision { path, first, second: owner, views: views.len() });
-            }
+            names.insert(view.index, view.name);
         }
         Ok(plan)
     }
@@ -564,6 +650,7 @@ pub struct Owners {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     #[test]
     fn patterns_put_name_and_index_into_the_path() {
