@@ -78,12 +78,14 @@ pub enum Error {
     #[error("{call} failed: {result}")]
     Vulkan { call: &'static str, result: vk::Result },
 
+    /// The device did not finish `work` ("the frame", "the upload (its copies and shadow
+    /// maps)", or "its work" where no caller said) within `limit`.
     #[error(
-        "the GPU did not finish the frame within {} s (the frame timeout; `Renderer::set_frame_timeout` sets it): the \
+        "the GPU did not finish {work} within {} s (the frame timeout; `Renderer::set_frame_timeout` sets it): the \
          device may be hung; this renderer can no longer be used",
-        .0.as_secs_f64()
+        .limit.as_secs_f64()
     )]
-    Timeout(std::time::Duration),
+    Timeout { work: &'static str, limit: std::time::Duration },
 
     #[error("the Vulkan device was lost ({0}): the driver or GPU failed; this renderer can no longer be used")]
     DeviceLost(String),
@@ -175,6 +177,16 @@ impl Setting {
 impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.api_name())
+    }
+}
+
+impl Error {
+    /// A timeout, said of `work` ("the frame"); any other error as it is.
+    pub fn while_waiting_for(self, work: &'static str) -> Error {
+        match self {
+            Error::Timeout { limit, .. } => Error::Timeout { work, limit },
+            other => other,
+        }
     }
 }
 

@@ -225,9 +225,12 @@ impl ImageArgs {
 struct CompareArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Comma-separated backends to compare pairwise.
+    /// Comma-separated backends to compare pairwise, each once.
     #[arg(long, value_delimiter = ',', default_value = "compute,pipeline,cpu")]
     backends: Vec<Backend>,
+    /// The camera to render, by name, when the scene file has several (`[[camera]]`).
+    #[arg(long, value_name = "NAME")]
+    camera: Option<String>,
     /// Write each backend's image and a heat map per pair into this directory.
     #[arg(long)]
     diff_out: Option<PathBuf>,
@@ -530,6 +533,14 @@ fn check_plot_dir(dir: &Path) -> anyhow::Result<()> {
     .context("--plot")
 }
 
+/// `--backends` names each backend once.
+fn check_distinct(backends: &[Backend]) -> anyhow::Result<()> {
+    if let Some(b) = backends.iter().enumerate().find_map(|(i, b)| backends[..i].contains(b).then_some(b)) {
+        bail!("--backends lists `{b}` twice");
+    }
+    Ok(())
+}
+
 fn check_validation(renderers: &[Renderer]) -> anyhow::Result<()> {
     // Renderers share one context, so its messages are taken once.
     let messages = renderers.iter().find(|r| r.context().is_some()).map(|r| r.take_messages()).unwrap_or_default();
@@ -631,16 +642,33 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
 
 /// `compare`: one frame of the scene's own view from each backend, every pair compared.
 fn compare(args: CompareArgs) -> anyhow::Result<()> {
-    let CompareArgs { scene: scene_args, backends, diff_out, max_coverage_diff, max_color_diff, max_share_over_one } =
-        args;
+    let CompareArgs {
+        scene: scene_args,
+        backends,
+        camera,
+        diff_out,
+        max_coverage_diff,
+        max_color_diff,
+        max_share_over_one,
+    } = args;
     if backends.len() < 2 {
         bail!("--backends needs at least two backends to compare, got {}", backends.len());
     }
+    check_distinct(&backends)?;
     if max_share_over_one.is_some_and(|m| !(0.0..=1.0).contains(&m)) {
         bail!("--max-share-over-one must be between 0 and 1");
     }
     let tolerances = Tolerances { max_coverage_diff, max_color_diff, max_share_over_one };
-    let scene = scene_args.load()?;
+    let mut scene = scene_args.load()?;
+    let names = || scene.views.iter().map(|v| format!("`{}`", v.name)).collect::<Vec<_>>().join(", ");
+    match (&camera, scene.views.len()) {
+        (Some(name), _) => match scene.views.iter().find(|v| &v.name == name) {
+            Some(view) => scene.camera = view.camera,
+            None => bail!("--camera `{name}`: the scene has no camera of that name; its cameras: {}", names()),
+        },
+        (None, n) if n > 1 => bail!("the scene has {n} cameras ({}); pick one with --camera NAME", names()),
+        (None, _) => {}
+    }
     let mut renderers = scene_args.device.renderers(&backends)?;
     let mut images = Vec::new();
     for renderer in &mut renderers {
@@ -712,9 +740,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         check_plot_dir(dir)?;
     }
     let backends = &args.backends;
-    if let Some(b) = backends.iter().enumerate().find_map(|(i, b)| backends[..i].contains(b).then_some(b)) {
-        bail!("--backends lists `{b}` twice");
-    }
+    check_distinct(backends)?;
     let options = BenchOptions { frames: args.frames, warmup: args.warmup, max_seconds: args.max_seconds };
     let mut renderers = args.device.renderers(backends)?;
     let shadows_off = |scene: tilelight::Result<BenchScene>| {
@@ -863,7 +889,8 @@ mod tests {
             assert_eq!(text, format!("use {flag}, or {flag} again"));
             assert!(flag.contains("--"), "{flag}");
         }
-        let timeout = tilelight::Error::Timeout(std::time::Duration::from_secs(2)).to_string();
+        let timeout =
+            tilelight::Error::Timeout { work: "the frame", limit: std::time::Duration::from_secs(2) }.to_string();
         assert!(timeout.contains("`Renderer::set_frame_timeout`"), "{timeout}");
         assert!(cli_wording(&timeout).contains("(the frame timeout; `--timeout` sets it)"), "{timeout}");
     }

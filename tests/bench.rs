@@ -167,9 +167,16 @@ fn bench_refuses_bad_arguments() {
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--only nope") && stderr.contains("no scene `nope`"), "{stderr}");
-    let out = tilelight().args(["bench", "missing.toml", "--backends", "cpu"]).output().unwrap();
+    let out = tilelight().args(["bench", "missing.toml", "--backends", "cpu", "--json"]).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
+    // A result with no frame measured has no times: null, not 0.
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &json["results"][0];
+    assert!(r["error"].is_object(), "{r}");
+    for key in ["median_ms", "min_ms", "max_ms", "triangles_per_s", "pixels_per_s", "ratio_to_compute"] {
+        assert!(r[key].is_null(), "{key} in {r}");
+    }
 }
 
 #[test]
@@ -187,9 +194,9 @@ fn bench_writes_plots_for_a_series() {
                 height: 480,
                 triangles: n,
                 frames: 3,
-                median_ms: n as f64 / 1000.0,
-                min_ms: 1.0,
-                max_ms: 2.0,
+                median_ms: Some(n as f64 / 1000.0),
+                min_ms: Some(1.0),
+                max_ms: Some(2.0),
                 ..Default::default()
             })
         })

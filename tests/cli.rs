@@ -351,3 +351,43 @@ fn a_closed_stdout_ends_the_run_quietly() {
         assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
     }
 }
+
+/// `compare` on a file of several cameras renders the one named by `--camera`, and
+/// refuses to pick one silently; it names each backend once, as `bench` does.
+#[test]
+fn compare_picks_a_camera_by_name_and_each_backend_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    let cameras =
+        "[[camera]]\nname = \"front\"\neye = [0.0, 0.0, 5.0]\n[[camera]]\nname = \"top\"\neye = [0.0, 5.0, 0.1]\n";
+    std::fs::write(&scene, format!("[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n{cameras}"))
+        .unwrap();
+    let run = |args: &[&str]| tilelight().arg("compare").arg(&scene).args(args).output().unwrap();
+    let out = run(&["--backends", "compute,cpu"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(err.contains("2 cameras (`front`, `top`); pick one with --camera NAME"), "{err}");
+    let out = run(&["--backends", "compute,cpu", "--camera", "side"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no camera of that name; its cameras: `front`, `top`"));
+    let out = run(&["--backends", "compute,cpu", "--camera", "top"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&["--backends", "compute,compute", "--camera", "top"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--backends lists `compute` twice"));
+}
+
+/// A view named `-` does not send its image to standard output through `-o '{name}'`.
+#[test]
+fn a_view_named_dash_is_not_standard_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    let cameras =
+        "[[camera]]\nname = \"-\"\neye = [0.0, 0.0, 5.0]\n[[camera]]\nname = \"top\"\neye = [0.0, 5.0, 0.1]\n";
+    std::fs::write(&scene, format!("[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n{cameras}"))
+        .unwrap();
+    let out = tilelight().current_dir(dir.path()).arg("render").arg(&scene).args(["-o", "{name}"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("for view `-` the path is `-`, which is standard output"), "{err}");
+    assert!(out.stdout.is_empty());
+}

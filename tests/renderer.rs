@@ -427,6 +427,26 @@ fn lights_beyond_culling_sum_fully_and_beyond_the_loop_limit_are_refused() {
     }
 }
 
+/// A timeout while the compute backend renders a scene's shadow maps, at upload, says
+/// that it was the upload, not a frame.
+#[test]
+fn a_timeout_during_the_upload_names_the_upload() {
+    let _serial = one_at_a_time();
+    let scene = tilelight::scene::parse(
+        "[[light]]\ntype = \"point\"\nposition = [0.0, 3.0, 1.0]\nshadows = true\n[[object]]\nshape = \"plane\"\n\
+         [[object]]\nshape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n",
+        std::path::Path::new("s.toml"),
+    )
+    .unwrap();
+    let mut renderer =
+        Renderer::new(&RendererOptions { backend: Backend::Compute, validation: true, device: None }).unwrap();
+    renderer.set_frame_timeout(std::time::Duration::from_nanos(1));
+    let Err(e) = renderer.upload(&scene) else { panic!("no timeout") };
+    let e = e.to_string();
+    assert!(e.contains("did not finish the upload (its copies and shadow maps) within"), "{e}");
+    assert!(!e.contains("the frame within"), "{e}");
+}
+
 /// A frame that does not finish within the frame timeout is an error that says so, not a
 /// hang. The device may still be busy with it: the next frame waits for that work first,
 /// and, the device being fine, renders correctly.

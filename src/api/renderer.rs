@@ -241,8 +241,12 @@ impl Renderer {
     pub fn upload(&mut self, scene: &Scene) -> Result<GpuScene> {
         crate::scene::limits::check_scene(scene).map_err(crate::Error::TooLarge)?;
         let data = match &mut self.inner {
-            Inner::Compute(r) => SceneData::Vulkan(Box::new(r.upload(scene)?)),
-            Inner::Pipeline(r) => SceneData::Vulkan(Box::new(r.upload(scene)?)),
+            Inner::Compute(r) => SceneData::Vulkan(Box::new(
+                r.upload(scene).map_err(|e| e.while_waiting_for("the upload (its copies and shadow maps)"))?,
+            )),
+            Inner::Pipeline(r) => {
+                SceneData::Vulkan(Box::new(r.upload(scene).map_err(|e| e.while_waiting_for("the upload"))?))
+            }
             Inner::Cpu => SceneData::Cpu(Box::new(CpuScene::new(scene))),
         };
         Ok(GpuScene {
@@ -290,8 +294,12 @@ impl Renderer {
             )));
         }
         let result = match (&mut self.inner, &scene.data) {
-            (Inner::Compute(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, n, frame),
-            (Inner::Pipeline(r), SceneData::Vulkan(s)) => r.render(s, view, self.outputs, frame),
+            (Inner::Compute(r), SceneData::Vulkan(s)) => {
+                r.render(s, view, self.outputs, n, frame).map_err(|e| e.while_waiting_for("the frame"))
+            }
+            (Inner::Pipeline(r), SceneData::Vulkan(s)) => {
+                r.render(s, view, self.outputs, frame).map_err(|e| e.while_waiting_for("the frame"))
+            }
             (Inner::Cpu, SceneData::Cpu(s)) => {
                 crate::backend::cpu::render_view_ssaa(s, view, self.outputs, n, frame);
                 Ok(())

@@ -438,6 +438,15 @@ impl OutputPlan {
                 let path = pattern
                     .expand(&view.name, view.index)
                     .map_err(|source| PlanError::Pattern { output: *output, source })?;
+                // A view's name alone must not turn a file into standard output.
+                if path == Path::new("-") && pattern.varies() {
+                    let message = format!(
+                        "for view `{}` the path is `-`, which is standard output; rename the view or put more \
+                         than {{name}} in the path",
+                        view.name
+                    );
+                    return Err(PlanError::Pattern { output: *output, source: Error::Usage(message) });
+                }
                 // The null device may take any number of outputs.
                 if path == Path::new("/dev/null") {
                     continue;

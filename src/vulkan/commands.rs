@@ -90,7 +90,7 @@ impl Commands {
                 // The work may still run, or never end: nothing it uses may be reused or
                 // freed before its fence signals (Context::settle).
                 self.ctx.set_pending(self.fence);
-                return Err(Error::Timeout(timeout));
+                return Err(Error::Timeout { work: "its work", limit: timeout });
             }
             Err(vk::Result::ERROR_DEVICE_LOST) => {
                 self.ctx.mark_lost();

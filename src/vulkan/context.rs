@@ -477,7 +477,7 @@ impl Context {
                 *pending = None;
                 Ok(())
             }
-            Err(vk::Result::TIMEOUT) => Err(Error::Timeout(timeout)),
+            Err(vk::Result::TIMEOUT) => Err(Error::Timeout { work: "an earlier frame", limit: timeout }),
             Err(vk::Result::ERROR_DEVICE_LOST) => {
                 self.mark_lost();
                 Err(Error::DeviceLost("vkWaitForFences".into()))

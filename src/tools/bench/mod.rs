@@ -262,10 +262,10 @@ fn measure_scene(
     }
     let mut results: Vec<BenchResult> = runs.into_iter().map(|run| summarize(entry, &view, run)).collect();
     let compute =
-        results.iter().find(|r| r.backend == Backend::Compute.name() && r.error.is_none()).map(|r| r.median_ms);
+        results.iter().find(|r| r.backend == Backend::Compute.name() && r.error.is_none()).and_then(|r| r.median_ms);
     for r in &mut results {
         if r.error.is_none() {
-            r.ratio_to_compute = compute.map(|c| r.median_ms / c);
+            r.ratio_to_compute = compute.zip(r.median_ms).map(|(c, m)| m / c);
         }
     }
     results
@@ -300,14 +300,15 @@ fn summarize(entry: &BenchScene, view: &View, mut run: Run) -> BenchResult {
     // An error after some frames were measured still belongs in the result.
     result.error = run.error.take();
     result.frames = run.times_ms.len() as u32;
-    result.median_ms = median(&mut run.times_ms);
-    result.min_ms = run.times_ms.iter().copied().fold(f64::INFINITY, f64::min);
-    result.max_ms = run.times_ms.iter().copied().fold(0.0, f64::max);
+    let median_ms = median(&mut run.times_ms);
+    result.median_ms = Some(median_ms);
+    result.min_ms = Some(run.times_ms.iter().copied().fold(f64::INFINITY, f64::min));
+    result.max_ms = Some(run.times_ms.iter().copied().fold(0.0, f64::max));
     result.passes_ms = run.passes.into_iter().map(|(pass, mut t)| (pass, median(&mut t))).collect();
-    let seconds = result.median_ms * 1e-3;
+    let seconds = median_ms * 1e-3;
     if seconds > 0.0 {
-        result.triangles_per_s = result.triangles as f64 / seconds;
-        result.pixels_per_s = view.pixels() as f64 / seconds;
+        result.triangles_per_s = Some(result.triangles as f64 / seconds);
+        result.pixels_per_s = Some(view.pixels() as f64 / seconds);
     }
     result
 }
@@ -396,12 +397,12 @@ pub fn write_csv(path: &Path, results: &[BenchResult]) -> Result<()> {
                 r.triangles.to_string(),
                 r.lights.to_string(),
                 r.frames.to_string(),
-                format!("{:.3}", r.median_ms),
-                format!("{:.3}", r.min_ms),
-                format!("{:.3}", r.max_ms),
+                cell(r.median_ms, 3),
+                cell(r.min_ms, 3),
+                cell(r.max_ms, 3),
                 format!("{:.3}", r.upload_ms),
-                format!("{:.0}", r.triangles_per_s),
-                format!("{:.0}", r.pixels_per_s),
+                cell(r.triangles_per_s, 0),
+                cell(r.pixels_per_s, 0),
                 r.ratio_to_compute.map(|x| format!("{x:.3}")).unwrap_or_default(),
                 r.over_budget.to_string(),
                 r.error.as_ref().map(|e| e.to_string()).unwrap_or_default(),
@@ -412,6 +413,11 @@ pub fn write_csv(path: &Path, results: &[BenchResult]) -> Result<()> {
         w.flush().map_err(io)?;
     }
     crate::api::output::write_file(path, &bytes)
+}
+
+/// A CSV cell of a time or rate: empty when there is none.
+fn cell(value: Option<f64>, decimals: usize) -> String {
+    value.map(|v| format!("{v:.decimals$}")).unwrap_or_default()
 }
 
 /// The human-readable table `bench` prints without `--json`.
@@ -442,9 +448,9 @@ pub fn write_table(out: &mut dyn Write, report: &BenchReport) -> std::io::Result
             r.backend,
             size,
             r.triangles,
-            r.median_ms,
-            r.min_ms,
-            r.max_ms,
+            r.median_ms.unwrap_or(f64::NAN),
+            r.min_ms.unwrap_or(f64::NAN),
+            r.max_ms.unwrap_or(f64::NAN),
             ratio,
             r.upload_ms,
             passes.join(", ")

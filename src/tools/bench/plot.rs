@@ -71,7 +71,7 @@ pub fn write_plots(dir: &Path, results: &[BenchResult], title_suffix: &str) -> R
             .iter()
             .copied()
             .filter(|r| r.error.is_none())
-            .filter(|r| r.median_ms.is_finite() && r.median_ms > 0.0 && (spec.x)(r) > 0.0)
+            .filter(|r| r.median_ms.is_some_and(|m| m.is_finite() && m > 0.0) && (spec.x)(r) > 0.0)
             .collect();
         if points.is_empty() {
             continue;
@@ -154,7 +154,7 @@ fn draw(
         let title =
             if title_suffix.is_empty() { spec.title.to_string() } else { format!("{} — {title_suffix}", spec.title) };
         let x_range = log_range(points.iter().map(|r| (spec.x)(r)));
-        let y_range = log_range(points.iter().map(|r| r.median_ms));
+        let y_range = log_range(points.iter().filter_map(|r| r.median_ms));
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 26))
             .margin(24)
@@ -180,7 +180,7 @@ fn draw(
             let mut series: Vec<(f64, f64, bool)> = points
                 .iter()
                 .filter(|r| r.backend == *backend)
-                .map(|r| ((spec.x)(r), r.median_ms, r.over_budget))
+                .filter_map(|r| Some(((spec.x)(r), r.median_ms?, r.over_budget)))
                 .collect();
             series.sort_by(|a, b| a.0.total_cmp(&b.0));
             any_over_budget |= series.iter().any(|p| p.2);
@@ -249,11 +249,11 @@ mod tests {
             triangles,
             lights,
             frames: 10,
-            median_ms: ms,
-            min_ms: ms * 0.9,
-            max_ms: ms * 1.2,
-            triangles_per_s: triangles as f64 / (ms / 1e3),
-            pixels_per_s: (w * h) as f64 / (ms / 1e3),
+            median_ms: Some(ms),
+            min_ms: Some(ms * 0.9),
+            max_ms: Some(ms * 1.2),
+            triangles_per_s: Some(triangles as f64 / (ms / 1e3)),
+            pixels_per_s: Some((w * h) as f64 / (ms / 1e3)),
             ..BenchResult::default()
         }
     }

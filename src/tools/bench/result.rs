@@ -22,19 +22,21 @@ pub struct BenchResult {
     /// Timed frames (after warm-up). 1 when `over_budget`: then the warm-up frame is the
     /// only measurement.
     pub frames: u32,
-    pub median_ms: f64,
-    pub min_ms: f64,
-    pub max_ms: f64,
+    /// The frame times' median, least and most: `None` (JSON `null`, an empty CSV cell)
+    /// when no frame was measured.
+    pub median_ms: Option<f64>,
+    pub min_ms: Option<f64>,
+    pub max_ms: Option<f64>,
     /// Wall-clock time of the scene's upload, once: its arrays to the device and, for a
     /// scene with shadows, its shadow maps (compute) or its ray-casting hierarchy (cpu).
     #[serde(default)]
     pub upload_ms: f64,
     /// Median GPU time per pass, from timestamps (wall-clock per stage for `cpu`).
     pub passes_ms: BTreeMap<String, f64>,
-    /// Triangles of the scene divided by the median frame time.
-    pub triangles_per_s: f64,
-    /// Pixels of the image divided by the median frame time.
-    pub pixels_per_s: f64,
+    /// Triangles of the scene divided by the median frame time (`None` without one).
+    pub triangles_per_s: Option<f64>,
+    /// Pixels of the image divided by the median frame time (`None` without one).
+    pub pixels_per_s: Option<f64>,
     /// This backend's median divided by the compute backend's median on the same scene,
     /// when compute was measured too.
     pub ratio_to_compute: Option<f64>,
