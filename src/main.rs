@@ -568,8 +568,13 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let outputs = args.images.outputs(&args.output)?;
     let plan = OutputPlan::for_batch(&outputs, &all).map_err(|e| anyhow!(e.describe(output_flag)))?;
     let batch = all.len() > 1;
-    // Only this shard's views are made.
+    // Only this shard's views are made, and each is checked before the first frame.
     let views: Vec<BatchView> = all.shard(args.shard).collect();
+    let corners = tilelight::scene::limits::object_corners(&scene);
+    for v in &views {
+        let reach = tilelight::scene::limits::check_reach(&corners, &v.view.camera);
+        reach.map_err(|e| anyhow!("view `{}` (index {}): {e}", v.name, v.index))?;
+    }
     plan.check_files(&views, &scene.sources).map_err(|e| anyhow!(e.describe(output_flag)))?;
     let views: Vec<BatchView> = match args.skip_existing {
         true => views

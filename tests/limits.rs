@@ -175,3 +175,69 @@ fn the_largest_image_renders_on_the_cpu_backend() {
         }
     }
 }
+
+/// The base scene of the reliability report with a ground plane of `scale` and the
+/// camera's `near`.
+fn ground_scene(scale: f64, near: f64) -> String {
+    format!(
+        "[output]\nwidth = 128\nheight = 96\n[camera]\neye = [2.4, 1.9, 4.2]\ntarget = [0.0, 0.5, 0.0]\nnear = {near}\n\
+         [[light]]\ntype = \"ambient\"\nambient = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"point\"\n\
+         position = [0.0, 3.0, 1.0]\ndiffuse = [6.0, 6.0, 6.0]\n[[object]]\nshape = \"plane\"\nscale = {scale}\n\
+         [[object]]\nshape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n"
+    )
+}
+
+/// Within the reach limit a huge ground plane is drawn where the geometry puts it: every
+/// pixel whose ray meets the plane (well inside its edges, before the far plane) shows the
+/// plane or the sphere,
+/// and compute and cpu agree.
+fn the_ground_is_everywhere_below_the_horizon(scale: f64, near: f64) {
+    let scene = load(&ground_scene(scale, near)).unwrap();
+    let cpu = render_with(Backend::Cpu, &scene);
+    let compute = render_with(Backend::Compute, &scene);
+    assert_eq!(compute.triangle, cpu.triangle, "scale {scale}, near {near}");
+    let cam = TestCamera::new([2.4, 1.9, 4.2], [0.0, 0.5, 0.0], [0.0, 1.0, 0.0], 45.0, 128, 96);
+    let mut ground = 0;
+    for y in 0..96 {
+        for x in 0..128 {
+            // Well inside the plane's edges, and nearer than the far plane (100).
+            let on_plane = cam
+                .hit_plane(x, y, DVec3::Y, 0.0)
+                .filter(|p| p.x.abs().max(p.z.abs()) < 0.5 * scale && (*p - cam.eye).dot(cam.forward) < 99.0);
+            if on_plane.is_some() {
+                assert!(cpu.triangle_at(x, y).is_some(), "scale {scale}, near {near}: ({x}, {y}) shows nothing");
+                ground += 1;
+            }
+        }
+    }
+    assert!(ground > 3000, "{ground} pixels see the plane");
+}
+
+/// A ground plane far larger than the view: drawn right up to 2^24 · near along the view
+/// (scale 1.2 · 10⁶ with near 0.1; scale 3 · 10⁶ with near 1), refused beyond it with the
+/// object, the limit and the near value to use, at the camera's line; a view made in code
+/// meets the same check on every backend. (Scale 3 · 10⁶ with near 0.1 drew no plane on
+/// compute and cpu, and 10⁹ drew plane behind the camera on cpu.)
+#[test]
+fn objects_reach_at_most_2_to_the_24_near_along_the_view() {
+    the_ground_is_everywhere_below_the_horizon(1.2e6, 0.1);
+    the_ground_is_everywhere_below_the_horizon(3e6, 1.0);
+    for scale in [3e6, 1e9] {
+        let e = load(&ground_scene(scale, 0.1)).unwrap_err();
+        assert!(
+            e.starts_with("limit.toml:4: camera.near: object 0 reaches")
+                && e.contains("more than 2^24 · near")
+                && e.contains("raise near to at least"),
+            "{scale}: {e}"
+        );
+    }
+    let mut scene = load(&ground_scene(3e5, 0.1)).unwrap();
+    scene.objects[0].model = glam::Mat4::from_scale(Vec3::splat(3e6));
+    for backend in [Backend::Cpu, Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated_renderer(backend);
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        let e = renderer.render(&gpu_scene, &View::of(&scene)).unwrap_err().to_string();
+        assert!(e.contains("object 0 reaches") && e.contains("2^24 · near"), "{backend}: {e}");
+        assert!(renderer.take_messages().is_empty());
+    }
+}

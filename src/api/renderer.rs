@@ -86,6 +86,9 @@ pub struct GpuScene {
     owner: u64,
     triangles: u64,
     lights: u32,
+    /// Each object's world-space bounding box, for the per-view reach check
+    /// (`scene::limits::check_reach`).
+    corners: Vec<Option<[glam::Vec3; 8]>>,
     data: SceneData,
 }
 
@@ -253,6 +256,7 @@ impl Renderer {
             owner: self.id,
             triangles: scene.triangle_count() as u64,
             lights: scene.lights.len() as u32,
+            corners: crate::scene::limits::object_corners(scene),
             data,
         })
     }
@@ -281,6 +285,7 @@ impl Renderer {
             ));
         }
         view.check()?;
+        crate::scene::limits::check_reach(&scene.corners, &view.camera).map_err(Error::InvalidView)?;
         let n = self.ssaa;
         let side = crate::scene::MAX_EXTENT;
         if n > 1 && (view.width * n > side || view.height * n > side) {

@@ -236,6 +236,12 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         let object = at.object(object.get_ref(), &mut scene)?;
         scene.objects.push(object);
     }
+    // Each camera against each object's reach (limits::MAX_REACH), at the camera's line.
+    let corners = limits::object_corners(&scene);
+    for (i, (camera, view)) in cameras.iter().zip(&scene.views).enumerate() {
+        let table = if several { format!("camera[{i}]") } else { "camera".to_string() };
+        limits::check_reach(&corners, &view.camera).map_err(|e| ctx.at(camera, &table).err("near", e))?;
+    }
     Ok(scene)
 }
 

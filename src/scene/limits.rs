@@ -22,6 +22,57 @@ pub const MAX_COORDINATE: f32 = (1u32 << 30) as f32;
 /// coordinates round to 2⁻²⁴ of the eye's; 2⁻²⁰ keeps that within 1/16 of a pixel.
 pub const MIN_PIXEL_PITCH: f32 = 1.0 / (1u32 << 20) as f32;
 
+/// Largest distance along the viewing direction, in front of the eye or behind it, at
+/// which an object may reach, in units of `near`: 2²⁴. A triangle that crosses the near
+/// plane is cut there in f32 from its corners' clip coordinates, whose rounding grows
+/// with the farthest corner: up to 2²⁴ · near the cut lands where it should (a ground
+/// plane of scale 1.2 · 10⁶ under `near = 0.1`, 2²³·⁹; the 20 000-unit plane of the
+/// guard-band test under `near = 0.001`, 2²³·⁶), beyond it the triangle drifts or
+/// vanishes (scale 3 · 10⁶ under `near = 0.1`, 2²⁵·², drew no plane). Checked,
+/// conservatively, on the corners of each object's world-space bounding box.
+pub const MAX_REACH: f32 = (1u32 << 24) as f32;
+
+/// The corners of the world-space box that bounds `mesh` under `model` (none for a mesh
+/// without vertices).
+pub fn world_corners(mesh: &Mesh, model: &Mat4) -> Option<[Vec3; 8]> {
+    let first = mesh.positions.first()?;
+    let (lo, hi) = mesh.positions.iter().fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    Some(std::array::from_fn(|k| {
+        let corner = Vec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        model.transform_point3(corner)
+    }))
+}
+
+/// Every object, given by its [`world_corners`], within [`MAX_REACH`] · `near` of the
+/// eye along `camera`'s viewing direction.
+pub fn check_reach(objects: &[Option<[Vec3; 8]>], camera: &Camera) -> Result<(), String> {
+    let forward = (camera.target - camera.eye).normalize_or_zero();
+    let limit = MAX_REACH * camera.near;
+    for (i, corners) in objects.iter().enumerate() {
+        let Some(corners) = corners else { continue };
+        let reach = corners.iter().map(|c| (*c - camera.eye).dot(forward).abs()).fold(0.0f32, f32::max);
+        if reach > limit {
+            return Err(format!(
+                "object {i} reaches {reach:.3e} along the view from the eye, more than 2^24 · near ({limit:.3e}, \
+                 near {}): f32 cannot cut its triangles at the near plane; raise near to at least {:.3e}, or make \
+                 the object smaller",
+                camera.near,
+                reach / MAX_REACH
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The [`world_corners`] of every object of `scene`, for [`check_reach`].
+pub fn object_corners(scene: &Scene) -> Vec<Option<[Vec3; 8]>> {
+    scene.objects.iter().map(|o| world_corners(&o.mesh, &o.model)).collect()
+}
+
 /// `far / near` within [`MAX_DEPTH_RATIO`].
 pub fn check_depth_range(camera: &Camera) -> Result<(), String> {
     let ratio = camera.far / camera.near;
@@ -63,17 +114,8 @@ pub fn check_point(what: &str, p: Vec3) -> Result<(), String> {
 /// Every vertex of `mesh` under `model` within [`MAX_COORDINATE`] (checked on the corners
 /// of its object-space bounding box, which bound the transformed vertices).
 pub fn check_object(mesh: &Mesh, model: &Mat4) -> Result<(), String> {
-    let Some(first) = mesh.positions.first() else {
-        return Ok(());
-    };
-    let (lo, hi) = mesh.positions.iter().fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
-    for k in 0..8 {
-        let corner = Vec3::new(
-            if k & 1 == 0 { lo.x } else { hi.x },
-            if k & 2 == 0 { lo.y } else { hi.y },
-            if k & 4 == 0 { lo.z } else { hi.z },
-        );
-        check_point("its world-space extent, at", model.transform_point3(corner))?;
+    for corner in world_corners(mesh, model).into_iter().flatten() {
+        check_point("its world-space extent, at", corner)?;
     }
     Ok(())
 }
