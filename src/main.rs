@@ -598,6 +598,9 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         renderer.set_count_coverage(true);
     }
     let gpu_scene = renderer.upload(&scene).with_context(|| format!("uploading {}", file.display()))?;
+    for w in gpu_scene.warnings() {
+        eprintln!("warning: {}: {w}", file.display());
+    }
     let owners = plan.owners(&scene);
     let bar = views_progress(views.len());
     let mut frame = Frame::default();

@@ -423,3 +423,50 @@ fn a_light_on_a_planes_corner_lights_the_sphere_on_the_cpu_backend() {
         "#;
     unshadowed_where_nothing_occludes(text, |_, _, object| (object == 1).then_some(true));
 }
+
+/// The scene of the reliability report with `light` (a `[[light]]` body with shadows) and
+/// a ground plane of `scale`: the warnings its upload gives, on the compute backend.
+fn shadow_warnings(light: &str, scale: f64) -> Vec<String> {
+    let text = format!(
+        "[[light]]\n{light}\nshadows = true\n[[object]]\nshape = \"plane\"\nscale = {scale}\n[[object]]\n\
+         shape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n"
+    );
+    let scene = parse(&text);
+    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
+        backend: Backend::Compute,
+        validation: true,
+        device: None,
+    })
+    .unwrap();
+    let uploaded = renderer.upload(&scene).unwrap();
+    uploaded.warnings().to_vec()
+}
+
+/// Shadow maps that cannot resolve an object's shadow say so at upload, naming the light
+/// and the object: a directional light over a plane of scale 100 (texels of a quarter of
+/// the sphere's size and more), a point light 316 units away, a light inside the sphere.
+/// An ordinary scene gets no warning.
+#[test]
+fn shadow_maps_too_coarse_or_too_near_are_warned_about() {
+    let directional = "type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]";
+    assert_eq!(shadow_warnings(directional, 4.0), Vec::<String>::new());
+    let far = shadow_warnings(directional, 100.0);
+    assert_eq!(far.len(), 1, "{far:?}");
+    assert!(far[0].starts_with("light[0]: its shadow map's texels are") && far[0].contains("at object[1]"), "{far:?}");
+    assert!(far[0].contains("raise `shadow_map` (now 1024, at most 4096)"), "{far:?}");
+    let distant = shadow_warnings("type = \"point\"\nposition = [0.0, 316.0, 0.0]", 4.0);
+    assert!(distant.len() == 1 && distant[0].contains("object[1]"), "{distant:?}");
+    let inside = shadow_warnings("type = \"point\"\nposition = [0.0, 0.8, 0.0]", 4.0);
+    assert!(
+        inside.iter().any(|w| w.contains("object[1] comes nearer the light than its shadow maps' near plane")),
+        "{inside:?}"
+    );
+    // The examples are fine.
+    for file in ["lecture.toml", "cornell-box.toml"] {
+        let scene =
+            tilelight::scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(file))
+                .unwrap();
+        let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions::default()).unwrap();
+        assert!(renderer.upload(&scene).unwrap().warnings().is_empty(), "{file}");
+    }
+}

@@ -89,12 +89,21 @@ pub struct GpuScene {
     /// Each object's world-space bounding box, for the per-view reach check
     /// (`scene::limits::check_reach`).
     corners: Vec<Option<[glam::Vec3; 8]>>,
+    /// What the shadow maps cannot resolve (compute and cpu backends).
+    warnings: Vec<String>,
     data: SceneData,
 }
 
 impl GpuScene {
     pub fn triangle_count(&self) -> u64 {
         self.triangles
+    }
+
+    /// What the scene's shadows will get wrong, one line per light, naming the light and
+    /// the object: texels too large for an object, an object nearer a light than its maps
+    /// reach (`gpu::shadow::warnings`). Empty where nothing is expected to go wrong.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     pub fn light_count(&self) -> u32 {
@@ -257,6 +266,10 @@ impl Renderer {
             triangles: scene.triangle_count() as u64,
             lights: scene.lights.len() as u32,
             corners: crate::scene::limits::object_corners(scene),
+            warnings: match self.backend {
+                Backend::Pipeline => Vec::new(),
+                _ => crate::gpu::shadow::warnings(scene),
+            },
             data,
         })
     }

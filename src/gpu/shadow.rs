@@ -149,6 +149,74 @@ pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
     layers
 }
 
+/// A map texel may be at most this share of an object's size before the object's shadow
+/// is reported as blocky or lost ([`warnings`]).
+pub const MAX_TEXEL_SHARE: f32 = 0.25;
+
+/// What the shadow maps of `scene`'s lights cannot resolve, one line per light, naming
+/// the light and the object: a map whose texels, where an object stands, are more than
+/// [`MAX_TEXEL_SHARE`] of the object's size (each map covers the whole scene, so a huge
+/// ground plane makes every texel large), and an object nearer a point or spot light than
+/// its maps' near plane (it casts no shadow). Both backends with shadows place their
+/// shadow rays or lookups by these maps.
+pub fn warnings(scene: &Scene) -> Vec<String> {
+    let layers = layers(scene);
+    if layers.is_empty() {
+        return Vec::new();
+    }
+    let objects: Vec<(usize, [Vec3; 8])> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter_map(|(j, o)| Some((j, crate::scene::limits::world_corners(&o.mesh, &o.model)?)))
+        .collect();
+    let mut out = Vec::new();
+    let mut first = 0usize;
+    for (i, light) in scene.lights.iter().enumerate() {
+        let count = layer_count(light);
+        if count == 0 {
+            continue;
+        }
+        let position = light.position().unwrap_or(Vec3::ZERO);
+        // The object whose size is the smallest multiple of its texels, and the first too near.
+        let mut coarse: Option<(f32, usize, f32, f32)> = None;
+        let mut too_near: Option<(usize, f32)> = None;
+        for (j, corners) in &objects {
+            let (lo, hi) = corners.iter().fold((corners[0], corners[0]), |(lo, hi), c| (lo.min(*c), hi.max(*c)));
+            let (centre, size) = ((lo + hi) / 2.0, (hi - lo).max_element());
+            let layer = &layers[layer_of(first, count, position, centre)];
+            let texel = texel_size(layer, centre);
+            if size > 0.0 && texel > MAX_TEXEL_SHARE * size && coarse.is_none_or(|(r, ..)| texel / size > r) {
+                coarse = Some((texel / size, *j, texel, size));
+            }
+            if layer.orthographic == 0 && too_near.is_none() {
+                let nearest = position.clamp(lo, hi).distance(position);
+                if nearest < layer.near {
+                    too_near = Some((*j, layer.near));
+                }
+            }
+        }
+        let map = light.shadows.map_or(0, |s| s.map_size);
+        if let Some((_, j, texel, size)) = coarse {
+            out.push(format!(
+                "light[{i}]: its shadow map's texels are {texel:.3} across at object[{j}], more than a quarter of the \
+                 object's size ({size:.3}): its shadow will be blocky or lost (a map covers the whole scene); raise \
+                 `shadow_map` (now {map}, at most {}) or make the scene smaller",
+                crate::scene::MAX_SHADOW_MAP
+            ));
+        }
+        if let Some((j, near)) = too_near {
+            out.push(format!(
+                "light[{i}]: object[{j}] comes nearer the light than its shadow maps' near plane ({near:.3e}, \
+                 1/{} of their depth range): it casts no shadow there; move the light away from it",
+                (1.0 / MIN_NEAR_FRACTION).round()
+            ));
+        }
+        first += count as usize;
+    }
+    out
+}
+
 /// Texels the maps of `layers` hold together (the shadow atlas, one float each).
 pub fn atlas_texels(layers: &[ShadowLayer]) -> u64 {
     layers.iter().map(|l| l.size as u64 * l.size as u64).sum()

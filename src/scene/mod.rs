@@ -12,7 +12,7 @@ mod obj;
 
 use glam::{Mat3, Mat4, Vec3};
 
-pub use file::{load, parse};
+pub use file::{load, parse, MAX_SHADOW_MAP, MIN_SHADOW_MAP};
 pub use mesh::Mesh;
 
 /// OpenGL's default material: ambient 0.2, diffuse 0.8, specular 0, shininess 0.
