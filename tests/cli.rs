@@ -33,7 +33,7 @@ fn bad_scene_fails_with_file_and_line_and_writes_nothing() {
     assert!(!result.status.success());
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(
-        stderr.contains("bad.toml:4:") && stderr.contains("cutoff") && stderr.contains("0 < cutoff <= 180"),
+        stderr.contains("bad.toml:8:") && stderr.contains("cutoff") && stderr.contains("0 < cutoff <= 180"),
         "{stderr}"
     );
     assert!(!out.exists(), "no output file on error");

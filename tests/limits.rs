@@ -46,7 +46,7 @@ fn far_over_near_up_to_2_to_the_20() {
     renders_right(&load(&sphere_scene(&at_limit, "")).unwrap());
     let beyond = "eye = [0.0, 0.0, 4.0]\nnear = 1e-7\nfar = 100.0";
     let e = load(&sphere_scene(beyond, "")).unwrap_err();
-    assert!(e.contains("limit.toml:4:") && e.contains("far / near") && e.contains("2^20"), "{e}");
+    assert!(e.contains("limit.toml:7:") && e.contains("far / near") && e.contains("2^20"), "{e}");
 }
 
 #[test]
@@ -225,7 +225,7 @@ fn objects_reach_at_most_2_to_the_24_near_along_the_view() {
     for scale in [3e6, 1e9] {
         let e = load(&ground_scene(scale, 0.1)).unwrap_err();
         assert!(
-            e.starts_with("limit.toml:4: camera.near: object 0 reaches")
+            e.starts_with("limit.toml:7: camera.near: object 0 reaches")
                 && e.contains("more than 2^24 · near")
                 && e.contains("raise near to at least"),
             "{scale}: {e}"

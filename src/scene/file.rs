@@ -268,19 +268,41 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 struct Ctx<'a> {
     path: &'a Path,
+    text: &'a str,
     /// Byte offsets of the text's line breaks, so that finding a table's line is a binary
     /// search (counting from the start each time made loading quadratic in the tables).
     breaks: Vec<usize>,
 }
 
 impl<'a> Ctx<'a> {
-    fn new(text: &str, path: &'a Path) -> Ctx<'a> {
-        Ctx { path, breaks: text.bytes().enumerate().filter(|&(_, b)| b == b'\n').map(|(i, _)| i).collect() }
+    fn new(text: &'a str, path: &'a Path) -> Ctx<'a> {
+        Ctx { path, text, breaks: text.bytes().enumerate().filter(|&(_, b)| b == b'\n').map(|(i, _)| i).collect() }
     }
 
-    fn at<T>(&self, spanned: &Spanned<T>, table: &str) -> At<'a> {
-        let line = self.breaks.partition_point(|&b| b < spanned.span().start) + 1;
-        At { path: self.path, line, table: table.to_string() }
+    fn at<T>(&self, spanned: &Spanned<T>, table: &str) -> At<'_> {
+        let span = spanned.span();
+        let line = self.line_of(span.start);
+        At { path: self.path, line, table: table.to_string(), ctx: self, span }
+    }
+
+    fn line_of(&self, offset: usize) -> usize {
+        self.breaks.partition_point(|&b| b < offset) + 1
+    }
+
+    /// The line of `field = …` inside the table spanning `span`, if it is written there.
+    fn field_line(&self, span: &std::ops::Range<usize>, field: &str) -> Option<usize> {
+        let body = self.text.get(span.clone())?;
+        let mut offset = span.start;
+        for line in body.split_inclusive('\n') {
+            let rest = line.trim_start();
+            if let Some(after) = rest.strip_prefix(field) {
+                if after.trim_start().starts_with('=') {
+                    return Some(self.line_of(offset + (line.len() - rest.len())));
+                }
+            }
+            offset += line.len();
+        }
+        None
     }
 }
 
@@ -289,12 +311,21 @@ struct At<'a> {
     path: &'a Path,
     line: usize,
     table: String,
+    ctx: &'a Ctx<'a>,
+    span: std::ops::Range<usize>,
 }
 
 impl At<'_> {
+    /// An error in `field` of the table (the table itself when empty), at the field's own
+    /// line when the table writes it, else at the table's.
     fn err(&self, field: &str, message: impl std::fmt::Display) -> SceneError {
         let place = if field.is_empty() { self.table.clone() } else { format!("{}.{field}", self.table) };
-        SceneError { file: self.path.to_path_buf(), line: Some(self.line), message: format!("{place}: {message}") }
+        let line = if field.is_empty() { None } else { self.ctx.field_line(&self.span, field) };
+        SceneError {
+            file: self.path.to_path_buf(),
+            line: Some(line.unwrap_or(self.line)),
+            message: format!("{place}: {message}"),
+        }
     }
 
     fn finite(&self, field: &str, v: [f32; 3]) -> Result<Vec3, SceneError> {
@@ -669,7 +700,8 @@ mod tests {
     #[test]
     fn zero_direction_is_rejected() {
         let e = error_of("[[light]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n[[light]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n");
-        assert!(e.starts_with("scene.toml:4:"), "{e}");
+        // At the field's line, as a type error is (not the table's, line 4).
+        assert!(e.starts_with("scene.toml:6:"), "{e}");
         assert!(e.contains("light[1].direction") && e.contains("zero length"), "{e}");
     }
 
