@@ -352,16 +352,23 @@ fn a_closed_stdout_ends_the_run_quietly() {
     }
 }
 
+/// A cube seen by two cameras, `first` and `top`, written to `dir/s.toml`.
+fn two_camera_scene(dir: &std::path::Path, first: &str) -> std::path::PathBuf {
+    let scene = dir.join("s.toml");
+    let cameras = format!(
+        "[[camera]]\nname = \"{first}\"\neye = [0.0, 0.0, 5.0]\n[[camera]]\nname = \"top\"\neye = [0.0, 5.0, 0.1]\n"
+    );
+    let text = format!("[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n{cameras}");
+    std::fs::write(&scene, text).unwrap();
+    scene
+}
+
 /// `compare` on a file of several cameras renders the one named by `--camera`, and
 /// refuses to pick one silently; it names each backend once, as `bench` does.
 #[test]
 fn compare_picks_a_camera_by_name_and_each_backend_once() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("s.toml");
-    let cameras =
-        "[[camera]]\nname = \"front\"\neye = [0.0, 0.0, 5.0]\n[[camera]]\nname = \"top\"\neye = [0.0, 5.0, 0.1]\n";
-    std::fs::write(&scene, format!("[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n{cameras}"))
-        .unwrap();
+    let scene = two_camera_scene(dir.path(), "front");
     let run = |args: &[&str]| tilelight().arg("compare").arg(&scene).args(args).output().unwrap();
     let out = run(&["--backends", "compute,cpu"]);
     let err = String::from_utf8_lossy(&out.stderr);
@@ -380,11 +387,7 @@ fn compare_picks_a_camera_by_name_and_each_backend_once() {
 #[test]
 fn a_view_named_dash_is_not_standard_output() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("s.toml");
-    let cameras =
-        "[[camera]]\nname = \"-\"\neye = [0.0, 0.0, 5.0]\n[[camera]]\nname = \"top\"\neye = [0.0, 5.0, 0.1]\n";
-    std::fs::write(&scene, format!("[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n{cameras}"))
-        .unwrap();
+    let scene = two_camera_scene(dir.path(), "-");
     let out = tilelight().current_dir(dir.path()).arg("render").arg(&scene).args(["-o", "{name}"]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");

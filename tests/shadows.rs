@@ -363,65 +363,33 @@ fn a_light_just_under_the_ceiling_lights_the_floor_on_the_cpu_backend() {
     });
 }
 
+/// The base scene of the reliability report (128×96, a sphere of radius 0.5 at height 0.8
+/// over a plane of `scale`, ambient 0.2) with a point light that casts shadows at
+/// `position`, of diffuse intensity `diffuse`, seen with `fov_y`.
+fn report_scene(position: &str, diffuse: f64, fov_y: f64, scale: f64) -> String {
+    format!(
+        "[output]\nwidth = 128\nheight = 96\n[camera]\neye = [2.4, 1.9, 4.2]\ntarget = [0.0, 0.5, 0.0]\n\
+         fov_y = {fov_y}\n[[light]]\ntype = \"ambient\"\nambient = [0.2, 0.2, 0.2]\n[[light]]\ntype = \"point\"\n\
+         position = {position}\ndiffuse = [{diffuse}, {diffuse}, {diffuse}]\nshadows = true\n[[object]]\n\
+         shape = \"plane\"\nscale = {scale}\n[[object]]\nshape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\n\
+         scale = 0.5\n"
+    )
+}
+
 /// A point light at the bottom pole of a sphere (one of the sphere's vertices) over a
 /// plane: nothing lies between the floor and the light, so all of the floor is lit.
 #[test]
 fn a_light_on_a_spheres_vertex_lights_the_floor_on_the_cpu_backend() {
-    let text = r#"
-        [output]
-        width = 128
-        height = 96
-        [camera]
-        eye = [2.4, 1.9, 4.2]
-        target = [0.0, 0.5, 0.0]
-        [[light]]
-        type = "ambient"
-        ambient = [0.2, 0.2, 0.2]
-        [[light]]
-        type = "point"
-        position = [0.0, 0.3, 0.0]
-        diffuse = [6.0, 6.0, 6.0]
-        shadows = true
-        [[object]]
-        shape = "plane"
-        scale = 4.0
-        [[object]]
-        shape = "sphere"
-        translate = [0.0, 0.8, 0.0]
-        scale = 0.5
-        "#;
-    unshadowed_where_nothing_occludes(text, |_, _, object| (object == 0).then_some(true));
+    let text = report_scene("[0.0, 0.3, 0.0]", 6.0, 45.0, 4.0);
+    unshadowed_where_nothing_occludes(&text, |_, _, object| (object == 0).then_some(true));
 }
 
 /// A point light at a corner vertex of the plane a sphere floats over: every segment from
 /// the sphere to the light runs above the plane, so the sphere is lit as without shadows.
 #[test]
 fn a_light_on_a_planes_corner_lights_the_sphere_on_the_cpu_backend() {
-    let text = r#"
-        [output]
-        width = 128
-        height = 96
-        [camera]
-        eye = [2.4, 1.9, 4.2]
-        target = [0.0, 0.5, 0.0]
-        fov_y = 30.0
-        [[light]]
-        type = "ambient"
-        ambient = [0.2, 0.2, 0.2]
-        [[light]]
-        type = "point"
-        position = [4.0, 0.0, 4.0]
-        diffuse = [20.0, 20.0, 20.0]
-        shadows = true
-        [[object]]
-        shape = "plane"
-        scale = 4.0
-        [[object]]
-        shape = "sphere"
-        translate = [0.0, 0.8, 0.0]
-        scale = 0.5
-        "#;
-    unshadowed_where_nothing_occludes(text, |_, _, object| (object == 1).then_some(true));
+    let text = report_scene("[4.0, 0.0, 4.0]", 20.0, 30.0, 4.0);
+    unshadowed_where_nothing_occludes(&text, |_, _, object| (object == 1).then_some(true));
 }
 
 /// The scene of the reliability report with `light` (a `[[light]]` body with shadows) and
