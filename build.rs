@@ -131,6 +131,8 @@ fn planes_glsl() -> String {
         .unwrap();
         writeln!(g, "void store_{name}(uint index, {} value) {{", ty(n)).unwrap();
         writeln!(g, "    if ((view.flags & VIEW_STORE_{big}) != 0u) {{").unwrap();
+        // NaN is stored as 0, in every plane, as the cpu backend does.
+        writeln!(g, "        value = mix(value, {}(0.0), isnan(value));", ty(n)).unwrap();
         for (k, part) in parts(n).iter().enumerate() {
             writeln!(g, "        {name}_plane[{n}u * index + {k}u] = value{part};").unwrap();
         }

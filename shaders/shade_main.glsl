@@ -63,7 +63,7 @@ void main() {
         if ((view.flags & VIEW_SURFACE) != 0u) {
             surface[index] = uvec2(floatBitsToUint(depth), normal);
         }
-        store_hdr(index, mix(color, vec3(0.0), isnan(color)));
+        store_hdr(index, color);
         store_albedo(index, albedo);
     }
 }

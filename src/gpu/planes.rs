@@ -74,7 +74,7 @@ pub struct Plane {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PlaneId(u8);
 
-/// The unclamped linear color, before clamping and quantizing (NaN stored as 0).
+/// The unclamped linear color, before clamping and quantizing. (Every plane stores NaN as 0.)
 pub const HDR: PlaneId = PlaneId(0);
 /// The diffuse reflectance `k_d` of the visible surface, linear; 0 for the background.
 pub const ALBEDO: PlaneId = PlaneId(1);

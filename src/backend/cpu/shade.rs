@@ -37,7 +37,7 @@ struct Seen<'a> {
 fn plane_value(id: PlaneId, color: DVec3, seen: Option<&Seen>) -> [f64; 4] {
     let rgb = |c: DVec3| [c.x, c.y, c.z, 0.0];
     match id {
-        planes::HDR => rgb(color).map(|c| if c.is_nan() { 0.0 } else { c }),
+        planes::HDR => rgb(color),
         planes::ALBEDO => rgb(seen.map_or(DVec3::ZERO, |s| s.material.diffuse.as_dvec3())),
         other => unreachable!("plane `{}` has no value in the cpu backend", other.plane().name),
     }
@@ -85,7 +85,10 @@ pub fn shade(
                 }
                 for id in outputs.planes.iter() {
                     let value = plane_value(id, color, seen.as_ref());
-                    out.planes[id.index()].extend(value[..id.plane().channels as usize].iter().map(|&c| c as f32));
+                    // NaN is stored as 0, in every plane, as the shading pass does.
+                    let stored =
+                        value[..id.plane().channels as usize].iter().map(|&c| if c.is_nan() { 0.0 } else { c as f32 });
+                    out.planes[id.index()].extend(stored);
                 }
             }
             out
