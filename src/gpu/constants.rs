@@ -312,8 +312,12 @@ mod loop_budget {
 
     #[test]
     fn the_resolve_stays_below_the_limiter() {
-        // Two nested loops over the N×N samples of a pixel (the inner one entered N times).
-        let worst = MAX_SSAA * (1 + MAX_SSAA);
+        // Two nested loops over the N×N samples of a pixel (the inner one entered N times),
+        // for the color and again for each plane that is averaged (`resolve_planes`,
+        // generated from gpu/planes.rs); no trip count grows with the scene.
+        use crate::gpu::planes::{Resolve, PLANES};
+        let averaged = PLANES.iter().filter(|p| p.resolve == Resolve::Mean).count() as u32;
+        let worst = (1 + averaged) * MAX_SSAA * (1 + MAX_SSAA);
         assert!(worst < 64, "resolve: {worst}");
     }
 
