@@ -87,7 +87,7 @@ struct ShadowLayer {
     uint size;           // texels a side
     uint first_texel;    // its first texel in shadow_maps
     uint orthographic;   // 1 for an orthographic map, 0 for a perspective one
-    uint pad0;
+    uint detail;         // a light's own map: 1 + its detail map's index (0: none); 0 for a detail map
 };
 
 // A triangle after setup: the convex polygon left by clipping, snapped to fixed point

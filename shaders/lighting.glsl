@@ -50,6 +50,33 @@ uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
     return cube ? first + face : first;
 }
 
+// Whether a lookup of point p may use map s: a map in use (size > 0) that holds p in
+// depth, and across at least SHADOW_DETAIL_MARGIN texels inside its edge, as
+// src/gpu/shadow.rs (holds) decides.
+bool shadow_holds(ShadowLayer s, vec3 p) {
+    if (s.size == 0u) {
+        return false;
+    }
+    vec4 clip = s.view_proj * vec4(p, 1.0);
+    float edge = (1.0 - 2.0 * float(SHADOW_DETAIL_MARGIN) / float(s.size)) * clip.w;
+    return clip.w > 0.0 && abs(clip.x) <= edge && abs(clip.y) <= edge && clip.z >= 0.0 && clip.z <= clip.w;
+}
+
+// The map light L's lookup for point x uses: the first of its detail maps that holds x,
+// else its own map (the cube face x falls on), as src/gpu/shadow.rs (ShadowPlan::layer_at)
+// chooses. Each map names the light's next detail map (1 + its index; 0: none).
+uint shadow_layer_at(Light L, vec3 x) {
+    uint own = shadow_layer_of(L.shadow_first, L.shadow_count == 6u, L.position.xyz, x);
+    uint next = shadow_layers[own].detail;
+    for (uint k = 0u; k < SHADOW_DETAIL_MAPS && next != 0u; ++k) {
+        if (shadow_holds(shadow_layers[next - 1u], x)) {
+            return next - 1u;
+        }
+        next = shadow_layers[next - 1u].detail;
+    }
+    return own;
+}
+
 // 1 where texel t of map s does not occlude a point at distance `reach` (already less the
 // bias), else 0.
 float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
@@ -63,9 +90,7 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
         return 1.0;
     }
-    uint first = L.shadow_first;
-    bool cube = L.shadow_count == 6u;
-    uint layer = shadow_layer_of(first, cube, L.position.xyz, p);
+    uint layer = shadow_layer_at(L, p);
     ShadowLayer s = shadow_layers[layer];
     bool ortho = s.orthographic != 0u;
     // The bias: depth_bias texels of the map at p, in world units.
@@ -76,8 +101,9 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     float c = dot(n, i);
     vec3 q = p + (c >= 0.0 ? n : -n) * bias;
     c = abs(c);
-    // Near a cube's seam q may fall on the next face: it is looked up where it lies.
-    uint q_layer = shadow_layer_of(first, cube, L.position.xyz, q);
+    // Near a cube's seam q may fall on the next face, near a detail map's edge outside
+    // it: it is looked up where it lies.
+    uint q_layer = shadow_layer_at(L, q);
     if (q_layer != layer) {
         s = shadow_layers[q_layer];
         ortho = s.orthographic != 0u;

@@ -605,6 +605,8 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let bar = views_progress(views.len());
     let mut frame = Frame::default();
     let mut failed = Vec::new();
+    // A shadow a view cannot resolve is told once per light and object, at its first view.
+    let mut warned = std::collections::HashSet::new();
     for (done, view) in views.iter().enumerate() {
         if let Some(signal) = stopped(&stop) {
             bar.finish_and_clear();
@@ -615,6 +617,11 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
                 views.len()
             );
             std::process::exit(128 + stop.load(std::sync::atomic::Ordering::SeqCst) as i32);
+        }
+        for w in gpu_scene.view_warnings(&view.view) {
+            if warned.insert((w.light, w.object)) {
+                bar.suspend(|| eprintln!("warning: {}: view `{}`: {}", file.display(), view.name, w.text));
+            }
         }
         let result = renderers[0]
             .render_into(&gpu_scene, &view.view, &mut frame)

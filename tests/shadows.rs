@@ -171,6 +171,8 @@ on_backends!(compute: Compute, cpu: Cpu; [
     spot_shadow_follows_the_tangent_cone,
     lit_convex_sphere_shows_no_acne,
     shadows_over_an_empty_scene_show_the_background,
+    a_spheres_shadow_survives_on_a_huge_plane_under_a_directional_light,
+    a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light,
 ]);
 
 /// A lone sphere lit from `light`: with shadows on it must look as with them off wherever
@@ -392,49 +394,163 @@ fn a_light_on_a_planes_corner_lights_the_sphere_on_the_cpu_backend() {
     unshadowed_where_nothing_occludes(&text, |_, _, object| (object == 1).then_some(true));
 }
 
-/// The scene of the reliability report with `light` (a `[[light]]` body with shadows) and
-/// a ground plane of `scale`: the warnings its upload gives, on the compute backend.
-fn shadow_warnings(light: &str, scale: f64) -> Vec<String> {
+/// The scene of the reliability report with `lights` (`[[light]]` tables with shadows), a
+/// ground plane of `scale` and a sphere of radius `radius`: the warnings its upload gives,
+/// and those of its own view, on the compute backend.
+fn shadow_warnings_with(lights: &str, scale: f64, radius: f64) -> (Vec<String>, Vec<String>) {
     let text = format!(
-        "[[light]]\n{light}\nshadows = true\n[[object]]\nshape = \"plane\"\nscale = {scale}\n[[object]]\n\
-         shape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n"
+        "[output]\nwidth = 128\nheight = 96\n[camera]\neye = [2.4, 1.9, 4.2]\ntarget = [0.0, 0.5, 0.0]\n{lights}\n\
+         [[object]]\nshape = \"plane\"\nscale = {scale}\n[[object]]\nshape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\n\
+         scale = {radius}\n"
     );
     let scene = parse(&text);
-    let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions {
-        backend: Backend::Compute,
-        validation: true,
-        device: None,
-    })
-    .unwrap();
+    let mut renderer = validated(Backend::Compute);
     let uploaded = renderer.upload(&scene).unwrap();
-    uploaded.warnings().to_vec()
+    let view = uploaded.view_warnings(&tilelight::scene::View::of(&scene)).into_iter().map(|w| w.text).collect();
+    (uploaded.warnings().to_vec(), view)
 }
 
-/// Shadow maps that cannot resolve an object's shadow say so at upload, naming the light
-/// and the object: a directional light over a plane of scale 100 (texels of a quarter of
-/// the sphere's size and more), a point light 316 units away, a light inside the sphere.
-/// An ordinary scene gets no warning.
+/// [`shadow_warnings_with`] the report's sphere, of radius 0.5.
+fn shadow_warnings(lights: &str, scale: f64) -> (Vec<String>, Vec<String>) {
+    shadow_warnings_with(lights, scale, 0.5)
+}
+
+/// Shadow maps that cannot resolve an object's shadow say so, naming the light and the
+/// object: in a view, where the map a sphere is looked up in has texels of more than a
+/// quarter of its size and more than a pixel (a sphere of radius 0.1 under a directional
+/// light with maps of 64 texels, over a plane of scale 100); at upload, a light inside the sphere (nearer than its
+/// maps' near plane) and lights the detail budget leaves without detail maps. A plane of
+/// scale 100 or a point light 316 units away, which the lights' own maps could not
+/// resolve, get detail maps and no warning; so do the examples.
 #[test]
 fn shadow_maps_too_coarse_or_too_near_are_warned_about() {
+    let light = |body: &str| format!("[[light]]\n{body}\nshadows = true\n");
     let directional = "type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]";
-    assert_eq!(shadow_warnings(directional, 4.0), Vec::<String>::new());
-    let far = shadow_warnings(directional, 100.0);
-    assert_eq!(far.len(), 1, "{far:?}");
-    assert!(far[0].starts_with("light[0]: its shadow map's texels are") && far[0].contains("at object[1]"), "{far:?}");
-    assert!(far[0].contains("raise `shadow_map` (now 1024, at most 4096)"), "{far:?}");
-    let distant = shadow_warnings("type = \"point\"\nposition = [0.0, 316.0, 0.0]", 4.0);
-    assert!(distant.len() == 1 && distant[0].contains("object[1]"), "{distant:?}");
-    let inside = shadow_warnings("type = \"point\"\nposition = [0.0, 0.8, 0.0]", 4.0);
+    let none = (Vec::<String>::new(), Vec::<String>::new());
+    assert_eq!(shadow_warnings(&light(directional), 4.0), none);
+    assert_eq!(shadow_warnings(&light(directional), 100.0), none);
+    assert_eq!(shadow_warnings(&light("type = \"point\"\nposition = [0.0, 316.0, 0.0]"), 4.0), none);
+    let (upload, view) = shadow_warnings_with(&light(&format!("{directional}\nshadow_map = 64")), 100.0, 0.1);
+    assert!(upload.is_empty() && view.len() == 1, "{upload:?} {view:?}");
+    assert!(
+        view[0].starts_with("light[0]: its shadow map's texels are") && view[0].contains("at object[1]"),
+        "{view:?}"
+    );
+    assert!(view[0].contains("raise `shadow_map` (now 64, at most 4096)"), "{view:?}");
+    let (inside, _) = shadow_warnings(&light("type = \"point\"\nposition = [0.0, 0.8, 0.0]"), 4.0);
     assert!(
         inside.iter().any(|w| w.contains("object[1] comes nearer the light than its shadow maps' near plane")),
         "{inside:?}"
     );
+    // Five point lights' own maps fill 30 of the 32 maps of 1024² the budget holds: none
+    // gets detail maps, and each says so.
+    let five: String = (0..5).map(|i| light(&format!("type = \"point\"\nposition = [{i}.0, 4.0, 0.0]"))).collect();
+    let (upload, _) = shadow_warnings(&five, 4.0);
+    assert_eq!(upload.len(), 5, "{upload:?}");
+    assert!(upload[4].starts_with("light[4]: gets no detail shadow maps (the lights before it fill the 128 MiB"));
     // The examples are fine.
     for file in ["lecture.toml", "cornell-box.toml"] {
         let scene =
             tilelight::scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(file))
                 .unwrap();
         let mut renderer = tilelight::Renderer::new(&tilelight::RendererOptions::default()).unwrap();
-        assert!(renderer.upload(&scene).unwrap().warnings().is_empty(), "{file}");
+        let uploaded = renderer.upload(&scene).unwrap();
+        assert!(uploaded.warnings().is_empty(), "{file}");
+        assert!(uploaded.view_warnings(&tilelight::scene::View::of(&scene)).is_empty(), "{file}");
     }
+}
+
+/// A sphere of diameter 1 at height 0.8 over a ground plane of scale 1 000 (2 000 units
+/// across), the reliability report's base scene with a bigger plane, lit by `light` (a
+/// `[[light]]` body with shadows) and an ambient light.
+fn sphere_over_a_huge_plane(light: &str) -> String {
+    format!(
+        "[output]\nwidth = 128\nheight = 96\n[camera]\neye = [2.4, 1.9, 4.2]\ntarget = [0.0, 0.5, 0.0]\n\
+         [[light]]\ntype = \"ambient\"\nambient = [0.2, 0.2, 0.2]\n[[light]]\n{light}\nambient = [0.05, 0.05, 0.05]\n\
+         shadows = true\n[[object]]\nshape = \"plane\"\nscale = 1000.0\n[object.material]\n\
+         ambient = [0.5, 0.4, 0.3]\ndiffuse = [0.7, 0.6, 0.5]\nspecular = [0.0, 0.0, 0.0]\n[[object]]\n\
+         shape = \"sphere\"\nsegments = 48\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n"
+    )
+}
+
+/// Every plane pixel of `scene` (made by [`sphere_over_a_huge_plane`]) against the formula,
+/// where the segment from the plane point toward the light (`toward(p)`: the unit
+/// direction and the distance) misses the true sphere by more than 0.06 (lit: the whole
+/// sum) or passes through it deeper than that (in shadow: the ambient terms only). The
+/// band between is the compute backend's filtered edge: 3 texels of its detail map (about
+/// 0.02 units here) and the bias.
+/// `light(reaches)` is the light as the formula sees it.
+fn check_shadow_on_a_huge_plane(
+    backend: Backend,
+    scene: &Scene,
+    toward: impl Fn(DVec3) -> (DVec3, f64),
+    light: impl Fn(bool) -> TestLight,
+) {
+    let out = render_with(backend, scene);
+    let cam = TestCamera::new([2.4, 1.9, 4.2], [0.0, 0.5, 0.0], [0.0, 1.0, 0.0], 45.0, out.width, out.height);
+    let (centre, r) = (DVec3::new(0.0, 0.8, 0.0), 0.5);
+    let objects = scene.triangle_objects();
+    let (mut shadowed, mut lit) = (0, 0);
+    for y in 0..out.height {
+        for x in 0..out.width {
+            let Some(t) = out.triangle_at(x, y) else { continue };
+            if objects[t as usize] != 0 {
+                continue; // the sphere
+            }
+            let Some(p) = cam.hit_plane(x, y, DVec3::Y, 0.0) else { continue };
+            let (d, length) = toward(p);
+            let along = (centre - p).dot(d).clamp(0.0, length);
+            let miss = (p + along * d - centre).length() - r;
+            let reaches = match miss {
+                m if m > 0.06 => true,
+                m if m < -0.06 => false,
+                _ => continue,
+            };
+            if reaches {
+                lit += 1;
+            } else {
+                shadowed += 1;
+            }
+            let expected = phong(p, DVec3::Y, cam.eye, PLANE, &[AMBIENT, light(reaches)]);
+            let what = format!("{backend}: plane pixel ({x}, {y}) at {p:.3}, {miss:.3} off the sphere");
+            assert_close(out.pixel(x, y), expected, &what);
+        }
+    }
+    assert!(shadowed > 40 && lit > 3000, "{backend}: {shadowed} pixels checked in shadow, {lit} lit");
+}
+
+/// The sphere's shadow survives on a plane of scale 1 000 under a directional light: the
+/// light's own map spans the whole plane (texels of about 2.7 units, larger than the
+/// sphere), so the view's detail map resolves it.
+fn a_spheres_shadow_survives_on_a_huge_plane_under_a_directional_light(backend: Backend) {
+    let dir = DVec3::new(-0.3, -1.0, -0.2).normalize();
+    let scene = parse(&sphere_over_a_huge_plane(
+        "type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]",
+    ));
+    check_shadow_on_a_huge_plane(
+        backend,
+        &scene,
+        |_| (-dir, f64::INFINITY),
+        |reaches| {
+            let (ia, id, is) = reaching(0.8, reaches);
+            TestLight::Directional { dir, ia, id, is }
+        },
+    );
+}
+
+/// The same under a point light 300 units away.
+fn a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light(backend: Backend) {
+    let pos = DVec3::new(100.0, 282.84, 0.0);
+    let scene = parse(&sphere_over_a_huge_plane(
+        "type = \"point\"\nposition = [100.0, 282.84, 0.0]\ndiffuse = [72000.0, 72000.0, 72000.0]",
+    ));
+    check_shadow_on_a_huge_plane(
+        backend,
+        &scene,
+        |p| ((pos - p).normalize(), (pos - p).length()),
+        |reaches| {
+            let (ia, id, is) = reaching(72000.0, reaches);
+            TestLight::Point { pos, ia, id, is }
+        },
+    );
 }

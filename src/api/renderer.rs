@@ -89,7 +89,7 @@ pub struct GpuScene {
     /// Each object's world-space bounding box, for the per-view reach check
     /// (`scene::limits::check_reach`).
     corners: Vec<Option<[glam::Vec3; 8]>>,
-    /// What the shadow maps cannot resolve (compute and cpu backends).
+    /// What the shadow maps cannot resolve whatever the view (compute and cpu backends).
     warnings: Vec<String>,
     data: SceneData,
 }
@@ -99,11 +99,30 @@ impl GpuScene {
         self.triangles
     }
 
-    /// What the scene's shadows will get wrong, one line per light, naming the light and
-    /// the object: texels too large for an object, an object nearer a light than its maps
-    /// reach (`gpu::shadow::warnings`). Empty where nothing is expected to go wrong.
+    /// What the scene's shadows will get wrong in every view, one line per light, naming
+    /// the light and the object: an object nearer a light than its maps reach
+    /// (`gpu::shadow::ShadowPlan::warnings`). Empty where nothing is expected to go wrong.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// What the shadows will get wrong in `view`, at most one per light: an object in
+    /// view whose shadow map texels, there, are more than a quarter of its size and more
+    /// than a pixel (`gpu::shadow::ShadowPlan::view_warnings`), with the maps fitted to
+    /// the view as its frame fits them. Empty on the pipeline backend, which draws no
+    /// shadows.
+    pub fn view_warnings(&self, view: &View) -> Vec<crate::gpu::shadow::ShadowWarning> {
+        match self.shadow_plan() {
+            Some(plan) => plan.view_warnings(&plan.fit(view), view),
+            None => Vec::new(),
+        }
+    }
+
+    fn shadow_plan(&self) -> Option<&crate::gpu::shadow::ShadowPlan> {
+        match &self.data {
+            SceneData::Vulkan(s) => Some(&s.shadows),
+            SceneData::Cpu(s) => Some(&s.shadows),
+        }
     }
 
     pub fn light_count(&self) -> u32 {
@@ -261,15 +280,16 @@ impl Renderer {
             }
             Inner::Cpu => SceneData::Cpu(Box::new(CpuScene::new(scene))),
         };
+        let warnings = match &data {
+            SceneData::Vulkan(s) => s.shadows.warnings(),
+            SceneData::Cpu(s) => s.shadows.warnings(),
+        };
         Ok(GpuScene {
             owner: self.id,
             triangles: scene.triangle_count() as u64,
             lights: scene.lights.len() as u32,
             corners: crate::scene::limits::object_corners(scene),
-            warnings: match self.backend {
-                Backend::Pipeline => Vec::new(),
-                _ => crate::gpu::shadow::warnings(scene),
-            },
+            warnings,
             data,
         })
     }

@@ -34,16 +34,38 @@ pub struct VulkanScene {
     objects: Buffer,
     lights: Buffer,
     light_block: Buffer,
-    /// The shadow maps' views (a placeholder without shadows), and the maps, which the
-    /// compute renderer's shadow-store pass fills right after the upload.
-    pub shadow_layers: Vec<crate::gpu::structs::ShadowLayer>,
+    /// The shadow maps: the lights' own, which the compute renderer's shadow-store pass
+    /// fills right after the upload, and the detail slots, fitted to each view.
+    pub shadows: crate::gpu::shadow::ShadowPlan,
+    /// The maps' views as the GPU holds them now (a placeholder without shadows): host
+    /// visible, since a frame rewrites the detail slots it fits to its view.
+    pub shadow_views: std::sync::Mutex<ShadowViews>,
     // Before its buffer: a view must not outlive it.
     shadow_texels: BufferView,
-    shadow_layer_buffer: Buffer,
     shadow_maps: Buffer,
     _pool: DescriptorPool,
     /// The scene set (set 0), written once.
     pub set: vk::DescriptorSet,
+}
+
+/// The shadow maps' views in the scene set's buffer, and what it holds now.
+pub struct ShadowViews {
+    buffer: Buffer,
+    pub layers: Vec<crate::gpu::structs::ShadowLayer>,
+}
+
+impl ShadowViews {
+    /// Writes `layers` over the views; returns the indices of the maps in use whose view
+    /// changed (the maps to render again).
+    pub fn update(&mut self, layers: &[crate::gpu::structs::ShadowLayer]) -> Result<Vec<usize>> {
+        let changed: Vec<usize> =
+            (0..layers.len()).filter(|&i| layers[i] != self.layers[i] && layers[i].size > 0).collect();
+        if layers != self.layers.as_slice() {
+            self.buffer.write(layers)?;
+            self.layers.copy_from_slice(layers);
+        }
+        Ok(changed)
+    }
 }
 
 /// A GPU-only buffer filled from a staging copy recorded into `rec`.
@@ -78,8 +100,9 @@ impl VulkanScene {
         check_scene_size(ctx, scene.vertex_count() as u64, scene.triangle_count() as u64, reads_texels)?;
         let flat = crate::gpu::pack::flatten(scene);
         let constants = SceneConstants::new(scene, &flat);
-        let shadow_layers = crate::gpu::shadow::layers(scene);
-        let atlas_bytes = crate::gpu::shadow::atlas_texels(&shadow_layers) * 4;
+        let shadows = crate::gpu::shadow::ShadowPlan::new(scene);
+        let shadow_layers = shadows.layers();
+        let atlas_bytes = shadows.atlas_texels() * 4;
         let range = ctx.info().max_storage_buffer_range as u64;
         let texel_limit = ctx.info().max_texel_buffer_elements as u64;
         if atlas_bytes / 4 > texel_limit {
@@ -134,13 +157,16 @@ impl VulkanScene {
             objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
             lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
             light_block: upload(ctx, &rec, s, "light block", &light_block(&flat.lights), uniform)?,
-            shadow_layer_buffer: match shadow_layers.is_empty() {
-                true => Buffer::new(ctx, "shadow map views", 96, storage, Memory::GpuOnly)?,
-                false => upload(ctx, &rec, s, "shadow map views", &shadow_layers, storage)?,
-            },
+            shadow_views: std::sync::Mutex::new(ShadowViews {
+                buffer: match shadow_layers.is_empty() {
+                    true => Buffer::new(ctx, "shadow map views", 96, storage, Memory::GpuOnly)?,
+                    false => Buffer::with_data(ctx, "shadow map views", shadow_layers, storage)?,
+                },
+                layers: shadow_layers.to_vec(),
+            }),
             shadow_texels: shadow_maps.texel_view(vk::Format::R32_SFLOAT, 4, "shadow maps as texels")?,
             shadow_maps,
-            shadow_layers,
+            shadows,
             _pool: pool,
             set,
         };
@@ -156,6 +182,7 @@ impl VulkanScene {
 
     fn write_set(&self, ctx: &Context) -> Result<()> {
         let buffer = Resource::Buffer;
+        let views = self.shadow_views.lock().map_err(|_| Error::Internal("the shadow views' lock".into()))?;
         write_set(
             ctx,
             self.set,
@@ -171,7 +198,7 @@ impl VulkanScene {
                 (sc::B_LIGHTS, buffer(&self.lights)),
                 (sc::B_LIGHT_BLOCK, buffer(&self.light_block)),
                 (sc::B_INDEX_TEXELS, Resource::Texels(&self.index_texels)),
-                (sc::B_SHADOW_LAYERS, buffer(&self.shadow_layer_buffer)),
+                (sc::B_SHADOW_LAYERS, buffer(&views.buffer)),
                 (sc::B_SHADOW_MAPS, buffer(&self.shadow_maps)),
                 (sc::B_SHADOW_TEXELS, Resource::Texels(&self.shadow_texels)),
             ],

@@ -192,6 +192,14 @@ pub const LOOP_LIMITED_MAX_LIGHTS: u32 = 65_000;
 /// A tile light count meaning "no list: every light".
 pub const ALL_LIGHTS: u32 = 0xFFFF_FFFF;
 
+/// A shadow lookup uses a light's detail map only this many texels inside the map's edge,
+/// so that the point moved off its surface and the 3 × 3 filter around it stay inside
+/// (`gpu::shadow::holds`, `shadow_holds` in `shaders/lighting.glsl`).
+pub const SHADOW_DETAIL_MARGIN: u32 = 4;
+/// Detail shadow maps (cascades) a light that casts shadows has, fitted to each view
+/// (`gpu::shadow::ShadowPlan`).
+pub const SHADOW_DETAIL_MAPS: u32 = 3;
+
 /// Every constant above, by the name the shaders see.
 pub const ALL: &[(&str, u32)] = &[
     ("TILE_SIZE", TILE_SIZE),
@@ -205,6 +213,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("SHADE_WG_Y", SHADE_WG_Y),
     ("NO_TRIANGLE", NO_TRIANGLE),
     ("GUARD_BAND_PX", GUARD_BAND_PX),
+    ("SHADOW_DETAIL_MARGIN", SHADOW_DETAIL_MARGIN),
+    ("SHADOW_DETAIL_MAPS", SHADOW_DETAIL_MAPS),
     ("OBJECT_CULL_BACK_FACES", OBJECT_CULL_BACK_FACES),
     ("VIEW_COUNT_COVERAGE", VIEW_COUNT_COVERAGE),
     ("VIEW_SURFACE", VIEW_SURFACE),

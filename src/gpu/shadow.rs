@@ -1,22 +1,26 @@
 //! Shadow maps, on the host: for every light that casts shadows, the views its maps are
 //! rendered from and looked up with (docs/lighting-model.md, "Shadows").
 //!
-//! A map is a depth image rendered by the compute rasterizer from the light's view:
+//! A map is a depth image rendered by the compute rasterizer from the light's view. Each
+//! light has maps of its own, which depend on the scene only and are rendered once, when
+//! it is uploaded:
 //! - a directional light: one orthographic view along its direction, fitted to the box
 //!   around the scene's world-space vertices;
 //! - a spot light with a cutoff of at most [`SINGLE_MAP_CUTOFF_DEG`]: one perspective view
 //!   along its axis, a little wider than its cone;
 //! - a point light (and a wider spot): six perspective views, the faces of a cube.
 //!
-//! Every view depends on the scene only (never on the camera), so a scene's maps are
-//! rendered once, when it is uploaded, and serve every frame of it. The layers are
-//! numbered in the scene's light order; [`crate::gpu::pack::flatten`] gives each light
-//! its first layer and layer count (`Light::shadow_first`, `shadow_count`).
+//! and detail maps, fitted to each view where the view needs finer texels than its own
+//! maps give near the camera ([`ShadowPlan`]). The layers are numbered in the scene's
+//! light order, the detail slots after every light's own maps; [`crate::gpu::pack::flatten`]
+//! gives each light its first layer and layer count (`Light::shadow_first`,
+//! `shadow_count`), each of its own maps names its first detail slot and each slot the
+//! next (`ShadowLayer::detail`).
 
 use glam::{Mat4, Vec3};
 
 use crate::gpu::structs::ShadowLayer;
-use crate::scene::{Light, LightKind, Scene};
+use crate::scene::{Light, LightKind, Scene, View};
 
 /// A spot light whose cutoff is at most this many degrees gets one map; a wider one the
 /// six of a point light.
@@ -88,138 +92,538 @@ pub fn world_bounds(scene: &Scene) -> Option<(Vec3, Vec3)> {
     bounds
 }
 
-/// Every shadow map's view, in the scene's light order (a light's maps are consecutive).
-pub fn layers(scene: &Scene) -> Vec<ShadowLayer> {
-    if !scene.has_shadows() {
-        return Vec::new(); // and no pass over the vertices for the bounds
-    }
-    let (lo, hi) = world_bounds(scene).unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
-    let corners: Vec<Vec3> =
-        (0..8).map(|i| Vec3::new(pick(i & 1, lo.x, hi.x), pick(i & 2, lo.y, hi.y), pick(i & 4, lo.z, hi.z))).collect();
-    let mut layers = Vec::new();
-    let mut offset = 0u64;
-    for light in &scene.lights {
-        let Some(shadows) = light.shadows else { continue };
-        let size = shadows.map_size;
-        let mut push = |view_proj: Mat4, near: f32, far: f32, texel: f32, ortho: bool| {
-            layers.push(ShadowLayer {
-                view_proj: view_proj.to_cols_array_2d(),
-                near,
-                far,
-                texel_size: texel,
-                depth_bias: shadows.bias,
-                size,
-                first_texel: offset as u32,
-                orthographic: ortho as u32,
-                pad0: 0,
-            });
-            offset += size as u64 * size as u64;
-        };
-        match light.kind {
-            LightKind::Ambient => {}
-            LightKind::Directional { direction } => {
-                let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &corners);
-                push(view_proj, near, far, side / size as f32, true);
-            }
-            LightKind::Spot { position, direction, cutoff_deg, .. } if layer_count(light) == 1 => {
-                let half = widened_half_angle(cutoff_deg.to_radians().tan(), size);
-                let direction = direction.normalize();
-                let up = if direction.y.abs() < 0.99 { Vec3::Y } else { Vec3::X };
-                let view = Mat4::look_at_rh(position, position + direction, up);
-                let (near, far) = perspective_range(&view, &corners);
-                push(
-                    Mat4::perspective_rh(2.0 * half, 1.0, near, far) * view,
+/// A map texel may be at most this share of an object's size before the object's shadow
+/// is reported as blocky or lost ([`ShadowPlan::view_warnings`]).
+pub const MAX_TEXEL_SHARE: f32 = 0.25;
+
+/// A light's own maps serve a view where their texels are at most this many pixels of
+/// the view across; nearer the camera, the light's detail maps cover what the view sees.
+pub const DETAIL_PIXELS: f32 = 2.0;
+
+/// Detail maps (cascades) per light that casts shadows.
+pub const DETAIL_MAPS: usize = crate::gpu::constants::SHADOW_DETAIL_MAPS as usize;
+
+/// Lights get detail maps, in light order, while the whole atlas stays within this many
+/// texels: 128 MiB of floats, the storage-buffer range every Vulkan device binds
+/// (lavapipe's too), so the same lights get them on every device and backend. A light
+/// beyond it keeps its own maps only, with a warning ([`ShadowPlan::warnings`]).
+pub const DETAIL_BUDGET_TEXELS: u64 = 1 << 25;
+
+/// The widest half angle of a point or spot light's detail map: beyond it, a perspective
+/// map's texels grow too unevenly across it, and the light keeps its own maps.
+const MAX_DETAIL_HALF_ANGLE_DEG: f32 = 60.0;
+
+/// The shadow maps of a scene: each shadow-casting light's own maps, which depend on the
+/// scene only and are rendered at upload, then [`DETAIL_MAPS`] detail slots per such
+/// light, which [`ShadowPlan::fit`] fits to each view (docs/lighting-model.md, "Shadows").
+///
+/// A light's own maps cover the whole scene, so on a large scene (a ground plane of
+/// scale 1 000, say) their texels are far larger than what the camera sees near it. Where
+/// a view needs finer texels than those maps give ([`DETAIL_PIXELS`]), the light's detail
+/// maps cover what the view sees, inside the scene's box, from the nearest point it sees
+/// to the distance where the light's own maps become fine enough, in slices of the view's
+/// depth whose far and near ends keep one ratio (cascades): an orthographic map for a
+/// directional light, a perspective one from a point or spot light outside the slice. A
+/// point is looked up in the first detail map that holds it, else in the light's own
+/// maps, by the same rule on every backend ([`ShadowPlan::layer_at`], `shadow_layer_at`
+/// in `shaders/lighting.glsl`).
+#[derive(Clone, Debug, Default)]
+pub struct ShadowPlan {
+    /// The lights' own maps in light order, then the detail slots (`size` 0 while a view
+    /// leaves a slot unused).
+    layers: Vec<ShadowLayer>,
+    /// How many of `layers` are the lights' own maps.
+    own: usize,
+    /// Per scene light: its maps, `None` without shadows.
+    lights: Vec<Option<Shadowed>>,
+    /// The world-space box around the scene's vertices.
+    bounds: (Vec3, Vec3),
+    /// Texels of the atlas: every map, the detail slots included.
+    texels: u64,
+    /// Each object's index and world-space box (objects without vertices left out), for
+    /// the warnings.
+    objects: Vec<(usize, (Vec3, Vec3))>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Shadowed {
+    first: usize,
+    count: u32,
+    /// Its first detail slot (the rest follow), `None` where the budget left it none.
+    detail: Option<usize>,
+    kind: LightKind,
+}
+
+impl ShadowPlan {
+    /// The maps of `scene`'s lights: their own, fitted to the scene's box, and an unused
+    /// detail slot each. Empty for a scene without shadows.
+    pub fn new(scene: &Scene) -> ShadowPlan {
+        if !scene.has_shadows() {
+            return ShadowPlan { lights: vec![None; scene.lights.len()], ..ShadowPlan::default() };
+        }
+        let bounds = world_bounds(scene).unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
+        let corners = box_corners(bounds);
+        let mut layers = Vec::new();
+        let mut offset = 0u64;
+        let mut lights = Vec::with_capacity(scene.lights.len());
+        for light in &scene.lights {
+            let Some(shadows) = light.shadows.filter(|_| light.casts_shadows()) else {
+                lights.push(None);
+                continue;
+            };
+            let size = shadows.map_size;
+            let first = layers.len();
+            let mut push = |view_proj: Mat4, near: f32, far: f32, texel: f32, ortho: bool| {
+                layers.push(ShadowLayer {
+                    view_proj: view_proj.to_cols_array_2d(),
                     near,
                     far,
-                    2.0 * half.tan() / size as f32,
-                    false,
-                );
-            }
-            LightKind::Spot { position, .. } | LightKind::Point { position } => {
-                let half = widened_half_angle(1.0, size);
-                for (forward, up) in CUBE_FACES {
-                    let view = Mat4::look_at_rh(position, position + forward, up);
-                    let (near, far) = perspective_range(&view, &corners);
+                    texel_size: texel,
+                    depth_bias: shadows.bias,
+                    size,
+                    first_texel: offset as u32,
+                    orthographic: ortho as u32,
+                    detail: 0,
+                });
+                offset += size as u64 * size as u64;
+            };
+            match light.kind {
+                LightKind::Ambient => {}
+                LightKind::Directional { direction } => {
+                    let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &corners, &corners);
+                    push(view_proj, near, far, side / size as f32, true);
+                }
+                LightKind::Spot { position, direction, cutoff_deg, .. } if layer_count(light) == 1 => {
+                    let half = widened_half_angle(cutoff_deg.to_radians().tan(), size);
+                    let view = look_along(position, direction.normalize());
+                    let (near, far) = perspective_range(&view, &corners, &corners);
                     let proj = Mat4::perspective_rh(2.0 * half, 1.0, near, far);
                     push(proj * view, near, far, 2.0 * half.tan() / size as f32, false);
                 }
+                LightKind::Spot { position, .. } | LightKind::Point { position } => {
+                    let half = widened_half_angle(1.0, size);
+                    for (forward, up) in CUBE_FACES {
+                        let view = Mat4::look_at_rh(position, position + forward, up);
+                        let (near, far) = perspective_range(&view, &corners, &corners);
+                        let proj = Mat4::perspective_rh(2.0 * half, 1.0, near, far);
+                        push(proj * view, near, far, 2.0 * half.tan() / size as f32, false);
+                    }
+                }
+            }
+            lights.push(Some(Shadowed { first, count: layer_count(light), detail: None, kind: light.kind }));
+        }
+        // The detail slots of each light, after every light's own maps, as large as its
+        // maps; each of its maps names the first slot, each slot the next (1 + its index).
+        let own = layers.len();
+        for shadowed in lights.iter_mut().flatten() {
+            let mine = layers[shadowed.first];
+            if offset + DETAIL_MAPS as u64 * mine.size as u64 * mine.size as u64 > DETAIL_BUDGET_TEXELS {
+                continue;
+            }
+            let slot = layers.len();
+            shadowed.detail = Some(slot);
+            for layer in &mut layers[shadowed.first..shadowed.first + shadowed.count as usize] {
+                layer.detail = slot as u32 + 1;
+            }
+            for k in 0..DETAIL_MAPS {
+                let next = if k + 1 < DETAIL_MAPS { (layers.len() + 2) as u32 } else { 0 };
+                layers.push(ShadowLayer { size: 0, first_texel: offset as u32, detail: next, ..mine });
+                offset += mine.size as u64 * mine.size as u64;
             }
         }
+        ShadowPlan { layers, own, lights, bounds, texels: offset, objects: object_boxes(scene).collect() }
     }
-    layers
-}
 
-/// A map texel may be at most this share of an object's size before the object's shadow
-/// is reported as blocky or lost ([`warnings`]).
-pub const MAX_TEXEL_SHARE: f32 = 0.25;
-
-/// What the shadow maps of `scene`'s lights cannot resolve, one line per light, naming
-/// the light and the object: a map whose texels, where an object stands, are more than
-/// [`MAX_TEXEL_SHARE`] of the object's size (each map covers the whole scene, so a huge
-/// ground plane makes every texel large), and an object nearer a point or spot light than
-/// its maps' near plane (it casts no shadow). Both backends with shadows place their
-/// shadow rays or lookups by these maps.
-pub fn warnings(scene: &Scene) -> Vec<String> {
-    let layers = layers(scene);
-    if layers.is_empty() {
-        return Vec::new();
+    /// Every map, the detail slots unused: what an upload starts with.
+    pub fn layers(&self) -> &[ShadowLayer] {
+        &self.layers
     }
-    let objects: Vec<(usize, [Vec3; 8])> = scene
-        .objects
-        .iter()
-        .enumerate()
-        .filter_map(|(j, o)| Some((j, crate::scene::limits::world_corners(&o.mesh, &o.model)?)))
-        .collect();
-    let mut out = Vec::new();
-    let mut first = 0usize;
-    for (i, light) in scene.lights.iter().enumerate() {
-        let count = layer_count(light);
-        if count == 0 {
-            continue;
+
+    /// The lights' own maps, which an upload renders.
+    pub fn own_layers(&self) -> &[ShadowLayer] {
+        &self.layers[..self.own]
+    }
+
+    /// Texels of the atlas that holds every map, the detail slots included.
+    pub fn atlas_texels(&self) -> u64 {
+        self.texels
+    }
+
+    /// Every map for `view`: the lights' own, then each light's detail maps fitted to the
+    /// view, or their slots unused (`size` 0) where the light's own maps are fine enough
+    /// for all the view sees, or no detail map would be finer.
+    pub fn fit(&self, view: &View) -> Vec<ShadowLayer> {
+        let mut layers = self.layers.clone();
+        if self.own == 0 {
+            return layers;
         }
-        let position = light.position().unwrap_or(Vec3::ZERO);
-        // The object whose size is the smallest multiple of its texels, and the first too near.
-        let mut coarse: Option<(f32, usize, f32, f32)> = None;
-        let mut too_near: Option<(usize, f32)> = None;
-        for (j, corners) in &objects {
-            let (lo, hi) = corners.iter().fold((corners[0], corners[0]), |(lo, hi), c| (lo.min(*c), hi.max(*c)));
-            let (centre, size) = ((lo + hi) / 2.0, (hi - lo).max_element());
-            let layer = &layers[layer_of(first, count, position, centre)];
-            let texel = texel_size(layer, centre);
-            if size > 0.0 && texel > MAX_TEXEL_SHARE * size && coarse.is_none_or(|(r, ..)| texel / size > r) {
-                coarse = Some((texel / size, *j, texel, size));
+        let camera = Frustum::of(view);
+        let seen = camera.slice(camera.near, camera.far).clip(self.bounds);
+        if seen.is_empty() {
+            return layers;
+        }
+        let corners = box_corners(self.bounds);
+        for shadowed in self.lights.iter().flatten() {
+            let Some(first_slot) = shadowed.detail else { continue };
+            let position = light_position(&shadowed.kind);
+            // The light's own texel at a point, and the coarsest over some points.
+            let own_texel =
+                |p: Vec3| texel_size(&self.layers[layer_of(shadowed.first, shadowed.count, position, p)], p);
+            let coarsest = |points: &[Vec3]| points.iter().map(|&p| own_texel(p)).fold(0.0f32, f32::max);
+            // How far the view needs finer texels: the deepest seen point where the light's
+            // own texel is more than DETAIL_PIXELS pixels. The excess (texel less pixels)
+            // is linear in the point on each map, so over the seen solid it is largest at a
+            // corner, and the deepest point where it is positive lies at a corner or where
+            // a line between two corners crosses zero.
+            let depth = |p: Vec3| (p - camera.eye).dot(camera.forward);
+            let excess = |p: Vec3| own_texel(p) - DETAIL_PIXELS * camera.pixel_per_distance * depth(p).max(0.0);
+            let mut reach = 0.0f32;
+            for (k, &v) in seen.iter().enumerate() {
+                let ev = excess(v);
+                if ev > 0.0 {
+                    reach = reach.max(depth(v));
+                    for &w in &seen[k + 1..] {
+                        let ew = excess(w);
+                        if ew <= 0.0 {
+                            reach = reach.max(depth(v + (w - v) * (ev / (ev - ew))));
+                        }
+                    }
+                } else {
+                    for &w in &seen[k + 1..] {
+                        let ew = excess(w);
+                        if ew > 0.0 {
+                            reach = reach.max(depth(w + (v - w) * (ew / (ew - ev))));
+                        }
+                    }
+                }
             }
-            if layer.orthographic == 0 && too_near.is_none() {
-                let nearest = position.clamp(lo, hi).distance(position);
-                if nearest < layer.near {
-                    too_near = Some((*j, layer.near));
+            let reach = reach.min(camera.far);
+            // From the nearest point the view sees to the reach, in DETAIL_MAPS slices.
+            let from = seen.iter().map(|&p| (p - camera.eye).dot(camera.forward)).fold(camera.far, f32::min);
+            let from = from.max(camera.near);
+            if reach <= from {
+                continue;
+            }
+            let ratio = (reach / from).powf(1.0 / DETAIL_MAPS as f32);
+            let size = self.layers[shadowed.first].size;
+            for k in 0..DETAIL_MAPS {
+                let (a, b) = (from * ratio.powi(k as i32), from * ratio.powi(k as i32 + 1));
+                let part = camera.slice(a, if k + 1 == DETAIL_MAPS { reach } else { b }).clip(self.bounds);
+                if part.is_empty() {
+                    continue;
+                }
+                let slot = first_slot + k;
+                let fit_with = |size: u32| {
+                    let (view_proj, near, far, texel, ortho) = match shadowed.kind {
+                        LightKind::Directional { direction } => {
+                            let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &part, &corners);
+                            (view_proj, near, far, side / size as f32, true)
+                        }
+                        LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                            let (view_proj, near, far, texel) = perspective_fit(position, &part, self.bounds, size)?;
+                            (view_proj, near, far, texel, false)
+                        }
+                        LightKind::Ambient => return None,
+                    };
+                    Some(ShadowLayer {
+                        view_proj: view_proj.to_cols_array_2d(),
+                        near,
+                        far,
+                        texel_size: texel,
+                        size,
+                        orthographic: ortho as u32,
+                        ..self.layers[slot]
+                    })
+                };
+                let Some(mut detail) = fit_with(size) else { continue };
+                // No more texels than a pixel of the view each where the slice begins: the
+                // map's cost follows the image's size (within the slot, as large as the
+                // light's own maps; a multiple of the tile size).
+                let per_pixel = part
+                    .iter()
+                    .map(|&p| texel_size(&detail, p) / (camera.pixel_per_distance * depth(p).max(camera.near)))
+                    .fold(0.0f32, f32::max);
+                let needed =
+                    ((size as f32 * per_pixel).ceil() as u32).next_multiple_of(crate::gpu::constants::TILE_SIZE);
+                if needed < size {
+                    let Some(smaller) = fit_with(needed.max(crate::scene::MIN_SHADOW_MAP)) else { continue };
+                    detail = smaller;
+                }
+                // Only where it is at least twice as fine as the light's own maps.
+                let finer = part.iter().map(|&p| texel_size(&detail, p)).fold(0.0f32, f32::max);
+                if 2.0 * finer <= coarsest(&part) {
+                    layers[slot] = detail;
                 }
             }
         }
-        let map = light.shadows.map_or(0, |s| s.map_size);
-        if let Some((_, j, texel, size)) = coarse {
-            out.push(format!(
-                "light[{i}]: its shadow map's texels are {texel:.3} across at object[{j}], more than a quarter of the \
-                 object's size ({size:.3}): its shadow will be blocky or lost (a map covers the whole scene); raise \
-                 `shadow_map` (now {map}, at most {}) or make the scene smaller",
-                crate::scene::MAX_SHADOW_MAP
-            ));
-        }
-        if let Some((j, near)) = too_near {
-            out.push(format!(
-                "light[{i}]: object[{j}] comes nearer the light than its shadow maps' near plane ({near:.3e}, \
-                 1/{} of their depth range): it casts no shadow there; move the light away from it",
-                (1.0 / MIN_NEAR_FRACTION).round()
-            ));
-        }
-        first += count as usize;
+        layers
     }
-    out
+
+    /// The map of `layers` (as [`ShadowPlan::fit`] gave them) that light `light`'s lookup
+    /// for point `p` uses: the first of its detail maps that holds `p`, else its own map
+    /// (the cube face `p` falls on). `None` for a light without shadows.
+    pub fn layer_at<'a>(&self, layers: &'a [ShadowLayer], light: usize, p: Vec3) -> Option<&'a ShadowLayer> {
+        let shadowed = self.lights.get(light).copied().flatten()?;
+        if let Some(slot) = shadowed.detail {
+            if let Some(detail) = layers[slot..slot + DETAIL_MAPS].iter().find(|d| holds(d, p)) {
+                return Some(detail);
+            }
+        }
+        Some(&layers[layer_of(shadowed.first, shadowed.count, light_position(&shadowed.kind), p)])
+    }
+
+    /// What the maps cannot resolve whatever the view, one line per light, naming the light
+    /// (and the object): an object nearer a point or spot light than its maps' near plane
+    /// (it casts no shadow there), a light that the budget left without detail maps.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, shadowed) in self.lights.iter().enumerate() {
+            let Some(shadowed) = shadowed else { continue };
+            if shadowed.detail.is_none() {
+                out.push(format!(
+                    "light[{i}]: gets no detail shadow maps (the lights before it fill the {} MiB they share), \
+                     so its shadows are only as fine as its own maps, which cover the whole scene; give the \
+                     lights a smaller `shadow_map` or fewer lights `shadows = true`",
+                    (DETAIL_BUDGET_TEXELS * 4) >> 20
+                ));
+            }
+            let position = light_position(&shadowed.kind);
+            let too_near = self.objects.iter().find_map(|&(j, (lo, hi))| {
+                let layer = &self.layers[layer_of(shadowed.first, shadowed.count, position, (lo + hi) / 2.0)];
+                let nearest = position.clamp(lo, hi).distance(position);
+                (layer.orthographic == 0 && nearest < layer.near).then_some((j, layer.near))
+            });
+            if let Some((j, near)) = too_near {
+                out.push(format!(
+                    "light[{i}]: object[{j}] comes nearer the light than its shadow maps' near plane ({near:.3e}, \
+                     1/{} of their depth range): it casts no shadow there; move the light away from it",
+                    (1.0 / MIN_NEAR_FRACTION).round()
+                ));
+            }
+        }
+        out
+    }
+
+    /// What the maps `layers` (fitted to `view`) cannot resolve in that view, one per light
+    /// at most: the object in view whose size is the fewest texels of the map it is looked
+    /// up in, where a texel is more than [`MAX_TEXEL_SHARE`] of the object's size and more
+    /// than a pixel of the view (so the blur shows): its shadow will be blocky or lost.
+    pub fn view_warnings(&self, layers: &[ShadowLayer], view: &View) -> Vec<ShadowWarning> {
+        let camera = Frustum::of(view);
+        let mut out = Vec::new();
+        for (i, shadowed) in self.lights.iter().enumerate() {
+            let Some(shadowed) = shadowed else { continue };
+            let mut coarse: Option<(f32, usize, f32, f32)> = None;
+            for &(j, (lo, hi)) in &self.objects {
+                let (centre, size) = ((lo + hi) / 2.0, (hi - lo).max_element());
+                let Some(depth) = camera.depth_if_inside(centre) else { continue };
+                let Some(layer) = self.layer_at(layers, i, centre) else { continue };
+                let texel = texel_size(layer, centre);
+                let pixel = depth.max(camera.near) * camera.pixel_per_distance;
+                if size > 0.0
+                    && texel > MAX_TEXEL_SHARE * size
+                    && texel > pixel
+                    && coarse.is_none_or(|(r, ..)| texel / size > r)
+                {
+                    coarse = Some((texel / size, j, texel, size));
+                }
+            }
+            let map = layers[shadowed.first].size;
+            if let Some((_, j, texel, size)) = coarse {
+                out.push(ShadowWarning {
+                    light: i,
+                    object: j,
+                    text: format!(
+                        "light[{i}]: its shadow map's texels are {texel:.3} across at object[{j}], more than a \
+                         quarter of the object's size ({size:.3}) and more than a pixel there: its shadow will be \
+                         blocky or lost; raise `shadow_map` (now {map}, at most {})",
+                        crate::scene::MAX_SHADOW_MAP
+                    ),
+                });
+            }
+        }
+        out
+    }
 }
 
-/// Texels the maps of `layers` hold together (the shadow atlas, one float each).
-pub fn atlas_texels(layers: &[ShadowLayer]) -> u64 {
-    layers.iter().map(|l| l.size as u64 * l.size as u64).sum()
+/// A shadow that a view's maps cannot resolve ([`ShadowPlan::view_warnings`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowWarning {
+    pub light: usize,
+    pub object: usize,
+    pub text: String,
+}
+
+/// Whether a lookup of point `p` may use map `layer`: a map in use (`size` > 0) that holds
+/// `p` in depth, and across at least `SHADOW_DETAIL_MARGIN` texels inside its edge.
+/// `shaders/lighting.glsl` (`shadow_holds`) decides the same way.
+pub fn holds(layer: &ShadowLayer, p: Vec3) -> bool {
+    if layer.size == 0 {
+        return false;
+    }
+    let clip = Mat4::from_cols_array_2d(&layer.view_proj) * p.extend(1.0);
+    let margin = crate::gpu::constants::SHADOW_DETAIL_MARGIN as f32;
+    let edge = (1.0 - 2.0 * margin / layer.size as f32) * clip.w;
+    clip.w > 0.0 && clip.x.abs() <= edge && clip.y.abs() <= edge && clip.z >= 0.0 && clip.z <= clip.w
+}
+
+fn light_position(kind: &LightKind) -> Vec3 {
+    match *kind {
+        LightKind::Point { position } | LightKind::Spot { position, .. } => position,
+        _ => Vec3::ZERO,
+    }
+}
+
+/// Each object's world-space box, with its index (objects without vertices left out).
+fn object_boxes(scene: &Scene) -> impl Iterator<Item = (usize, (Vec3, Vec3))> + '_ {
+    scene.objects.iter().enumerate().filter_map(|(j, o)| {
+        let corners = crate::scene::limits::world_corners(&o.mesh, &o.model)?;
+        Some((j, corners.iter().fold((corners[0], corners[0]), |(lo, hi), c| (lo.min(*c), hi.max(*c)))))
+    })
+}
+
+fn box_corners((lo, hi): (Vec3, Vec3)) -> Vec<Vec3> {
+    (0..8).map(|i| Vec3::new(pick(i & 1, lo.x, hi.x), pick(i & 2, lo.y, hi.y), pick(i & 4, lo.z, hi.z))).collect()
+}
+
+/// A view along `direction` from `position`, its up the world's +y unless that is nearly
+/// the direction.
+fn look_along(position: Vec3, direction: Vec3) -> Mat4 {
+    let up = if direction.y.abs() < 0.99 { Vec3::Y } else { Vec3::X };
+    Mat4::look_at_rh(position, position + direction, up)
+}
+
+/// The camera of a view, for fitting maps to it: its eye, axes, the tangents of its half
+/// angles, its near and far planes, and the world size of a pixel per unit of depth.
+struct Frustum {
+    eye: Vec3,
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+    tan_x: f32,
+    tan_y: f32,
+    near: f32,
+    far: f32,
+    pixel_per_distance: f32,
+}
+
+impl Frustum {
+    fn of(view: &View) -> Frustum {
+        let c = &view.camera;
+        let forward = (c.target - c.eye).normalize();
+        let right = forward.cross(c.up).normalize();
+        let up = right.cross(forward);
+        let tan_y = (c.fov_y_deg.to_radians() / 2.0).tan();
+        let tan_x = tan_y * view.width as f32 / view.height as f32;
+        Frustum {
+            eye: c.eye,
+            forward,
+            right,
+            up,
+            tan_x,
+            tan_y,
+            near: c.near,
+            far: c.far,
+            pixel_per_distance: 2.0 * tan_y / view.height as f32,
+        }
+    }
+
+    /// Depth along the view of `p`, where `p` is inside the frustum.
+    fn depth_if_inside(&self, p: Vec3) -> Option<f32> {
+        let d = p - self.eye;
+        let z = d.dot(self.forward);
+        let inside = z >= self.near
+            && z <= self.far
+            && d.dot(self.right).abs() <= z * self.tan_x
+            && d.dot(self.up).abs() <= z * self.tan_y;
+        inside.then_some(z)
+    }
+
+    /// The part of the frustum between depths `from` and `to`, as a convex solid.
+    fn slice(&self, from: f32, to: f32) -> Solid {
+        let corner = |d: f32, sx: f32, sy: f32| {
+            self.eye + self.forward * d + self.right * (sx * d * self.tan_x) + self.up * (sy * d * self.tan_y)
+        };
+        let v: Vec<Vec3> = [from, to]
+            .iter()
+            .flat_map(|&d| [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(sx, sy)| corner(d, sx, sy)))
+            .collect();
+        Solid::hexahedron(&v)
+    }
+}
+
+/// A convex solid as its faces (each a convex polygon).
+struct Solid {
+    faces: Vec<Vec<Vec3>>,
+}
+
+impl Solid {
+    /// The solid with corners `v`: 0–3 one quad, 4–7 the opposite one, in the same order.
+    fn hexahedron(v: &[Vec3]) -> Solid {
+        let quads = [[0, 1, 2, 3], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]];
+        Solid { faces: quads.iter().map(|q| q.iter().map(|&i| v[i]).collect()).collect() }
+    }
+
+    /// The planes bounding the solid, as (unit normal n, offset c) with the inside n·x ≤ c.
+    fn planes(&self) -> Vec<(Vec3, f32)> {
+        let points: Vec<Vec3> = self.faces.iter().flatten().copied().collect();
+        let centre = points.iter().fold(Vec3::ZERO, |a, &p| a + p) / points.len().max(1) as f32;
+        self.faces
+            .iter()
+            .filter_map(|f| {
+                let n = (1..f.len() - 1)
+                    .map(|k| (f[k] - f[0]).cross(f[k + 1] - f[0]))
+                    .fold(Vec3::ZERO, |a, b| a + b)
+                    .try_normalize()?;
+                let n = if n.dot(centre - f[0]) > 0.0 { -n } else { n };
+                Some((n, n.dot(f[0])))
+            })
+            .collect()
+    }
+
+    /// The corners of this solid's intersection with the box `bounds`: the box's faces
+    /// clipped by this solid's planes, and this solid's faces clipped by the box's planes.
+    /// Empty where they do not meet.
+    fn clip(&self, bounds: (Vec3, Vec3)) -> Vec<Vec3> {
+        let (lo, hi) = bounds;
+        // The box, a little larger, so that a flat scene (a plane) still has a volume.
+        let pad = ((hi - lo).max_element() * 1e-4).max(1e-4);
+        let (lo, hi) = (lo - pad, hi + pad);
+        let cube = Solid::hexahedron(&[
+            Vec3::new(lo.x, lo.y, lo.z),
+            Vec3::new(hi.x, lo.y, lo.z),
+            Vec3::new(hi.x, hi.y, lo.z),
+            Vec3::new(lo.x, hi.y, lo.z),
+            Vec3::new(lo.x, lo.y, hi.z),
+            Vec3::new(hi.x, lo.y, hi.z),
+            Vec3::new(hi.x, hi.y, hi.z),
+            Vec3::new(lo.x, hi.y, hi.z),
+        ]);
+        let mut out = Vec::new();
+        for (faces, planes) in [(&cube.faces, self.planes()), (&self.faces, cube.planes())] {
+            for face in faces {
+                let clipped = planes.iter().fold(face.clone(), |poly, &(n, c)| clip_polygon(&poly, n, c));
+                out.extend(clipped);
+            }
+        }
+        out
+    }
+}
+
+/// The part of convex polygon `poly` where n·x ≤ c (Sutherland–Hodgman, one plane).
+fn clip_polygon(poly: &[Vec3], n: Vec3, c: f32) -> Vec<Vec3> {
+    let mut out = Vec::with_capacity(poly.len() + 1);
+    for (k, &a) in poly.iter().enumerate() {
+        let b = poly[(k + 1) % poly.len()];
+        let (da, db) = (n.dot(a) - c, n.dot(b) - c);
+        if da <= 0.0 {
+            out.push(a);
+        }
+        if (da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0) {
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+    }
+    out
 }
 
 fn pick(bit: usize, a: f32, b: f32) -> f32 {
@@ -238,39 +642,85 @@ fn widened_half_angle(tan_half: f32, size: u32) -> f32 {
 }
 
 /// A perspective map's near and far planes for the view `view` (world to view space): the
-/// nearest and farthest distance along its axis of a corner of the scene's box (distance
-/// along the axis is linear, so no point of the box is nearer or farther than a corner),
-/// with a margin; near at least [`MIN_NEAR_FRACTION`] of far. Only an occluder nearer the
-/// light than that floor, for a light in or beside the box, is left out of the map.
-fn perspective_range(view: &Mat4, corners: &[Vec3]) -> (f32, f32) {
-    let depths = corners.iter().map(|&c| -view.transform_point3(c).z);
-    let (nearest, farthest) = depths.fold((f32::MAX, f32::MIN), |(lo, hi), d| (lo.min(d), hi.max(d)));
+/// nearest distance along its axis of `near_points` and the farthest of `far_points`
+/// (distance along the axis is linear, so no point of a box is nearer or farther than a
+/// corner), with a margin; near at least [`MIN_NEAR_FRACTION`] of far. Only an occluder
+/// nearer the light than that floor, for a light in or beside the box, is left out of the
+/// map.
+fn perspective_range(view: &Mat4, near_points: &[Vec3], far_points: &[Vec3]) -> (f32, f32) {
+    let depth = |c: &Vec3| -view.transform_point3(*c).z;
+    let farthest = far_points.iter().map(depth).fold(f32::MIN, f32::max);
+    let nearest = near_points.iter().map(depth).fold(f32::MAX, f32::min);
     let far = farthest.max(0.0) * 1.01 + 1e-3;
     ((nearest * 0.99).max(far * MIN_NEAR_FRACTION), far)
 }
 
-/// An orthographic view along `direction` that holds every corner: the view-projection,
-/// near and far distances along the direction, and the side of its square window.
-fn orthographic_fit(direction: Vec3, corners: &[Vec3]) -> (Mat4, f32, f32, f32) {
-    let centre = corners.iter().fold(Vec3::ZERO, |a, &c| a + c) / corners.len() as f32;
-    let radius = corners.iter().map(|c| c.distance(centre)).fold(0.0f32, f32::max).max(1e-3);
-    let eye = centre - direction * (2.0 * radius);
-    let up = if direction.y.abs() < 0.99 { Vec3::Y } else { Vec3::X };
-    let view = Mat4::look_at_rh(eye, centre, up);
-    let in_view: Vec<Vec3> = corners.iter().map(|&c| view.transform_point3(c)).collect();
-    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-    for p in &in_view {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    // A margin of 1 % around the box, and a square window so texels are square.
+/// An orthographic view along `direction` whose window holds every point of `window` and
+/// whose depth range runs from the nearest point of `window` and `casters` toward the light
+/// to the farthest of `window`: the view-projection, near and far distances along the
+/// direction, and the side of its square window.
+fn orthographic_fit(direction: Vec3, window: &[Vec3], casters: &[Vec3]) -> (Mat4, f32, f32, f32) {
+    let centre = window.iter().fold(Vec3::ZERO, |a, &c| a + c) / window.len() as f32;
+    let radius = window.iter().map(|c| c.distance(centre)).fold(0.0f32, f32::max).max(1e-3);
     let margin = 0.01 * radius;
+    // The eye behind every point, so that every distance along the view is positive.
+    let behind = window.iter().chain(casters).map(|&c| (centre - c).dot(direction)).fold(0.0f32, f32::max);
+    let eye = centre - direction * (behind + radius + margin);
+    let view = look_along(eye, direction);
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for p in window {
+        let p = view.transform_point3(*p);
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let nearest = casters.iter().map(|&c| -view.transform_point3(c).z).fold(-hi.z, f32::min);
+    // A margin of 1 % around the window, and a square window so texels are square.
     let side = (hi.x - lo.x).max(hi.y - lo.y) + 2.0 * margin;
     let (cx, cy) = ((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0);
     // The view looks down −z: distances along the direction are −z.
-    let (near, far) = ((-hi.z - margin).max(0.0), -lo.z + margin);
+    let (near, far) = ((nearest - margin).max(0.0), -lo.z + margin);
     let proj = Mat4::orthographic_rh(cx - side / 2.0, cx + side / 2.0, cy - side / 2.0, cy + side / 2.0, near, far);
     (proj * view, near, far, side)
+}
+
+/// A perspective detail map from a light at `position` whose square cone holds every point
+/// of `region`: its view-projection, near and far distances and texel size at distance 1
+/// (`size` texels a side). Its near plane is the nearest point of the scene's box
+/// `bounds` inside the cone. `None` where the light stands in the region or the region
+/// spreads wider than [`MAX_DETAIL_HALF_ANGLE_DEG`] around it.
+fn perspective_fit(position: Vec3, region: &[Vec3], bounds: (Vec3, Vec3), size: u32) -> Option<(Mat4, f32, f32, f32)> {
+    let centre = region.iter().fold(Vec3::ZERO, |a, &c| a + c) / region.len() as f32;
+    let axis = (centre - position).try_normalize()?;
+    let mut tan_half = 0.0f32;
+    for &v in region {
+        let d = v - position;
+        let along = d.dot(axis);
+        if along <= 0.0 {
+            return None;
+        }
+        tan_half = tan_half.max((d - axis * along).length() / along);
+    }
+    if tan_half.atan() > MAX_DETAIL_HALF_ANGLE_DEG.to_radians() {
+        return None;
+    }
+    let half = widened_half_angle(tan_half.max(1e-6), size);
+    let view = look_along(position, axis);
+    let (_, far) = perspective_range(&view, region, region);
+    // The occluders that matter lie inside the cone: its part of the scene's box.
+    let inverse = view.inverse();
+    let t = half.tan();
+    let floor = far * MIN_NEAR_FRACTION;
+    let cone: Vec<Vec3> = [floor, far]
+        .iter()
+        .flat_map(|&d| {
+            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(sx, sy)| inverse.transform_point3(Vec3::new(sx * d * t, sy * d * t, -d)))
+        })
+        .collect();
+    let casters = Solid::hexahedron(&cone).clip(bounds);
+    let (near, far) = perspective_range(&view, if casters.is_empty() { region } else { &casters }, region);
+    let proj = Mat4::perspective_rh(2.0 * half, 1.0, near, far);
+    Some((proj * view, near, far, 2.0 * half.tan() / size as f32))
 }
 
 /// The map of `layers` that a point `p` is looked up in, for a light whose maps begin at
@@ -298,6 +748,11 @@ pub fn texel_size(layer: &ShadowLayer, p: Vec3) -> f32 {
 mod tests {
     use super::*;
     use crate::scene::{Light, LightKind, Mesh, Object, Scene, Shadows};
+
+    /// The lights' own maps, without the detail slots.
+    fn layers(scene: &Scene) -> Vec<ShadowLayer> {
+        ShadowPlan::new(scene).own_layers().to_vec()
+    }
 
     fn scene_with(kind: LightKind) -> Scene {
         let mut scene = Scene::default();
@@ -336,7 +791,7 @@ mod tests {
         assert_eq!(layers.len(), 1);
         assert_inside(&scene, &layers[0]);
         let l = &layers[0];
-        assert_eq!([l.size, l.first_texel, l.orthographic, l.pad0], [1024, 0, 1, 0]);
+        assert_eq!([l.size, l.first_texel, l.orthographic, l.detail], [1024, 0, 1, 2]);
     }
 
     #[test]
@@ -401,7 +856,7 @@ mod tests {
             exponent: 0.0,
         };
         scene.lights[0].kind = tilted;
-        let layer = &super::layers(&scene)[0];
+        let layer = &self::layers(&scene)[0];
         for p in &scene.objects[0].mesh.positions {
             let w = scene.objects[0].model.transform_point3(*p);
             let c = Mat4::from_cols_array_2d(&layer.view_proj) * w.extend(1.0);
@@ -418,5 +873,97 @@ mod tests {
         assert!((far / near - 3.0).abs() < 1e-4, "{near} {far}");
         // 90° (widened by two texels a side) over 1024 texels, at distance 1.
         assert!((near - 2.0 * (1.0 + 4.0 / 1024.0) / 1024.0).abs() < 1e-6, "{near}");
+    }
+
+    /// The reliability report's view of a sphere over a ground plane of scale `scale`,
+    /// under `light` with shadows.
+    fn huge_plane(light: &str, scale: f32) -> (Scene, View) {
+        let text = format!(
+            "[output]\nwidth = 128\nheight = 96\n[camera]\neye = [2.4, 1.9, 4.2]\ntarget = [0.0, 0.5, 0.0]\n\
+             [[light]]\n{light}\nshadows = true\n[[object]]\nshape = \"plane\"\nscale = {scale}\n[[object]]\n\
+             shape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n"
+        );
+        let scene = crate::scene::parse(&text, std::path::Path::new("huge.toml")).unwrap();
+        let view = View::of(&scene);
+        (scene, view)
+    }
+
+    /// Every point of the plane the view sees (a grid of its pixels' rays) is looked up in
+    /// a map whose texels there are at most [`DETAIL_PIXELS`] pixels of the view, where
+    /// the light's own map has texels of 0.6 units and more: the detail maps cover what the
+    /// camera sees, each holding its points in depth and 4 texels inside its edge.
+    #[test]
+    fn detail_maps_cover_what_the_view_sees_at_a_pixel_or_finer() {
+        for light in [
+            "type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]",
+            "type = \"point\"\nposition = [100.0, 282.84, 0.0]",
+        ] {
+            let (scene, view) = huge_plane(light, 1000.0);
+            let plan = ShadowPlan::new(&scene);
+            let layers = plan.fit(&view);
+            let own = texel_size(plan.layer_at(plan.layers(), 0, Vec3::ZERO).unwrap(), Vec3::ZERO);
+            assert!(own > 0.5, "{light}: the light's own texels, {own}, are large");
+            assert!(layers[plan.own..].iter().filter(|l| l.size > 0).count() >= 2, "{light}: {layers:?}");
+            let c = &view.camera;
+            let (forward, tan_y) = ((c.target - c.eye).normalize(), (c.fov_y_deg.to_radians() / 2.0).tan());
+            let right = forward.cross(c.up).normalize();
+            let up = right.cross(forward);
+            let mut checked = 0;
+            for y in (0..view.height).step_by(4) {
+                for x in (0..view.width).step_by(4) {
+                    let sx = (2.0 * (x as f32 + 0.5) / view.width as f32 - 1.0) * tan_y * 128.0 / 96.0;
+                    let sy = (1.0 - 2.0 * (y as f32 + 0.5) / view.height as f32) * tan_y;
+                    let ray = forward + right * sx + up * sy;
+                    if ray.y >= 0.0 {
+                        continue; // above the horizon
+                    }
+                    let t = -c.eye.y / ray.y;
+                    let depth = t * ray.dot(forward);
+                    if depth > c.far {
+                        continue;
+                    }
+                    let p = c.eye + ray * t;
+                    let layer = plan.layer_at(&layers, 0, p).unwrap();
+                    let pixel = depth * 2.0 * tan_y / view.height as f32;
+                    let texel = texel_size(layer, p);
+                    assert!(
+                        texel <= DETAIL_PIXELS * pixel,
+                        "{light}: at {p} (depth {depth}), texels {texel} against pixels {pixel}"
+                    );
+                    checked += 1;
+                }
+            }
+            assert!(checked > 400, "{checked}");
+        }
+    }
+
+    /// Where the light's own maps are fine enough for every pixel the view sees, or the
+    /// scene lies outside the view, no detail map is made (and so none rendered).
+    #[test]
+    fn a_view_that_needs_no_detail_maps_gets_none() {
+        let (scene, mut view) = huge_plane("type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]", 1.0);
+        view.width = 32;
+        view.height = 24;
+        let plan = ShadowPlan::new(&scene);
+        assert!(plan.fit(&view)[plan.own..].iter().all(|l| l.size == 0));
+        let (scene, mut view) = huge_plane("type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]", 1000.0);
+        view.camera.target = view.camera.eye + Vec3::Y; // looking up, at the sky
+        view.camera.up = Vec3::Z;
+        assert!(ShadowPlan::new(&scene).fit(&view).iter().skip(1).all(|l| l.size == 0));
+    }
+
+    /// The budget: detail maps go to lights in order while all maps stay within 128 MiB.
+    #[test]
+    fn detail_maps_stay_within_the_budget() {
+        let mut scene = scene_with(LightKind::Point { position: Vec3::new(0.0, 4.0, 0.0) });
+        let light = scene.lights[0];
+        scene.lights.extend(std::iter::repeat_n(light, 3));
+        let plan = ShadowPlan::new(&scene);
+        // Own maps 24 of 1024², then 3 each for two lights: 30 ≤ 32; a third would be 33.
+        assert_eq!(plan.atlas_texels(), 30 << 20);
+        let with: Vec<bool> = plan.lights.iter().map(|l| l.unwrap().detail.is_some()).collect();
+        assert_eq!(with, [true, true, false, false]);
+        assert_eq!(plan.warnings().len(), 2);
+        assert!(plan.atlas_texels() <= DETAIL_BUDGET_TEXELS);
     }
 }

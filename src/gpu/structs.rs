@@ -245,7 +245,9 @@ pub struct ShadowLayer {
     pub first_texel: u32,
     /// 1 for an orthographic map (a directional light's), 0 for a perspective one.
     pub orthographic: u32,
-    pub pad0: u32,
+    /// For one of a light's own maps: 1 + the index of the light's detail map, the map
+    /// fitted to each view (0: none). 0 for a detail map.
+    pub detail: u32,
 }
 
 // The subgroup shading variant reads a light as LIGHT_WORDS words of 16 bytes.

@@ -16,9 +16,11 @@
 //!    memory;
 //!
 //! all in one submission.
-//! A scene whose lights cast shadows gets its shadow maps once, at upload: passes 1 to 4
-//! from each map's view, then the shadow store, one submission per map
-//! ([`ComputeRenderer::render_shadow_maps`]).
+//! A scene whose lights cast shadows gets its lights' own shadow maps once, at upload:
+//! passes 1 to 4 from each map's view, then the shadow store, one submission per map
+//! ([`ComputeRenderer::render_shadow_maps`]). A frame whose view needs a light's detail
+//! map renders it the same way before its own passes, where the view changed
+//! ([`ComputeRenderer::fit_shadow_maps`]).
 //! Both raster paths record a hit as a 64-bit atomic minimum of (depth bits, triangle id)
 //! per pixel, so neither order nor path changes the result. The tile path's buffers keep
 //! their capacity from frame to frame; when setup queues more than they hold, the tile
@@ -37,7 +39,7 @@ use crate::backend::upload::{ViewBuffer, VulkanScene};
 use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::frame::{Frame, FrameOutputs};
-use crate::gpu::structs::ViewConstants;
+use crate::gpu::structs::{ShadowLayer, ViewConstants};
 use crate::scene::View;
 use crate::vulkan::commands;
 use crate::vulkan::{Commands, ComputePipeline, Context, DescriptorPool, PipelineLayout, Timestamps};
@@ -74,6 +76,9 @@ pub struct ComputeRenderer {
     timestamps: Timestamps,
     view: ViewBuffer,
     targets: Targets,
+    /// The targets shadow maps are rendered with, made by the first upload with shadows
+    /// and kept for the detail maps that frames render.
+    map_targets: Option<Targets>,
     _target_pool: DescriptorPool,
     target_set: vk::DescriptorSet,
     /// Whether frames count the primitives covering each pixel (`Frame::coverage`).
@@ -105,6 +110,7 @@ impl ComputeRenderer {
             timestamps: Timestamps::new(ctx, 10)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
             targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
+            map_targets: None,
             _target_pool: target_pool,
             target_set,
             count_coverage: false,
@@ -121,24 +127,32 @@ impl ComputeRenderer {
         if let Entry::Vacant(slot) = self.shade.entry(variant) {
             slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?);
         }
-        self.render_shadow_maps(&uploaded)?;
+        let own: Vec<usize> = (0..uploaded.shadows.own_layers().len()).collect();
+        let layers = uploaded.shadows.layers().to_vec();
+        self.render_shadow_maps(&uploaded, &layers, &own)?;
         Ok(uploaded)
     }
 
-    /// Renders every shadow map of `scene` into its atlas, one submission a map: the raster
-    /// passes from the map's view into the visibility buffer, then the shadow store. The
-    /// maps depend on the scene only, so they serve every frame of it. They are rendered
-    /// with targets of their own, which live only through the upload (the visibility at the
-    /// map's size, placeholders for what frames alone read), so the frames' targets stay as
-    /// they are.
-    fn render_shadow_maps(&mut self, scene: &VulkanScene) -> Result<()> {
-        if scene.shadow_layers.is_empty() {
+    /// Renders the maps `which` of `layers` (the views of `scene`'s shadow maps, as its
+    /// view buffer holds them) into its atlas, one submission a map: the raster passes from
+    /// the map's view into the visibility buffer, then the shadow store. They are rendered
+    /// with targets of their own (the visibility at the map's size, placeholders for what
+    /// frames alone read), so the frames' targets stay as they are.
+    fn render_shadow_maps(&mut self, scene: &VulkanScene, layers: &[ShadowLayer], which: &[usize]) -> Result<()> {
+        if which.is_empty() {
             return Ok(());
         }
-        let mut maps = Targets::for_shadow_maps(&self.ctx, INITIAL_PRIMS, INITIAL_JOBS)?;
+        let mut maps = match self.map_targets.take() {
+            Some(maps) => maps,
+            None => Targets::for_shadow_maps(&self.ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
+        };
         std::mem::swap(&mut self.targets, &mut maps);
+        // The target set points at the frames' targets (or at nothing yet): write it for
+        // the maps' targets.
+        self.targets.invalidate_set();
         let rendered = (|| {
-            for (index, layer) in scene.shadow_layers.iter().enumerate() {
+            for &index in which {
+                let layer = &layers[index];
                 let size = layer.size;
                 let constants = ViewConstants::shadow_map(layer, index as u32);
                 self.ctx.check_extent(size, size)?;
@@ -149,9 +163,24 @@ impl ComputeRenderer {
             Ok(())
         })();
         std::mem::swap(&mut self.targets, &mut maps);
+        self.map_targets = Some(maps);
         // The target set pointed at the maps' targets: the next frame writes it again.
         self.targets.invalidate_set();
         rendered
+    }
+
+    /// Fits `scene`'s detail shadow maps to `view` and renders those whose view changed
+    /// since the last frame (none where the view is the same, or needs none).
+    fn fit_shadow_maps(&mut self, scene: &VulkanScene, view: &View) -> Result<()> {
+        if scene.shadows.own_layers().is_empty() {
+            return Ok(());
+        }
+        let layers = scene.shadows.fit(view);
+        let changed = {
+            let mut views = scene.shadow_views.lock().map_err(|_| Error::Internal("the shadow views' lock".into()))?;
+            views.update(&layers)?
+        };
+        self.render_shadow_maps(scene, &layers, &changed)
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
@@ -167,6 +196,7 @@ impl ComputeRenderer {
     ) -> Result<()> {
         let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
         self.ctx.check_extent(samples.width, samples.height)?;
+        self.fit_shadow_maps(scene, view)?;
         let mut constants = ViewConstants::new(&samples);
         constants.flags |= outputs.view_flags();
         constants.ssaa = ssaa;

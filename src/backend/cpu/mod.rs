@@ -21,7 +21,7 @@ use crate::gpu::constants::NO_TRIANGLE;
 use crate::gpu::frame::{Frame, FrameOutputs, FrameStats};
 use crate::gpu::pack::FlatScene;
 use crate::gpu::planes::{self, Resolve};
-use crate::gpu::structs::ViewConstants;
+use crate::gpu::structs::{ShadowLayer, ViewConstants};
 use crate::scene::{normal_matrix, Scene, View};
 
 /// A vertex after the transform: clip position (f32, as the GPU computes it), world
@@ -70,12 +70,19 @@ pub struct CpuScene {
     flat: FlatScene,
     /// What shadow rays are tested against, for a scene whose lights cast shadows.
     occluders: Option<shadow::Occluders>,
+    /// The shadow maps whose texels set where shadow rays leave from.
+    pub shadows: crate::gpu::shadow::ShadowPlan,
 }
 
 impl CpuScene {
     pub fn new(scene: &Scene) -> CpuScene {
         let flat = crate::gpu::pack::flatten(scene);
-        CpuScene { occluders: shadow::Occluders::new(scene, &flat), flat, scene: scene.clone() }
+        CpuScene {
+            occluders: shadow::Occluders::new(scene, &flat),
+            shadows: crate::gpu::shadow::ShadowPlan::new(scene),
+            flat,
+            scene: scene.clone(),
+        }
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -107,7 +114,9 @@ pub fn render_view_ssaa(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     let n = ssaa as usize;
     let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
     let mut s = Frame::default();
-    render_view_with(prepared, &samples, outputs.with(planes::HDR), &mut s);
+    // The shadow maps are fitted to the image's pixels, as the compute backend fits them.
+    let layers = prepared.shadows.fit(view);
+    render_samples(prepared, &samples, &layers, outputs.with(planes::HDR), &mut s);
     let (w, h, sw) = (view.width as usize, view.height as usize, samples.width as usize);
     let pixels = w * h;
     let centre = |p: usize| (p / w * n + n / 2) * sw + p % w * n + n / 2;
@@ -145,6 +154,12 @@ pub fn render_view_ssaa(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
 
 /// [`render_view`], making `outputs` too.
 pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) {
+    render_samples(prepared, view, &prepared.shadows.fit(view), outputs, frame)
+}
+
+/// [`render_view_with`] with the shadow maps `layers` fitted to the view (the image's
+/// view, where `view` is its samples').
+fn render_samples(prepared: &CpuScene, view: &View, layers: &[ShadowLayer], outputs: FrameOutputs, frame: &mut Frame) {
     let (scene, flat) = (&prepared.scene, &prepared.flat);
     let mut clock = std::time::Instant::now();
     frame.timings.clear();
@@ -161,7 +176,9 @@ pub fn render_view_with(prepared: &CpuScene, view: &View, outputs: FrameOutputs,
     lap("setup");
     let vis = raster::raster(&constants, &prims);
     lap("raster");
-    let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs, prepared.occluders.as_ref());
+    let shadows =
+        prepared.occluders.as_ref().map(|occluders| shadow::Shadows { occluders, plan: &prepared.shadows, layers });
+    let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs, shadows.as_ref());
     lap("shade");
     frame.width = view.width;
     frame.height = view.height;

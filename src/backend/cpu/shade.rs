@@ -4,7 +4,7 @@ use glam::{DMat4, DVec3, DVec4, Mat4};
 use rayon::prelude::*;
 
 use super::raster::Visible;
-use super::shadow::Occluders;
+use super::shadow::Shadows;
 use super::surface;
 use super::Transformed;
 use crate::gpu::constants::NO_TRIANGLE;
@@ -50,7 +50,7 @@ pub fn shade(
     vertices: &[Transformed],
     vis: &[Visible],
     outputs: FrameOutputs,
-    occluders: Option<&Occluders>,
+    shadows: Option<&Shadows>,
 ) -> Shaded {
     let [width, height] = view.extent;
     let view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4();
@@ -69,7 +69,7 @@ pub fn shade(
                 } else {
                     let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
                     let at = Pixel { x, y, width, height };
-                    let (color, p, n) = shade_pixel(scene, flat, vertices, occluders, &inv_view_proj, eye, t, at);
+                    let (color, p, n) = shade_pixel(scene, flat, vertices, shadows, &inv_view_proj, eye, t, at);
                     let material = &scene.materials[flat.tri_material[t] as usize];
                     (color, Some(Seen { point: p, normal: n, material }))
                 };
@@ -120,7 +120,7 @@ fn shade_pixel(
     scene: &Scene,
     flat: &FlatScene,
     vertices: &[Transformed],
-    occluders: Option<&Occluders>,
+    shadows: Option<&Shadows>,
     inv_view_proj: &DMat4,
     eye: DVec3,
     t: usize,
@@ -180,7 +180,7 @@ fn shade_pixel(
         total += ka * ia * scale;
         // A light that casts shadows gives its diffuse and specular parts only where it
         // reaches the point (docs/lighting-model.md, "Shadows").
-        let scale = match occluders {
+        let scale = match shadows {
             Some(o) if i_dot_n > 0.0 && scale > 0.0 => scale * o.visibility(index, light, p, normal, i),
             _ => scale,
         };

@@ -15,6 +15,7 @@ use obvhs::BvhBuildParams;
 
 use super::transform_point;
 use crate::gpu::pack::FlatScene;
+use crate::gpu::shadow::ShadowPlan;
 use crate::gpu::structs::ShadowLayer;
 use crate::scene::{Light, LightKind, Scene};
 
@@ -27,9 +28,14 @@ pub const LIGHT_CLEARANCE: f64 = 1e-4;
 pub struct Occluders {
     bvh: Bvh2,
     triangles: Vec<Triangle>,
-    layers: Vec<ShadowLayer>,
-    /// Per scene light: its first map and how many it has (none without shadows).
-    maps: Vec<Option<(usize, u32)>>,
+}
+
+/// What a frame's shadow rays need: the occluders, and the shadow maps fitted to the
+/// frame's view, whose texels at a point set the offset its ray leaves from.
+pub struct Shadows<'a> {
+    pub occluders: &'a Occluders,
+    pub plan: &'a ShadowPlan,
+    pub layers: &'a [ShadowLayer],
 }
 
 fn a(v: Vec3) -> Vec3A {
@@ -53,20 +59,11 @@ impl Occluders {
             .map(|t| Triangle { v0: a(world[t[0] as usize]), v1: a(world[t[1] as usize]), v2: a(world[t[2] as usize]) })
             .collect();
         let bvh = build_bvh2_from_tris(&triangles, BvhBuildParams::fast_build(), &mut Default::default());
-        let mut first = 0usize;
-        let maps = scene
-            .lights
-            .iter()
-            .map(|l| {
-                let count = crate::gpu::shadow::layer_count(l);
-                let at = first;
-                first += count as usize;
-                (count > 0).then_some((at, count))
-            })
-            .collect();
-        Some(Occluders { bvh, triangles, layers: crate::gpu::shadow::layers(scene), maps })
+        Some(Occluders { bvh, triangles })
     }
+}
 
+impl Shadows<'_> {
     /// The share of light `index` (`light`) that reaches point `p` with unit normal `n`,
     /// for the unit direction `i` toward the light: 1 or 0 (1 for a light without shadows).
     ///
@@ -76,9 +73,8 @@ impl Occluders {
     /// distance), so that a light on a surface (at a mesh's vertex, say) is not hidden by
     /// the triangles it sits on.
     pub fn visibility(&self, index: usize, light: &Light, p: DVec3, n: DVec3, i: DVec3) -> f64 {
-        let Some((first, count)) = self.maps[index] else { return 1.0 };
+        let Some(layer) = self.plan.layer_at(self.layers, index, p.as_vec3()) else { return 1.0 };
         let position = light.position().unwrap_or(Vec3::ZERO);
-        let layer = &self.layers[crate::gpu::shadow::layer_of(first, count, position, p.as_vec3())];
         let bias = (layer.depth_bias * crate::gpu::shadow::texel_size(layer, p.as_vec3())) as f64;
         let q = p + if n.dot(i) >= 0.0 { n } else { -n } * bias;
         let (direction, tmax) = match light.kind {
@@ -93,9 +89,8 @@ impl Occluders {
             }
         };
         let ray = Ray::new(a(q.as_vec3()), a(direction.as_vec3()), 0.0, tmax);
-        let miss = self
-            .bvh
-            .ray_traverse_miss(ray, |ray, id| self.triangles[self.bvh.primitive_indices[id] as usize].intersect(ray));
+        let Occluders { bvh, triangles } = self.occluders;
+        let miss = bvh.ray_traverse_miss(ray, |ray, id| triangles[bvh.primitive_indices[id] as usize].intersect(ray));
         if miss {
             1.0
         } else {

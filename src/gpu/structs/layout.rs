@@ -245,7 +245,7 @@ fn table() -> Vec<Entry> {
                 size,
                 first_texel,
                 orthographic,
-                pad0,
+                detail,
             }),
         ),
         plain::<f32>("ShadowMapBlock", "shadow_maps", Runtime),
