@@ -173,6 +173,7 @@ on_backends!(compute: Compute, cpu: Cpu; [
     shadows_over_an_empty_scene_show_the_background,
     a_spheres_shadow_survives_on_a_huge_plane_under_a_directional_light,
     a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light,
+    a_light_just_under_the_ceiling_lights_the_room,
 ]);
 
 /// A lone sphere lit from `light`: with shadows on it must look as with them off wherever
@@ -294,15 +295,21 @@ fn shadows_over_an_empty_scene_show_the_background(backend: Backend) {
     assert!(out.rgb.chunks(3).all(|p| p == [51, 102, 153]), "{backend}: {:?}", &out.rgb[..3]);
 }
 
-/// The cpu backend's shadow rays, against the analytic answer: where nothing lies between
-/// a point and the light, the pixel equals the same scene rendered with no shadows (the
-/// unshadowed Phong sum), bit for bit. Three lights close to or on a surface.
-fn unshadowed_where_nothing_occludes(scene_text: &str, seen: impl Fn(u32, u32, usize) -> Option<bool>) {
+/// Shadows against the analytic answer: where nothing lies between a point and the light,
+/// the pixel equals the same scene rendered with no shadows (the unshadowed Phong sum), bit
+/// for bit; where something does, it is darker. `seen(x, y, object)` says which pixels
+/// to check: `Some(true)` lit, `Some(false)` in shadow. Three lights close to or on a
+/// surface.
+fn unshadowed_where_nothing_occludes(
+    backend: Backend,
+    scene_text: &str,
+    seen: impl Fn(u32, u32, usize) -> Option<bool>,
+) {
     let scene = parse(scene_text);
     let mut plain = scene.clone();
     plain.remove_shadows();
-    let shadowed = render_with(Backend::Cpu, &scene);
-    let unshadowed = render_with(Backend::Cpu, &plain);
+    let shadowed = render_with(backend, &scene);
+    let unshadowed = render_with(backend, &plain);
     let objects = scene.triangle_objects();
     let (mut lit, mut dark) = (0, 0);
     for y in 0..shadowed.height {
@@ -310,14 +317,15 @@ fn unshadowed_where_nothing_occludes(scene_text: &str, seen: impl Fn(u32, u32, u
             let Some(t) = shadowed.triangle_at(x, y) else { continue };
             match seen(x, y, objects[t as usize] as usize) {
                 Some(true) => {
-                    assert_eq!(shadowed.pixel(x, y), unshadowed.pixel(x, y), "({x}, {y}): nothing occludes the light");
+                    let (a, b) = (shadowed.pixel(x, y), unshadowed.pixel(x, y));
+                    assert_eq!(a, b, "{backend}: ({x}, {y}): nothing occludes the light");
                     lit += 1;
                 }
                 Some(false) => {
                     let (a, b) = (shadowed.pixel(x, y), unshadowed.pixel(x, y));
                     assert!(
                         a.iter().zip(b).all(|(a, b)| *a <= b) && a != b,
-                        "({x}, {y}): in the shadow, {a:?} vs {b:?}"
+                        "{backend}: ({x}, {y}): in the shadow, {a:?} vs {b:?}"
                     );
                     dark += 1;
                 }
@@ -325,44 +333,64 @@ fn unshadowed_where_nothing_occludes(scene_text: &str, seen: impl Fn(u32, u32, u
             }
         }
     }
-    assert!(lit > 500, "{lit} unoccluded pixels checked ({dark} in shadow)");
+    assert!(lit > 500, "{backend}: {lit} unoccluded pixels checked ({dark} in shadow)");
 }
 
-/// A room (a cube of half-size 5) with a point light 1 mm under its ceiling and a sphere
-/// on its floor: the floor is lit wherever the segment to the light misses the sphere.
-#[test]
-fn a_light_just_under_the_ceiling_lights_the_floor_on_the_cpu_backend() {
+/// The room of the reliability report: a cube of half-size 5 with a point light 1 mm
+/// under its ceiling and a sphere of radius 1 on its floor, seen from inside.
+const ROOM: &str = r#"
+    [output]
+    width = 160
+    height = 120
+    [camera]
+    eye = [0.0, 0.0, 4.5]
+    target = [0.0, -4.0, -1.0]
+    fov_y = 70.0
+    [[light]]
+    type = "point"
+    position = [0.0, 4.999, 0.0]
+    diffuse = [30.0, 30.0, 30.0]
+    shadows = true
+    [[object]]
+    shape = "cube"
+    scale = 5.0
+    [[object]]
+    shape = "sphere"
+    segments = 64
+    translate = [1.5, -4.0, 0.0]
+    "#;
+
+/// Which ROOM pixels are lit: for a pixel of the room's floor or walls (the face its ray
+/// leaves the cube through), whether the segment from that point to the light misses the
+/// true sphere; `None` within 0.05 of the sphere's shadow outline, and within 0.3 of the
+/// room's edges (where the 3 × 3 filter of the compute backend's map reaches across the
+/// corner onto the next face, which the light grazes).
+fn room_pixel_lit(x: u32, y: u32, object: usize) -> Option<bool> {
     let (light, centre, r) = (DVec3::new(0.0, 4.999, 0.0), DVec3::new(1.5, -4.0, 0.0), 1.0);
-    let text = r#"
-        [output]
-        width = 160
-        height = 120
-        [camera]
-        eye = [0.0, 0.0, 4.5]
-        target = [0.0, -4.0, -1.0]
-        fov_y = 70.0
-        [[light]]
-        type = "point"
-        position = [0.0, 4.999, 0.0]
-        diffuse = [30.0, 30.0, 30.0]
-        shadows = true
-        [[object]]
-        shape = "cube"
-        scale = 5.0
-        [[object]]
-        shape = "sphere"
-        segments = 64
-        translate = [1.5, -4.0, 0.0]
-        "#;
     let cam = TestCamera::new([0.0, 0.0, 4.5], [0.0, -4.0, -1.0], [0.0, 1.0, 0.0], 70.0, 160, 120);
-    unshadowed_where_nothing_occludes(text, |x, y, object| {
-        let p = cam.hit_plane(x, y, DVec3::Y, -5.0).filter(|p| object == 0 && p.x.abs() < 4.9 && p.z.abs() < 4.9)?;
-        // The segment from the floor point to the light, against the true sphere.
-        let d = light - p;
-        let t = ((centre - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
-        let miss = (p + t * d - centre).length() - r;
-        (miss.abs() > 0.05).then_some(miss > 0.0)
-    });
+    if object != 0 {
+        return None;
+    }
+    let d = cam.ray(x, y);
+    // Inside the box, the face the ray leaves through is the nearest one it meets.
+    let s = (0..3).map(|k| (5.0f64.copysign(d[k]) - cam.eye[k]) / d[k]).fold(f64::INFINITY, f64::min);
+    let p = cam.eye + s * d;
+    if (0..3).filter(|&k| p[k].abs() > 4.7).count() > 1 || p.y > 4.9 {
+        return None; // near an edge, or the ceiling
+    }
+    let to = light - p;
+    let t = ((centre - p).dot(to) / to.length_squared()).clamp(0.0, 1.0);
+    let miss = (p + t * to - centre).length() - r;
+    (miss.abs() > 0.05).then_some(miss > 0.0)
+}
+
+/// ROOM, on the floor and the walls: lit wherever the segment to the light misses the
+/// sphere. On the cpu backend, the rays aim at the light from the offset point. On the
+/// compute backend, the walls that run past the light are clipped close to it in the
+/// cube map's faces; their map distances come from the texel's ray and the triangle's
+/// plane, not from depth interpolated far from the clipped corners, so no false shadow.
+fn a_light_just_under_the_ceiling_lights_the_room(backend: Backend) {
+    unshadowed_where_nothing_occludes(backend, ROOM, room_pixel_lit);
 }
 
 /// The base scene of the reliability report (128×96, a sphere of radius 0.5 at height 0.8
@@ -383,7 +411,7 @@ fn report_scene(position: &str, diffuse: f64, fov_y: f64, scale: f64) -> String 
 #[test]
 fn a_light_on_a_spheres_vertex_lights_the_floor_on_the_cpu_backend() {
     let text = report_scene("[0.0, 0.3, 0.0]", 6.0, 45.0, 4.0);
-    unshadowed_where_nothing_occludes(&text, |_, _, object| (object == 0).then_some(true));
+    unshadowed_where_nothing_occludes(Backend::Cpu, &text, |_, _, object| (object == 0).then_some(true));
 }
 
 /// A point light at a corner vertex of the plane a sphere floats over: every segment from
@@ -391,7 +419,7 @@ fn a_light_on_a_spheres_vertex_lights_the_floor_on_the_cpu_backend() {
 #[test]
 fn a_light_on_a_planes_corner_lights_the_sphere_on_the_cpu_backend() {
     let text = report_scene("[4.0, 0.0, 4.0]", 20.0, 30.0, 4.0);
-    unshadowed_where_nothing_occludes(&text, |_, _, object| (object == 1).then_some(true));
+    unshadowed_where_nothing_occludes(Backend::Cpu, &text, |_, _, object| (object == 1).then_some(true));
 }
 
 /// The scene of the reliability report with `lights` (`[[light]]` tables with shadows), a
