@@ -34,6 +34,9 @@ struct ViewConstants {
     uint ssaa;           // samples a pixel along each axis: extent is ssaa times the image's
     uint shadow_layer;   // a shadow map's view: the layer the shadow-store pass writes
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
+    vec4 ray_forward;    // a pixel's camera ray: ray_forward + x ray_right + y ray_up at NDC (x, y)
+    vec4 ray_right;
+    vec4 ray_up;
 };
 
 // An input vertex's position, in object space (its normal is in vertex_normals[]).
@@ -255,9 +258,10 @@ uint linear_index() {
 
 // World-space direction of the camera ray through a pixel centre (not normalized).
 vec3 pixel_ray(uvec2 pixel) {
-    // Through the point on the near plane: finite however far the far plane is.
-    vec4 near_point = view.inv_view_proj * vec4(pixel_centre_ndc(pixel), 0.0, 1.0);
-    return near_point.xyz / near_point.w - view.eye.xyz;
+    // From the camera's axes (src/gpu/structs.rs, ViewConstants::ray_forward): a near-plane
+    // point less the eye would lose the digits a sliver's width needs.
+    vec2 ndc = pixel_centre_ndc(pixel);
+    return view.ray_forward.xyz + ndc.x * view.ray_right.xyz + ndc.y * view.ray_up.xyz;
 }
 
 #endif

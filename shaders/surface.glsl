@@ -20,15 +20,16 @@ void vertex_world(uint index, out vec3 world, out vec3 normal) {
     normal = unit_or_zero(mat3(o.normal_matrix) * vertex_normals[index].xyz);
 }
 
-// A triangle is degenerate when its corners are within 1e-4 of a line: the sine of the
+// A triangle is degenerate when its corners are within 1e-3 of a line: the sine of the
 // angle between its two shortest edges (the largest sine of its three angles) is at most
-// 1e-4, which also covers coincident corners; or its normal is not finite.
+// 1e-3, which also covers coincident corners; or its normal is not finite. (A thinner
+// triangle's plane is too ill-conditioned in f32 to find the point the cpu backend finds.)
 bool degenerate(vec3 A, vec3 B, vec3 C, vec3 N) {
     vec3 len2 = vec3(dot(B - A, B - A), dot(C - B, C - B), dot(A - C, A - C));
     float shortest = min(len2.x, min(len2.y, len2.z));
     float middle = len2.x + len2.y + len2.z - shortest - max(len2.x, max(len2.y, len2.z));
     float n2 = dot(N, N);
-    return isinf(n2) || isnan(n2) || n2 <= 1e-8 * shortest * middle;
+    return isinf(n2) || isnan(n2) || n2 <= 1e-6 * shortest * middle;
 }
 
 // Where the ray eye + s·dir meets the triangle, and the weights of its corners there.

@@ -441,11 +441,16 @@ fn views_progress(views: usize) -> indicatif::ProgressBar {
         indicatif::ProgressStyle::with_template("{pos}/{len} views [{bar:30}] {rate}, {eta} left")
             .expect("valid template")
             .with_key("rate", |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{:.1} views/s", state.per_sec());
+                let _ = w.write_str(&views_rate(state.per_sec()));
             })
             .progress_chars("=> "),
     );
     bar
+}
+
+/// The progress bar's rate: one decimal, whatever the rate.
+fn views_rate(per_sec: f64) -> String {
+    format!("{per_sec:.1} views/s")
 }
 
 fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Frame) -> anyhow::Result<()> {
@@ -895,6 +900,13 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The progress bar's rate has one decimal (it once showed "258.4459/s").
+    #[test]
+    fn the_progress_rate_has_one_decimal() {
+        assert_eq!(views_rate(258.4459), "258.4 views/s");
+        assert_eq!(views_rate(0.04), "0.0 views/s");
+    }
 
     #[test]
     fn every_setting_the_library_names_is_worded_as_its_flag() {

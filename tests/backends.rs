@@ -547,7 +547,84 @@ fn is_degenerate([a, b, c]: [DVec3; 3]) -> bool {
     let n = (b - a).cross(c - a);
     let mut len2 = [(b - a).length_squared(), (c - b).length_squared(), (a - c).length_squared()];
     len2.sort_by(f64::total_cmp);
-    n.length_squared() <= 1e-8 * len2[0] * len2[1]
+    n.length_squared() <= 1e-6 * len2[0] * len2[1]
+}
+
+/// `count` triangles of 40 to 160 pixels along, scattered over `lit_scene`'s view at
+/// depths 0 to −1 in random directions, each with random unit vertex normals (mostly
+/// toward the camera): `corners(k, rand, centre, along, across, length)` places the
+/// corners of triangle `k` from its centre, its unit direction along and across, and its
+/// length.
+fn scattered_triangles(
+    w: u32,
+    h: u32,
+    count: usize,
+    seed: u32,
+    corners: impl Fn(usize, &mut dyn FnMut() -> f64, DVec3, DVec3, DVec3, f64) -> [DVec3; 3],
+) -> Mesh {
+    let half_y = 5.0 * (22.5f64).to_radians().tan();
+    let px = 2.0 * half_y / h as f64; // world units per pixel at z = 0
+    let mut seed = seed;
+    let mut rand = move || {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f64 / (1u32 << 24) as f64
+    };
+    let mut mesh = Mesh::default();
+    for k in 0..count {
+        let centre =
+            DVec3::new((rand() - 0.5) * 2.2 * half_y * w as f64 / h as f64, (rand() - 0.5) * 2.2 * half_y, -rand());
+        let angle = rand() * std::f64::consts::TAU;
+        let along = DVec3::new(angle.cos(), angle.sin(), 0.3 * (rand() - 0.5)).normalize();
+        let across = DVec3::new(-angle.sin(), angle.cos(), 0.0);
+        let length = (40.0 + 120.0 * rand()) * px;
+        let c = corners(k, &mut rand, centre, along, across, length);
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend(c.map(|c| c.as_vec3()));
+        for _ in 0..3 {
+            mesh.normals.push(DVec3::new(rand() - 0.5, rand() - 0.5, rand() + 0.2).normalize().as_vec3());
+        }
+        mesh.indices.push([base, base + 1, base + 2]);
+        mesh.tri_material.push(0);
+    }
+    mesh
+}
+
+/// Thin triangles that are not degenerate (the largest sine 10⁻³ to 10⁻²) and thinner
+/// ones that are by the rule (10⁻⁴ to 10⁻³), their corners' normals far apart, in every
+/// direction: compute (f32) and cpu (f64) shade them alike. A thin triangle's plane, and so
+/// the point where the camera ray meets it, is ill-conditioned: f32 errors in it grow as
+/// 1 / sine, and across a triangle a fraction of a pixel wide the corner weights swing from
+/// 0 to 1. Before the degenerate rule reached 10⁻³, and before the camera ray came from
+/// the camera's axes rather than the inverse view-projection, 51 of these pixels differed
+/// by more than 1/255 (at most 49/255) on lavapipe; now none does. The bound below leaves
+/// room for devices that round f32 otherwise.
+#[test]
+fn thin_triangles_with_diverging_normals_shade_alike_on_compute_and_cpu() {
+    let (w, h) = (256u32, 192u32);
+    let mut scene = lit_scene(w, h);
+    let mesh = scattered_triangles(w, h, 3000, 7, |k, rand, centre, along, across, length| {
+        let s = if k % 2 == 0 { 10f64.powf(-3.0 + rand()) } else { 10f64.powf(-4.0 + rand()) };
+        [centre, centre + along * length, centre + along * (0.3 + 0.4 * rand()) * length + across * (s * length / 4.0)]
+    });
+    scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
+    let cpu = render_with(Backend::Cpu, &scene);
+    let compute = render_with(Backend::Compute, &scene);
+    assert_eq!(compute.triangle, cpu.triangle);
+    let covered: Vec<usize> = (0..cpu.triangle.len()).filter(|&i| cpu.triangle[i] != u32::MAX).collect();
+    let regular = covered.iter().filter(|&&i| !is_degenerate(triangle_world(&scene, cpu.triangle[i]))).count();
+    assert!(
+        covered.len() >= 1000 && regular >= 300,
+        "{} pixels covered, {regular} by regular triangles",
+        covered.len()
+    );
+    let worst = |i: usize| (0..3).map(|k| compute.rgb[3 * i + k].abs_diff(cpu.rgb[3 * i + k])).max().unwrap();
+    let over_one = covered.iter().filter(|&&i| worst(i) > 1).count();
+    let max = covered.iter().map(|&i| worst(i)).max().unwrap();
+    assert!(
+        max <= 3 && over_one * 200 <= covered.len(),
+        "{over_one} of {} pixels over 1/255, at most {max}",
+        covered.len()
+    );
 }
 
 /// Slivers within 1e-4 of a line, thick enough after snapping to cover a pixel centre now
@@ -558,42 +635,16 @@ fn is_degenerate([a, b, c]: [DVec3; 3]) -> bool {
 fn degenerate_triangles_shade_alike_on_every_backend() {
     let (w, h) = (256u32, 192u32);
     let mut scene = lit_scene(w, h);
-    let tan = (22.5f64).to_radians().tan();
-    let half_y = 5.0 * tan;
-    let px = 2.0 * half_y / h as f64; // world units per pixel at z = 0
-    let mut seed = 99u32;
-    let mut rand = || {
-        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-        (seed >> 8) as f64 / (1u32 << 24) as f64
-    };
-    let mut mesh = Mesh::default();
-    let unit = |r: &mut dyn FnMut() -> f64| {
-        let v = DVec3::new(r() - 0.5, r() - 0.5, r() + 0.2).normalize();
-        v.as_vec3()
-    };
-    for k in 0..4000 {
-        let centre =
-            DVec3::new((rand() - 0.5) * 2.2 * half_y * w as f64 / h as f64, (rand() - 0.5) * 2.2 * half_y, -rand());
-        let angle = rand() * std::f64::consts::TAU;
-        let along = DVec3::new(angle.cos(), angle.sin(), 0.3 * (rand() - 0.5)).normalize();
-        let across = DVec3::new(-angle.sin(), angle.cos(), 0.0);
-        let length = (40.0 + 120.0 * rand()) * px;
+    let mesh = scattered_triangles(w, h, 4000, 99, |k, rand, centre, along, across, length| {
         // The third corner off the line by s · length / 4: the largest sine, at that
         // corner, is then about s (1e-5 .. 8e-5).
         let s = 1e-5 + 7e-5 * rand();
-        let corners = match k % 10 {
+        match k % 10 {
             0 => [centre, centre + along * length, centre + along * length], // two coincident
             1 => [centre, centre, centre],                                   // three coincident
             _ => [centre, centre + along * length, centre + along * (0.5 * length) + across * (s * length / 4.0)],
-        };
-        let base = mesh.positions.len() as u32;
-        mesh.positions.extend(corners.map(|c| c.as_vec3()));
-        for _ in 0..3 {
-            mesh.normals.push(unit(&mut rand));
         }
-        mesh.indices.push([base, base + 1, base + 2]);
-        mesh.tri_material.push(0);
-    }
+    });
     scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
     let cpu = render_with(Backend::Cpu, &scene);
     let compute = render_with(Backend::Compute, &scene);

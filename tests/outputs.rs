@@ -557,9 +557,9 @@ fn outputs_that_are_inputs_are_refused() {
     assert!(!d.join("a.png").exists());
 }
 
-/// Every destination is checked before rendering: a missing directory, a directory, or a
-/// file where a directory should be, for any output, writes nothing and leaves an
-/// existing color file as it was.
+/// Every destination is checked before rendering: a missing directory, a directory, a
+/// file where a directory should be, or a directory that takes no new file, for any
+/// output, writes nothing and leaves an existing color file as it was.
 #[test]
 fn a_destination_that_cannot_be_written_is_refused_before_anything_is_written() {
     let dir = tempfile::tempdir().unwrap();
@@ -574,6 +574,12 @@ fn a_destination_that_cannot_be_written_is_refused_before_anything_is_written() 
         (vec!["--hdr", "adir/"], "is a directory"),
         (vec!["--albedo", "plain/a.png"], "`plain` is not a directory"),
         (vec!["--debug-view", "tiles", "adir"], "is a directory"),
+        // A directory no one may create files in (sysfs refuses even root): the message
+        // says that the temporary file beside the output could not be made, and why.
+        (
+            vec!["--depth", "/sys/d.exr"],
+            "cannot create the temporary file beside it: the directory `/sys` is not writable",
+        ),
     ];
     for fresh in [true, false] {
         if !fresh {

@@ -162,8 +162,21 @@ fn ambient_sum(lights: &[structs::Light]) -> [f32; 4] {
 
 impl ViewConstants {
     pub fn new(view: &View) -> ViewConstants {
-        let view_proj = view.camera.view_proj(view.width, view.height);
-        ViewConstants::from_matrix(view_proj, view.camera.eye, view.width, view.height)
+        let c = &view.camera;
+        let view_proj = c.view_proj(view.width, view.height);
+        // The camera's axes as look_at_rh makes them, in f64.
+        let forward = (c.target.as_dvec3() - c.eye.as_dvec3()).normalize();
+        let right = forward.cross(c.up.as_dvec3()).normalize();
+        let up = right.cross(forward);
+        let tan_y = ((c.fov_y_deg as f64).to_radians() / 2.0).tan();
+        let tan_x = tan_y * view.width as f64 / view.height as f64;
+        let axis = |v: glam::DVec3| v.as_vec3().extend(0.0).to_array();
+        ViewConstants {
+            ray_forward: axis(forward),
+            ray_right: axis(right * tan_x),
+            ray_up: axis(up * tan_y),
+            ..ViewConstants::from_matrix(view_proj, c.eye, view.width, view.height)
+        }
     }
 
     /// The view that shadow map `index` (its `layer`) is rendered from: the light's.
@@ -192,6 +205,9 @@ impl ViewConstants {
             ssaa: 1,
             shadow_layer: 0,
             guard: [guard(width), guard(height), 0.0, 0.0],
+            ray_forward: [0.0; 4],
+            ray_right: [0.0; 4],
+            ray_up: [0.0; 4],
         }
     }
 }

@@ -83,6 +83,14 @@ pub struct ViewConstants {
     /// The guard band in clip space, for x and y: clipping keeps |x| ≤ `guard[0]` · w and
     /// |y| ≤ `guard[1]` · w (z, w: 0).
     pub guard: [f32; 4],
+    /// A pixel's camera ray is `ray_forward + x · ray_right + y · ray_up` at NDC (x, y):
+    /// the camera's unit forward, and its right and up axes scaled by the tangents of the
+    /// half field of view (xyz; w: 0), from the camera in f64. Through the inverse
+    /// view-projection, the ray would be a near-plane point less the eye, which loses the
+    /// digits a sliver's width needs. Zero for a shadow map's view.
+    pub ray_forward: [f32; 4],
+    pub ray_right: [f32; 4],
+    pub ray_up: [f32; 4],
 }
 
 /// A vertex's position and object, as the GPU reads it (`VertexPosition` in GLSL, std430

@@ -4,15 +4,17 @@
 
 use glam::DVec3;
 
-/// A triangle whose corners are within 1e-4 of a line (the sine of the angle between its
-/// two shortest edges, the largest sine of its angles, is at most 1e-4, coincident
-/// corners included), or whose normal `n` is not finite.
+/// A triangle whose corners are within 1e-3 of a line (the sine of the angle between its
+/// two shortest edges, the largest sine of its angles, is at most 1e-3, coincident
+/// corners included), or whose normal `n` is not finite. A thinner triangle's plane is
+/// too ill-conditioned in f32 for the GPU backends to find the same point on it
+/// (docs/lighting-model.md, "Degenerate triangles and normals").
 pub fn degenerate(a: DVec3, b: DVec3, c: DVec3, n: DVec3) -> bool {
     let len2 = [(b - a).length_squared(), (c - b).length_squared(), (a - c).length_squared()];
     let shortest = len2[0].min(len2[1]).min(len2[2]);
     let middle = len2[0] + len2[1] + len2[2] - shortest - len2[0].max(len2[1]).max(len2[2]);
     let n2 = n.length_squared();
-    !n2.is_finite() || n2 <= 1e-8 * shortest * middle
+    !n2.is_finite() || n2 <= 1e-6 * shortest * middle
 }
 
 /// Where the ray `eye + s·dir` meets the triangle, and its corners' weights there: the

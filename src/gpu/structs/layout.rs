@@ -266,6 +266,9 @@ fn table() -> Vec<Entry> {
                 ssaa,
                 shadow_layer,
                 guard,
+                ray_forward,
+                ray_right,
+                ray_up,
             }),
         ),
         // The targets set.
