@@ -90,7 +90,10 @@ struct ShadowLayer {
     uint size;           // texels a side
     uint first_texel;    // its first texel in shadow_maps
     uint orthographic;   // 1 for an orthographic map, 0 for a perspective one
-    uint detail;         // a light's own map: 1 + its detail map's index (0: none); 0 for a detail map
+    uint detail;         // a light's first own map, this view: 1 + its first detail map's index (0: none)
+    vec2 cascade_splits; // ... and the view depths where its second and third detail maps begin
+    uint pad0;
+    uint pad1;
 };
 
 // A triangle after setup: the convex polygon left by clipping, snapped to fixed point
@@ -148,6 +151,8 @@ layout(set = SET_SCENE, binding = B_SHADOW_MAPS, std430) readonly buffer ShadowM
 #endif
 // The same maps as texels, for the shading pass's lookups.
 layout(set = SET_SCENE, binding = B_SHADOW_TEXELS) uniform samplerBuffer shadow_texels;
+// The same views as seven rgba32f texels each, for the shading pass (shadow_layer()).
+layout(set = SET_SCENE, binding = B_SHADOW_LAYER_TEXELS) uniform samplerBuffer shadow_layer_texels;
 
 // The view set: camera and image size of the frame being rendered.
 layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };

@@ -50,31 +50,37 @@ uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
     return cube ? first + face : first;
 }
 
-// Whether a lookup of point p may use map s: a map in use (size > 0) that holds p in
-// depth, and across at least SHADOW_DETAIL_MARGIN texels inside its edge, as
-// src/gpu/shadow.rs (holds) decides.
-bool shadow_holds(ShadowLayer s, vec3 p) {
-    if (s.size == 0u) {
-        return false;
-    }
-    vec4 clip = s.view_proj * vec4(p, 1.0);
-    float edge = (1.0 - 2.0 * float(SHADOW_DETAIL_MARGIN) / float(s.size)) * clip.w;
-    return clip.w > 0.0 && abs(clip.x) <= edge && abs(clip.y) <= edge && clip.z >= 0.0 && clip.z <= clip.w;
+// Map i's view, read as seven texels (a gather each on llvmpipe, where a struct read from
+// a storage buffer at a per-pixel index is a masked load per lane and word).
+ShadowLayer shadow_layer(uint i) {
+    int t = 7 * int(i);
+    ShadowLayer s;
+    s.view_proj = mat4(texelFetch(shadow_layer_texels, t), texelFetch(shadow_layer_texels, t + 1),
+                       texelFetch(shadow_layer_texels, t + 2), texelFetch(shadow_layer_texels, t + 3));
+    vec4 a = texelFetch(shadow_layer_texels, t + 4);
+    uvec4 b = floatBitsToUint(texelFetch(shadow_layer_texels, t + 5));
+    vec4 c = texelFetch(shadow_layer_texels, t + 6);
+    s.near = a.x;
+    s.far = a.y;
+    s.texel_size = a.z;
+    s.depth_bias = a.w;
+    s.size = b.x;
+    s.first_texel = b.y;
+    s.orthographic = b.z;
+    s.detail = b.w;
+    s.cascade_splits = c.xy;
+    s.pad0 = 0u;
+    s.pad1 = 0u;
+    return s;
 }
 
-// The map light L's lookup for point x uses: the first of its detail maps that holds x,
-// else its own map (the cube face x falls on), as src/gpu/shadow.rs (ShadowPlan::layer_at)
-// chooses. Each map names the light's next detail map (1 + its index; 0: none).
-uint shadow_layer_at(Light L, vec3 x) {
-    uint own = shadow_layer_of(L.shadow_first, L.shadow_count == 6u, L.position.xyz, x);
-    uint next = shadow_layers[own].detail;
-    for (uint k = 0u; k < SHADOW_DETAIL_MAPS && next != 0u; ++k) {
-        if (shadow_holds(shadow_layers[next - 1u], x)) {
-            return next - 1u;
-        }
-        next = shadow_layers[next - 1u].detail;
-    }
-    return own;
+// Whether a lookup may use map s for a point whose clip position in it is `clip`: a map
+// in use (size > 0) that holds the point in depth, and across at least
+// SHADOW_DETAIL_MARGIN texels inside its edge, as src/gpu/shadow.rs (holds) decides.
+bool shadow_holds(ShadowLayer s, vec4 clip) {
+    float edge = (1.0 - 2.0 * float(SHADOW_DETAIL_MARGIN) / float(max(s.size, 1u))) * clip.w;
+    return s.size != 0u && clip.w > 0.0 && abs(clip.x) <= edge && abs(clip.y) <= edge && clip.z >= 0.0 &&
+           clip.z <= clip.w;
 }
 
 // 1 where texel t of map s does not occlude a point at distance `reach` (already less the
@@ -90,26 +96,48 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
         return 1.0;
     }
-    uint layer = shadow_layer_at(L, p);
-    ShadowLayer s = shadow_layers[layer];
+    // The map: the light's detail map for the slice of the view's depth p falls in, where
+    // it holds p, else its own map (the cube face p falls on), as src/gpu/shadow.rs
+    // (ShadowPlan::layer_at) chooses. The light's first map names, for this view, its
+    // first detail map (1 + its index; 0: none) and the depths where the second and third
+    // slices begin.
+    bool cube = L.shadow_count == 6u;
+    uint own = shadow_layer_of(L.shadow_first, cube, L.position.xyz, p);
+    uint layer = own;
+    ShadowLayer s = shadow_layer(own);
+    vec4 p_clip = s.view_proj * vec4(p, 1.0);
+    uint detail = floatBitsToUint(texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w);
+    if (detail != 0u) {
+        vec2 splits = texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 6).xy;
+        float depth = dot(p - view.eye.xyz, view.ray_forward.xyz);
+        uint slot = detail - 1u + (depth >= splits.x ? 1u : 0u) + (depth >= splits.y ? 1u : 0u);
+        ShadowLayer d = shadow_layer(slot);
+        vec4 d_clip = d.view_proj * vec4(p, 1.0);
+        if (shadow_holds(d, d_clip)) {
+            s = d;
+            layer = slot;
+            p_clip = d_clip;
+        }
+    }
     bool ortho = s.orthographic != 0u;
     // The bias: depth_bias texels of the map at p, in world units.
-    float texel = ortho ? s.texel_size : (s.view_proj * vec4(p, 1.0)).w * s.texel_size;
+    float texel = ortho ? s.texel_size : p_clip.w * s.texel_size;
     float bias = s.depth_bias * texel;
     // Looked up from p moved off the surface, along its normal toward the light, by the bias;
     // a tap occludes it when nearer the light by more than the bias times (1 + the slope).
     float c = dot(n, i);
     vec3 q = p + (c >= 0.0 ? n : -n) * bias;
     c = abs(c);
-    // Near a cube's seam q may fall on the next face, near a detail map's edge outside
-    // it: it is looked up where it lies.
-    uint q_layer = shadow_layer_at(L, q);
+    vec4 clip = s.view_proj * vec4(q, 1.0);
+    // q stays in the detail map that holds p unless a large bias takes it out; near a
+    // cube's seam it may fall on the next face. Either way it is looked up where it lies.
+    uint q_layer = layer != own && shadow_holds(s, clip) ? layer : shadow_layer_of(L.shadow_first, cube, L.position.xyz, q);
     if (q_layer != layer) {
-        s = shadow_layers[q_layer];
+        s = shadow_layer(q_layer);
         ortho = s.orthographic != 0u;
+        clip = s.view_proj * vec4(q, 1.0);
     }
     float slope = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), MAX_SHADOW_SLOPE);
-    vec4 clip = s.view_proj * vec4(q, 1.0);
     float distance = ortho ? s.near + clip.z * (s.far - s.near) : clip.w;
     float reach = distance - bias * (1.0 + slope);
     // The texel q falls in, as the raster lays out the map (row 0 at the top).

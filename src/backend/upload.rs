@@ -50,11 +50,24 @@ pub struct VulkanScene {
 
 /// The shadow maps' views in the scene set's buffer, and what it holds now.
 pub struct ShadowViews {
+    // Before its buffer: a view must not outlive it.
+    texels: BufferView,
     buffer: Buffer,
     pub layers: Vec<crate::gpu::structs::ShadowLayer>,
 }
 
 impl ShadowViews {
+    fn new(ctx: &Arc<Context>, layers: &[crate::gpu::structs::ShadowLayer]) -> Result<Self> {
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+        let size = std::mem::size_of::<crate::gpu::structs::ShadowLayer>() as u64;
+        let buffer = match layers.is_empty() {
+            true => Buffer::new(ctx, "shadow map views", size, usage, Memory::GpuOnly)?,
+            false => Buffer::with_data(ctx, "shadow map views", layers, usage)?,
+        };
+        let texels = buffer.texel_view(vk::Format::R32G32B32A32_SFLOAT, 16, "shadow map views as texels")?;
+        Ok(ShadowViews { texels, buffer, layers: layers.to_vec() })
+    }
+
     /// Writes `layers` over the views; returns the indices of the maps in use whose view
     /// changed (the maps to render again).
     pub fn update(&mut self, layers: &[crate::gpu::structs::ShadowLayer]) -> Result<Vec<usize>> {
@@ -157,13 +170,7 @@ impl VulkanScene {
             objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
             lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
             light_block: upload(ctx, &rec, s, "light block", &light_block(&flat.lights), uniform)?,
-            shadow_views: std::sync::Mutex::new(ShadowViews {
-                buffer: match shadow_layers.is_empty() {
-                    true => Buffer::new(ctx, "shadow map views", 96, storage, Memory::GpuOnly)?,
-                    false => Buffer::with_data(ctx, "shadow map views", shadow_layers, storage)?,
-                },
-                layers: shadow_layers.to_vec(),
-            }),
+            shadow_views: std::sync::Mutex::new(ShadowViews::new(ctx, shadow_layers)?),
             shadow_texels: shadow_maps.texel_view(vk::Format::R32_SFLOAT, 4, "shadow maps as texels")?,
             shadow_maps,
             shadows,
@@ -201,6 +208,7 @@ impl VulkanScene {
                 (sc::B_SHADOW_LAYERS, buffer(&views.buffer)),
                 (sc::B_SHADOW_MAPS, buffer(&self.shadow_maps)),
                 (sc::B_SHADOW_TEXELS, Resource::Texels(&self.shadow_texels)),
+                (sc::B_SHADOW_LAYER_TEXELS, Resource::Texels(&views.texels)),
             ],
         )
     }

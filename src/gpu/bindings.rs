@@ -37,6 +37,7 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_SHADOW_LAYERS, Ty::STORAGE_BUFFER, "shadow map views"),
         b(sc::B_SHADOW_MAPS, Ty::STORAGE_BUFFER, "shadow maps"),
         b(sc::B_SHADOW_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "shadow maps as texels"),
+        b(sc::B_SHADOW_LAYER_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "shadow map views as texels"),
     ],
 };
 

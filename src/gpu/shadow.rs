@@ -125,7 +125,7 @@ const MAX_DETAIL_HALF_ANGLE_DEG: f32 = 60.0;
 /// depth whose far and near ends keep one ratio (cascades): an orthographic map for a
 /// directional light, a perspective one from a point or spot light outside the slice. A
 /// point is looked up in the first detail map that holds it, else in the light's own
-/// maps, by the same rule on every backend ([`ShadowPlan::layer_at`], `shadow_layer_at`
+/// maps, by the same rule on every backend ([`ShadowPlan::layer_at`], `shadow_visibility`
 /// in `shaders/lighting.glsl`).
 #[derive(Clone, Debug, Default)]
 pub struct ShadowPlan {
@@ -184,13 +184,16 @@ impl ShadowPlan {
                     first_texel: offset as u32,
                     orthographic: ortho as u32,
                     detail: 0,
+                    cascade_splits: [0.0; 2],
+                    pad0: 0,
+                    pad1: 0,
                 });
                 offset += size as u64 * size as u64;
             };
             match light.kind {
                 LightKind::Ambient => {}
                 LightKind::Directional { direction } => {
-                    let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &corners, &corners);
+                    let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &corners, &corners, 1.0);
                     push(view_proj, near, far, side / size as f32, true);
                 }
                 LightKind::Spot { position, direction, cutoff_deg, .. } if layer_count(light) == 1 => {
@@ -213,21 +216,16 @@ impl ShadowPlan {
             lights.push(Some(Shadowed { first, count: layer_count(light), detail: None, kind: light.kind }));
         }
         // The detail slots of each light, after every light's own maps, as large as its
-        // maps; each of its maps names the first slot, each slot the next (1 + its index).
+        // maps (a view names them on the light's first map: `fit`).
         let own = layers.len();
         for shadowed in lights.iter_mut().flatten() {
             let mine = layers[shadowed.first];
             if offset + DETAIL_MAPS as u64 * mine.size as u64 * mine.size as u64 > DETAIL_BUDGET_TEXELS {
                 continue;
             }
-            let slot = layers.len();
-            shadowed.detail = Some(slot);
-            for layer in &mut layers[shadowed.first..shadowed.first + shadowed.count as usize] {
-                layer.detail = slot as u32 + 1;
-            }
-            for k in 0..DETAIL_MAPS {
-                let next = if k + 1 < DETAIL_MAPS { (layers.len() + 2) as u32 } else { 0 };
-                layers.push(ShadowLayer { size: 0, first_texel: offset as u32, detail: next, ..mine });
+            shadowed.detail = Some(layers.len());
+            for _ in 0..DETAIL_MAPS {
+                layers.push(ShadowLayer { size: 0, first_texel: offset as u32, ..mine });
                 offset += mine.size as u64 * mine.size as u64;
             }
         }
@@ -251,7 +249,9 @@ impl ShadowPlan {
 
     /// Every map for `view`: the lights' own, then each light's detail maps fitted to the
     /// view, or their slots unused (`size` 0) where the light's own maps are fine enough
-    /// for all the view sees, or no detail map would be finer.
+    /// for all the view sees, or no detail map would be finer. A light with a detail map
+    /// in use names its first slot on its first map (`detail`), with the view depths where
+    /// the second and third slices begin (`cascade_splits`).
     pub fn fit(&self, view: &View) -> Vec<ShadowLayer> {
         let mut layers = self.layers.clone();
         if self.own == 0 {
@@ -306,6 +306,7 @@ impl ShadowPlan {
             }
             let ratio = (reach / from).powf(1.0 / DETAIL_MAPS as f32);
             let size = self.layers[shadowed.first].size;
+            let mut used = false;
             for k in 0..DETAIL_MAPS {
                 let (a, b) = (from * ratio.powi(k as i32), from * ratio.powi(k as i32 + 1));
                 let part = camera.slice(a, if k + 1 == DETAIL_MAPS { reach } else { b }).clip(self.bounds);
@@ -316,7 +317,8 @@ impl ShadowPlan {
                 let fit_with = |size: u32| {
                     let (view_proj, near, far, texel, ortho) = match shadowed.kind {
                         LightKind::Directional { direction } => {
-                            let (view_proj, near, far, side) = orthographic_fit(direction.normalize(), &part, &corners);
+                            let (view_proj, near, far, side) =
+                                orthographic_fit(direction.normalize(), &part, &corners, detail_widening(size));
                             (view_proj, near, far, side / size as f32, true)
                         }
                         LightKind::Point { position } | LightKind::Spot { position, .. } => {
@@ -353,19 +355,37 @@ impl ShadowPlan {
                 let finer = part.iter().map(|&p| texel_size(&detail, p)).fold(0.0f32, f32::max);
                 if 2.0 * finer <= coarsest(&part) {
                     layers[slot] = detail;
+                    used = true;
                 }
+            }
+            if used {
+                let head = &mut layers[shadowed.first];
+                head.detail = first_slot as u32 + 1;
+                head.cascade_splits = [from * ratio, from * ratio * ratio];
             }
         }
         layers
     }
 
-    /// The map of `layers` (as [`ShadowPlan::fit`] gave them) that light `light`'s lookup
-    /// for point `p` uses: the first of its detail maps that holds `p`, else its own map
-    /// (the cube face `p` falls on). `None` for a light without shadows.
-    pub fn layer_at<'a>(&self, layers: &'a [ShadowLayer], light: usize, p: Vec3) -> Option<&'a ShadowLayer> {
+    /// The map of `layers` (as [`ShadowPlan::fit`] gave them for a view whose depth is
+    /// `depth`) that light `light`'s lookup for point `p` uses: the detail map of the slice
+    /// `p`'s depth falls in, where that map holds `p`, else its own map (the cube face `p`
+    /// falls on). `None` for a light without shadows. `shadow_visibility` in
+    /// `shaders/lighting.glsl` chooses the same way.
+    pub fn layer_at<'a>(
+        &self,
+        layers: &'a [ShadowLayer],
+        light: usize,
+        p: Vec3,
+        depth: &ViewDepth,
+    ) -> Option<&'a ShadowLayer> {
         let shadowed = self.lights.get(light).copied().flatten()?;
-        if let Some(slot) = shadowed.detail {
-            if let Some(detail) = layers[slot..slot + DETAIL_MAPS].iter().find(|d| holds(d, p)) {
+        let head = &layers[shadowed.first];
+        if head.detail != 0 {
+            let d = depth.at(p);
+            let k = (d >= head.cascade_splits[0]) as usize + (d >= head.cascade_splits[1]) as usize;
+            let detail = &layers[head.detail as usize - 1 + k];
+            if holds(detail, p) {
                 return Some(detail);
             }
         }
@@ -410,6 +430,7 @@ impl ShadowPlan {
     /// than a pixel of the view (so the blur shows): its shadow will be blocky or lost.
     pub fn view_warnings(&self, layers: &[ShadowLayer], view: &View) -> Vec<ShadowWarning> {
         let camera = Frustum::of(view);
+        let view_depth = ViewDepth::of(view);
         let mut out = Vec::new();
         for (i, shadowed) in self.lights.iter().enumerate() {
             let Some(shadowed) = shadowed else { continue };
@@ -417,7 +438,7 @@ impl ShadowPlan {
             for &(j, (lo, hi)) in &self.objects {
                 let (centre, size) = ((lo + hi) / 2.0, (hi - lo).max_element());
                 let Some(depth) = camera.depth_if_inside(centre) else { continue };
-                let Some(layer) = self.layer_at(layers, i, centre) else { continue };
+                let Some(layer) = self.layer_at(layers, i, centre, &view_depth) else { continue };
                 let texel = texel_size(layer, centre);
                 let pixel = depth.max(camera.near) * camera.pixel_per_distance;
                 if size > 0.0
@@ -443,6 +464,25 @@ impl ShadowPlan {
             }
         }
         out
+    }
+}
+
+/// Depth along a view's axis, as the shading pass measures it to choose a detail map:
+/// from the eye along the camera's unit forward axis of the view constants, in f32.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewDepth {
+    eye: Vec3,
+    forward: Vec3,
+}
+
+impl ViewDepth {
+    pub fn of(view: &View) -> ViewDepth {
+        let constants = crate::gpu::structs::ViewConstants::new(view);
+        ViewDepth { eye: Vec3::from_slice(&constants.eye[..3]), forward: Vec3::from_slice(&constants.ray_forward[..3]) }
+    }
+
+    pub fn at(&self, p: Vec3) -> f32 {
+        (p - self.eye).dot(self.forward)
     }
 }
 
@@ -641,6 +681,14 @@ fn widened_half_angle(tan_half: f32, size: u32) -> f32 {
     (tan_half * (1.0 + 4.0 / size as f32)).atan()
 }
 
+/// How much a detail map of `size` texels a side is widened beyond what it must hold, so
+/// that what it must hold lies `SHADOW_DETAIL_MARGIN` texels and one more inside its edge,
+/// where [`holds`] accepts it.
+fn detail_widening(size: u32) -> f32 {
+    let margin = crate::gpu::constants::SHADOW_DETAIL_MARGIN as f32 + 1.0;
+    1.0 / (1.0 - 2.0 * margin / size as f32)
+}
+
 /// A perspective map's near and far planes for the view `view` (world to view space): the
 /// nearest distance along its axis of `near_points` and the farthest of `far_points`
 /// (distance along the axis is linear, so no point of a box is nearer or farther than a
@@ -655,11 +703,12 @@ fn perspective_range(view: &Mat4, near_points: &[Vec3], far_points: &[Vec3]) -> 
     ((nearest * 0.99).max(far * MIN_NEAR_FRACTION), far)
 }
 
-/// An orthographic view along `direction` whose window holds every point of `window` and
-/// whose depth range runs from the nearest point of `window` and `casters` toward the light
-/// to the farthest of `window`: the view-projection, near and far distances along the
-/// direction, and the side of its square window.
-fn orthographic_fit(direction: Vec3, window: &[Vec3], casters: &[Vec3]) -> (Mat4, f32, f32, f32) {
+/// An orthographic view along `direction` whose window holds every point of `window`
+/// (its side then widened by `widen`) and whose depth range runs from the nearest point of
+/// `window` and `casters` toward the light to the farthest of `window`: the
+/// view-projection, near and far distances along the direction, and the side of its
+/// square window.
+fn orthographic_fit(direction: Vec3, window: &[Vec3], casters: &[Vec3], widen: f32) -> (Mat4, f32, f32, f32) {
     let centre = window.iter().fold(Vec3::ZERO, |a, &c| a + c) / window.len() as f32;
     let radius = window.iter().map(|c| c.distance(centre)).fold(0.0f32, f32::max).max(1e-3);
     let margin = 0.01 * radius;
@@ -675,7 +724,7 @@ fn orthographic_fit(direction: Vec3, window: &[Vec3], casters: &[Vec3]) -> (Mat4
     }
     let nearest = casters.iter().map(|&c| -view.transform_point3(c).z).fold(-hi.z, f32::min);
     // A margin of 1 % around the window, and a square window so texels are square.
-    let side = (hi.x - lo.x).max(hi.y - lo.y) + 2.0 * margin;
+    let side = ((hi.x - lo.x).max(hi.y - lo.y) + 2.0 * margin) * widen;
     let (cx, cy) = ((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0);
     // The view looks down −z: distances along the direction are −z.
     let (near, far) = ((nearest - margin).max(0.0), -lo.z + margin);
@@ -703,7 +752,7 @@ fn perspective_fit(position: Vec3, region: &[Vec3], bounds: (Vec3, Vec3), size: 
     if tan_half.atan() > MAX_DETAIL_HALF_ANGLE_DEG.to_radians() {
         return None;
     }
-    let half = widened_half_angle(tan_half.max(1e-6), size);
+    let half = (tan_half.max(1e-6) * detail_widening(size)).atan();
     let view = look_along(position, axis);
     let (_, far) = perspective_range(&view, region, region);
     // The occluders that matter lie inside the cone: its part of the scene's box.
@@ -791,7 +840,7 @@ mod tests {
         assert_eq!(layers.len(), 1);
         assert_inside(&scene, &layers[0]);
         let l = &layers[0];
-        assert_eq!([l.size, l.first_texel, l.orthographic, l.detail], [1024, 0, 1, 2]);
+        assert_eq!([l.size, l.first_texel, l.orthographic, l.detail], [1024, 0, 1, 0], "no view, no detail map");
     }
 
     #[test]
@@ -901,9 +950,14 @@ mod tests {
             let (scene, view) = huge_plane(light, 1000.0);
             let plan = ShadowPlan::new(&scene);
             let layers = plan.fit(&view);
-            let own = texel_size(plan.layer_at(plan.layers(), 0, Vec3::ZERO).unwrap(), Vec3::ZERO);
+            let view_depth = ViewDepth::of(&view);
+            let own = texel_size(plan.layer_at(plan.layers(), 0, Vec3::ZERO, &view_depth).unwrap(), Vec3::ZERO);
             assert!(own > 0.5, "{light}: the light's own texels, {own}, are large");
             assert!(layers[plan.own..].iter().filter(|l| l.size > 0).count() >= 2, "{light}: {layers:?}");
+            // The light's first map names its first detail slot, and the slices' depths.
+            let head = &layers[0];
+            assert_eq!(head.detail as usize, plan.own + 1, "{light}");
+            assert!(head.cascade_splits[0] > view.camera.near && head.cascade_splits[1] > head.cascade_splits[0]);
             let c = &view.camera;
             let (forward, tan_y) = ((c.target - c.eye).normalize(), (c.fov_y_deg.to_radians() / 2.0).tan());
             let right = forward.cross(c.up).normalize();
@@ -923,7 +977,7 @@ mod tests {
                         continue;
                     }
                     let p = c.eye + ray * t;
-                    let layer = plan.layer_at(&layers, 0, p).unwrap();
+                    let layer = plan.layer_at(&layers, 0, p, &view_depth).unwrap();
                     let pixel = depth * 2.0 * tan_y / view.height as f32;
                     let texel = texel_size(layer, p);
                     assert!(

@@ -253,10 +253,17 @@ pub struct ShadowLayer {
     pub first_texel: u32,
     /// 1 for an orthographic map (a directional light's), 0 for a perspective one.
     pub orthographic: u32,
-    /// For one of a light's own maps: 1 + the index of the light's detail map, the map
-    /// fitted to each view (0: none). 0 for a detail map.
+    /// On the first of a light's own maps, for the view being rendered: 1 + the index of
+    /// the light's first detail map (0: none in this view), and the view depths where its
+    /// second and third begin (`gpu::shadow::ShadowPlan::fit`). 0 elsewhere.
     pub detail: u32,
+    pub cascade_splits: [f32; 2],
+    pub pad0: u32,
+    pub pad1: u32,
 }
+
+// The shading pass reads a shadow map's view as seven texels of 16 bytes.
+const _: () = assert!(std::mem::size_of::<ShadowLayer>() == 7 * 16);
 
 // The subgroup shading variant reads a light as LIGHT_WORDS words of 16 bytes.
 const _: () = assert!(std::mem::size_of::<Light>() == 16 * crate::gpu::constants::LIGHT_WORDS as usize);

@@ -176,8 +176,12 @@ fn render_samples(prepared: &CpuScene, view: &View, layers: &[ShadowLayer], outp
     lap("setup");
     let vis = raster::raster(&constants, &prims);
     lap("raster");
-    let shadows =
-        prepared.occluders.as_ref().map(|occluders| shadow::Shadows { occluders, plan: &prepared.shadows, layers });
+    let shadows = prepared.occluders.as_ref().map(|occluders| shadow::Shadows {
+        occluders,
+        plan: &prepared.shadows,
+        layers,
+        depth: crate::gpu::shadow::ViewDepth::of(view),
+    });
     let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs, shadows.as_ref());
     lap("shade");
     frame.width = view.width;

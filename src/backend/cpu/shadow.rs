@@ -15,7 +15,7 @@ use obvhs::BvhBuildParams;
 
 use super::transform_point;
 use crate::gpu::pack::FlatScene;
-use crate::gpu::shadow::ShadowPlan;
+use crate::gpu::shadow::{ShadowPlan, ViewDepth};
 use crate::gpu::structs::ShadowLayer;
 use crate::scene::{Light, LightKind, Scene};
 
@@ -36,6 +36,8 @@ pub struct Shadows<'a> {
     pub occluders: &'a Occluders,
     pub plan: &'a ShadowPlan,
     pub layers: &'a [ShadowLayer],
+    /// The view's depth, which picks a light's detail map.
+    pub depth: ViewDepth,
 }
 
 fn a(v: Vec3) -> Vec3A {
@@ -73,7 +75,7 @@ impl Shadows<'_> {
     /// distance), so that a light on a surface (at a mesh's vertex, say) is not hidden by
     /// the triangles it sits on.
     pub fn visibility(&self, index: usize, light: &Light, p: DVec3, n: DVec3, i: DVec3) -> f64 {
-        let Some(layer) = self.plan.layer_at(self.layers, index, p.as_vec3()) else { return 1.0 };
+        let Some(layer) = self.plan.layer_at(self.layers, index, p.as_vec3(), &self.depth) else { return 1.0 };
         let position = light.position().unwrap_or(Vec3::ZERO);
         let bias = (layer.depth_bias * crate::gpu::shadow::texel_size(layer, p.as_vec3())) as f64;
         let q = p + if n.dot(i) >= 0.0 { n } else { -n } * bias;
