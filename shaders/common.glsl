@@ -151,8 +151,9 @@ layout(set = SET_SCENE, binding = B_SHADOW_MAPS, std430) readonly buffer ShadowM
 #endif
 // The same maps as texels, for the shading pass's lookups.
 layout(set = SET_SCENE, binding = B_SHADOW_TEXELS) uniform samplerBuffer shadow_texels;
-// The same views as seven rgba32f texels each, for the shading pass (shadow_layer()).
-layout(set = SET_SCENE, binding = B_SHADOW_LAYER_TEXELS) uniform samplerBuffer shadow_layer_texels;
+// The same views as seven rgba32ui texels each, for the shading pass (shadow_layer()):
+// integers, so that no device flushes a small integer read as a float's bits to zero.
+layout(set = SET_SCENE, binding = B_SHADOW_LAYER_TEXELS) uniform usamplerBuffer shadow_layer_texels;
 
 // The view set: camera and image size of the frame being rendered.
 layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };

@@ -55,11 +55,13 @@ uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
 ShadowLayer shadow_layer(uint i) {
     int t = 7 * int(i);
     ShadowLayer s;
-    s.view_proj = mat4(texelFetch(shadow_layer_texels, t), texelFetch(shadow_layer_texels, t + 1),
-                       texelFetch(shadow_layer_texels, t + 2), texelFetch(shadow_layer_texels, t + 3));
-    vec4 a = texelFetch(shadow_layer_texels, t + 4);
-    uvec4 b = floatBitsToUint(texelFetch(shadow_layer_texels, t + 5));
-    vec4 c = texelFetch(shadow_layer_texels, t + 6);
+    s.view_proj = mat4(uintBitsToFloat(texelFetch(shadow_layer_texels, t)),
+                       uintBitsToFloat(texelFetch(shadow_layer_texels, t + 1)),
+                       uintBitsToFloat(texelFetch(shadow_layer_texels, t + 2)),
+                       uintBitsToFloat(texelFetch(shadow_layer_texels, t + 3)));
+    vec4 a = uintBitsToFloat(texelFetch(shadow_layer_texels, t + 4));
+    uvec4 b = texelFetch(shadow_layer_texels, t + 5);
+    uvec4 c = texelFetch(shadow_layer_texels, t + 6);
     s.near = a.x;
     s.far = a.y;
     s.texel_size = a.z;
@@ -68,7 +70,7 @@ ShadowLayer shadow_layer(uint i) {
     s.first_texel = b.y;
     s.orthographic = b.z;
     s.detail = b.w;
-    s.cascade_splits = c.xy;
+    s.cascade_splits = uintBitsToFloat(c.xy);
     s.pad0 = 0u;
     s.pad1 = 0u;
     return s;
@@ -106,9 +108,9 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     uint layer = own;
     ShadowLayer s = shadow_layer(own);
     vec4 p_clip = s.view_proj * vec4(p, 1.0);
-    uint detail = floatBitsToUint(texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w);
+    uint detail = texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w;
     if (detail != 0u) {
-        vec2 splits = texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 6).xy;
+        vec2 splits = uintBitsToFloat(texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 6).xy);
         float depth = dot(p - view.eye.xyz, view.ray_forward.xyz);
         uint slot = detail - 1u + (depth >= splits.x ? 1u : 0u) + (depth >= splits.y ? 1u : 0u);
         ShadowLayer d = shadow_layer(slot);

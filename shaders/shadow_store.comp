@@ -49,7 +49,16 @@ void main() {
             vec3 p = origin + dir * (dot(N, A - origin) / denom);
             vec4 clip = s.view_proj * vec4(p, 1.0);
             float exact = ortho ? near + clip.z * (far - near) : clip.w;
-            d = isnan(exact) || isinf(exact) ? d : exact;
+            // The distance is linear across the triangle, so it lies between its corners':
+            // a triangle nearly edge-on to the light, whose plane the ray meets far off,
+            // keeps that range.
+            vec4 row = ortho ? vec4(s.view_proj[0].z, s.view_proj[1].z, s.view_proj[2].z, s.view_proj[3].z)
+                             : vec4(s.view_proj[0].w, s.view_proj[1].w, s.view_proj[2].w, s.view_proj[3].w);
+            vec3 corner = vec3(dot(row, vec4(A, 1.0)), dot(row, vec4(B, 1.0)), dot(row, vec4(C, 1.0)));
+            corner = ortho ? near + corner * (far - near) : corner;
+            float lo = min(corner.x, min(corner.y, corner.z));
+            float hi = max(corner.x, max(corner.y, corner.z));
+            d = isnan(exact) || isinf(exact) ? d : clamp(exact, lo, hi);
         }
     }
     shadow_maps[s.first_texel + texel] = t == NO_TRIANGLE ? uintBitsToFloat(0x7F800000u) : d;

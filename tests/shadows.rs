@@ -252,7 +252,7 @@ fn shadow_maps_are_made_once_per_upload() {
     }
     assert_eq!(device_counts(&renderer), after_first, "a frame created objects or memory");
     // Drawing another scene's maps leaves the frames' targets alone (the maps have targets
-    // of their own, freed with the upload): its first frame creates nothing either.
+    // of their own, kept by the renderer): its first frame creates nothing either.
     let again = renderer.upload(&scene).unwrap();
     let after_upload = device_counts(&renderer);
     let frame = renderer.render(&again, &view).unwrap();
@@ -581,4 +581,35 @@ fn a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light(backend
             TestLight::Point { pos, ia, id, is }
         },
     );
+}
+
+/// A camera moving over the plane of scale 1 000: every view fits its own detail maps, of
+/// sizes that change from view to view, yet after the first frame (which makes the frame's
+/// targets) no frame creates a Vulkan object or allocates device memory, and each view
+/// matches the cpu backend's shadow
+/// where the sphere's shadow is deep (the maps were rendered for that view, not left from
+/// the one before).
+#[test]
+fn a_moving_camera_fits_its_detail_maps_without_creating_anything() {
+    let text =
+        sphere_over_a_huge_plane("type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]");
+    let scene = parse(&text);
+    let mut renderer = validated(Backend::Compute);
+    let uploaded = renderer.upload(&scene).unwrap();
+    let mut after_first = None;
+    let cpu = tilelight::cpu::CpuScene::new(&scene);
+    for k in 0..4 {
+        let mut view = tilelight::scene::View::of(&scene);
+        view.camera.eye += glam::Vec3::new(0.4 * k as f32, 0.3 * k as f32, -0.2 * k as f32);
+        let frame = renderer.render(&uploaded, &view).unwrap();
+        let mut reference = tilelight::Frame::default();
+        tilelight::cpu::render_view(&cpu, &view, &mut reference);
+        let same = frame.rgb.iter().zip(&reference.rgb).filter(|(a, b)| a.abs_diff(**b) <= 1).count();
+        assert!(same * 1000 >= frame.rgb.len() * 995, "view {k}: {same} of {} channels agree", frame.rgb.len());
+        match after_first {
+            None => after_first = Some(device_counts(&renderer)),
+            Some(counts) => assert_eq!(device_counts(&renderer), counts, "view {k} created objects or memory"),
+        }
+    }
+    assert!(renderer.take_messages().is_empty());
 }

@@ -64,20 +64,31 @@ impl ShadowViews {
             true => Buffer::new(ctx, "shadow map views", size, usage, Memory::GpuOnly)?,
             false => Buffer::with_data(ctx, "shadow map views", layers, usage)?,
         };
-        let texels = buffer.texel_view(vk::Format::R32G32B32A32_SFLOAT, 16, "shadow map views as texels")?;
+        let texels = buffer.texel_view(vk::Format::R32G32B32A32_UINT, 16, "shadow map views as texels")?;
         Ok(ShadowViews { texels, buffer, layers: layers.to_vec() })
     }
 
     /// Writes `layers` over the views; returns the indices of the maps in use whose view
-    /// changed (the maps to render again).
+    /// changed (the maps to render again). Only what places the map counts: a light's first
+    /// map also names its detail maps for the view, which changes nothing it holds.
     pub fn update(&mut self, layers: &[crate::gpu::structs::ShadowLayer]) -> Result<Vec<usize>> {
-        let changed: Vec<usize> =
-            (0..layers.len()).filter(|&i| layers[i] != self.layers[i] && layers[i].size > 0).collect();
+        let placed =
+            |l: &crate::gpu::structs::ShadowLayer| (l.view_proj, l.near, l.far, l.size, l.first_texel, l.orthographic);
+        let changed: Vec<usize> = (0..layers.len())
+            .filter(|&i| placed(&layers[i]) != placed(&self.layers[i]) && layers[i].size > 0)
+            .collect();
         if layers != self.layers.as_slice() {
             self.buffer.write(layers)?;
             self.layers.copy_from_slice(layers);
         }
         Ok(changed)
+    }
+
+    /// Maps `which` were not rendered (the frame failed): the next frame renders them again.
+    pub fn forget(&mut self, which: &[usize]) {
+        for &i in which {
+            self.layers[i].size = 0;
+        }
     }
 }
 

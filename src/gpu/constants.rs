@@ -137,7 +137,7 @@ pub const B_SHADOW_MAPS: u32 = 11;
 /// texel fetch is a gather on llvmpipe, a storage read at a per-pixel address a masked
 /// load per lane).
 pub const B_SHADOW_TEXELS: u32 = 12;
-/// The shadow maps' views again, as an `rgba32f` texel buffer of seven texels a view: how
+/// The shadow maps' views again, as an `rgba32ui` texel buffer of seven texels a view: how
 /// the shading pass reads them (a struct read from a storage buffer at a per-pixel index
 /// is a masked load per lane and word on llvmpipe, a texel fetch a gather).
 pub const B_SHADOW_LAYER_TEXELS: u32 = 13;

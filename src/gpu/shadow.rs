@@ -14,8 +14,8 @@
 //! maps give near the camera ([`ShadowPlan`]). The layers are numbered in the scene's
 //! light order, the detail slots after every light's own maps; [`crate::gpu::pack::flatten`]
 //! gives each light its first layer and layer count (`Light::shadow_first`,
-//! `shadow_count`), each of its own maps names its first detail slot and each slot the
-//! next (`ShadowLayer::detail`).
+//! `shadow_count`), and for each view the light's first map names its first detail slot
+//! and the depths where the slices change (`ShadowLayer::detail`, `cascade_splits`).
 
 use glam::{Mat4, Vec3};
 
@@ -124,8 +124,8 @@ const MAX_DETAIL_HALF_ANGLE_DEG: f32 = 60.0;
 /// to the distance where the light's own maps become fine enough, in slices of the view's
 /// depth whose far and near ends keep one ratio (cascades): an orthographic map for a
 /// directional light, a perspective one from a point or spot light outside the slice. A
-/// point is looked up in the first detail map that holds it, else in the light's own
-/// maps, by the same rule on every backend ([`ShadowPlan::layer_at`], `shadow_visibility`
+/// point is looked up in the detail map of the slice its view depth falls in, where that
+/// map holds it, else in the light's own maps, by the same rule on every backend ([`ShadowPlan::layer_at`], `shadow_visibility`
 /// in `shaders/lighting.glsl`).
 #[derive(Clone, Debug, Default)]
 pub struct ShadowPlan {

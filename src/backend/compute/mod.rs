@@ -176,11 +176,13 @@ impl ComputeRenderer {
             return Ok(());
         }
         let layers = scene.shadows.fit(view);
-        let changed = {
-            let mut views = scene.shadow_views.lock().map_err(|_| Error::Internal("the shadow views' lock".into()))?;
-            views.update(&layers)?
-        };
-        self.render_shadow_maps(scene, &layers, &changed)
+        let lock = || scene.shadow_views.lock().map_err(|_| Error::Internal("the shadow views' lock".into()));
+        let changed = lock()?.update(&layers)?;
+        let rendered = self.render_shadow_maps(scene, &layers, &changed);
+        if rendered.is_err() {
+            lock()?.forget(&changed);
+        }
+        rendered
     }
 
     /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.

@@ -145,6 +145,14 @@ impl Targets {
     /// `extent` counts samples: the image's size times `ssaa`.
     pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, outputs: FrameOutputs, ssaa: u32) -> Result<()> {
         let ctx = &self.ctx;
+        // A shadow map's targets keep their buffers for any map they hold (detail maps
+        // change size from view to view): only the visibility grows with the extent.
+        if let Some(t) = self.extent.as_mut().filter(|t| self.visibility_only && t.outputs == outputs && t.ssaa == ssaa)
+        {
+            if t.visibility.size >= extent[0] as u64 * extent[1] as u64 * 8 {
+                t.extent = extent;
+            }
+        }
         if self.extent.as_ref().is_none_or(|t| t.extent != extent || t.outputs != outputs || t.ssaa != ssaa) {
             self.extent = None; // free the old ones first
             self.set_current = false;
