@@ -81,6 +81,17 @@ enum SceneData {
     Cpu(Box<CpuScene>),
 }
 
+impl SceneData {
+    /// The scene's shadow maps (none for a scene without shadows, or on the pipeline
+    /// backend, which refuses them).
+    fn shadow_plan(&self) -> &crate::gpu::shadow::ShadowPlan {
+        match self {
+            SceneData::Vulkan(s) => &s.shadows,
+            SceneData::Cpu(s) => &s.shadows,
+        }
+    }
+}
+
 /// A scene uploaded by one renderer, for that renderer's frames.
 pub struct GpuScene {
     owner: u64,
@@ -112,17 +123,8 @@ impl GpuScene {
     /// the view as its frame fits them. Empty on the pipeline backend, which draws no
     /// shadows.
     pub fn view_warnings(&self, view: &View) -> Vec<crate::gpu::shadow::ShadowWarning> {
-        match self.shadow_plan() {
-            Some(plan) => plan.view_warnings(&plan.fit(view), view),
-            None => Vec::new(),
-        }
-    }
-
-    fn shadow_plan(&self) -> Option<&crate::gpu::shadow::ShadowPlan> {
-        match &self.data {
-            SceneData::Vulkan(s) => Some(&s.shadows),
-            SceneData::Cpu(s) => Some(&s.shadows),
-        }
+        let plan = self.data.shadow_plan();
+        plan.view_warnings(&plan.fit(view), view)
     }
 
     pub fn light_count(&self) -> u32 {
@@ -280,10 +282,7 @@ impl Renderer {
             }
             Inner::Cpu => SceneData::Cpu(Box::new(CpuScene::new(scene))),
         };
-        let warnings = match &data {
-            SceneData::Vulkan(s) => s.shadows.warnings(),
-            SceneData::Cpu(s) => s.shadows.warnings(),
-        };
+        let warnings = data.shadow_plan().warnings();
         Ok(GpuScene {
             owner: self.id,
             triangles: scene.triangle_count() as u64,

@@ -282,18 +282,11 @@ impl ShadowPlan {
                 let ev = excess(v);
                 if ev > 0.0 {
                     reach = reach.max(depth(v));
-                    for &w in &seen[k + 1..] {
-                        let ew = excess(w);
-                        if ew <= 0.0 {
-                            reach = reach.max(depth(v + (w - v) * (ev / (ev - ew))));
-                        }
-                    }
-                } else {
-                    for &w in &seen[k + 1..] {
-                        let ew = excess(w);
-                        if ew > 0.0 {
-                            reach = reach.max(depth(w + (v - w) * (ew / (ew - ev))));
-                        }
+                }
+                for &w in &seen[k + 1..] {
+                    let ew = excess(w);
+                    if (ev > 0.0) != (ew > 0.0) {
+                        reach = reach.max(depth(v + (w - v) * (ev / (ev - ew))));
                     }
                 }
             }

@@ -128,8 +128,7 @@ impl ComputeRenderer {
             slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?);
         }
         let own: Vec<usize> = (0..uploaded.shadows.own_layers().len()).collect();
-        let layers = uploaded.shadows.layers().to_vec();
-        self.render_shadow_maps(&uploaded, &layers, &own)?;
+        self.render_shadow_maps(&uploaded, uploaded.shadows.layers(), &own)?;
         Ok(uploaded)
     }
 
