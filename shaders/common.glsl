@@ -141,6 +141,10 @@ layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlo
 layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlock { Light ubo_lights[UBO_LIGHTS]; };
 #endif
 layout(set = SET_SCENE, binding = B_INDEX_TEXELS) uniform usamplerBuffer index_texels;
+// The triangles' materials and the materials again, as texels for the shading pass
+// (material_at): three rgba32f texels a Material.
+layout(set = SET_SCENE, binding = B_TRI_MATERIAL_TEXELS) uniform usamplerBuffer tri_material_texels;
+layout(set = SET_SCENE, binding = B_MATERIAL_TEXELS) uniform samplerBuffer material_texels;
 layout(set = SET_SCENE, binding = B_SHADOW_LAYERS, std430) readonly buffer ShadowLayerBlock { ShadowLayer shadow_layers[]; };
 // Per texel of every map, one after the other: the distance along the map's view to the
 // nearest surface, +inf where there is none. Written once per upload (shadow_store.comp).
@@ -154,6 +158,13 @@ layout(set = SET_SCENE, binding = B_SHADOW_TEXELS) uniform samplerBuffer shadow_
 // The same views as seven rgba32ui texels each, for the shading pass (shadow_layer()):
 // integers, so that no device flushes a small integer read as a float's bits to zero.
 layout(set = SET_SCENE, binding = B_SHADOW_LAYER_TEXELS) uniform usamplerBuffer shadow_layer_texels;
+
+// Triangle t's material, read as texels.
+Material material_at(uint t) {
+    int m = 3 * int(texelFetch(tri_material_texels, int(t)).x);
+    vec4 specular = texelFetch(material_texels, m + 2);
+    return Material(texelFetch(material_texels, m), texelFetch(material_texels, m + 1), specular.xyz, specular.w);
+}
 
 // The view set: camera and image size of the frame being rendered.
 layout(set = SET_VIEW, binding = B_VIEW_CONSTANTS) uniform ViewBlock { ViewConstants view; };
@@ -175,7 +186,22 @@ layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
     uint pad0;
     uvec3 dispatch;       // workgroups of the tile path in x, y, z, written by the queue pass
     uint pad1;
+    uint hit_segments;    // segments showing a triangle (segments.comp), from the front of segments[]
+    uint miss_segments;   // segments showing none, from its back
+    uint pad2;
+    uint pad3;
+    uvec3 shade_dispatch;      // workgroups of the shading pass (over the hit segments)
+    uint pad4;
+    uvec3 background_dispatch; // workgroups of the background pass (over the missed ones)
+    uint pad5;
 };
+// The shading segments, SEGMENT_PIXELS pixels each in row-major order (segment k: pixels
+// SEGMENT_PIXELS k to SEGMENT_PIXELS k + SEGMENT_PIXELS - 1): per segment, non-zero once the
+// raster kept a hit in one of its pixels (record_hit; cleared every frame); and the
+// segments pass's list of them, those hit from the front and the others from the back,
+// so that shading runs only where something is seen.
+layout(set = SET_TARGETS, binding = B_SEGMENT_HITS, std430) buffer SegmentHitBlock { uint segment_hits[]; };
+layout(set = SET_TARGETS, binding = B_SEGMENTS, std430) buffer SegmentBlock { uint segments[]; };
 // Per pixel: (NDC depth bits << 32) | triangle id of the nearest hit, by atomic minimum;
 // all ones (depth bits of NaN, NO_TRIANGLE) where nothing was hit.
 layout(set = SET_TARGETS, binding = B_VISIBILITY, std430) buffer VisibilityBlock { uint64_t visibility[]; };
@@ -226,6 +252,17 @@ void record_hit(uint p, float depth, uint triangle) {
     // depths go to the atomic, which applies the id tie-break.
     if (depth <= 1.0 && uint(visibility[p] >> 32) >= depth_bits) {
         atomicMin(visibility[p], key);
+    }
+}
+
+// Marks the segments of pixels `first` to `last` (row-major indices) as hit: shading runs
+// over them. A segment marked where no pixel shows a triangle is shaded all the same, and
+// its pixels get what a miss gets (the background), so marking more than was hit is
+// correct, only slower; every segment with a hit must be marked. A shadow map's view is
+// never shaded, and its targets have no segments.
+void mark_segments(uint first, uint last) {
+    for (uint k = first / SEGMENT_PIXELS; k <= last / SEGMENT_PIXELS && (view.flags & VIEW_SHADOW_MAP) == 0u; k++) {
+        segment_hits[k] = 1u;
     }
 }
 #endif

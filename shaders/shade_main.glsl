@@ -1,5 +1,6 @@
 // The body of the shading pass (shade.comp, shade_subgroup.comp): one invocation per
-// pixel. Rebuilds the perspective-correct world position and normal of the visible
+// pixel of the segments that show a triangle (segments.comp lists them; the background
+// pass stores the others). Rebuilds the perspective-correct world position and normal of the visible
 // triangle from its id (visibility-buffer shading), renormalizes the normal, sums the
 // Phong terms of every light and writes the color image (and, when the view asks, the
 // surface and the output planes of planes.glsl).
@@ -8,17 +9,17 @@
 #include "common.glsl"
 #include "lighting.glsl"
 #include "surface.glsl"
+#include "segments.glsl"
 
-layout(local_size_x = SHADE_WG_X, local_size_y = SHADE_WG_Y) in;
+layout(local_size_x = SHADE_WG) in;
 
 void main() {
     // Every invocation runs to the end, shading something, so that the whole subgroup
     // takes part in the light loop (SUBGROUP_LIGHTS reads each light once per subgroup):
-    // off the image it shades the last pixel, on background triangle 0, and throws the
-    // color away.
-    uvec2 pixel = gl_GlobalInvocationID.xy;
-    bool on_image = all(lessThan(pixel, view.extent));
-    pixel = min(pixel, view.extent - 1u);
+    // past the list or the image it shades a listed pixel and throws the color away, on
+    // background triangle 0.
+    bool on_image;
+    uvec2 pixel = listed_pixel(hit_segments, false, on_image);
     uint hit = uint(visibility[pixel.y * view.extent.x + pixel.x]);   // the low word: triangle id
     vec3 color = scene.background.rgb;
     float depth = 0.0;
@@ -48,7 +49,7 @@ void main() {
         vec3 v = unit_or_zero(view.eye.xyz - p);
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
-        Material m = materials[tri_material[t]];
+        Material m = material_at(t);
         vec3 lit = shade_point(m, p, n, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
         albedo = hit != NO_TRIANGLE ? m.diffuse.rgb : albedo;
@@ -58,13 +59,11 @@ void main() {
         }
     }
     if (on_image) {
-        imageStore(color_out, ivec2(pixel), uvec4(quantize(color), 255u));
-        uint index = pixel.y * view.extent.x + pixel.x;
-        if ((view.flags & VIEW_SURFACE) != 0u) {
-            surface[index] = uvec2(floatBitsToUint(depth), normal);
+        // The background is already there (the color image was cleared to it).
+        if (hit != NO_TRIANGLE) {
+            imageStore(color_out, ivec2(pixel), uvec4(quantize(color), 255u));
         }
-        store_hdr(index, color);
-        store_albedo(index, albedo);
+        store_outputs(pixel.y * view.extent.x + pixel.x, depth, normal, color, albedo);
     }
 }
 

@@ -25,6 +25,8 @@ pub struct VulkanScene {
     pub constants: SceneConstants,
     // Before the buffers: fields drop in order, and a view must not outlive its buffer.
     index_texels: BufferView,
+    tri_material_texels: BufferView,
+    material_texels: BufferView,
     scene_constants: Buffer,
     vertices: Buffer,
     normals: Buffer,
@@ -162,11 +164,19 @@ impl VulkanScene {
             flat.vertices.iter().map(|v| [v.normal[0], v.normal[1], v.normal[2], 0.0]).collect();
         let indices =
             upload(ctx, &rec, s, "indices", &flat.indices, storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER)?;
-        let index_texels = if reads_texels {
-            indices.texel_view(vk::Format::R32_UINT, 4, "indices as texels")?
-        } else {
-            indices.texel_view_prefix(vk::Format::R32_UINT, 4, "indices as texels")?
+        let texels = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+        let view = |buffer: &Buffer, format, bytes, name: &str| match reads_texels {
+            true => buffer.texel_view(format, bytes, name),
+            false => buffer.texel_view_prefix(format, bytes, name),
         };
+        let index_texels = view(&indices, vk::Format::R32_UINT, 4, "indices as texels")?;
+        let tri_material = upload(ctx, &rec, s, "triangle materials", &flat.tri_material, storage | texels)?;
+        // At least one material, so that its texel view has a texel (a scene may have no objects).
+        let zero = [bytemuck::Zeroable::zeroed()];
+        let material_list = if flat.materials.is_empty() { &zero[..] } else { &flat.materials[..] };
+        let materials = upload(ctx, &rec, s, "materials", material_list, storage | texels)?;
+        let tri_material_texels = view(&tri_material, vk::Format::R32_UINT, 4, "triangle materials as texels")?;
+        let material_texels = view(&materials, vk::Format::R32G32B32A32_SFLOAT, 16, "materials as texels")?;
         let shadow_usage = storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
         let shadow_maps = Buffer::new(ctx, "shadow maps", atlas_bytes.max(4), shadow_usage, Memory::GpuOnly)?;
         let uploaded = VulkanScene {
@@ -176,8 +186,10 @@ impl VulkanScene {
             normals: upload(ctx, &rec, s, "vertex normals", &normals, storage)?,
             indices,
             index_texels,
-            tri_material: upload(ctx, &rec, s, "triangle materials", &flat.tri_material, storage)?,
-            materials: upload(ctx, &rec, s, "materials", &flat.materials, storage)?,
+            tri_material_texels,
+            material_texels,
+            tri_material,
+            materials,
             objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
             lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
             light_block: upload(ctx, &rec, s, "light block", &light_block(&flat.lights), uniform)?,
@@ -220,6 +232,8 @@ impl VulkanScene {
                 (sc::B_SHADOW_MAPS, buffer(&self.shadow_maps)),
                 (sc::B_SHADOW_TEXELS, Resource::Texels(&self.shadow_texels)),
                 (sc::B_SHADOW_LAYER_TEXELS, Resource::Texels(&views.texels)),
+                (sc::B_TRI_MATERIAL_TEXELS, Resource::Texels(&self.tri_material_texels)),
+                (sc::B_MATERIAL_TEXELS, Resource::Texels(&self.material_texels)),
             ],
         )
     }

@@ -38,6 +38,8 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_SHADOW_MAPS, Ty::STORAGE_BUFFER, "shadow maps"),
         b(sc::B_SHADOW_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "shadow maps as texels"),
         b(sc::B_SHADOW_LAYER_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "shadow map views as texels"),
+        b(sc::B_TRI_MATERIAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "triangle materials as texels"),
+        b(sc::B_MATERIAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "materials as texels"),
     ],
 };
 
@@ -67,7 +69,7 @@ static TARGET_BINDINGS: [BindingDesc; FIXED_TARGETS.len() + 2 * planes::COUNT] =
     all
 };
 
-const FIXED_TARGETS: [BindingDesc; 18] = [
+const FIXED_TARGETS: [BindingDesc; 20] = [
     b(sc::B_CLIP, Ty::STORAGE_BUFFER, "clip positions"),
     b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
     b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
@@ -86,6 +88,8 @@ const FIXED_TARGETS: [BindingDesc; 18] = [
     b(sc::B_RESOLVED_VISIBILITY, Ty::STORAGE_BUFFER, "resolved visibility"),
     b(sc::B_RESOLVED_COVERAGE, Ty::STORAGE_BUFFER, "resolved coverage counts"),
     b(sc::B_RESOLVED_SURFACE, Ty::STORAGE_BUFFER, "resolved eye depth and normals"),
+    b(sc::B_SEGMENT_HITS, Ty::STORAGE_BUFFER, "segments hit"),
+    b(sc::B_SEGMENTS, Ty::STORAGE_BUFFER, "shading segments"),
 ];
 
 #[cfg(test)]

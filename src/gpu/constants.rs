@@ -24,9 +24,18 @@ pub const JOB_TILES: u32 = 256;
 pub const DISPATCH_ROW: u32 = 65535;
 /// Threads per workgroup of the one-dimensional passes (transform, setup, cull, shadow store).
 pub const LINEAR_WG: u32 = 64;
-/// Workgroup shape of the shading pass.
-pub const SHADE_WG_X: u32 = 8;
-pub const SHADE_WG_Y: u32 = 8;
+/// Pixels of a shading segment: a run of pixels in row-major order, from a multiple of its
+/// length (so a row's last segment may end on the next row). The raster marks each
+/// segment one of whose pixels it hits, and shading runs over the marked segments only.
+/// Eight: one SIMD chunk of llvmpipe.
+pub const SEGMENT_PIXELS: u32 = 8;
+/// Invocations of a workgroup of the shading and background passes: whole segments, one
+/// invocation a pixel.
+pub const SHADE_WG: u32 = 64;
+/// Segments a workgroup of the shading and background passes takes from its list.
+pub const SHADE_SEGMENTS: u32 = SHADE_WG / SEGMENT_PIXELS;
+/// Segments one invocation of the segments pass lists (with one atomic per list).
+pub const SEGMENT_GROUP: u32 = 8;
 /// Triangle id stored where no triangle covers a pixel.
 pub const NO_TRIANGLE: u32 = 0xFFFF_FFFF;
 /// Half-size, in pixels, of the guard band around the viewport. Geometry beyond it is clipped,
@@ -141,6 +150,12 @@ pub const B_SHADOW_TEXELS: u32 = 12;
 /// the shading pass reads them (a struct read from a storage buffer at a per-pixel index
 /// is a masked load per lane and word on llvmpipe, a texel fetch a gather).
 pub const B_SHADOW_LAYER_TEXELS: u32 = 13;
+/// The triangles' materials (`r32ui`) and the materials (`rgba32f`, three texels a
+/// material: k_a, k_d, then k_s and shininess) again, as texel buffers: how the shading
+/// pass reads them (a storage read at a per-pixel index is a masked load per lane and word
+/// on llvmpipe, a texel fetch a gather).
+pub const B_TRI_MATERIAL_TEXELS: u32 = 14;
+pub const B_MATERIAL_TEXELS: u32 = 15;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
@@ -179,9 +194,14 @@ pub const B_RESOLVED_COLOR: u32 = 14;
 pub const B_RESOLVED_VISIBILITY: u32 = 15;
 pub const B_RESOLVED_COVERAGE: u32 = 16;
 pub const B_RESOLVED_SURFACE: u32 = 17;
+/// The shading segments (`SEGMENT_PIXELS` pixels each): per segment, the word the raster
+/// sets when it keeps a hit in one of its pixels; then the segments pass's list, of those
+/// marked from the front and of the others from the back. One word a segment each.
+pub const B_SEGMENT_HITS: u32 = 18;
+pub const B_SEGMENTS: u32 = 19;
 /// The first of the output planes' bindings, two a plane, up to the end of the set
 /// (`gpu/planes.rs`: `PlaneId::binding`, `PlaneId::resolved_binding`).
-pub const B_PLANES: u32 = 18;
+pub const B_PLANES: u32 = 20;
 
 /// Lights a tile's list holds; a tile reached by more shades with every light.
 pub const TILE_LIGHTS: u32 = 128;
@@ -213,8 +233,10 @@ pub const ALL: &[(&str, u32)] = &[
     ("JOB_TILES", JOB_TILES),
     ("DISPATCH_ROW", DISPATCH_ROW),
     ("LINEAR_WG", LINEAR_WG),
-    ("SHADE_WG_X", SHADE_WG_X),
-    ("SHADE_WG_Y", SHADE_WG_Y),
+    ("SEGMENT_PIXELS", SEGMENT_PIXELS),
+    ("SHADE_WG", SHADE_WG),
+    ("SHADE_SEGMENTS", SHADE_SEGMENTS),
+    ("SEGMENT_GROUP", SEGMENT_GROUP),
     ("NO_TRIANGLE", NO_TRIANGLE),
     ("GUARD_BAND_PX", GUARD_BAND_PX),
     ("SHADOW_DETAIL_MARGIN", SHADOW_DETAIL_MARGIN),
@@ -262,6 +284,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_SHADOW_MAPS", B_SHADOW_MAPS),
     ("B_SHADOW_TEXELS", B_SHADOW_TEXELS),
     ("B_SHADOW_LAYER_TEXELS", B_SHADOW_LAYER_TEXELS),
+    ("B_TRI_MATERIAL_TEXELS", B_TRI_MATERIAL_TEXELS),
+    ("B_MATERIAL_TEXELS", B_MATERIAL_TEXELS),
     ("B_WORLD", B_WORLD),
     ("B_NORMAL", B_NORMAL),
     ("B_WORLD_TEXELS", B_WORLD_TEXELS),
@@ -274,6 +298,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_RESOLVED_VISIBILITY", B_RESOLVED_VISIBILITY),
     ("B_RESOLVED_COVERAGE", B_RESOLVED_COVERAGE),
     ("B_RESOLVED_SURFACE", B_RESOLVED_SURFACE),
+    ("B_SEGMENT_HITS", B_SEGMENT_HITS),
+    ("B_SEGMENTS", B_SEGMENTS),
     ("B_PLANES", B_PLANES),
     ("TILE_LIGHTS", TILE_LIGHTS),
     ("ALL_LIGHTS", ALL_LIGHTS),

@@ -79,6 +79,17 @@ pub const HDR: PlaneId = PlaneId(0);
 /// The diffuse reflectance `k_d` of the visible surface, linear; 0 for the background.
 pub const ALBEDO: PlaneId = PlaneId(1);
 
+/// Every plane's store bit ([`PlaneId::store_flag`]) together.
+pub const STORE_FLAGS: u32 = {
+    let mut bits = 0;
+    let mut p = 0;
+    while p < COUNT {
+        bits |= PlaneId(p as u8).store_flag();
+        p += 1;
+    }
+    bits
+};
+
 /// Every plane, in [`PlaneId`] order.
 pub static PLANES: [Plane; COUNT] = TABLE;
 

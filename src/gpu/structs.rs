@@ -214,9 +214,10 @@ pub struct Job {
     pub first_tile: u32,
 }
 
-/// What setup queued for the tile path, and the indirect dispatch that runs it (the block
-/// `QueueBlock` in GLSL, std430). The host clears it before each submission and reads the
-/// counters back after it.
+/// What setup queued for the tile path, and the indirect dispatch that runs it; what the
+/// segments pass listed for shading, and the two indirect dispatches that shade and clear
+/// them (the block `QueueBlock` in GLSL, std430). The host clears it before each submission
+/// and reads the counters back after it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct Queue {
@@ -231,6 +232,18 @@ pub struct Queue {
     /// by the queue pass.
     pub dispatch: [u32; 3],
     pub pad1: u32,
+    /// Segments that show a triangle, listed from the front of the segment list.
+    pub hit_segments: u32,
+    /// Segments that show none, listed from its back.
+    pub miss_segments: u32,
+    pub pad2: u32,
+    pub pad3: u32,
+    /// Workgroups of the shading pass (over the hit segments), written by the segment queue.
+    pub shade_dispatch: [u32; 3],
+    pub pad4: u32,
+    /// Workgroups of the background pass (over the missed segments).
+    pub background_dispatch: [u32; 3],
+    pub pad5: u32,
 }
 
 /// One shadow map: the light's view it is rendered from and looked up with

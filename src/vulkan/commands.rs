@@ -129,10 +129,6 @@ impl Drop for Commands {
 pub type Access = (vk::PipelineStageFlags, vk::AccessFlags);
 
 pub const COMPUTE_WRITE: Access = (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_WRITE);
-pub const COMPUTE_READ_WRITE: Access = (
-    vk::PipelineStageFlags::COMPUTE_SHADER,
-    vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
-);
 /// What a compute shader reads and writes, and the indirect dispatch arguments it reads.
 pub const COMPUTE_AND_INDIRECT: Access = (
     vk::PipelineStageFlags::from_raw(
@@ -142,6 +138,18 @@ pub const COMPUTE_AND_INDIRECT: Access = (
         vk::AccessFlags::SHADER_READ.as_raw()
             | vk::AccessFlags::SHADER_WRITE.as_raw()
             | vk::AccessFlags::INDIRECT_COMMAND_READ.as_raw(),
+    ),
+);
+/// A clear (a transfer write), then compute shaders reading and writing: what a color
+/// image that is cleared before its passes needs after a transition.
+pub const CLEAR_AND_COMPUTE: Access = (
+    vk::PipelineStageFlags::from_raw(
+        vk::PipelineStageFlags::TRANSFER.as_raw() | vk::PipelineStageFlags::COMPUTE_SHADER.as_raw(),
+    ),
+    vk::AccessFlags::from_raw(
+        vk::AccessFlags::TRANSFER_WRITE.as_raw()
+            | vk::AccessFlags::SHADER_READ.as_raw()
+            | vk::AccessFlags::SHADER_WRITE.as_raw(),
     ),
 );
 pub const TRANSFER_WRITE: Access = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
@@ -199,6 +207,15 @@ impl Recorder<'_> {
     /// Sets every 32-bit word of `buffer` to `value`.
     pub fn fill(&self, buffer: &Buffer, value: u32) {
         unsafe { self.ctx.device.cmd_fill_buffer(self.cmd, buffer.raw, 0, vk::WHOLE_SIZE, value) };
+    }
+
+    /// Clears the whole color image (in `layout`: `GENERAL` or `TRANSFER_DST_OPTIMAL`) to
+    /// `value`, an unsigned-integer color.
+    pub fn clear_image(&self, image: &Image, layout: vk::ImageLayout, value: [u32; 4]) {
+        let range =
+            vk::ImageSubresourceRange::default().aspect_mask(vk::ImageAspectFlags::COLOR).level_count(1).layer_count(1);
+        let color = vk::ClearColorValue { uint32: value };
+        unsafe { self.ctx.device.cmd_clear_color_image(self.cmd, image.raw, layout, &color, &[range]) };
     }
 
     /// Copies the first `size` bytes of `src` to the start of `dst`.

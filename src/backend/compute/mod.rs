@@ -9,10 +9,14 @@
 //! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles;
 //! 5. cull (only for scenes with more lights than the uniform block holds): per screen
 //!    tile, the point and spot lights that can reach what it shows;
-//! 6. shade: Phong lighting per pixel from the visibility buffer into the color image;
-//! 7. resolve (SSAA only): every earlier pass worked on N×N samples a pixel as if they
+//! 6. segments: every run of `SEGMENT_PIXELS` pixels of a row is listed as showing a
+//!    triangle or not, and the two lists' lengths become two indirect dispatches;
+//! 7. shade: Phong lighting per pixel of the listed segments that show a triangle, from
+//!    the visibility buffer into the color image; background: the others' pixels get the
+//!    background;
+//! 8. resolve (SSAA only): every earlier pass worked on N×N samples a pixel as if they
 //!    were pixels; each pixel's samples are box-filtered in linear color, then quantized;
-//! 8. readback: the image, the visibility and the queue's counts are copied to host
+//! 9. readback: the image, the visibility and the queue's counts are copied to host
 //!    memory;
 //!
 //! all in one submission.
@@ -38,7 +42,9 @@ use ash::vk;
 use crate::backend::upload::{ViewBuffer, VulkanScene};
 use crate::error::{Error, Result};
 use crate::gpu::bindings;
+use crate::gpu::constants::{VIEW_SRGB, VIEW_SURFACE};
 use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::gpu::planes;
 use crate::gpu::structs::{ShadowLayer, ViewConstants};
 use crate::scene::View;
 use crate::vulkan::commands;
@@ -68,6 +74,9 @@ pub struct ComputeRenderer {
     queue: ComputePipeline,
     tiles: ComputePipeline,
     cull: ComputePipeline,
+    segments: ComputePipeline,
+    segment_queue: ComputePipeline,
+    background: ComputePipeline,
     resolve: ComputePipeline,
     shadow_store: ComputePipeline,
     /// One shading pipeline per variant an uploaded scene needed (made at upload).
@@ -103,11 +112,14 @@ impl ComputeRenderer {
             queue: passes::queue::pipeline(ctx, &layout)?,
             tiles: passes::tiles::pipeline(ctx, &layout)?,
             cull: passes::cull::pipeline(ctx, &layout)?,
+            segments: passes::segments::pipeline(ctx, &layout)?,
+            segment_queue: passes::segments::queue_pipeline(ctx, &layout)?,
+            background: passes::background::pipeline(ctx, &layout)?,
             resolve: passes::resolve::pipeline(ctx, &layout)?,
             shadow_store: passes::shadow_store::pipeline(ctx, &layout)?,
             shade: HashMap::new(),
             commands: Commands::new(ctx, "compute commands")?,
-            timestamps: Timestamps::new(ctx, 10)?,
+            timestamps: Timestamps::new(ctx, 12)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
             targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
             map_targets: None,
@@ -260,7 +272,8 @@ impl ComputeRenderer {
         let ts = &mut self.timestamps;
         ts.reset(&rec);
         let count_coverage = self.count_coverage && matches!(work, Work::Frame);
-        self.targets.record_clear(&rec, count_coverage)?;
+        let background = matches!(work, Work::Frame).then(|| scene.background_rgba8(view.flags & VIEW_SRGB != 0));
+        self.targets.record_clear(&rec, count_coverage, background)?;
         rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
         let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_AND_INDIRECT);
         ts.mark(&rec, "start");
@@ -302,8 +315,19 @@ impl ComputeRenderer {
             .shade
             .get(&passes::shade::Variant::of(&scene.constants))
             .ok_or_else(|| Error::Internal("a scene rendered by a compute renderer it was not uploaded to".into()))?;
-        passes::shade::record(&rec, shade, view.extent);
+        passes::segments::record(&rec, &self.segments, &self.segment_queue, view.extent);
+        pass_barrier();
+        ts.mark(&rec, "segments");
+        // Shading and the background write different pixels: no barrier between them.
+        let queue = self.targets.queue();
+        passes::shade::record(&rec, shade, queue, targets::SHADE_DISPATCH_OFFSET);
         ts.mark(&rec, "shade");
+        // The color image was cleared to the background: only a view that stores more than
+        // the color needs the background pass.
+        if view.flags & (VIEW_SURFACE | planes::STORE_FLAGS) != 0 {
+            passes::background::record(&rec, &self.background, queue, targets::BACKGROUND_DISPATCH_OFFSET);
+            ts.mark(&rec, "background");
+        }
         if view.ssaa > 1 {
             pass_barrier();
             passes::resolve::record(&rec, &self.resolve, [view.extent[0] / view.ssaa, view.extent[1] / view.ssaa]);

@@ -35,6 +35,9 @@ const TRANSFER: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
 const QUEUE_BYTES: u64 = std::mem::size_of::<Queue>() as u64;
 /// Where the tile path's indirect dispatch lies in the queue buffer.
 pub const DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, dispatch) as u64;
+/// Where the shading and background passes' indirect dispatches lie in it.
+pub const SHADE_DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, shade_dispatch) as u64;
+pub const BACKGROUND_DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, background_dispatch) as u64;
 const PRIM_BYTES: u64 = std::mem::size_of::<Prim>() as u64;
 const JOB_BYTES: u64 = std::mem::size_of::<Job>() as u64;
 
@@ -52,6 +55,10 @@ struct ExtentTargets {
     planes: Vec<Buffer>,
     tile_light_count: Buffer,
     tile_lights: Buffer,
+    /// Per shading segment of the extent, whether the raster hit it; and the segments
+    /// pass's lists of them (one word a segment each).
+    segment_hits: Buffer,
+    segments: Buffer,
     color: Image,
     readback: Readback,
     /// The color image is still `UNDEFINED`: the next frame moves it to `GENERAL`.
@@ -167,7 +174,10 @@ impl Targets {
                 true => vk::Extent2D { width: 1, height: 1 },
                 false => vk::Extent2D { width: extent[0], height: extent[1] },
             };
-            let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+            let usage =
+                vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST;
+            // A shadow map's view is never shaded: its segments are placeholders.
+            let segment_words = if slim { 4 } else { 4 * super::passes::segments::total(extent) };
             let per_pixel = |asked: bool, bytes: u64| if asked { pixels * bytes } else { 4 };
             let image = if slim { [1, 1] } else { [extent[0] / ssaa, extent[1] / ssaa] };
             let image_pixels = image[0] as u64 * image[1] as u64;
@@ -220,6 +230,8 @@ impl Targets {
                     STORAGE,
                     Memory::GpuOnly,
                 )?,
+                segment_hits: Buffer::new(ctx, "segments hit", segment_words, STORAGE | TRANSFER, Memory::GpuOnly)?,
+                segments: Buffer::new(ctx, "shading segments", segment_words, STORAGE, Memory::GpuOnly)?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
                 readback: Readback::packed(ctx, image[0], image[1], outputs)?,
                 fresh: true,
@@ -304,6 +316,8 @@ impl Targets {
             (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
             (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
             (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
+            (sc::B_SEGMENT_HITS, buffer(&e.segment_hits)),
+            (sc::B_SEGMENTS, buffer(&e.segments)),
             (sc::B_PRIMS, buffer(&self.prims)),
             (sc::B_JOBS, buffer(&self.jobs)),
             (sc::B_QUEUE, buffer(&self.queue)),
@@ -330,12 +344,18 @@ impl Targets {
     }
 
     /// Records what comes before the first pass: a new color image into `GENERAL`, the
-    /// visibility cleared to "nothing hit", coverage (when counted) and the queue to zero.
-    pub fn record_clear(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
+    /// visibility cleared to "nothing hit", coverage (when counted) and the queue to zero;
+    /// for a frame (`background`: the color of a pixel where nothing is hit), the color
+    /// image cleared to it and no segment hit.
+    pub fn record_clear(&self, rec: &Recorder, count_coverage: bool, background: Option<[u32; 4]>) -> Result<()> {
         let e = self.extent_targets()?;
         if e.fresh {
             let layouts = (vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL);
-            rec.transition(&e.color, layouts, commands::NOTHING, commands::COMPUTE_READ_WRITE);
+            rec.transition(&e.color, layouts, commands::NOTHING, commands::CLEAR_AND_COMPUTE);
+        }
+        if let Some(background) = background {
+            rec.clear_image(&e.color, vk::ImageLayout::GENERAL, background);
+            rec.fill(&e.segment_hits, 0);
         }
         rec.fill(&e.visibility, u32::MAX);
         if count_coverage {
@@ -390,8 +410,8 @@ impl Targets {
             }
         }
         self.record_queue_copy(rec);
-        // Back to GENERAL for the next frame's shading.
-        rec.transition(&e.color, (transfer, general), commands::TRANSFER_READ, commands::COMPUTE_READ_WRITE);
+        // Back to GENERAL for the next frame's clear and shading.
+        rec.transition(&e.color, (transfer, general), commands::TRANSFER_READ, commands::CLEAR_AND_COMPUTE);
         rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
         Ok(())
     }

@@ -2,19 +2,20 @@
 //! positions and normals as texels, `tri_material`, `materials`, the lights (the light
 //! block, or the storage buffer and each tile's light list), `scene` and `view` constants,
 //! and for a scene with shadows `shadow_layers` and the maps as texels; writes the color
-//! image, and when the view asks `surface` and `hdr_color`. One invocation per pixel.
+//! image, and when the view asks `surface` and the output planes. One invocation per pixel
+//! of the segments listed as showing a triangle; dispatched indirectly from the queue.
 
 use std::sync::Arc;
 
 use crate::error::Result;
 use crate::gpu::constants::{
     KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG,
-    SCENE_SHADOWS, SHADE_WG_X, SHADE_WG_Y, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE,
-    SPEC_REFLECTION, SPEC_SHADOWS, UBO_LIGHTS,
+    SCENE_SHADOWS, SHADE_WG, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION,
+    SPEC_SHADOWS, UBO_LIGHTS,
 };
 use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
-use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
+use crate::vulkan::{Buffer, ComputePipeline, Context, PipelineLayout, Recorder};
 
 /// What a scene's shading pipeline is specialized for: the kinds of light it has, where
 /// they are read from, the specular term's form and whether it has shadows (`SPEC_*` in
@@ -54,9 +55,9 @@ impl Variant {
 pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -> Result<ComputePipeline> {
     let info = ctx.info();
     let size = info.subgroup_size;
-    // Full subgroups are guaranteed only when the workgroup's x size is a multiple of the
+    // Full subgroups are guaranteed only when the workgroup's size is a multiple of the
     // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one.
-    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG_X % size == 0;
+    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG % size == 0;
     let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
     let constants = [
         (SPEC_LIGHT_KINDS, variant.kinds),
@@ -64,9 +65,10 @@ pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -
         (SPEC_REFLECTION, variant.reflection),
         (SPEC_SHADOWS, variant.shadows),
     ];
-    ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG_X, SHADE_WG_Y, 1], &constants)
+    ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG, 1, 1], &constants)
 }
 
-pub fn record(rec: &Recorder, pipeline: &ComputePipeline, extent: [u32; 2]) {
-    rec.dispatch_threads(pipeline, [extent[0], extent[1], 1]);
+/// `args` holds the dispatch (three words) at `offset` bytes.
+pub fn record(rec: &Recorder, pipeline: &ComputePipeline, args: &Buffer, offset: u64) {
+    rec.dispatch_indirect(pipeline, args, offset);
 }

@@ -1,0 +1,20 @@
+#version 460
+// The segment queue: one invocation turns the two lists' lengths (segments.comp) into the
+// indirect dispatches of the shading and background passes, SHADE_SEGMENTS segments a
+// workgroup, in rows of DISPATCH_ROW workgroups.
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
+#include "common.glsl"
+
+layout(local_size_x = 1) in;
+
+uvec3 dispatch_of(uint listed) {
+    uint n = (listed + SHADE_SEGMENTS - 1u) / SHADE_SEGMENTS;
+    uint rows = (n + DISPATCH_ROW - 1u) / DISPATCH_ROW;
+    return uvec3(rows > 1u ? DISPATCH_ROW : n, max(rows, 1u), 1u);
+}
+
+void main() {
+    shade_dispatch = dispatch_of(hit_segments);
+    background_dispatch = dispatch_of(miss_segments);
+}

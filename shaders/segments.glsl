@@ -1,0 +1,45 @@
+// The shading segments: segment k is the SEGMENT_PIXELS pixels SEGMENT_PIXELS k onwards in
+// row-major order (the last one cut off at the extent's end). The raster marks the
+// segments it keeps a hit in (record_hit); the segments pass lists the marked ones from
+// the front of segments[] and the others from its back. The shading and background passes
+// each take SHADE_SEGMENTS listed segments a workgroup, one invocation a pixel.
+#ifndef SEGMENTS_GLSL
+#define SEGMENTS_GLSL
+#include "common.glsl"
+
+// Segments of the extent.
+uint segment_total() {
+    return (view.extent.x * view.extent.y + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS;
+}
+
+// The pixel this invocation of a shading or background workgroup takes: of the listed
+// segment `SHADE_SEGMENTS * workgroup + local / SEGMENT_PIXELS` of the `count` listed
+// (from the list's front, or with `from_back` from its back). Past the list's end, or
+// past the image's, it takes the list's last segment or the image's last pixel: it runs
+// to the end (so that a subgroup shares its light reads) and stores nothing (`stores`
+// false).
+uvec2 listed_pixel(uint count, bool from_back, out bool stores) {
+    uint workgroup = gl_WorkGroupID.y * DISPATCH_ROW + gl_WorkGroupID.x;
+    uint slot = workgroup * SHADE_SEGMENTS + gl_LocalInvocationID.x / SEGMENT_PIXELS;
+    bool listed = slot < count;
+    slot = min(slot, count - 1u);
+    uint segment = segments[from_back ? segment_total() - 1u - slot : slot];
+    uint pixels = view.extent.x * view.extent.y;
+    uint p = segment * SEGMENT_PIXELS + gl_LocalInvocationID.x % SEGMENT_PIXELS;
+    stores = listed && p < pixels;
+    p = min(p, pixels - 1u);
+    return uvec2(p % view.extent.x, p / view.extent.x);
+}
+
+// What the view asks to be stored of a pixel beside its color: its eye depth and packed
+// normal, and each output plane. (The color image is cleared to the background before
+// the raster; only the shading pass writes into it.)
+void store_outputs(uint index, float depth, uint normal, vec3 color, vec3 albedo) {
+    if ((view.flags & VIEW_SURFACE) != 0u) {
+        surface[index] = uvec2(floatBitsToUint(depth), normal);
+    }
+    store_hdr(index, color);
+    store_albedo(index, albedo);
+}
+
+#endif
