@@ -197,9 +197,9 @@ layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
 };
 // The shading segments, SEGMENT_PIXELS pixels each in row-major order (segment k: pixels
 // SEGMENT_PIXELS k to SEGMENT_PIXELS k + SEGMENT_PIXELS - 1): per segment, non-zero once the
-// raster kept a hit in one of its pixels (record_hit; cleared every frame); and the
-// segments pass's list of them, those hit from the front and the others from the back,
-// so that shading runs only where something is seen.
+// raster hit one of its pixels (mark_segments; cleared every frame); and the segments
+// pass's list of them, those hit from the front and the others from the back, each as
+// its first pixel, (y << 16) | x, so that shading runs only where something is seen.
 layout(set = SET_TARGETS, binding = B_SEGMENT_HITS, std430) buffer SegmentHitBlock { uint segment_hits[]; };
 layout(set = SET_TARGETS, binding = B_SEGMENTS, std430) buffer SegmentBlock { uint segments[]; };
 // Per pixel: (NDC depth bits << 32) | triangle id of the nearest hit, by atomic minimum;

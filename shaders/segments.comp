@@ -25,11 +25,16 @@ void main() {
     // One atomic a list for the whole group.
     uint hit = atomicAdd(hit_segments, hits);
     uint miss = atomicAdd(miss_segments, (end - first) - hits);
+    // Each listed as its first pixel (x, y): the passes that read the list then need no
+    // division per pixel.
     for (uint k = first; k < end; k++) {
+        uint p = k * SEGMENT_PIXELS;
+        uint y = p / view.extent.x;
+        uint entry = (y << 16) | (p - y * view.extent.x);
         if (segment_hits[k] != 0u) {
-            segments[hit++] = k;
+            segments[hit++] = entry;
         } else {
-            segments[total - 1u - miss++] = k;
+            segments[total - 1u - miss++] = entry;
         }
     }
 }

@@ -1,7 +1,8 @@
 // The shading segments: segment k is the SEGMENT_PIXELS pixels SEGMENT_PIXELS k onwards in
 // row-major order (the last one cut off at the extent's end). The raster marks the
-// segments it keeps a hit in (record_hit); the segments pass lists the marked ones from
-// the front of segments[] and the others from its back. The shading and background passes
+// segments it hits (mark_segments); the segments pass lists the marked ones from the
+// front of segments[] and the others from its back, each as its first pixel (x, y),
+// (y << 16) | x. The shading and background passes
 // each take SHADE_SEGMENTS listed segments a workgroup, one invocation a pixel.
 #ifndef SEGMENTS_GLSL
 #define SEGMENTS_GLSL
@@ -23,12 +24,14 @@ uvec2 listed_pixel(uint count, bool from_back, out bool stores) {
     uint slot = workgroup * SHADE_SEGMENTS + gl_LocalInvocationID.x / SEGMENT_PIXELS;
     bool listed = slot < count;
     slot = min(slot, count - 1u);
-    uint segment = segments[from_back ? segment_total() - 1u - slot : slot];
-    uint pixels = view.extent.x * view.extent.y;
-    uint p = segment * SEGMENT_PIXELS + gl_LocalInvocationID.x % SEGMENT_PIXELS;
-    stores = listed && p < pixels;
-    p = min(p, pixels - 1u);
-    return uvec2(p % view.extent.x, p / view.extent.x);
+    // The list holds the segment's first pixel (segments.comp): no division here.
+    uint first = segments[from_back ? segment_total() - 1u - slot : slot];
+    uvec2 pixel = uvec2((first & 0xFFFFu) + gl_LocalInvocationID.x % SEGMENT_PIXELS, first >> 16);
+    if (pixel.x >= view.extent.x) {   // the segment goes on in the next row
+        pixel = uvec2(pixel.x - view.extent.x, pixel.y + 1u);
+    }
+    stores = listed && pixel.y < view.extent.y;
+    return min(pixel, view.extent - 1u);
 }
 
 // What the view asks to be stored of a pixel beside its color: its eye depth and packed

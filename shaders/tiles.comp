@@ -20,6 +20,43 @@ void record_pixel(ivec2 pixel, int px, int py, ivec2 v0, vec3 plane, uint triang
     mark_segments(p, p);
 }
 
+// The next tile of a job, row by row through the primitive's tile rectangle.
+void next_tile(inout ivec2 t, inout uint i, int rect_first_x, int rect_last_x) {
+    i++;
+    t.x++;
+    if (t.x > rect_last_x) {
+        t = ivec2(rect_first_x, t.y + 1);
+    }
+}
+
+// The largest value edge function e = A px + B py + C takes at the pixel centres of tile
+// t (fixed point): at the corner centre its coefficients' signs point to.
+int64_t tile_edge_max(ivec2 t, int A, int B, int64_t C) {
+    const int one = int(1u << SUBPIXEL_BITS);
+    ivec2 lo = t * int(TILE_SIZE) * one + one / 2;
+    ivec2 hi = lo + int(TILE_SIZE - 1u) * one;
+    int px = A > 0 ? hi.x : lo.x;
+    int py = B > 0 ? hi.y : lo.y;
+    return int64_t(A) * int64_t(px) + int64_t(B) * int64_t(py) + C;
+}
+
+// Whether the triangle covers no pixel centre of tile t: one of its edges is negative at
+// every centre of the tile (a centre on an edge, e = 0, may be inside: not missed).
+bool tile_missed(ivec2 t, ivec3 A, ivec3 B, i64vec3 C) {
+    return tile_edge_max(t, A.x, B.x, C.x) < 0 || tile_edge_max(t, A.y, B.y, C.y) < 0 ||
+           tile_edge_max(t, A.z, B.z, C.z) < 0;
+}
+
+// The same for a polygon of up to MAX_POLY_VERTS edges (the padding edges, A = B = 0 and
+// C = 1, never miss).
+bool polygon_tile_missed(ivec2 t, int A[MAX_POLY_VERTS], int B[MAX_POLY_VERTS], int64_t C[MAX_POLY_VERTS]) {
+    bool missed = false;
+    for (uint k = 0u; k < MAX_POLY_VERTS; k++) {
+        missed = missed || tile_edge_max(t, A[k], B[k], C[k]) < 0;
+    }
+    return missed;
+}
+
 void main() {
     // Dispatched indirectly for the queued jobs (rows of DISPATCH_ROW), only when they
     // fit; no early return keeps the loads below uniform.
@@ -66,12 +103,22 @@ void main() {
     // slots (the padding is always inside). Each loop's condition holds the case, so the
     // loop of the other case stops after one masked pass (llvmpipe predicates control
     // flow and leaves a loop only at its back edge, once no lane is active).
+    // Tiles of the rectangle that lie wholly outside an edge are skipped before any pixel
+    // work (tile_missed): the test is the same for every invocation, so the skipping loop
+    // runs only its own few instructions, where a pixel's test and hit would run masked.
     ivec3 tA = ivec3(A[0], A[1], A[2]);
     ivec3 tB = ivec3(B[0], B[1], B[2]);
     i64vec3 tC = i64vec3(C[0], C[1], C[2]);
     bvec3 tTL = bvec3(top_left[0], top_left[1], top_left[2]);
     ivec2 t = tile;
-    for (uint i = first; n == 3u && i < last; i++) {
+    uint i = first;
+    for (;;) {
+        while (n == 3u && i < last && tile_missed(t, tA, tB, tC)) {
+            next_tile(t, i, rect_first.x, rect_last.x);
+        }
+        if (n != 3u || i >= last) {
+            break;
+        }
         ivec2 pixel = t * int(TILE_SIZE) + ivec2(gl_LocalInvocationID.xy);
         int px = pixel.x * one + one / 2;
         int py = pixel.y * one + one / 2;
@@ -80,13 +127,17 @@ void main() {
         if (all(in3) && all(lessThan(uvec2(pixel), view.extent))) {
             record_pixel(pixel, px, py, v0, plane, triangle);
         }
-        t.x++;
-        if (t.x > rect_last.x) {
-            t = ivec2(rect_first.x, t.y + 1);
-        }
+        next_tile(t, i, rect_first.x, rect_last.x);
     }
     t = tile;
-    for (uint i = first; n != 3u && i < last; i++) {
+    i = first;
+    for (;;) {
+        while (n != 3u && i < last && polygon_tile_missed(t, A, B, C)) {
+            next_tile(t, i, rect_first.x, rect_last.x);
+        }
+        if (n == 3u || i >= last) {
+            break;
+        }
         ivec2 pixel = t * int(TILE_SIZE) + ivec2(gl_LocalInvocationID.xy);
         int px = pixel.x * one + one / 2;
         int py = pixel.y * one + one / 2;
@@ -98,9 +149,6 @@ void main() {
         if (inside) {
             record_pixel(pixel, px, py, v0, plane, triangle);
         }
-        t.x++;
-        if (t.x > rect_last.x) {
-            t = ivec2(rect_first.x, t.y + 1);
-        }
+        next_tile(t, i, rect_first.x, rect_last.x);
     }
 }

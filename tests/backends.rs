@@ -271,6 +271,13 @@ fn compute_and_cpu_agree_on_every_pixel() {
         ("vertex on the near plane", near_vertex_scene()),
         ("guard band", guard_band_scene()),
         ("bumpy OBJ", bumpy_scene(dir.path(), 160, 120)),
+        // A dataset frame, most of it background, at a size that is no multiple of the
+        // shading segments (8 pixels): rows end inside segments.
+        ("one sphere on a background", {
+            let mut scene = tilelight::bench::suite::coverage(0.05);
+            (scene.width, scene.height) = (203, 157);
+            scene
+        }),
         ("bumpy OBJ, back faces culled", {
             let mut scene = bumpy_scene(dir.path(), 160, 120);
             scene.objects[0].cull_back_faces = true;
@@ -790,4 +797,100 @@ fn ten_million_triangles_render_as_on_the_cpu() {
         (0..cpu.triangle.len()).filter(|&i| (0..3).any(|k| cpu.rgb[3 * i + k].abs_diff(compute.rgb[3 * i + k]) > 1));
     let off = off.count();
     assert!(off * 100_000 < cpu.triangle.len(), "{off} pixels differ by more than 1/255");
+}
+
+/// The suite's coverage scenes cover the share of the image their formula says (within
+/// 1 % of the image: the UV sphere's outline lies a little inside the sphere's), on the
+/// cpu backend at 256² (the share does not depend on the size), and `empty` shows nothing.
+#[test]
+fn the_coverage_scenes_cover_their_share_of_the_image() {
+    for share in [0.0, 0.05, 0.25, 0.6] {
+        let mut scene = tilelight::bench::suite::coverage(share);
+        assert_eq!((scene.width, scene.height), (1024, 1024));
+        (scene.width, scene.height) = (256, 256);
+        let frame = render_with(Backend::Cpu, &scene);
+        let hit = frame.triangle.iter().filter(|&&t| t != tilelight::constants::NO_TRIANGLE).count();
+        let covered = hit as f64 / frame.triangle.len() as f64;
+        assert!((covered - share as f64).abs() <= 0.01, "share {share}: covered {covered}");
+    }
+}
+
+/// Shading follows coverage: the compute backend shades only the segments (8 pixels) that
+/// show a triangle, and stores what a miss gets everywhere else. Every output of a frame
+/// that is mostly background, at an odd size, with and without 2 × 2 samples, equals the
+/// cpu backend's at the background pixels (those with no triangle in their 3 × 3
+/// neighbourhood): the color, depth, normals, the linear color and the albedo.
+#[test]
+fn the_background_around_a_shaded_object_is_the_cpu_backends() {
+    let mut scene = tilelight::bench::suite::coverage(0.05);
+    (scene.width, scene.height) = (61, 45);
+    let outputs = tilelight::FrameOutputs {
+        surface: true,
+        planes: tilelight::planes::PlaneSet::of(&tilelight::planes::PlaneId::all().collect::<Vec<_>>()),
+        ..Default::default()
+    };
+    for ssaa in [1, 2] {
+        let frames: Vec<Frame> = [Backend::Compute, Backend::Cpu]
+            .into_iter()
+            .map(|backend| {
+                let options = tilelight::RendererOptions { backend, validation: backend != Backend::Cpu, device: None };
+                let mut renderer = tilelight::Renderer::new(&options).unwrap();
+                renderer.set_ssaa(ssaa).unwrap();
+                renderer.set_outputs(outputs.clone()).unwrap();
+                let uploaded = renderer.upload(&scene).unwrap();
+                let frame = renderer.render(&uploaded, &tilelight::View::of(&scene)).unwrap();
+                assert!(renderer.take_messages().is_empty(), "{backend}: validation messages");
+                frame
+            })
+            .collect();
+        let (gpu, cpu) = (&frames[0], &frames[1]);
+        let mut background = 0;
+        for y in 0..gpu.height {
+            for x in 0..gpu.width {
+                // With samples, a pixel next to the object may hold some of its samples:
+                // only pixels whose neighbours show nothing either are all background.
+                let near = |f: &Frame| {
+                    (y.saturating_sub(1)..(y + 2).min(f.height))
+                        .any(|v| (x.saturating_sub(1)..(x + 2).min(f.width)).any(|u| f.triangle_at(u, v).is_some()))
+                };
+                if near(gpu) || near(cpu) {
+                    continue;
+                }
+                background += 1;
+                let i = (y * gpu.width + x) as usize;
+                assert_eq!(gpu.pixel(x, y), cpu.pixel(x, y), "ssaa {ssaa}: color at ({x}, {y})");
+                assert_eq!(gpu.eye_depth[i], cpu.eye_depth[i], "ssaa {ssaa}: eye depth at ({x}, {y})");
+                assert_eq!(gpu.normals[3 * i..3 * i + 3], cpu.normals[3 * i..3 * i + 3], "ssaa {ssaa}: normal at ({x}, {y})");
+                for id in tilelight::planes::PlaneId::all() {
+                    let n = id.plane().channels as usize;
+                    let (g, c) = (gpu.plane(id), cpu.plane(id));
+                    assert_eq!(g[n * i..n * i + n], c[n * i..n * i + n], "ssaa {ssaa}: {} at ({x}, {y})", id.plane().name);
+                }
+            }
+        }
+        assert!(background > gpu.triangle.len() / 2, "ssaa {ssaa}: mostly background");
+    }
+}
+
+/// The compute backend shades only the segments (8 pixels of row-major order) that show a
+/// triangle, give or take a triangle's bounding box: every segment with a hit, few more,
+/// and none at all for a frame with nothing in view.
+#[test]
+fn shading_covers_the_segments_that_show_a_triangle_and_few_more() {
+    const SEGMENT: usize = tilelight::constants::SEGMENT_PIXELS as usize;
+    for share in [0.0, 0.05, 0.6] {
+        let mut scene = tilelight::bench::suite::coverage(share);
+        (scene.width, scene.height) = (203, 157);
+        let frame = render_with(Backend::Compute, &scene);
+        let hit = frame
+            .triangle
+            .chunks(SEGMENT)
+            .filter(|s| s.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE))
+            .count() as u64;
+        let shaded = frame.stats.shaded_segments;
+        assert!(shaded >= hit && shaded as f64 <= 1.1 * hit as f64 + 40.0, "share {share}: {shaded} shaded, {hit} hit");
+        if share == 0.0 {
+            assert_eq!(shaded, 0);
+        }
+    }
 }

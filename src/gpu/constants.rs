@@ -195,8 +195,9 @@ pub const B_RESOLVED_VISIBILITY: u32 = 15;
 pub const B_RESOLVED_COVERAGE: u32 = 16;
 pub const B_RESOLVED_SURFACE: u32 = 17;
 /// The shading segments (`SEGMENT_PIXELS` pixels each): per segment, the word the raster
-/// sets when it keeps a hit in one of its pixels; then the segments pass's list, of those
-/// marked from the front and of the others from the back. One word a segment each.
+/// sets when it hits one of its pixels; then the segments pass's list, of those marked
+/// from the front and of the others from the back, each as its first pixel
+/// (`y << 16 | x`). One word a segment each.
 pub const B_SEGMENT_HITS: u32 = 18;
 pub const B_SEGMENTS: u32 = 19;
 /// The first of the output planes' bindings, two a plane, up to the end of the set
@@ -338,16 +339,20 @@ mod loop_budget {
         // A triangle covering every tile of the largest image queues that many jobs ...
         let tiles = (MAX_SIDE / TILE_SIZE).pow(2);
         let jobs = tiles.div_ceil(JOB_TILES);
-        // ... and a small one walks every pixel centre of its bounding box instead.
-        let small = (SMALL_PX + 1).pow(2);
+        // ... and a small one marks the segments of its bounding box's rows (a row of
+        // SMALL_PX + 1 centres touches at most SMALL_PX / SEGMENT_PIXELS + 2 segments),
+        // then walks every pixel centre of it instead.
+        let small = (SMALL_PX + 1) * (1 + SMALL_PX / SEGMENT_PIXELS + 2) + (SMALL_PX + 1).pow(2);
         let worst = clipping + jobs.max(small);
         assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "setup: {worst}");
     }
 
     #[test]
     fn the_tile_path_stays_below_the_limiter() {
-        // The edge set-up, then a job's tiles, each testing up to MAX_POLY_VERTS edges.
-        let worst = MAX_POLY_VERTS + JOB_TILES * (1 + MAX_POLY_VERTS);
+        // The edge set-up, then a job's tiles, each first tested against up to
+        // MAX_POLY_VERTS edges as a whole (skipped ones in a loop of their own), then
+        // per pixel against as many; the other case's two loops one masked pass each.
+        let worst = MAX_POLY_VERTS + JOB_TILES * (2 + 2 * MAX_POLY_VERTS) + 4;
         assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "tiles: {worst}");
     }
 
@@ -360,6 +365,21 @@ mod loop_budget {
         let averaged = PLANES.iter().filter(|p| p.resolve == Resolve::Mean).count() as u32;
         let worst = (1 + averaged) * MAX_SSAA * (1 + MAX_SSAA);
         assert!(worst < 64, "resolve: {worst}");
+    }
+
+    #[test]
+    fn the_segments_pass_stays_below_the_limiter() {
+        // Two loops over its group of segments.
+        let worst = 2 * (SEGMENT_GROUP + 1);
+        assert!(worst < 64, "segments: {worst}");
+    }
+
+    #[test]
+    fn segments_name_their_first_pixel_in_one_word() {
+        // (y << 16) | x for every pixel of the largest image.
+        const { assert!(MAX_SIDE <= 1 << 16) };
+        // A shading workgroup takes whole segments.
+        const { assert!(SHADE_WG.is_multiple_of(SEGMENT_PIXELS)) };
     }
 
     #[test]

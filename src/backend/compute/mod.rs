@@ -228,7 +228,12 @@ impl ComputeRenderer {
         self.targets.readback()?.fill(frame)?;
         frame.timings.clear();
         frame.timings.extend(self.timestamps.read()?);
-        frame.stats = crate::gpu::frame::FrameStats { submissions, tile_prims: status.prims, tile_jobs: status.jobs };
+        frame.stats = crate::gpu::frame::FrameStats {
+            submissions,
+            tile_prims: status.prims,
+            tile_jobs: status.jobs,
+            shaded_segments: status.shaded_segments,
+        };
         Ok(())
     }
 

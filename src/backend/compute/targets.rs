@@ -93,6 +93,8 @@ pub struct QueueStatus {
     pub prims: u64,
     pub jobs: u64,
     pub wrapped: bool,
+    /// Segments the segments pass listed as hit (0 for a shadow map's view).
+    pub shaded_segments: u64,
 }
 
 pub struct Targets {
@@ -427,7 +429,12 @@ impl Targets {
         let [queue] = self.queue_readback.read::<Queue>(1)?[..] else {
             return Err(Error::Internal("the queue readback holds one queue".into()));
         };
-        Ok(QueueStatus { prims: queue.prim_count as u64, jobs: queue.job_count as u64, wrapped: queue.wrapped != 0 })
+        Ok(QueueStatus {
+            prims: queue.prim_count as u64,
+            jobs: queue.job_count as u64,
+            wrapped: queue.wrapped != 0,
+            shaded_segments: queue.hit_segments as u64,
+        })
     }
 
     pub fn readback(&self) -> Result<&Readback> {

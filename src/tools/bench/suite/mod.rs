@@ -8,7 +8,9 @@
 //! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, and `medium-shadows`, the same with shadows from every light (both compute and cpu) |
 //! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
 //! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
-//! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights |
+//! | `coverage` | the frame of a dataset render: one 64 512-triangle sphere covering 5, 25 or 60 % of a 1024² image (`coverage-5` …), and `empty`, nothing in view; an ambient and a point light |
+//! | `many-lights` | the `medium` geometry with 1 to 1024 point and spot lights that share one total intensity, so that every light reaches nearly every pixel: the worst case of culling |
+//! | `many-lamps` | a field of 144 objects under 8 to 4096 lamps of fixed intensity, each with a range of a few object sizes, 1920×1080: the scenes of tiled and clustered shading |
 //! | `scaling-triangles` | one grid of spheres, 10 k to 10 M triangles, 1920×1080 |
 //! | `scaling-pixels` | the `medium` layout at ~100 k triangles, 256×256 to 3840×2160 |
 //!
@@ -24,9 +26,10 @@ mod shapes;
 use crate::scene::Scene;
 use scenes::LECTURE_TRIANGLES;
 pub use scenes::{
-    field, large, large_with, lecture, medium, medium_shadows, micro, micro_grid, scaling_pixels, scaling_triangles,
+    coverage, field, lamp_field_params, large, large_with, lecture, many_lamps, medium, medium_shadows, micro, micro_grid, scaling_pixels, scaling_triangles,
     scaling_triangles_count, FieldParams, Lcg, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA, FIELD_MAX_STACK,
-    FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID,
+    FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LAMP_FIELD, LAMP_HEIGHTS, LAMP_INTENSITY, LAMP_RANGE, LAMP_TRIANGLES,
+    LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID, COVERAGE_FOV_DEG, COVERAGE_SIZE, COVERAGE_SPHERE,
 };
 pub use shapes::{
     append_box, append_cube_sphere, append_translated, box_triangles, sphere_tessellation, sphere_triangles,
@@ -76,6 +79,11 @@ impl std::fmt::Debug for SuiteEntry {
     }
 }
 
+/// Shares of the image, in percent, that the `coverage` group's sphere covers.
+pub const COVERAGE_SHARES: [u32; 3] = [5, 25, 60];
+/// Lamp counts of the `many-lamps` group.
+pub const MANY_LAMPS: [u32; 5] = [8, 64, 256, 1024, 4096];
+
 /// Light counts of the `many-lights` group.
 pub const MANY_LIGHTS: [u32; 5] = [1, 8, 64, 256, 1024];
 /// Triangle counts of the `scaling-triangles` group.
@@ -106,13 +114,27 @@ pub fn standard() -> Vec<SuiteEntry> {
         }),
         SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
         SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
+        SuiteEntry::new("empty", "coverage", coverage_triangles(), || Ok(coverage(0.0))),
     ];
+    for share in COVERAGE_SHARES {
+        entries.push(SuiteEntry::new(format!("coverage-{share}"), "coverage", coverage_triangles(), move || {
+            Ok(coverage(share as f32 / 100.0))
+        }));
+    }
     for lights in MANY_LIGHTS {
         entries.push(SuiteEntry::new(
             format!("many-lights-{lights}"),
             "many-lights",
             FieldParams::medium(lights).triangle_count(),
             move || Ok(medium(lights)),
+        ));
+    }
+    for lamps in MANY_LAMPS {
+        entries.push(SuiteEntry::new(
+            format!("many-lamps-{lamps}"),
+            "many-lamps",
+            lamp_field_params().triangle_count(),
+            move || Ok(many_lamps(lamps)),
         ));
     }
     for n in SCALING_TRIANGLES {
@@ -132,6 +154,11 @@ pub fn standard() -> Vec<SuiteEntry> {
         ));
     }
     entries
+}
+
+/// Triangles of the `coverage` scenes' sphere.
+fn coverage_triangles() -> u64 {
+    sphere_triangles(COVERAGE_SPHERE.0, COVERAGE_SPHERE.1)
 }
 
 #[cfg(test)]
@@ -171,11 +198,20 @@ mod tests {
                 "medium-shadows",
                 "micro",
                 "large",
+                "empty",
+                "coverage-5",
+                "coverage-25",
+                "coverage-60",
                 "many-lights-1",
                 "many-lights-8",
                 "many-lights-64",
                 "many-lights-256",
                 "many-lights-1024",
+                "many-lamps-8",
+                "many-lamps-64",
+                "many-lamps-256",
+                "many-lamps-1024",
+                "many-lamps-4096",
                 "scaling-tris-10000",
                 "scaling-tris-100000",
                 "scaling-tris-1000000",
@@ -191,6 +227,8 @@ mod tests {
         for e in &entries {
             let expected = match e.name.as_str() {
                 n if n.starts_with("many-lights-") => "many-lights",
+                n if n.starts_with("many-lamps-") => "many-lamps",
+                n if n.starts_with("coverage-") || n == "empty" => "coverage",
                 n if n.starts_with("scaling-tris-") => "scaling-triangles",
                 n if n.starts_with("scaling-px-") => "scaling-pixels",
                 "medium-ssaa-2" | "medium-shadows" => "medium",
@@ -217,6 +255,8 @@ mod tests {
         for e in standard() {
             let target = match e.group {
                 "medium" | "many-lights" => MEDIUM_TRIANGLES,
+                "many-lamps" => LAMP_TRIANGLES,
+                "coverage" => 64_512,
                 "micro" => 2_000_000,
                 "scaling-pixels" => SCALING_PIXELS_TRIANGLES,
                 "scaling-triangles" => e.name["scaling-tris-".len()..].parse().unwrap(),

@@ -433,6 +433,113 @@ fn field_lights(params: &FieldParams) -> Vec<Light> {
         .collect()
 }
 
+// -------------------------------------------------------------------- coverage ---
+
+/// Side of the `coverage` scenes' square image, the size dataset renders often use.
+pub const COVERAGE_SIZE: u32 = 1024;
+/// `(around, rings)` of the coverage scenes' UV sphere: 2 · 256 · 126 = 64 512 triangles.
+pub const COVERAGE_SPHERE: (u32, u32) = (256, 127);
+/// Vertical field of view of the coverage scenes' camera, in degrees.
+pub const COVERAGE_FOV_DEG: f32 = 40.0;
+
+/// A `coverage` scene: one UV sphere of radius 1 (64 512 triangles) in the middle of a
+/// 1024² image, as far from the camera as makes its outline cover `share` of the image
+/// (0.05 for 5 %), under an ambient and a point light: the frame of a dataset render,
+/// most of it background. `share = 0` is the `empty` scene: the same sphere and
+/// lights, the camera turned away, nothing in view.
+///
+/// A sphere of radius r seen from distance d at the image centre has a circular outline
+/// of angular radius asin(r / d), whose radius on the image is tan(asin(r / d)) in units
+/// of the focal length; with the half-height tan(fov / 2) in the same units, the outline
+/// covers π tan²(asin(r / d)) / (4 tan²(fov / 2)) of a square image.
+pub fn coverage(share: f32) -> Scene {
+    note_generated();
+    let half = (0.5 * COVERAGE_FOV_DEG).to_radians().tan();
+    let tan_outline = 2.0 * half * (share.max(0.0) / PI).sqrt();
+    let distance = if share > 0.0 { 1.0 / tan_outline.atan().sin() } else { 5.0 };
+    let eye = Vec3::new(0.0, 0.0, distance);
+    let target = if share > 0.0 { Vec3::ZERO } else { Vec3::new(0.0, 0.0, 2.0 * distance) };
+    let mut scene = Scene {
+        width: COVERAGE_SIZE,
+        height: COVERAGE_SIZE,
+        background: Vec3::new(0.1, 0.1, 0.12),
+        camera: Camera { eye, target, up: Vec3::Y, fov_y_deg: COVERAGE_FOV_DEG, near: 0.1, far: 4.0 * distance },
+        ..Scene::default()
+    };
+    let material = scene.add_material(Material {
+        ambient: Vec3::new(0.8, 0.75, 0.65),
+        diffuse: Vec3::new(0.8, 0.75, 0.65),
+        specular: Vec3::splat(0.3),
+        shininess: 20.0,
+    });
+    let (around, rings) = COVERAGE_SPHERE;
+    scene.objects.push(object(Mesh::uv_sphere(around, rings, material), Mat4::IDENTITY, true));
+    scene.lights = vec![ambient_light(0.1), point_light(Vec3::new(3.0, 4.0, 3.0 + distance), Vec3::splat(30.0))];
+    scene
+}
+
+// ------------------------------------------------------------------ many lamps ---
+
+/// Columns and rows of the `many-lamps` field: 144 spheres and boxes, one to a cell.
+pub const LAMP_FIELD: u32 = 12;
+/// Triangles of the `many-lamps` scenes.
+pub const LAMP_TRIANGLES: u64 = 200_000;
+/// Each lamp's intensity (diffuse and specular, before its tint): the same however many
+/// lamps there are, as real lamps are.
+pub const LAMP_INTENSITY: f32 = 0.5;
+/// Each lamp's `range`: about three times an object's radius (0.56 to 0.8).
+pub const LAMP_RANGE: f32 = 2.0;
+/// Heights of the lamps above the floor: among the objects (their tops reach 1.6).
+pub const LAMP_HEIGHTS: (f32, f32) = (0.3, 2.0);
+
+/// The `many-lamps` layout: the field of `medium` on a 12 × 12 grid, one object a cell, at
+/// 1920×1080.
+pub fn lamp_field_params() -> FieldParams {
+    let (cols, rows, spacing) = (LAMP_FIELD, LAMP_FIELD, FIELD_SPACING);
+    FieldParams {
+        cols,
+        rows,
+        spacing,
+        max_stack: 1,
+        triangles: LAMP_TRIANGLES,
+        floor_share: 0.1,
+        width: 1920,
+        height: 1080,
+        lights: 0,
+        camera: FieldParams::camera_for(cols, rows, spacing, FIELD_PITCH_DEG, 1.0),
+    }
+}
+
+/// A `many-lamps` scene: the field under `lamps` point lights of fixed intensity
+/// ([`LAMP_INTENSITY`]), each with a [`LAMP_RANGE`] of a few object sizes, scattered
+/// among the objects, plus a dim ambient and a dim directional light so that the unlit
+/// field stays visible: the scenes of tiled and clustered shading, where each lamp lights
+/// its neighbourhood and more lamps light more of the field. (The `many-lights` scenes
+/// split one intensity between their lights instead, so that every light reaches nearly
+/// every pixel: their worst case.)
+pub fn many_lamps(lamps: u32) -> Scene {
+    let params = lamp_field_params();
+    let mut scene = field(&params);
+    let mut lcg = Lcg::new(0x1A3F_5EED ^ lamps as u64);
+    let (x0, x1, z0, z1) = params.floor_extent();
+    let moon = Light {
+        kind: LightKind::Directional { direction: Vec3::new(0.3, -1.0, -0.4).normalize() },
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(0.15),
+        specular: Vec3::ZERO,
+        range: None,
+        shadows: None,
+    };
+    scene.lights = vec![ambient_light(0.05), moon];
+    scene.lights.extend((0..lamps).map(|_| {
+        let position =
+            Vec3::new(lcg.range(x0, x1), lcg.range(LAMP_HEIGHTS.0, LAMP_HEIGHTS.1), lcg.range(z0, z1));
+        let tint = Vec3::new(lcg.range(0.6, 1.0), lcg.range(0.6, 1.0), lcg.range(0.6, 1.0));
+        Light { range: Some(LAMP_RANGE), ..point_light(position, tint * LAMP_INTENSITY) }
+    }));
+    scene
+}
+
 // ----------------------------------------------------------------------- micro ---
 
 /// Quads of the `micro` height field, across (x) and down (z): 16:9 like the image.
