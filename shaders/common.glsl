@@ -195,11 +195,12 @@ layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
     uvec3 background_dispatch; // workgroups of the background pass (over the missed ones)
     uint pad5;
 };
-// The shading segments, SEGMENT_PIXELS pixels each in row-major order (segment k: pixels
-// SEGMENT_PIXELS k to SEGMENT_PIXELS k + SEGMENT_PIXELS - 1): per segment, non-zero once the
-// raster hit one of its pixels (mark_segments; cleared every frame); and the segments
-// pass's list of them, those hit from the front and the others from the back, each as
-// its first pixel, (y << 16) | x, so that shading runs only where something is seen.
+// The shading segments, SEGMENT_PIXELS pixels of a row each, from a multiple of
+// SEGMENT_PIXELS (the last of a row cut off at the image's edge), numbered row by row:
+// per segment, non-zero once the raster hit one of its pixels (mark_segments; cleared
+// every frame); and the segments pass's list of them, those hit from the front and the
+// others from the back, each as its first pixel, (y << 16) | x, so that shading runs
+// only where something is seen.
 layout(set = SET_TARGETS, binding = B_SEGMENT_HITS, std430) buffer SegmentHitBlock { uint segment_hits[]; };
 layout(set = SET_TARGETS, binding = B_SEGMENTS, std430) buffer SegmentBlock { uint segments[]; };
 // Per pixel: (NDC depth bits << 32) | triangle id of the nearest hit, by atomic minimum;
@@ -255,13 +256,14 @@ void record_hit(uint p, float depth, uint triangle) {
     }
 }
 
-// Marks the segments of pixels `first` to `last` (row-major indices) as hit: shading runs
-// over them. A segment marked where no pixel shows a triangle is shaded all the same, and
-// its pixels get what a miss gets (the background), so marking more than was hit is
-// correct, only slower; every segment with a hit must be marked. A shadow map's view is
-// never shaded, and its targets have no segments.
-void mark_segments(uint first, uint last) {
-    for (uint k = first / SEGMENT_PIXELS; k <= last / SEGMENT_PIXELS && (view.flags & VIEW_SHADOW_MAP) == 0u; k++) {
+// Marks the segments of row y from pixel x0 to pixel x1 as hit: shading runs over them.
+// A segment marked where no pixel shows a triangle is shaded all the same, and its pixels
+// get what a miss gets (the background), so marking more than was hit is correct, only
+// slower; every segment with a hit must be marked. A shadow map's view is never shaded,
+// and its targets have no segments.
+void mark_segments(uint y, uint x0, uint x1) {
+    uint row = y * ((view.extent.x + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS);
+    for (uint k = row + x0 / SEGMENT_PIXELS; k <= row + x1 / SEGMENT_PIXELS && (view.flags & VIEW_SHADOW_MAP) == 0u; k++) {
         segment_hits[k] = 1u;
     }
 }

@@ -27,10 +27,10 @@ void main() {
     uint miss = atomicAdd(miss_segments, (end - first) - hits);
     // Each listed as its first pixel (x, y): the passes that read the list then need no
     // division per pixel.
+    uint row = segment_row();
     for (uint k = first; k < end; k++) {
-        uint p = k * SEGMENT_PIXELS;
-        uint y = p / view.extent.x;
-        uint entry = (y << 16) | (p - y * view.extent.x);
+        uint y = k / row;
+        uint entry = (y << 16) | ((k - y * row) * SEGMENT_PIXELS);
         if (segment_hits[k] != 0u) {
             segments[hit++] = entry;
         } else {

@@ -1,16 +1,19 @@
-// The shading segments: segment k is the SEGMENT_PIXELS pixels SEGMENT_PIXELS k onwards in
-// row-major order (the last one cut off at the extent's end). The raster marks the
-// segments it hits (mark_segments); the segments pass lists the marked ones from the
-// front of segments[] and the others from its back, each as its first pixel (x, y),
-// (y << 16) | x. The shading and background passes
-// each take SHADE_SEGMENTS listed segments a workgroup, one invocation a pixel.
+// The shading segments: SEGMENT_PIXELS pixels of a row, from a multiple of SEGMENT_PIXELS
+// (the last of a row cut off at the image's edge), so that each lies within one screen
+// tile; numbered row by row. The raster marks the segments it hits (mark_segments); the
+// segments pass lists the marked ones from the front of segments[] and the others from
+// its back, each as its first pixel (x, y), (y << 16) | x. The shading and background
+// passes each take SHADE_SEGMENTS listed segments a workgroup, one invocation a pixel.
 #ifndef SEGMENTS_GLSL
 #define SEGMENTS_GLSL
 #include "common.glsl"
 
-// Segments of the extent.
+// Segments of a row, and of the extent.
+uint segment_row() {
+    return (view.extent.x + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS;
+}
 uint segment_total() {
-    return (view.extent.x * view.extent.y + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS;
+    return segment_row() * view.extent.y;
 }
 
 // The pixel this invocation of a shading or background workgroup takes: of the listed
@@ -27,10 +30,7 @@ uvec2 listed_pixel(uint count, bool from_back, out bool stores) {
     // The list holds the segment's first pixel (segments.comp): no division here.
     uint first = segments[from_back ? segment_total() - 1u - slot : slot];
     uvec2 pixel = uvec2((first & 0xFFFFu) + gl_LocalInvocationID.x % SEGMENT_PIXELS, first >> 16);
-    if (pixel.x >= view.extent.x) {   // the segment goes on in the next row
-        pixel = uvec2(pixel.x - view.extent.x, pixel.y + 1u);
-    }
-    stores = listed && pixel.y < view.extent.y;
+    stores = listed && pixel.x < view.extent.x;
     return min(pixel, view.extent - 1u);
 }
 

@@ -93,7 +93,7 @@ void raster_small(uint t, ivec2 a, ivec2 b, ivec2 c, vec3 plane, ivec2 px_lo, iv
     // The bounding box's segments, row by row, are shaded (a few pixels more than the
     // triangle covers; marking each hit instead costs a store per pixel walked).
     for (uint y = uint(px_lo.y); y <= uint(px_hi.y); y++) {
-        mark_segments(y * view.extent.x + uint(px_lo.x), y * view.extent.x + uint(px_hi.x));
+        mark_segments(y, uint(px_lo.x), uint(px_hi.x));
     }
     ivec2 p = px_lo;
     uint row = uint(p.y) * view.extent.x;

@@ -15,9 +15,8 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 void record_pixel(ivec2 pixel, int px, int py, ivec2 v0, vec3 plane, uint triangle) {
     vec2 rel = vec2(float(int64_t(px) - int64_t(v0.x)), float(int64_t(py) - int64_t(v0.y)));
     precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
-    uint p = uint(pixel.y) * view.extent.x + uint(pixel.x);
-    record_hit(p, depth, triangle);
-    mark_segments(p, p);
+    record_hit(uint(pixel.y) * view.extent.x + uint(pixel.x), depth, triangle);
+    mark_segments(uint(pixel.y), uint(pixel.x), uint(pixel.x));
 }
 
 // The next tile of a job, row by row through the primitive's tile rectangle.

@@ -860,11 +860,20 @@ fn the_background_around_a_shaded_object_is_the_cpu_backends() {
                 let i = (y * gpu.width + x) as usize;
                 assert_eq!(gpu.pixel(x, y), cpu.pixel(x, y), "ssaa {ssaa}: color at ({x}, {y})");
                 assert_eq!(gpu.eye_depth[i], cpu.eye_depth[i], "ssaa {ssaa}: eye depth at ({x}, {y})");
-                assert_eq!(gpu.normals[3 * i..3 * i + 3], cpu.normals[3 * i..3 * i + 3], "ssaa {ssaa}: normal at ({x}, {y})");
+                assert_eq!(
+                    gpu.normals[3 * i..3 * i + 3],
+                    cpu.normals[3 * i..3 * i + 3],
+                    "ssaa {ssaa}: normal at ({x}, {y})"
+                );
                 for id in tilelight::planes::PlaneId::all() {
                     let n = id.plane().channels as usize;
                     let (g, c) = (gpu.plane(id), cpu.plane(id));
-                    assert_eq!(g[n * i..n * i + n], c[n * i..n * i + n], "ssaa {ssaa}: {} at ({x}, {y})", id.plane().name);
+                    assert_eq!(
+                        g[n * i..n * i + n],
+                        c[n * i..n * i + n],
+                        "ssaa {ssaa}: {} at ({x}, {y})",
+                        id.plane().name
+                    );
                 }
             }
         }
@@ -872,7 +881,7 @@ fn the_background_around_a_shaded_object_is_the_cpu_backends() {
     }
 }
 
-/// The compute backend shades only the segments (8 pixels of row-major order) that show a
+/// The compute backend shades only the segments (8 pixels of a row) that show a
 /// triangle, give or take a triangle's bounding box: every segment with a hit, few more,
 /// and none at all for a frame with nothing in view.
 #[test]
@@ -882,9 +891,11 @@ fn shading_covers_the_segments_that_show_a_triangle_and_few_more() {
         let mut scene = tilelight::bench::suite::coverage(share);
         (scene.width, scene.height) = (203, 157);
         let frame = render_with(Backend::Compute, &scene);
+        // Segments are SEGMENT pixels of a row, the last of a row cut off at its end.
         let hit = frame
             .triangle
-            .chunks(SEGMENT)
+            .chunks(frame.width as usize)
+            .flat_map(|row| row.chunks(SEGMENT))
             .filter(|s| s.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE))
             .count() as u64;
         let shaded = frame.stats.shaded_segments;

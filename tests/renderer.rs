@@ -256,8 +256,16 @@ fn an_empty_scene_renders_its_background() {
 #[test]
 fn culled_ranged_lights_match_the_cpu_backend() {
     let _serial = one_at_a_time();
+    // 96 pixels wide, and 101: a width that no shading segment (8 pixels) divides, whose
+    // rows end inside a segment.
+    for width in [96, 101] {
+        culled_ranged_lights_at(width);
+    }
+}
+
+fn culled_ranged_lights_at(width: u32) {
     let mut scene = small_scene();
-    scene.width = 96;
+    scene.width = width;
     scene.height = 72;
     let mut seed = 7u32;
     let mut rand = || {
@@ -294,7 +302,7 @@ fn culled_ranged_lights_match_the_cpu_backend() {
     assert_eq!(got.triangle, want.triangle);
     let over: Vec<usize> = (0..got.rgb.len()).filter(|&i| got.rgb[i].abs_diff(want.rgb[i]) > 1).collect();
     // A pixel within rounding of a range's boundary may keep or lose that one light.
-    assert!(over.len() * 1000 < got.rgb.len(), "{} channels differ by more than 1/255", over.len());
+    assert!(over.len() * 1000 < got.rgb.len(), "width {width}: {} channels differ by more than 1/255", over.len());
     assert_no_messages(&renderer);
 }
 

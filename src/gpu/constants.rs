@@ -24,10 +24,10 @@ pub const JOB_TILES: u32 = 256;
 pub const DISPATCH_ROW: u32 = 65535;
 /// Threads per workgroup of the one-dimensional passes (transform, setup, cull, shadow store).
 pub const LINEAR_WG: u32 = 64;
-/// Pixels of a shading segment: a run of pixels in row-major order, from a multiple of its
-/// length (so a row's last segment may end on the next row). The raster marks each
-/// segment one of whose pixels it hits, and shading runs over the marked segments only.
-/// Eight: one SIMD chunk of llvmpipe.
+/// Pixels of a shading segment: a run of pixels of a row, from a multiple of its length
+/// (a row's last one cut off at the image's edge), so that it lies within one screen
+/// tile. The raster marks each segment one of whose pixels it hits, and shading runs over
+/// the marked segments only. Eight: one SIMD chunk of llvmpipe.
 pub const SEGMENT_PIXELS: u32 = 8;
 /// Invocations of a workgroup of the shading and background passes: whole segments, one
 /// invocation a pixel.
@@ -378,8 +378,8 @@ mod loop_budget {
     fn segments_name_their_first_pixel_in_one_word() {
         // (y << 16) | x for every pixel of the largest image.
         const { assert!(MAX_SIDE <= 1 << 16) };
-        // A shading workgroup takes whole segments.
-        const { assert!(SHADE_WG.is_multiple_of(SEGMENT_PIXELS)) };
+        // A shading workgroup takes whole segments, and a segment lies within a tile.
+        const { assert!(SHADE_WG.is_multiple_of(SEGMENT_PIXELS) && TILE_SIZE.is_multiple_of(SEGMENT_PIXELS)) };
     }
 
     #[test]

@@ -104,7 +104,7 @@ pub struct FrameStats {
     pub tile_prims: u64,
     /// Jobs (up to `JOB_TILES` tiles of one primitive) of the tile path.
     pub tile_jobs: u64,
-    /// Segments (`SEGMENT_PIXELS` pixels of row-major order, samples with SSAA) the
+    /// Segments (`SEGMENT_PIXELS` pixels of a row, samples with SSAA) the
     /// compute backend's shading pass shaded: those the raster marked as hit. The rest
     /// only got the background.
     pub shaded_segments: u64,

@@ -1,5 +1,5 @@
 //! The segments pass and its queue. The pass reads `segment_hits` (which the raster
-//! marked); lists every shading segment (`SEGMENT_PIXELS` pixels in row-major order) in
+//! marked); lists every shading segment (`SEGMENT_PIXELS` pixels of a row) in
 //! `segments`, at the front when the raster kept a hit in one of its pixels, else at the
 //! back, counting both in the queue. One invocation per `SEGMENT_GROUP` segments. The segment queue (one invocation) turns the two counts into the indirect
 //! dispatches of the shading and background passes.
@@ -28,5 +28,5 @@ pub fn record(rec: &Recorder, pipeline: &ComputePipeline, queue: &ComputePipelin
 
 /// Segments a frame of `extent` samples lists: the words of its segment buffer.
 pub fn total(extent: [u32; 2]) -> u64 {
-    (extent[0] as u64 * extent[1] as u64).div_ceil(SEGMENT_PIXELS as u64)
+    extent[0].div_ceil(SEGMENT_PIXELS) as u64 * extent[1] as u64
 }

@@ -10,8 +10,8 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::constants::{
     KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG,
-    SCENE_SHADOWS, SHADE_WG, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION,
-    SPEC_SHADOWS, UBO_LIGHTS,
+    SCENE_SHADOWS, SEGMENT_PIXELS, SHADE_WG, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE,
+    SPEC_REFLECTION, SPEC_SHADOWS, UBO_LIGHTS,
 };
 use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
@@ -56,8 +56,12 @@ pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -
     let info = ctx.info();
     let size = info.subgroup_size;
     // Full subgroups are guaranteed only when the workgroup's size is a multiple of the
-    // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one.
-    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG % size == 0;
+    // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one. A
+    // subgroup shares its light reads, so its invocations must loop over the same lights:
+    // every light from the block, or one tile's list, which a subgroup within one
+    // segment (SEGMENT_PIXELS pixels of one tile) reads alike.
+    let one_list = variant.source == SOURCE_BLOCK || SEGMENT_PIXELS % size == 0;
+    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG % size == 0 && one_list;
     let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
     let constants = [
         (SPEC_LIGHT_KINDS, variant.kinds),

@@ -26,10 +26,11 @@ mod shapes;
 use crate::scene::Scene;
 use scenes::LECTURE_TRIANGLES;
 pub use scenes::{
-    coverage, field, lamp_field_params, large, large_with, lecture, many_lamps, medium, medium_shadows, micro, micro_grid, scaling_pixels, scaling_triangles,
-    scaling_triangles_count, FieldParams, Lcg, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA, FIELD_MAX_STACK,
+    coverage, field, lamp_field_params, large, large_with, lecture, many_lamps, medium, medium_shadows, micro,
+    micro_grid, scaling_pixels, scaling_triangles, scaling_triangles_count, FieldParams, Lcg, COVERAGE_FOV_DEG,
+    COVERAGE_SIZE, COVERAGE_SPHERE, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA, FIELD_MAX_STACK,
     FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LAMP_FIELD, LAMP_HEIGHTS, LAMP_INTENSITY, LAMP_RANGE, LAMP_TRIANGLES,
-    LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID, COVERAGE_FOV_DEG, COVERAGE_SIZE, COVERAGE_SPHERE,
+    LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID,
 };
 pub use shapes::{
     append_box, append_cube_sphere, append_translated, box_triangles, sphere_tessellation, sphere_triangles,

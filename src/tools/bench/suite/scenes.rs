@@ -532,8 +532,7 @@ pub fn many_lamps(lamps: u32) -> Scene {
     };
     scene.lights = vec![ambient_light(0.05), moon];
     scene.lights.extend((0..lamps).map(|_| {
-        let position =
-            Vec3::new(lcg.range(x0, x1), lcg.range(LAMP_HEIGHTS.0, LAMP_HEIGHTS.1), lcg.range(z0, z1));
+        let position = Vec3::new(lcg.range(x0, x1), lcg.range(LAMP_HEIGHTS.0, LAMP_HEIGHTS.1), lcg.range(z0, z1));
         let tint = Vec3::new(lcg.range(0.6, 1.0), lcg.range(0.6, 1.0), lcg.range(0.6, 1.0));
         Light { range: Some(LAMP_RANGE), ..point_light(position, tint * LAMP_INTENSITY) }
     }));
