@@ -213,9 +213,14 @@ layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out
 layout(set = SET_TARGETS, binding = B_WORLD_TEXELS) uniform samplerBuffer world_texels;
 layout(set = SET_TARGETS, binding = B_NORMAL_TEXELS) uniform samplerBuffer normal_texels;
 // Written by the light-culling pass: per tile the number of lights that can reach what it
-// shows (ALL_LIGHTS: use them all), and their indices, TILE_LIGHTS slots a tile.
+// shows (ALL_LIGHTS: use them all), and their indices, tile_list_slots() a tile.
 layout(set = SET_TARGETS, binding = B_TILE_LIGHT_COUNT, std430) buffer TileLightCountBlock { uint tile_light_count[]; };
 layout(set = SET_TARGETS, binding = B_TILE_LIGHTS, std430) buffer TileLightBlock { uint tile_lights[]; };
+// Slots of a tile's list: the list buffer's share of each tile (TILE_LIGHTS, or fewer
+// where the device's storage-buffer range holds fewer for every tile of the image).
+uint tile_list_slots() {
+    return uint(tile_lights.length()) / view.tile_total;
+}
 // Written by the shading pass when the view asks (VIEW_SURFACE): per pixel the eye
 // depth's bits and the packed normal.
 layout(set = SET_TARGETS, binding = B_SURFACE, std430) buffer SurfaceBlock { uvec2 surface[]; };

@@ -4,8 +4,9 @@
 // shows. The visible points lie in the tile's frustum between the nearest and farthest
 // depth the raster kept there; a point or spot light with a range is listed only if its
 // sphere meets the world-space box around that slice. Point and spot lights without a
-// range are always listed; directional lights are never (shading takes them all). A tile that shows nothing lists none; one reached by more than TILE_LIGHTS
-// lights keeps ALL_LIGHTS, and shading then considers every light.
+// range are always listed; directional lights are never (shading takes them all). A tile that shows nothing lists none; one reached by more lights than its list
+// holds (tile_list_slots: at most TILE_LIGHTS) keeps ALL_LIGHTS, and shading then
+// considers every light.
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
@@ -56,6 +57,7 @@ void main() {
     // Only point and spot lights can have a range (directional lights are always shaded):
     // the list holds the point lights that reach the tile, then the spot lights (the
     // lights are grouped by kind), and the count word both counts.
+    uint slots = tile_list_slots();
     uint n = 0u;
     uint points = 0u;
     bool overflow = false;
@@ -63,10 +65,10 @@ void main() {
         Light L = lights[l];
         vec3 d = max(max(box_lo - L.position.xyz, L.position.xyz - box_hi), vec3(0.0));
         bool reaches = L.range <= 0.0 || dot(d, d) <= L.range * L.range;
-        if (reaches && n < TILE_LIGHTS && real) {
-            tile_lights[tile * TILE_LIGHTS + n] = l;
+        if (reaches && n < slots && real) {
+            tile_lights[tile * slots + n] = l;
         }
-        overflow = overflow || (reaches && n >= TILE_LIGHTS);
+        overflow = overflow || (reaches && n >= slots);
         n += reaches ? 1u : 0u;
         points += reaches && l < scene.spot_first ? 1u : 0u;
     }

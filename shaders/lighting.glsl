@@ -318,7 +318,7 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
         uint point_count = counted & 0xFFFFu;
         points = listed ? uvec2(0u, point_count) : points;
         spots = listed ? uvec2(point_count, point_count + (counted >> 16)) : spots;
-        base = tile * TILE_LIGHTS;
+        base = tile * tile_list_slots();
     }
 #endif
     if ((SHADE_LIGHT_KINDS & KIND_POINT) != 0u) {

@@ -836,7 +836,7 @@ fn the_background_around_a_shaded_object_is_the_cpu_backends() {
                 let options = tilelight::RendererOptions { backend, validation: backend != Backend::Cpu, device: None };
                 let mut renderer = tilelight::Renderer::new(&options).unwrap();
                 renderer.set_ssaa(ssaa).unwrap();
-                renderer.set_outputs(outputs.clone()).unwrap();
+                renderer.set_outputs(outputs).unwrap();
                 let uploaded = renderer.upload(&scene).unwrap();
                 let frame = renderer.render(&uploaded, &tilelight::View::of(&scene)).unwrap();
                 assert!(renderer.take_messages().is_empty(), "{backend}: validation messages");

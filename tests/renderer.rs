@@ -259,11 +259,45 @@ fn culled_ranged_lights_match_the_cpu_backend() {
     // 96 pixels wide, and 101: a width that no shading segment (8 pixels) divides, whose
     // rows end inside a segment.
     for width in [96, 101] {
-        culled_ranged_lights_at(width);
+        culled_ranged_lights_at(width, 300);
+    }
+    // Fewer than the light block holds, but lamps of small range: culled all the same.
+    culled_ranged_lights_at(96, 40);
+}
+
+/// The shading pass's two variants, the subgroup one (each light read once a subgroup and
+/// shuffled round, where the device's subgroups serve it, as lavapipe's do) and the plain
+/// one, make byte-identical frames: with the lights from the uniform block (the lecture),
+/// and from the tiles' lists (lamps of small range, culled per tile), at a width that no
+/// shading segment divides.
+#[test]
+fn both_shading_variants_make_the_same_frame() {
+    let _serial = one_at_a_time();
+    let mut lecture = tilelight::bench::suite::lecture().unwrap();
+    (lecture.width, lecture.height) = (203, 150);
+    let lamps = ranged_lights_scene(101, 300);
+    let info = validated(Backend::Compute).context().unwrap().info().clone();
+    let serves = info.subgroup_shuffle && info.full_subgroups && info.subgroup_size <= 8;
+    for (name, scene) in [("lecture", &lecture), ("lamps", &lamps)] {
+        let frames: Vec<tilelight::Frame> = [true, false]
+            .into_iter()
+            .map(|subgroups| {
+                let mut renderer = validated(Backend::Compute);
+                renderer.set_subgroup_shading(subgroups);
+                let uploaded = renderer.upload(scene).unwrap();
+                assert_eq!(renderer.shades_with_subgroups(&uploaded), subgroups && serves, "{name}");
+                let frame = renderer.render(&uploaded, &View::of(scene)).unwrap();
+                assert_no_messages(&renderer);
+                frame
+            })
+            .collect();
+        assert!(frames[0].triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE), "{name}: nothing drawn");
+        assert!(frames[0].rgb == frames[1].rgb, "{name}: the variants differ");
     }
 }
 
-fn culled_ranged_lights_at(width: u32) {
+/// `small_scene` at `width` × 72 with `lights` point and spot lights of small range.
+fn ranged_lights_scene(width: u32, lights: u32) -> Scene {
     let mut scene = small_scene();
     scene.width = width;
     scene.height = 72;
@@ -272,7 +306,7 @@ fn culled_ranged_lights_at(width: u32) {
         seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
         (seed >> 8) as f32 / (1u32 << 24) as f32
     };
-    for i in 0..300 {
+    for i in 0..lights {
         let position = Vec3::new(6.0 * rand() - 3.0, 0.2 + 1.5 * rand(), 6.0 * rand() - 3.0);
         let intensity = Vec3::new(rand(), rand(), rand()) * 0.3;
         let kind = if i % 2 == 0 {
@@ -291,9 +325,14 @@ fn culled_ranged_lights_at(width: u32) {
     }
     // Lights without a range among them, and of the kinds culling never lists, out of
     // kind order: the shader reads them grouped by kind.
-    scene.lights.insert(100, directional([0.3, -1.0, -0.2], 0.2));
-    scene.lights.insert(200, tilelight::scene::Light { range: None, ..scene.lights[201] });
-    assert!(scene.lights.len() > tilelight::constants::UBO_LIGHTS as usize);
+    let at = |share: f32| (share * lights as f32) as usize;
+    scene.lights.insert(at(0.33), directional([0.3, -1.0, -0.2], 0.2));
+    scene.lights.insert(at(0.66), tilelight::scene::Light { range: None, ..scene.lights[at(0.66) + 1] });
+    scene
+}
+
+fn culled_ranged_lights_at(width: u32, lights: u32) {
+    let scene = ranged_lights_scene(width, lights);
     let mut renderer = validated(Backend::Compute);
     let gpu_scene = renderer.upload(&scene).unwrap();
     let got = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();

@@ -197,6 +197,27 @@ impl Renderer {
         }
     }
 
+    /// Whether the compute backend may shade with its subgroup variant (on by default):
+    /// where the device's subgroups can shuffle and the pipeline can require them full,
+    /// each light is read once per subgroup and handed round by shuffles; off, every
+    /// invocation reads each light itself (the plain variant, which devices without
+    /// those subgroups get anyway). Both give the same image; this is for comparing them.
+    /// The next frame makes the pipeline it needs. Other backends ignore it.
+    pub fn set_subgroup_shading(&mut self, on: bool) {
+        if let Inner::Compute(r) = &mut self.inner {
+            r.subgroup_shading = on;
+        }
+    }
+
+    /// Whether the compute backend shades `scene`'s frames with its subgroup variant
+    /// ([`Renderer::set_subgroup_shading`]); false on the other backends.
+    pub fn shades_with_subgroups(&self, scene: &GpuScene) -> bool {
+        match (&self.inner, &scene.data) {
+            (Inner::Compute(r), SceneData::Vulkan(s)) => r.shades_with_subgroups(s),
+            _ => false,
+        }
+    }
+
     /// What the following frames produce besides the color image: eye depth and normals,
     /// the output planes (`gpu::planes`: the linear float color, the albedo, ...), the
     /// sRGB curve. The pipeline backend makes only the planes marked

@@ -73,6 +73,16 @@ pub const REFLECTION_BLINN_PHONG: u32 = 2;
 pub const SCENE_BLINN_PHONG: u32 = 1;
 /// `SceneConstants::flags` bit: a light of the scene casts shadows.
 pub const SCENE_SHADOWS: u32 = 2;
+/// `SceneConstants::flags` bit: the compute backend culls the scene's point and spot
+/// lights per screen tile (`cull.comp`) and shades each pixel with its tile's list, read
+/// from the storage buffer. Set for scenes with more lights than the light block holds,
+/// and for scenes with at least `CULL_MIN_SMALL` lights whose range is under a quarter of
+/// the scene's size (lamps that light their neighbourhood: most tiles list few of them),
+/// whose shading would otherwise take every light at every pixel.
+pub const SCENE_CULLED: u32 = 4;
+/// Lights of small range a scene needs before its lights are culled although they fit the
+/// light block (`SCENE_CULLED`).
+pub const CULL_MIN_SMALL: u32 = 16;
 /// Whether the shading pass looks up shadow maps (1) or not (0): a scene without shadows
 /// compiles no shadow code at all.
 pub const SPEC_SHADOWS: u32 = 3;
@@ -204,8 +214,10 @@ pub const B_SEGMENTS: u32 = 19;
 /// (`gpu/planes.rs`: `PlaneId::binding`, `PlaneId::resolved_binding`).
 pub const B_PLANES: u32 = 20;
 
-/// Lights a tile's list holds; a tile reached by more shades with every light.
-pub const TILE_LIGHTS: u32 = 128;
+/// Most lights a tile's list holds (fewer where the device's storage-buffer range cannot
+/// hold that many for every tile of the image: the list's length is the buffer's share of
+/// each tile); a tile reached by more shades with every light.
+pub const TILE_LIGHTS: u32 = 1024;
 /// Most lights the culling pass looks at (its loop stays far below llvmpipe's 65 535
 /// iterations); with more, every tile considers every light.
 pub const CULL_MAX_LIGHTS: u32 = 16384;
@@ -261,6 +273,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("REFLECTION_BLINN_PHONG", REFLECTION_BLINN_PHONG),
     ("SCENE_BLINN_PHONG", SCENE_BLINN_PHONG),
     ("SCENE_SHADOWS", SCENE_SHADOWS),
+    ("SCENE_CULLED", SCENE_CULLED),
     ("SPEC_SHADOWS", SPEC_SHADOWS),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),

@@ -137,7 +137,8 @@ impl SceneConstants {
             flags: match scene.reflection {
                 crate::scene::Reflection::Phong => 0,
                 crate::scene::Reflection::BlinnPhong => crate::gpu::constants::SCENE_BLINN_PHONG,
-            } | if scene.has_shadows() { crate::gpu::constants::SCENE_SHADOWS } else { 0 },
+            } | if scene.has_shadows() { crate::gpu::constants::SCENE_SHADOWS } else { 0 }
+                | if culls_lights(scene) { sc::SCENE_CULLED } else { 0 },
             directional_first: first_of(&flat.lights, 1),
             point_first: first_of(&flat.lights, 2),
             spot_first: first_of(&flat.lights, 3),
@@ -145,6 +146,26 @@ impl SceneConstants {
             ambient: ambient_sum(&flat.lights),
         }
     }
+}
+
+/// Whether the compute backend culls `scene`'s lights per tile (`SCENE_CULLED`): more
+/// lights than the light block holds, or at least `CULL_MIN_SMALL` point and spot lights
+/// whose range is under a quarter of the diagonal of the box around the scene's vertices.
+pub fn culls_lights(scene: &Scene) -> bool {
+    if scene.lights.len() > sc::UBO_LIGHTS as usize {
+        return true;
+    }
+    let Some((lo, hi)) = crate::gpu::shadow::world_bounds(scene) else {
+        return false;
+    };
+    let size = (hi - lo).length();
+    let small = scene
+        .lights
+        .iter()
+        .filter(|l| matches!(l.kind, LightKind::Point { .. } | LightKind::Spot { .. }))
+        .filter(|l| l.range.is_some_and(|r| r < 0.25 * size))
+        .count();
+    small >= sc::CULL_MIN_SMALL as usize
 }
 
 /// Where the lights of `light_order` `order` begin in kind-grouped lights.

@@ -73,6 +73,11 @@ pub struct DeviceInfo {
     /// Invocations per subgroup, and whether compute shaders may shuffle within one.
     pub subgroup_size: u32,
     pub subgroup_shuffle: bool,
+    /// Whether a compute pipeline may require full subgroups (`computeFullSubgroups` of
+    /// `VK_EXT_subgroup_size_control`, core in Vulkan 1.3): then every subgroup of a
+    /// workgroup whose size is a multiple of the subgroup size has all its invocations.
+    /// The context enables it where the device has it.
+    pub full_subgroups: bool,
     /// Texels a texel-buffer view may address (the shading pass reads through such views).
     pub max_texel_buffer_elements: u32,
     pub max_image_dimension_2d: u32,
@@ -229,6 +234,15 @@ fn create_instance(entry: &ash::Entry, validation: bool, messages: &MessageLog) 
     Ok((instance, debug_utils))
 }
 
+/// `VK_EXT_subgroup_size_control`: compute pipelines that require full subgroups.
+const SUBGROUP_SIZE_CONTROL: &std::ffi::CStr = c"VK_EXT_subgroup_size_control";
+
+/// Whether device `pd` offers the device extension `name`.
+fn has_extension(instance: &ash::Instance, pd: vk::PhysicalDevice, name: &std::ffi::CStr) -> bool {
+    let extensions = unsafe { instance.enumerate_device_extension_properties(pd) }.unwrap_or_default();
+    extensions.iter().any(|e| e.extension_name_as_c_str() == Ok(name))
+}
+
 fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceInfo {
     let props = unsafe { instance.get_physical_device_properties(pd) };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
@@ -243,8 +257,13 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
     let driver_name = driver_props.driver_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let features = unsafe { instance.get_physical_device_features(pd) };
     let mut features12 = vk::PhysicalDeviceVulkan12Features::default();
+    let size_control = has_extension(instance, pd, SUBGROUP_SIZE_CONTROL);
+    let mut size_control_features = vk::PhysicalDeviceSubgroupSizeControlFeatures::default();
     if props.api_version >= vk::API_VERSION_1_2 {
         let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features12);
+        if size_control {
+            features2 = features2.push_next(&mut size_control_features);
+        }
         unsafe { instance.get_physical_device_features2(pd, &mut features2) };
     }
     let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
@@ -292,6 +311,7 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         subgroup_size: subgroup.subgroup_size,
         subgroup_shuffle: subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)
             && subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::SHUFFLE),
+        full_subgroups: size_control && size_control_features.compute_full_subgroups == vk::TRUE,
         max_framebuffer: [
             props.limits.max_framebuffer_width.min(props.limits.max_viewport_dimensions[0]),
             props.limits.max_framebuffer_height.min(props.limits.max_viewport_dimensions[1]),
@@ -391,10 +411,15 @@ impl Context {
             [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         let features = vk::PhysicalDeviceFeatures::default().shader_int64(true);
         let mut features12 = vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(true);
-        let device_info = vk::DeviceCreateInfo::default()
+        let mut full_subgroups = vk::PhysicalDeviceSubgroupSizeControlFeatures::default().compute_full_subgroups(true);
+        let device_extensions = [SUBGROUP_SIZE_CONTROL.as_ptr()];
+        let mut device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_features(&features)
             .push_next(&mut features12);
+        if info.full_subgroups {
+            device_info = device_info.enabled_extension_names(&device_extensions).push_next(&mut full_subgroups);
+        }
         let device = unsafe { instance.create_device(physical_device, &device_info, None) }.vk("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 

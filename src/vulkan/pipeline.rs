@@ -76,11 +76,15 @@ impl ComputePipeline {
         layout: &PipelineLayout,
         expected: [u32; 3],
     ) -> Result<Self> {
-        Self::specialized(ctx, name, spirv, layout, expected, &[])
+        Self::specialized(ctx, name, spirv, layout, expected, &[], false)
     }
 
     /// The same, with the shader's specialization constants `(constant_id, value)` set
     /// (32-bit each); the others keep their defaults.
+    /// `full_subgroups`: the pipeline requires full subgroups
+    /// (`VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT`; only where
+    /// [`DeviceInfo::full_subgroups`](crate::vulkan::DeviceInfo::full_subgroups), and for a
+    /// workgroup whose x size is a multiple of the subgroup size).
     pub fn specialized(
         ctx: &Arc<Context>,
         name: &'static str,
@@ -88,6 +92,7 @@ impl ComputePipeline {
         layout: &PipelineLayout,
         expected: [u32; 3],
         constants: &[(u32, u32)],
+        full_subgroups: bool,
     ) -> Result<Self> {
         let words = shader::words(name, spirv)?;
         let local_size = shader::local_size(&words)
@@ -109,7 +114,12 @@ impl ComputePipeline {
             .collect();
         let data: Vec<u8> = constants.iter().flat_map(|c| c.1.to_ne_bytes()).collect();
         let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
+        let flags = match full_subgroups {
+            true => vk::PipelineShaderStageCreateFlags::REQUIRE_FULL_SUBGROUPS,
+            false => vk::PipelineShaderStageCreateFlags::empty(),
+        };
         let stage = vk::PipelineShaderStageCreateInfo::default()
+            .flags(flags)
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module)
             .name(ENTRY)

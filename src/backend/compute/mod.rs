@@ -92,6 +92,8 @@ pub struct ComputeRenderer {
     target_set: vk::DescriptorSet,
     /// Whether frames count the primitives covering each pixel (`Frame::coverage`).
     pub count_coverage: bool,
+    /// Whether shading may use the subgroup variant where the device's subgroups serve it.
+    pub subgroup_shading: bool,
 }
 
 impl ComputeRenderer {
@@ -126,6 +128,7 @@ impl ComputeRenderer {
             _target_pool: target_pool,
             target_set,
             count_coverage: false,
+            subgroup_shading: true,
             layout,
             ctx: ctx.clone(),
         })
@@ -135,13 +138,25 @@ impl ComputeRenderer {
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
         let uploaded =
             VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
-        let variant = passes::shade::Variant::of(&uploaded.constants);
-        if let Entry::Vacant(slot) = self.shade.entry(variant) {
-            slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?);
-        }
+        self.shading_pipeline(&uploaded)?;
         let own: Vec<usize> = (0..uploaded.shadows.own_layers().len()).collect();
         self.render_shadow_maps(&uploaded, uploaded.shadows.layers(), &own)?;
         Ok(uploaded)
+    }
+
+    /// The shading pipeline for `scene`'s variant, made where this renderer has none yet
+    /// (at upload, or at a frame after [`ComputeRenderer::subgroup_shading`] changed).
+    fn shading_pipeline(&mut self, scene: &VulkanScene) -> Result<&ComputePipeline> {
+        let variant = passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading);
+        Ok(match self.shade.entry(variant) {
+            Entry::Occupied(slot) => slot.into_mut(),
+            Entry::Vacant(slot) => slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?),
+        })
+    }
+
+    /// Whether `scene`'s frames shade with the subgroup variant.
+    pub fn shades_with_subgroups(&self, scene: &VulkanScene) -> bool {
+        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading).subgroups()
     }
 
     /// Renders the maps `which` of `layers` (the views of `scene`'s shadow maps, as its
@@ -167,7 +182,7 @@ impl ComputeRenderer {
                 let size = layer.size;
                 let constants = ViewConstants::shadow_map(layer, index as u32);
                 self.ctx.check_extent(size, size)?;
-                self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1)?;
+                self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1, false)?;
                 self.view.write(&constants)?;
                 self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;
             }
@@ -210,6 +225,7 @@ impl ComputeRenderer {
         let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
         self.ctx.check_extent(samples.width, samples.height)?;
         self.fit_shadow_maps(scene, view)?;
+        self.shading_pipeline(scene)?;
         let mut constants = ViewConstants::new(&samples);
         constants.flags |= outputs.view_flags();
         constants.ssaa = ssaa;
@@ -222,7 +238,8 @@ impl ComputeRenderer {
         if self.count_coverage {
             constants.flags |= crate::gpu::constants::VIEW_COUNT_COVERAGE;
         }
-        self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa)?;
+        let culled = scene.constants.flags & crate::gpu::constants::SCENE_CULLED != 0;
+        self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa, culled)?;
         self.view.write(&constants)?;
         let (submissions, status) = self.submit_until_fits(scene, &constants, Work::Frame)?;
         self.targets.readback()?.fill(frame)?;
@@ -311,15 +328,15 @@ impl ComputeRenderer {
             self.targets.submitted();
             return Ok(());
         }
-        if scene.constants.light_count > crate::gpu::constants::UBO_LIGHTS {
+        if scene.constants.flags & crate::gpu::constants::SCENE_CULLED != 0 {
             passes::cull::record(&rec, &self.cull, view.tile_total);
             pass_barrier();
             ts.mark(&rec, "cull");
         }
         let shade = self
             .shade
-            .get(&passes::shade::Variant::of(&scene.constants))
-            .ok_or_else(|| Error::Internal("a scene rendered by a compute renderer it was not uploaded to".into()))?;
+            .get(&passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading))
+            .ok_or_else(|| Error::Internal("a frame recorded before its shading pipeline was made".into()))?;
         passes::segments::record(&rec, &self.segments, &self.segment_queue, view.extent);
         pass_barrier();
         ts.mark(&rec, "segments");

@@ -47,6 +47,8 @@ struct ExtentTargets {
     extent: [u32; 2],
     outputs: FrameOutputs,
     ssaa: u32,
+    /// Whether the tiles' light lists are sized for the extent (else placeholders).
+    culled: bool,
     resolved: Resolved,
     visibility: Buffer,
     coverage: Buffer,
@@ -152,26 +154,46 @@ impl Targets {
     /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
     /// only what does not.
     /// `extent` counts samples: the image's size times `ssaa`.
-    pub fn prepare(&mut self, extent: [u32; 2], vertices: u32, outputs: FrameOutputs, ssaa: u32) -> Result<()> {
+    /// `culled`: the frame's scene has more lights than the light block holds, so the
+    /// culling pass lists each tile's lights (else the lists are placeholders).
+    pub fn prepare(
+        &mut self,
+        extent: [u32; 2],
+        vertices: u32,
+        outputs: FrameOutputs,
+        ssaa: u32,
+        culled: bool,
+    ) -> Result<()> {
         let ctx = &self.ctx;
         // A shadow map's targets keep their buffers for any map they hold (detail maps
         // change size from view to view): only the visibility grows with the extent.
-        if let Some(t) = self.extent.as_mut().filter(|t| self.visibility_only && t.outputs == outputs && t.ssaa == ssaa)
+        if let Some(t) = self
+            .extent
+            .as_mut()
+            .filter(|t| self.visibility_only && t.outputs == outputs && t.ssaa == ssaa && t.culled == culled)
         {
             if t.visibility.size >= extent[0] as u64 * extent[1] as u64 * 8 {
                 t.extent = extent;
             }
         }
-        if self.extent.as_ref().is_none_or(|t| t.extent != extent || t.outputs != outputs || t.ssaa != ssaa) {
+        if self
+            .extent
+            .as_ref()
+            .is_none_or(|t| t.extent != extent || t.outputs != outputs || t.ssaa != ssaa || t.culled != culled)
+        {
             self.extent = None; // free the old ones first
             self.set_current = false;
             let pixels = extent[0] as u64 * extent[1] as u64;
             let slim = self.visibility_only;
-            let tiles = if slim {
+            let tiles = if slim || !culled {
                 1
             } else {
                 extent[0].div_ceil(sc::TILE_SIZE) as u64 * extent[1].div_ceil(sc::TILE_SIZE) as u64
             };
+            // Each tile's list: TILE_LIGHTS slots, or as many as one storage buffer holds
+            // for every tile (the shaders take the list's length from the buffer's).
+            let range = ctx.info().max_storage_buffer_range as u64;
+            let slots = (sc::TILE_LIGHTS as u64).min(range / 4 / tiles).max(1);
             let vk_extent = match slim {
                 true => vk::Extent2D { width: 1, height: 1 },
                 false => vk::Extent2D { width: extent[0], height: extent[1] },
@@ -189,6 +211,7 @@ impl Targets {
                 extent,
                 outputs,
                 ssaa,
+                culled,
                 resolved: Resolved {
                     color: buffer("resolved color", resolved(true, 4))?,
                     visibility: buffer("resolved visibility", resolved(true, 8))?,
@@ -225,13 +248,7 @@ impl Targets {
                     })
                     .collect::<Result<_>>()?,
                 tile_light_count: Buffer::new(ctx, "tile light counts", tiles * 4, STORAGE, Memory::GpuOnly)?,
-                tile_lights: Buffer::new(
-                    ctx,
-                    "tile light lists",
-                    tiles * sc::TILE_LIGHTS as u64 * 4,
-                    STORAGE,
-                    Memory::GpuOnly,
-                )?,
+                tile_lights: Buffer::new(ctx, "tile light lists", tiles * slots * 4, STORAGE, Memory::GpuOnly)?,
                 segment_hits: Buffer::new(ctx, "segments hit", segment_words, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 segments: Buffer::new(ctx, "shading segments", segment_words, STORAGE, Memory::GpuOnly)?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,

@@ -9,9 +9,9 @@ use std::sync::Arc;
 
 use crate::error::Result;
 use crate::gpu::constants::{
-    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG,
+    KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG, SCENE_CULLED,
     SCENE_SHADOWS, SEGMENT_PIXELS, SHADE_WG, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE,
-    SPEC_REFLECTION, SPEC_SHADOWS, UBO_LIGHTS,
+    SPEC_REFLECTION, SPEC_SHADOWS,
 };
 use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
@@ -19,17 +19,20 @@ use crate::vulkan::{Buffer, ComputePipeline, Context, PipelineLayout, Recorder};
 
 /// What a scene's shading pipeline is specialized for: the kinds of light it has, where
 /// they are read from, the specular term's form and whether it has shadows (`SPEC_*` in
-/// `src/gpu/constants.rs`).
+/// `src/gpu/constants.rs`); and whether it is the subgroup variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
     kinds: u32,
     source: u32,
     reflection: u32,
     shadows: u32,
+    subgroups: bool,
 }
 
 impl Variant {
-    pub fn of(constants: &SceneConstants) -> Variant {
+    /// The variant for a scene with these constants: the subgroup variant where `allowed`
+    /// and the device's subgroups serve it ([`subgroups_serve`]).
+    pub fn of(ctx: &Context, constants: &SceneConstants, allowed: bool) -> Variant {
         let SceneConstants {
             directional_first: directional, point_first: point, spot_first: spot, spot_end: end, ..
         } = *constants;
@@ -38,38 +41,53 @@ impl Variant {
             kinds: kind(KIND_DIRECTIONAL, directional, point)
                 | kind(KIND_POINT, point, spot)
                 | kind(KIND_SPOT, spot, end),
-            source: if constants.light_count <= UBO_LIGHTS { SOURCE_BLOCK } else { SOURCE_STORAGE },
+            source: if constants.flags & SCENE_CULLED != 0 { SOURCE_STORAGE } else { SOURCE_BLOCK },
             reflection: if constants.flags & SCENE_BLINN_PHONG != 0 {
                 REFLECTION_BLINN_PHONG
             } else {
                 REFLECTION_PHONG
             },
             shadows: (constants.flags & SCENE_SHADOWS != 0) as u32,
+            subgroups: false,
         }
+        .with_subgroups(ctx, allowed)
+    }
+
+    fn with_subgroups(self, ctx: &Context, allowed: bool) -> Variant {
+        Variant { subgroups: allowed && subgroups_serve(ctx, self.source), ..self }
+    }
+
+    /// Whether it is the subgroup variant (`shade_subgroup.comp`).
+    pub fn subgroups(self) -> bool {
+        self.subgroups
     }
 }
 
-/// The subgroup variant where the device's subgroups can shuffle and hold the six words
-/// of a light (and a workgroup holds whole subgroups), else the plain one; specialized
-/// for `variant`.
-pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -> Result<ComputePipeline> {
+/// Whether the device's subgroups serve the subgroup variant for lights read from
+/// `source`: they can shuffle and hold the six words of a light, and the pipeline can
+/// require them full (every invocation of a subgroup takes part in the shuffles), which a
+/// workgroup whose size is a multiple of the subgroup size then gets. A subgroup shares its
+/// light reads, so its invocations must loop over the same lights: every light from the
+/// block, or one tile's list, which a subgroup within one segment (`SEGMENT_PIXELS`
+/// pixels of one tile) reads alike.
+pub fn subgroups_serve(ctx: &Context, source: u32) -> bool {
     let info = ctx.info();
     let size = info.subgroup_size;
-    // Full subgroups are guaranteed only when the workgroup's size is a multiple of the
-    // subgroup size (8 on lavapipe); elsewhere the plain variant is the safe one. A
-    // subgroup shares its light reads, so its invocations must loop over the same lights:
-    // every light from the block, or one tile's list, which a subgroup within one
-    // segment (SEGMENT_PIXELS pixels of one tile) reads alike.
-    let one_list = variant.source == SOURCE_BLOCK || SEGMENT_PIXELS % size == 0;
-    let subgroups = info.subgroup_shuffle && size >= 6 && SHADE_WG % size == 0 && one_list;
-    let spirv = if subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
+    let one_list = source == SOURCE_BLOCK || SEGMENT_PIXELS % size == 0;
+    info.subgroup_shuffle && info.full_subgroups && size >= 6 && SHADE_WG % size == 0 && one_list
+}
+
+/// The pipeline of `variant`: the subgroup variant, requiring full subgroups, or the plain
+/// one.
+pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -> Result<ComputePipeline> {
+    let spirv = if variant.subgroups { spirv::SHADE_SUBGROUP_COMP } else { spirv::SHADE_COMP };
     let constants = [
         (SPEC_LIGHT_KINDS, variant.kinds),
         (SPEC_LIGHT_SOURCE, variant.source),
         (SPEC_REFLECTION, variant.reflection),
         (SPEC_SHADOWS, variant.shadows),
     ];
-    ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG, 1, 1], &constants)
+    ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG, 1, 1], &constants, variant.subgroups)
 }
 
 /// `args` holds the dispatch (three words) at `offset` bytes.
