@@ -59,6 +59,21 @@ pub struct DeviceInfo {
     pub kind: vk::PhysicalDeviceType,
     pub api_version: u32,
     pub driver: String,
+    /// The PCI vendor id (`vendorID`: 0x10DE NVIDIA, 0x1002 AMD, 0x8086 Intel, or a
+    /// Khronos id such as 0x10005 for Mesa's software devices).
+    pub vendor_id: u32,
+    /// The vendor's id of the device (`deviceID`).
+    pub device_id: u32,
+    /// The driver's version as the driver packs it (`driverVersion`): each vendor packs
+    /// it its own way.
+    pub driver_version: u32,
+    /// Which driver this is (`VkPhysicalDeviceDriverProperties::driverID`).
+    pub driver_id: vk::DriverId,
+    /// The driver's name (`driverName`, e.g. `llvmpipe`, `radv`, `NVIDIA`).
+    pub driver_name: String,
+    /// The driver's own description of its version (`driverInfo`, e.g. `Mesa 22.3.6 (LLVM
+    /// 15.0.6)`).
+    pub driver_info: String,
     /// Why the device cannot run tilelight, if it cannot.
     pub unusable: Option<String>,
     pub compute_queue_family: Option<u32>,
@@ -273,6 +288,12 @@ fn describe(instance: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> D
         kind: props.device_type,
         api_version: props.api_version,
         driver: format!("{driver_name} {driver}").trim().to_string(),
+        vendor_id: props.vendor_id,
+        device_id: props.device_id,
+        driver_version: props.driver_version,
+        driver_id: driver_props.driver_id,
+        driver_name: driver_name.clone(),
+        driver_info: driver.clone(),
         unusable,
         compute_queue_family: family.map(|f| f as u32),
         graphics: family.is_some_and(|f| families[f].queue_flags.contains(vk::QueueFlags::GRAPHICS)),
