@@ -14,6 +14,10 @@
 //!   Debian's and Ubuntu's `glslc` package installs it in seconds;
 //! - with the `shaderc` feature, the `shaderc` crate built from source (about 10 minutes
 //!   on two cores): the reference, which CI checks the default against by rendering.
+//!
+//! It also names the commit the binary was built from (`TILELIGHT_GIT_COMMIT`, which
+//! `tilelight bench` records): `git rev-parse --short HEAD`, or `unknown` without git or
+//! outside a repository (a source package).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -35,6 +39,7 @@ fn main() {
     println!("cargo:rerun-if-changed=src/gpu/planes.rs");
     println!("cargo:rerun-if-env-changed=GLSLC");
     println!("cargo:rerun-if-env-changed=PATH");
+    git_commit();
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
 
     let mut entries: Vec<PathBuf> = std::fs::read_dir(SHADER_DIR)
@@ -86,6 +91,31 @@ fn main() {
     writeln!(embedded, "#[allow(dead_code)]").unwrap();
     writeln!(embedded, "pub const ALL: &[(&str, &[u8])] = &[\n{all}];").unwrap();
     std::fs::write(out_dir.join("shaders.rs"), embedded).expect("write shaders.rs");
+}
+
+/// Sets `TILELIGHT_GIT_COMMIT` to the short hash of `HEAD` (`unknown` where git or the
+/// repository is missing), and reruns when `HEAD` moves: the `HEAD` file of this
+/// checkout's git directory (a worktree has its own), the branch file it points to, and
+/// `packed-refs`. Only files that exist are named, since cargo reruns a build script on
+/// every build for a path that does not.
+fn git_commit() {
+    let git = |args: &[&str]| -> Option<String> {
+        let out = std::process::Command::new("git").args(args).output().ok()?;
+        let text = String::from_utf8(out.stdout).ok()?.trim().to_string();
+        (out.status.success() && !text.is_empty()).then_some(text)
+    };
+    let commit = git(&["rev-parse", "--short", "HEAD"]).unwrap_or_else(|| "unknown".to_string());
+    println!("cargo:rustc-env=TILELIGHT_GIT_COMMIT={commit}");
+    let mut watched = vec![git(&["rev-parse", "--git-path", "HEAD"])];
+    if let Some(branch) = git(&["rev-parse", "--symbolic-full-name", "HEAD"]).filter(|b| b.starts_with("refs/")) {
+        watched.push(git(&["rev-parse", "--git-path", &branch]));
+    }
+    watched.push(git(&["rev-parse", "--git-path", "packed-refs"]));
+    for path in watched.into_iter().flatten() {
+        if Path::new(&path).exists() {
+            println!("cargo:rerun-if-changed={path}");
+        }
+    }
 }
 
 /// Where the generated GLSL lies (`planes.glsl`), searched after `shaders/`.
