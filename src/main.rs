@@ -790,7 +790,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     if args.json {
         out!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        tilelight::bench::write_table(&mut std::io::stdout().lock(), &report)?;
+        tilelight::bench::write_table(&mut std::io::stdout().lock(), &report).map_err(stdout_error)?;
     }
     if let Some(path) = &args.csv {
         tilelight::bench::write_csv(path, &report.results)?;

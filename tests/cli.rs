@@ -331,10 +331,11 @@ fn a_closed_stdout_ends_the_run_quietly() {
     let scene = dir.path().join("s.toml");
     std::fs::write(&scene, "[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n").unwrap();
     let scene = scene.to_str().unwrap();
-    let runs: [&[&str]; 4] = [
+    let runs: [&[&str]; 5] = [
         &["info"],
         &["compare", scene],
         &["bench", scene, "--backends", "cpu", "--frames", "1", "--json"],
+        &["bench", scene, "--backends", "cpu", "--frames", "1"],
         &["render", scene, "-o", "-"],
     ];
     for args in runs {
