@@ -69,6 +69,39 @@ pub fn compare(a: &Frame, b: &Frame) -> Comparison {
     }
 }
 
+/// Pixels of `a` that differ from `reference` by more than 1/255 in some channel where
+/// that channel also lies outside the range of `reference`'s values within `radius`
+/// pixels (a square of side 2 · `radius` + 1), widened by 1/255: differences that are not
+/// a blend of nearby reference colors. A soft shadow edge against a hard one, as the
+/// compute backend's filtered shadow lookups draw it against the cpu backend's shadow
+/// rays, is such a blend (`tests/backends.rs` holds the lecture's shadows to it with a
+/// radius of 4); a wrong color in a flat region is not.
+pub fn outside_neighbourhood(a: &Frame, reference: &Frame, radius: u32) -> usize {
+    assert_eq!((a.width, a.height), (reference.width, reference.height), "renders of different sizes");
+    let (w, h, r) = (a.width as i64, a.height as i64, radius as i64);
+    let mut count = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let (p, q) = (a.pixel(x as u32, y as u32), reference.pixel(x as u32, y as u32));
+            let outside = (0..3).any(|k| {
+                if p[k].abs_diff(q[k]) <= 1 {
+                    return false;
+                }
+                let (mut lo, mut hi) = (u8::MAX, u8::MIN);
+                for yy in (y - r).max(0)..=(y + r).min(h - 1) {
+                    for xx in (x - r).max(0)..=(x + r).min(w - 1) {
+                        let v = reference.pixel(xx as u32, yy as u32)[k];
+                        (lo, hi) = (lo.min(v), hi.max(v));
+                    }
+                }
+                p[k].saturating_add(1) < lo || p[k] > hi.saturating_add(1)
+            });
+            count += outside as usize;
+        }
+    }
+    count
+}
+
 /// An RGB heat map: where the renders agree, the first image in dim grey (for context);
 /// blue for a difference of 1/255, then through green and yellow to red at 16/255 and
 /// more; magenta where the visible triangle differs.
@@ -134,6 +167,29 @@ mod tests {
         let v = tight.violations("a vs b", &c);
         assert_eq!(v.len(), 3, "{v:?}");
         assert!(v[0].contains("2 pixels") && v[1].contains("3/255") && v[2].contains("1.0000%"), "{v:?}");
+    }
+
+    #[test]
+    fn a_soft_edge_against_a_hard_one_is_inside_the_neighbourhood() {
+        // A hard edge (0 | 200) against a soft one (0, 50, 100, 150, 200) along a row.
+        let row = |values: [u8; 5]| Frame {
+            width: 5,
+            height: 1,
+            rgb: values.iter().flat_map(|&v| [v, v, v]).collect(),
+            ..Frame::default()
+        };
+        let hard = row([0, 0, 200, 200, 200]);
+        let soft = row([0, 50, 100, 150, 200]);
+        assert_eq!(compare(&soft, &hard).over_one, 3);
+        assert_eq!(outside_neighbourhood(&soft, &hard, 4), 0);
+        // Within one pixel, 150 at x = 3 sees only 200s: outside, as 50 at x = 1 is not (0 and 200).
+        assert_eq!(outside_neighbourhood(&soft, &hard, 1), 1);
+        assert_eq!(outside_neighbourhood(&soft, &hard, 0), 3);
+        // A value no nearby reference pixel has: outside at any radius.
+        let wrong = row([0, 0, 255, 200, 200]);
+        assert_eq!(outside_neighbourhood(&wrong, &hard, 4), 1);
+        // Within 1/255 of the range is inside; off by one step everywhere counts nowhere.
+        assert_eq!(outside_neighbourhood(&row([0, 0, 201, 201, 199]), &hard, 0), 0);
     }
 
     #[test]
