@@ -16,8 +16,12 @@
 //! Nothing is dropped: a backend that cannot render a scene at all gets a result with
 //! its error.
 
+pub mod budget;
+pub mod check;
+pub mod meta;
 pub mod plot;
 pub mod result;
+pub mod stats;
 pub mod suite;
 
 use std::collections::BTreeMap;
