@@ -9,7 +9,8 @@ use std::process::ExitCode;
 use anyhow::{anyhow, bail, Context as _};
 use clap::{Parser, Subcommand};
 use tilelight::batch::{Batch, BatchView, Output, OutputPlan, Shard, MAX_TURNTABLE};
-use tilelight::bench::{BenchOptions, BenchScene, Stage};
+use tilelight::bench::check::{Against, CheckOptions};
+use tilelight::bench::{BenchEntry, BenchOptions, Length, Stage};
 use tilelight::compare::Tolerances;
 use tilelight::constants::MAX_SSAA;
 use tilelight::debug_view::DebugView;
@@ -266,13 +267,35 @@ struct BenchArgs {
     /// Timed frames per scene and backend, after warm-up (at least 1).
     #[arg(long, default_value_t = tilelight::bench::DEFAULT_FRAMES, value_parser = clap::value_parser!(u32).range(1..))]
     frames: u32,
+    /// Instead of --frames: render timed frames until their times add up to S seconds
+    /// per scene and backend (at least one frame; warm-up not counted). The budget
+    /// (--max-seconds) then defaults to S + 3 and may not be below S.
+    #[arg(long, value_name = "S", conflicts_with = "frames", value_parser = parse_seconds)]
+    duration: Option<f64>,
     /// Untimed frames first (shader variants are compiled at the first dispatch).
     #[arg(long, default_value_t = tilelight::bench::DEFAULT_WARMUP)]
     warmup: u32,
-    /// Time budget per scene and backend in seconds; a backend whose first frame
-    /// alone takes longer is measured on that frame and marked over budget.
-    #[arg(long, default_value_t = tilelight::bench::DEFAULT_MAX_SECONDS, value_parser = parse_seconds)]
-    max_seconds: f64,
+    /// Time budget per scene and backend in seconds, warm-up included (default 3, with
+    /// --duration S: S + 3); a backend whose first frame alone takes longer is measured
+    /// on that frame and marked over budget.
+    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    max_seconds: Option<f64>,
+    /// Skip a backend on a suite scene when its frame, predicted from the last scene of
+    /// the group it measured scaled by the size ratio, would take more than F budgets
+    /// (at least 1; `inf` never skips).
+    #[arg(long, value_name = "F", default_value_t = tilelight::bench::budget::DEFAULT_SKIP_FACTOR, value_parser = parse_skip_factor)]
+    skip_factor: f64,
+    /// Check each backend's last frame against the cpu backend's image of the scene
+    /// (at most 1 % of the pixels over 1/255; with shadows, not counting pixels between
+    /// the reference's colors within 4 pixels, soft shadow edges); with DIR, against
+    /// DIR/<scene>.png written by --save-references. A frame outside the tolerance fails
+    /// the run (status 1).
+    #[arg(long, value_name = "DIR", num_args = 0..=1)]
+    check: Option<Option<PathBuf>>,
+    /// Write each scene's cpu-backend image as DIR/<scene>.png, the references of
+    /// `--check DIR`.
+    #[arg(long, value_name = "DIR")]
+    save_references: Option<PathBuf>,
     /// Print the results as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -527,6 +550,23 @@ fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
+/// `--skip-factor`: 1 or more, `inf` for never.
+fn parse_skip_factor(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(f) if f >= 1.0 => Ok(f),
+        Ok(f) if !f.is_nan() => {
+            Err(format!("{text} is below 1; allowed: a number of budgets, 1 or more, or `inf` to never skip"))
+        }
+        _ => Err(format!("`{text}` is not a number; allowed: 1 or more, or `inf` to never skip")),
+    }
+}
+
+/// A usage error (status 2, with the usage), as clap reports its own.
+fn usage_error(message: String) -> ! {
+    use clap::CommandFactory;
+    Cli::command().error(clap::error::ErrorKind::ArgumentConflict, message).exit()
+}
+
 /// `bench --plot DIR`: the directory is made if missing, so it must be a directory or
 /// have a writable parent.
 fn check_plot_dir(dir: &Path) -> anyhow::Result<()> {
@@ -732,8 +772,8 @@ fn compare(args: CompareArgs) -> anyhow::Result<()> {
 }
 
 /// `bench`: the scene files or the suite, measured with every backend; the report on
-/// stdout (and in the CSV and plots), then any validation messages or unloaded scenes
-/// fail the run.
+/// stdout (and in the CSV and plots), then any validation messages, unloaded scenes or
+/// failed checks fail the run.
 fn bench(args: BenchArgs) -> anyhow::Result<()> {
     if args.scenes.is_empty() && args.suite.is_none() {
         bail!("bench needs scene files or `--suite standard`");
@@ -741,9 +781,9 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     // Options of the suite alone (clap's `requires` does not see through the positional
     // scene list): usage errors, status 2.
     if args.suite.is_none() {
-        use clap::CommandFactory;
         let flag = if !args.only.is_empty() { Some("--only") } else { args.plot.as_ref().map(|_| "--plot") };
         if let Some(flag) = flag {
+            use clap::CommandFactory;
             Cli::command()
                 .error(
                     clap::error::ErrorKind::MissingRequiredArgument,
@@ -752,6 +792,43 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
                 .exit();
         }
     }
+    let length = match args.duration {
+        Some(seconds) => Length::Duration(seconds),
+        None => Length::Frames(args.frames),
+    };
+    let max_seconds = match (args.max_seconds, args.duration) {
+        (Some(max), Some(duration)) if max < duration => usage_error(format!(
+            "--duration {duration} is longer than --max-seconds {max}, the budget of each scene and backend \
+             (warm-up included), which would end every measurement first; raise --max-seconds to at least \
+             {duration}, or leave it out (with --duration S it is S + {})",
+            tilelight::bench::DEFAULT_MAX_SECONDS
+        )),
+        (Some(max), _) => max,
+        (None, Some(duration)) => duration + tilelight::bench::DEFAULT_MAX_SECONDS,
+        (None, None) => tilelight::bench::DEFAULT_MAX_SECONDS,
+    };
+    let against = match &args.check {
+        None => None,
+        Some(None) => Some(Against::Cpu),
+        Some(Some(dir)) => {
+            if dir.is_file() {
+                usage_error(format!(
+                    "--check `{}`: a file, not a directory of references; to check against the cpu backend, give \
+                     the scene files before --check (or write --check=DIR for a directory)",
+                    dir.display()
+                ));
+            }
+            if args.save_references.is_some() {
+                usage_error(
+                    "--check DIR compares with references saved earlier, --save-references writes new ones: give \
+                     one of them (--check without DIR compares with the cpu image it saves)"
+                        .into(),
+                );
+            }
+            Some(Against::Saved(dir.clone()))
+        }
+    };
+    let check = CheckOptions { against, save: args.save_references.clone() };
     // The files come last: check that they can be written before measuring anything.
     if let Some(path) = &args.csv {
         tilelight::output::check_destination(path).context("--csv")?;
@@ -761,27 +838,20 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     }
     let backends = &args.backends;
     check_distinct(backends)?;
-    let options = BenchOptions { frames: args.frames, warmup: args.warmup, max_seconds: args.max_seconds };
+    let options = BenchOptions { length, warmup: args.warmup, max_seconds, skip_factor: args.skip_factor, check };
+    options.validate()?;
     let mut renderers = args.device.renderers(backends)?;
-    let shadows_off = |scene: tilelight::Result<BenchScene>| {
-        scene.map(|mut s| {
-            if args.no_shadows {
-                s.scene.remove_shadows();
-            }
-            s
-        })
-    };
-    let mut report = match args.suite {
+    let mut entries = match args.suite {
         Some(Suite::Standard) => {
             let only = &args.only;
-            let scenes =
-                tilelight::bench::standard_suite(only).with_context(|| format!("--only {}", only.join(",")))?;
-            bench_with_progress(&mut renderers, scenes.map(shadows_off), &options)?
+            tilelight::bench::standard_suite(only).with_context(|| format!("--only {}", only.join(",")))?
         }
-        None => {
-            bench_with_progress(&mut renderers, tilelight::bench::scene_files(&args.scenes).map(shadows_off), &options)?
-        }
+        None => tilelight::bench::scene_files(&args.scenes),
     };
+    if args.no_shadows {
+        entries = entries.into_iter().map(|e| e.map_scene(|s| s.remove_shadows())).collect();
+    }
+    let mut report = bench_with_progress(&mut renderers, entries, &options)?;
     for e in report.results.iter_mut().filter_map(|r| r.error.as_mut()) {
         e.message = cli_wording(&e.message);
     }
@@ -793,7 +863,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         tilelight::bench::write_table(&mut std::io::stdout().lock(), &report).map_err(stdout_error)?;
     }
     if let Some(path) = &args.csv {
-        tilelight::bench::write_csv(path, &report.results)?;
+        tilelight::bench::write_csv(path, &report)?;
     }
     if let Some(dir) = &args.plot {
         let title = format!("{}, {}", report.device, report.date);
@@ -819,18 +889,25 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     if !unloaded.is_empty() {
         bail!("{} scene(s) could not be loaded:\n{}", unloaded.len(), unloaded.join("\n"));
     }
+    let failed = report.failed_checks();
+    if !failed.is_empty() {
+        let lines: Vec<String> = failed
+            .iter()
+            .map(|r| {
+                format!("{} {}: {}", r.scene, r.backend, r.check.as_ref().map(|c| c.summary()).unwrap_or_default())
+            })
+            .collect();
+        bail!("--check: {} result(s) failed:\n  {}", failed.len(), lines.join("\n  "));
+    }
     Ok(())
 }
 
 /// Runs the benchmark with a progress bar on stderr (shown only on a terminal).
-fn bench_with_progress<I>(
+fn bench_with_progress(
     renderers: &mut [Renderer],
-    scenes: I,
+    scenes: Vec<BenchEntry>,
     options: &BenchOptions,
-) -> anyhow::Result<tilelight::bench::BenchReport>
-where
-    I: ExactSizeIterator<Item = tilelight::Result<BenchScene>>,
-{
+) -> anyhow::Result<tilelight::bench::BenchReport> {
     let bar = indicatif::ProgressBar::with_draw_target(
         Some((scenes.len() * renderers.len()) as u64),
         indicatif::ProgressDrawTarget::stderr(),

@@ -42,6 +42,29 @@ fn bench_prints_json_of_the_documented_shape() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     assert!(json["device"].as_str().is_some_and(|d| !d.is_empty()), "{json}");
     assert!(json["driver"].is_string());
+    // What the run ran on and with (docs/bench-schema.md).
+    assert_eq!(json["schema_version"], 2);
+    assert_eq!(json["tilelight_version"], env!("CARGO_PKG_VERSION"));
+    assert!(json["git_commit"].as_str().is_some_and(|c| !c.is_empty()), "{json}");
+    let started = json["started_utc"].as_str().expect("started_utc");
+    assert!(started.len() == 20 && started.ends_with('Z') && started.as_bytes()[10] == b'T', "{started}");
+    assert_eq!(&started[..10], json["date"].as_str().unwrap());
+    for key in ["vendor_id", "device_id", "driver_version_raw"] {
+        assert!(json[key].is_u64(), "{key} in {json}");
+    }
+    for key in ["device_type", "driver_name", "driver_info", "driver_version", "driver_version_scheme"] {
+        assert!(json[key].is_string(), "{key} in {json}");
+    }
+    let vulkan = json["vulkan_version"].as_str().expect("vulkan_version");
+    assert!(vulkan.split('.').count() == 3 && vulkan.starts_with("1."), "{vulkan}");
+    // The cpu backend runs on the host CPU: its model is named.
+    assert!(json["cpu_model"].is_string() || !std::path::Path::new("/proc/cpuinfo").exists(), "{json}");
+    if json["driver_info"].as_str().unwrap().starts_with("Mesa ") {
+        let version = json["driver_version"].as_str().unwrap();
+        assert!(json["driver_info"].as_str().unwrap().contains(version), "{json}");
+        assert_eq!(json["driver_version_scheme"], "mesa");
+    }
+    assert_eq!((json["frames"].as_u64(), json["duration_s"].is_null()), (Some(3), true));
     let results = json["results"].as_array().expect("results array");
     assert_eq!(results.len(), 6, "two scenes times three backends");
     for r in results {
@@ -56,6 +79,20 @@ fn bench_prints_json_of_the_documented_shape() {
         }
         assert!(r["min_ms"].as_f64() <= r["median_ms"].as_f64() && r["median_ms"].as_f64() <= r["max_ms"].as_f64());
         assert_eq!(r["frames"], 3, "{r}");
+        // Every frame's time, and the statistics of exactly those frames.
+        let frames: Vec<f64> =
+            r["frames_ms"].as_array().expect("frames_ms").iter().map(|t| t.as_f64().unwrap()).collect();
+        assert_eq!(frames.len(), 3, "{r}");
+        let mut sorted = frames.clone();
+        sorted.sort_by(f64::total_cmp);
+        assert_eq!(r["median_ms"].as_f64(), Some(sorted[1]));
+        assert_eq!((r["min_ms"].as_f64(), r["max_ms"].as_f64()), (Some(sorted[0]), Some(sorted[2])));
+        // Nearest rank: p90 and p99 of three frames are the third.
+        assert_eq!((r["p90_ms"].as_f64(), r["p99_ms"].as_f64()), (Some(sorted[2]), Some(sorted[2])));
+        let mean = frames.iter().sum::<f64>() / 3.0;
+        let sd = (frames.iter().map(|t| (t - mean) * (t - mean)).sum::<f64>() / 2.0).sqrt();
+        assert!((r["sd_ms"].as_f64().unwrap() - sd).abs() <= 1e-9 * sd.max(1.0), "{r}");
+        assert!(r["skipped"].is_null() && r["check"].is_null(), "{r}");
         assert_eq!(r["over_budget"], false);
         assert!(r["error"].is_null(), "{r}");
         let passes = r["passes_ms"].as_object().expect("passes_ms object");
@@ -65,7 +102,15 @@ fn bench_prints_json_of_the_documented_shape() {
             _ => &["transform", "setup", "raster", "shade"],
         };
         for pass in expected {
-            assert!(passes.get(*pass).and_then(|v| v.as_f64()).is_some(), "{pass} in {r}");
+            let median = passes.get(*pass).and_then(|v| v.as_f64());
+            assert!(median.is_some(), "{pass} in {r}");
+            // Per pass, every frame's time and the same statistics.
+            let p = &r["passes"][*pass];
+            assert_eq!(p["frames_ms"].as_array().map(Vec::len), Some(3), "{pass} in {r}");
+            assert_eq!(p["median_ms"].as_f64(), median, "{pass} in {r}");
+            for key in ["p90_ms", "p99_ms", "min_ms", "max_ms", "sd_ms"] {
+                assert!(p[key].is_f64(), "{pass}.{key} in {r}");
+            }
         }
         let ratio = r["ratio_to_compute"].as_f64().expect("ratio to compute");
         if r["backend"] == "compute" {
@@ -81,10 +126,176 @@ fn bench_prints_json_of_the_documented_shape() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut rows = csv::Reader::from_reader(text.as_bytes());
     let header = rows.headers().unwrap().clone();
-    for column in ["scene", "backend", "median_ms", "over_budget", "tiles_ms", "draw_ms"] {
+    for column in [
+        "scene",
+        "backend",
+        "median_ms",
+        "p90_ms",
+        "p99_ms",
+        "sd_ms",
+        "over_budget",
+        "skipped",
+        "check",
+        "tiles_ms",
+        "tiles_p90_ms",
+        "draw_ms",
+        "device",
+        "vendor_id",
+        "driver_version",
+        "vulkan_version",
+        "tilelight_version",
+        "git_commit",
+        "started_utc",
+    ] {
         assert!(header.iter().any(|h| h == column), "{column} in {header:?}");
     }
-    assert_eq!(rows.records().count(), 6);
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let records: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    assert_eq!(records.len(), 6);
+    for row in &records {
+        assert_eq!(&row[column("git_commit")], json["git_commit"].as_str().unwrap());
+        assert_eq!(&row[column("started_utc")], started);
+    }
+}
+
+fn bench_json(args: &[&str]) -> (std::process::Output, serde_json::Value) {
+    let out = tilelight().arg("bench").args(args).arg("--json").output().unwrap();
+    let json = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (out, json)
+}
+
+#[test]
+fn a_duration_renders_timed_frames_until_it_is_spent() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = small_scene(dir.path(), "small", 64, 1);
+    let a = a.to_str().unwrap();
+    let (out, json) = bench_json(&[a, "--backends", "compute,cpu", "--duration", "0.2", "--warmup", "1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!((json["frames"].is_null(), json["duration_s"].as_f64()), (true, Some(0.2)), "{json}");
+    // The budget defaults to the duration and 3 s more.
+    assert_eq!(json["max_seconds"].as_f64(), Some(3.2));
+    for r in json["results"].as_array().unwrap() {
+        let frames: Vec<f64> = r["frames_ms"].as_array().unwrap().iter().map(|t| t.as_f64().unwrap()).collect();
+        assert_eq!(r["frames"].as_u64(), Some(frames.len() as u64));
+        let total: f64 = frames.iter().sum();
+        let before_last: f64 = frames[..frames.len() - 1].iter().sum();
+        assert!(total >= 200.0 - 1e-6 && before_last < 200.0, "{frames:?}");
+    }
+    // Bad values and a budget shorter than the duration are usage errors.
+    for (args, message) in [
+        (vec!["--duration", "0"], "--duration"),
+        (vec!["--duration=-1"], "--duration"),
+        (vec!["--duration", "nan"], "--duration"),
+        (vec!["--duration", "inf"], "--duration"),
+        (vec!["--duration", "1", "--frames", "3"], "cannot be used with"),
+        (vec!["--duration", "5", "--max-seconds", "1"], "longer than --max-seconds 1"),
+        (vec!["--skip-factor", "0.5"], "--skip-factor"),
+        (vec!["--skip-factor", "nan"], "--skip-factor"),
+    ] {
+        let out = tilelight().arg("bench").arg(a).args(["--backends", "cpu"]).args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+        assert!(out.stdout.is_empty(), "{args:?}: nothing measured");
+    }
+}
+
+/// Inverts a square of `side` pixels in the top-left corner of a PNG.
+fn alter(path: &Path, side: u32) {
+    let mut image = image::open(path).unwrap().into_rgb8();
+    for y in 0..side.min(image.height()) {
+        for x in 0..side.min(image.width()) {
+            let p = image.get_pixel_mut(x, y);
+            p.0 = p.0.map(|c| 255 - c);
+        }
+    }
+    image.save(path).unwrap();
+}
+
+#[test]
+fn the_check_passes_on_agreeing_frames_and_fails_on_an_altered_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = small_scene(dir.path(), "small", 64, 1);
+    let a = a.to_str().unwrap();
+    let refs = dir.path().join("refs");
+    let refs_arg = refs.to_str().unwrap();
+    // Against the cpu backend, which is not measured: rendered for the check.
+    let (out, json) = bench_json(&[a, "--backends", "compute,pipeline", "--frames", "1", "--check", "--validation"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(json["check"]["against"], "cpu");
+    assert_eq!(json["check"]["max_share_over_one"].as_f64(), Some(0.01));
+    for r in json["results"].as_array().unwrap() {
+        let c = &r["check"];
+        assert_eq!((c["passed"].as_bool(), c["reference"].as_str()), (Some(true), Some("cpu")), "{r}");
+        assert_eq!(c["pixels"], 64 * 48);
+        assert!(c["share_over_one"].as_f64().unwrap() <= 0.01 && c["coverage_differs"].is_u64(), "{r}");
+        assert!(c["share_outside_edges"].is_null(), "no shadows, no shadow edges: {r}");
+    }
+    // With shadows, soft shadow edges are measured apart, and the frames pass.
+    let shadows = dir.path().join("shadows.toml");
+    std::fs::write(
+        &shadows,
+        "[output]\nwidth = 64\nheight = 48\n[camera]\neye = [0.0, 2.0, 4.0]\n\
+         [[light]]\ntype = \"ambient\"\nambient = [0.2, 0.2, 0.2]\n\
+         [[light]]\ntype = \"point\"\nposition = [1.0, 3.0, 1.0]\ndiffuse = [9.0, 9.0, 9.0]\nshadows = true\n\
+         [[object]]\nshape = \"sphere\"\ntranslate = [0.0, 0.8, 0.0]\nscale = 0.5\n\
+         [[object]]\nshape = \"plane\"\nscale = 3.0\n",
+    )
+    .unwrap();
+    let (out, json) = bench_json(&[shadows.to_str().unwrap(), "--backends", "compute,cpu", "--frames", "1", "--check"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for r in json["results"].as_array().unwrap() {
+        assert!(r["error"].is_null(), "{r}");
+        assert_eq!(r["check"]["passed"], true, "{r}");
+        assert!(r["check"]["share_outside_edges"].as_f64().is_some_and(|s| s <= 0.01), "{r}");
+    }
+    // References saved from the cpu backend, then checked against: every backend passes.
+    let (out, _) = bench_json(&[a, "--backends", "cpu", "--frames", "1", "--save-references", refs_arg]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let reference = refs.join("small.png");
+    let png = image::open(&reference).expect("the reference PNG").into_rgb8();
+    assert_eq!(png.dimensions(), (64, 48));
+    let check_dir = format!("--check={refs_arg}");
+    let (out, json) = bench_json(&[a, "--backends", "compute,cpu", "--frames", "1", &check_dir]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for r in json["results"].as_array().unwrap() {
+        assert_eq!(r["check"]["passed"], true, "{r}");
+        assert!(r["check"]["reference"].as_str().unwrap().ends_with("small.png"), "{r}");
+        assert!(r["check"]["coverage_differs"].is_null(), "a PNG has no triangle ids: {r}");
+    }
+    // 8 × 8 of 64 × 48 pixels inverted: 2.1 % of the pixels, over the 1 % allowed.
+    alter(&reference, 8);
+    let (out, json) = bench_json(&[a, "--backends", "compute,cpu", "--frames", "1", &check_dir]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--check: 2 result(s) failed") && stderr.contains("small compute"), "{stderr}");
+    for r in json["results"].as_array().unwrap() {
+        let c = &r["check"];
+        assert_eq!(c["passed"], false, "{r}");
+        let share = c["share_over_one"].as_f64().unwrap();
+        assert!((share - 64.0 / (64.0 * 48.0)).abs() < 0.002, "about the square's share: {share}");
+    }
+    // The table marks them.
+    let out = tilelight().args(["bench", a, "--backends", "cpu", "--frames", "1", &check_dir]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("[check FAILED: "),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    // A missing reference is an error naming the scene and the file, before anything is measured.
+    let b = small_scene(dir.path(), "other", 32, 1);
+    let out = tilelight().arg("bench").arg(&b).args(["--backends", "cpu", &check_dir]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("scene `other`") && stderr.contains("other.png") && stderr.contains("missing"), "{stderr}");
+    assert!(out.stdout.is_empty());
+    // Saving and checking against saved references at once is refused.
+    let out = tilelight()
+        .args(["bench", a, "--backends", "cpu", &check_dir, "--save-references", refs_arg])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

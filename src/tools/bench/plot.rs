@@ -76,8 +76,10 @@ pub fn write_plots(dir: &Path, results: &[BenchResult], title_suffix: &str) -> R
         if points.is_empty() {
             continue;
         }
-        // A result that failed has no point, but its backend's legend entry says where.
-        let failed: Vec<&BenchResult> = group.iter().copied().filter(|r| r.error.is_some()).collect();
+        // A result that failed or was skipped has no point, but its backend's legend
+        // entry says where.
+        let failed: Vec<&BenchResult> =
+            group.iter().copied().filter(|r| r.error.is_some() || r.skipped.is_some()).collect();
         std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
         let path = dir.join(spec.file);
         draw(&path, spec, &points, &failed, title_suffix)?;
@@ -185,13 +187,23 @@ fn draw(
             series.sort_by(|a, b| a.0.total_cmp(&b.0));
             any_over_budget |= series.iter().any(|p| p.2);
 
-            let failures: Vec<String> =
-                failed.iter().filter(|r| r.backend == *backend).map(|r| short_number((spec.x)(r))).collect();
-            let label = if failures.is_empty() {
-                backend.to_string()
-            } else {
-                format!("{backend} (failed at {})", failures.join(", "))
+            let at = |skipped: bool| -> Vec<String> {
+                failed
+                    .iter()
+                    .filter(|r| r.backend == *backend && r.skipped.is_some() == skipped)
+                    .map(|r| short_number((spec.x)(r)))
+                    .collect()
             };
+            let (failures, skips) = (at(false), at(true));
+            let mut notes = Vec::new();
+            if !failures.is_empty() {
+                notes.push(format!("failed at {}", failures.join(", ")));
+            }
+            if !skips.is_empty() {
+                notes.push(format!("skipped at {}", skips.join(", ")));
+            }
+            let label =
+                if notes.is_empty() { backend.to_string() } else { format!("{backend} ({})", notes.join("; ")) };
             chart
                 .draw_series(LineSeries::new(series.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
                 .map_err(|e| plot_error(path, e))?

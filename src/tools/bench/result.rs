@@ -5,8 +5,14 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::check::CheckOutcome;
+use super::stats::Times;
+
 /// One scene rendered by one backend: warm frame times, GPU pass times, throughput.
+/// Every field has a default when reading JSON, so reports written before a field
+/// existed still load (docs/bench-schema.md says which came when).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct BenchResult {
     /// The scene's name: a suite name such as `medium` or `scaling-tris-1000000`, or the
     /// file stem of a scene file.
@@ -27,12 +33,22 @@ pub struct BenchResult {
     pub median_ms: Option<f64>,
     pub min_ms: Option<f64>,
     pub max_ms: Option<f64>,
+    /// The 90th and 99th nearest-rank percentiles of the frame times
+    /// ([`stats`](super::stats)): with few frames, the slowest.
+    pub p90_ms: Option<f64>,
+    pub p99_ms: Option<f64>,
+    /// The frame times' sample standard deviation; `None` below two frames.
+    pub sd_ms: Option<f64>,
+    /// Every timed frame's time, in the order rendered (what `bench-compare` resamples).
+    pub frames_ms: Vec<f64>,
     /// Wall-clock time of the scene's upload, once: its arrays to the device and, for a
     /// scene with shadows, its shadow maps (compute) or its ray-casting hierarchy (cpu).
     #[serde(default)]
     pub upload_ms: f64,
     /// Median GPU time per pass, from timestamps (wall-clock per stage for `cpu`).
     pub passes_ms: BTreeMap<String, f64>,
+    /// Per pass, the same statistics as the frame's and every timed frame's time.
+    pub passes: BTreeMap<String, Times>,
     /// Triangles of the scene divided by the median frame time (`None` without one).
     pub triangles_per_s: Option<f64>,
     /// Pixels of the image divided by the median frame time (`None` without one).
@@ -43,6 +59,13 @@ pub struct BenchResult {
     /// The warm-up frame alone took longer than the time budget, so that one frame is
     /// the measurement.
     pub over_budget: bool,
+    /// Why this backend did not render the scene at all: its frame was predicted to take
+    /// longer than the skip limit ([`budget`](super::budget)), e.g. `predicted 124 s > 10
+    /// × the 3 s budget (31 s on many-lights-256 × 4.000)`. `None` when it was measured.
+    pub skipped: Option<String>,
+    /// `bench --check`: this frame against the reference ([`check`](super::check));
+    /// `None` without `--check`, or without a frame to check.
+    pub check: Option<CheckOutcome>,
     /// What went wrong, if anything: the scene could not be built, the backend refused
     /// its SSAA, its upload failed, or a frame failed. With no frame measured every time is
     /// 0; a failure after some frames keeps their times.

@@ -21,19 +21,20 @@
 mod scenes;
 mod shapes;
 
+use super::budget::SceneSize;
 use crate::scene::Scene;
-use scenes::LECTURE_TRIANGLES;
 pub use scenes::{
     field, large, large_with, lecture, medium, medium_shadows, micro, micro_grid, scaling_pixels, scaling_triangles,
     scaling_triangles_count, FieldParams, Lcg, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA, FIELD_MAX_STACK,
     FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID,
 };
+use scenes::{LARGE_LIGHTS, LECTURE_LIGHTS, LECTURE_TRIANGLES, MICRO_LIGHTS, SCALING_TRIANGLES_LIGHTS};
 pub use shapes::{
     append_box, append_cube_sphere, append_translated, box_triangles, sphere_tessellation, sphere_triangles,
 };
 
-/// One scene of the suite: its name, its group (for plots), about how many triangles it
-/// has, and how to build it.
+/// One scene of the suite: its name, its group (for plots and for the predictions of
+/// [`budget`](super::budget)), its size, and how to build it.
 pub struct SuiteEntry {
     pub name: String,
     pub group: &'static str,
@@ -42,22 +43,28 @@ pub struct SuiteEntry {
     pub triangles_hint: u64,
     /// Samples a pixel along each axis (SSAA) the scene is rendered with.
     pub ssaa: u32,
+    /// Its triangles, image size, SSAA and lights, known without building it (exact).
+    pub size: SceneSize,
     build: Box<dyn Fn() -> crate::Result<Scene> + Send + Sync>,
 }
 
 impl SuiteEntry {
+    /// An entry of `triangles_hint` triangles (exact), `width × height` pixels and
+    /// `lights` lights.
     pub fn new(
         name: impl Into<String>,
         group: &'static str,
         triangles_hint: u64,
+        (width, height, lights): (u32, u32, u32),
         build: impl Fn() -> crate::Result<Scene> + Send + Sync + 'static,
     ) -> SuiteEntry {
-        SuiteEntry { name: name.into(), group, triangles_hint, ssaa: 1, build: Box::new(build) }
+        let size = SceneSize::new(triangles_hint, width, height, 1, lights);
+        SuiteEntry { name: name.into(), group, triangles_hint, ssaa: 1, size, build: Box::new(build) }
     }
 
     /// The same entry rendered with `n` × `n` samples a pixel.
     pub fn with_ssaa(self, n: u32) -> SuiteEntry {
-        SuiteEntry { ssaa: n, ..self }
+        SuiteEntry { ssaa: n, size: SceneSize { ssaa: n, ..self.size }, ..self }
     }
 
     /// Generates the scene (for the largest entries this takes a moment and ~300 MB).
@@ -92,26 +99,41 @@ pub const MEDIUM_LIGHTS: u32 = 8;
 /// The standard suite, in a fixed order. Nothing is generated until an entry's
 /// [`SuiteEntry::build`] is called.
 pub fn standard() -> Vec<SuiteEntry> {
+    const HD: (u32, u32) = (1920, 1080);
+    let medium_triangles = FieldParams::medium(MEDIUM_LIGHTS).triangle_count();
     let mut entries = vec![
-        SuiteEntry::new("lecture", "lecture", LECTURE_TRIANGLES, lecture),
-        SuiteEntry::new("medium", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+        SuiteEntry::new("lecture", "lecture", LECTURE_TRIANGLES, (800, 600, LECTURE_LIGHTS), lecture),
+        SuiteEntry::new("medium", "medium", medium_triangles, (HD.0, HD.1, MEDIUM_LIGHTS), || {
             Ok(medium(MEDIUM_LIGHTS))
         }),
-        SuiteEntry::new("medium-ssaa-2", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+        SuiteEntry::new("medium-ssaa-2", "medium", medium_triangles, (HD.0, HD.1, MEDIUM_LIGHTS), || {
             Ok(medium(MEDIUM_LIGHTS))
         })
         .with_ssaa(2),
-        SuiteEntry::new("medium-shadows", "medium", FieldParams::medium(MEDIUM_LIGHTS).triangle_count(), || {
+        SuiteEntry::new("medium-shadows", "medium", medium_triangles, (HD.0, HD.1, MEDIUM_LIGHTS), || {
             Ok(medium_shadows())
         }),
-        SuiteEntry::new("micro", "micro", 2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64, || Ok(micro())),
-        SuiteEntry::new("large", "large", LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64, || Ok(large())),
+        SuiteEntry::new(
+            "micro",
+            "micro",
+            2 * MICRO_GRID.0 as u64 * MICRO_GRID.1 as u64,
+            (HD.0, HD.1, MICRO_LIGHTS),
+            || Ok(micro()),
+        ),
+        SuiteEntry::new(
+            "large",
+            "large",
+            LARGE_QUADS as u64 * 2 + LARGE_SINGLES as u64,
+            (HD.0, HD.1, LARGE_LIGHTS),
+            || Ok(large()),
+        ),
     ];
     for lights in MANY_LIGHTS {
         entries.push(SuiteEntry::new(
             format!("many-lights-{lights}"),
             "many-lights",
             FieldParams::medium(lights).triangle_count(),
+            (HD.0, HD.1, lights),
             move || Ok(medium(lights)),
         ));
     }
@@ -120,6 +142,7 @@ pub fn standard() -> Vec<SuiteEntry> {
             format!("scaling-tris-{n}"),
             "scaling-triangles",
             scaling_triangles_count(n),
+            (HD.0, HD.1, SCALING_TRIANGLES_LIGHTS),
             move || Ok(scaling_triangles(n)),
         ));
     }
@@ -128,6 +151,7 @@ pub fn standard() -> Vec<SuiteEntry> {
             format!("scaling-px-{w}x{h}"),
             "scaling-pixels",
             FieldParams::scaling_pixels(w, h).triangle_count(),
+            (w, h, MEDIUM_LIGHTS),
             move || Ok(scaling_pixels(w, h)),
         ));
     }
@@ -210,6 +234,33 @@ mod tests {
         let scene = large.build().unwrap();
         assert_eq!(generated(), before + 1);
         assert_eq!(scene.triangle_count() as u64, large.triangles_hint);
+    }
+
+    /// Every entry's size is the built scene's, checked on each group's smallest scene
+    /// (the others come from the same parameters) and on `micro`'s generator at a smaller
+    /// grid (the same lights and image).
+    #[test]
+    fn sizes_are_those_of_the_built_scenes() {
+        let entries = standard();
+        let size_of = |scene: &Scene, ssaa: u32| {
+            SceneSize::new(scene.triangle_count() as u64, scene.width, scene.height, ssaa, scene.lights.len() as u32)
+        };
+        for name in ["lecture", "large", "many-lights-1", "scaling-tris-10000", "scaling-px-256x256"] {
+            let e = entries.iter().find(|e| e.name == name).unwrap();
+            assert_eq!(e.size, size_of(&e.build().unwrap(), 1), "{name}");
+        }
+        let micro = entries.iter().find(|e| e.name == "micro").unwrap();
+        let small = micro_grid(64, 36);
+        assert_eq!(
+            (micro.size.width, micro.size.height, micro.size.lights),
+            (small.width, small.height, small.lights.len() as u32)
+        );
+        let ssaa = entries.iter().find(|e| e.name == "medium-ssaa-2").unwrap();
+        assert_eq!((ssaa.size.ssaa, ssaa.size.samples()), (2, 4 * 1920 * 1080));
+        for e in &entries {
+            assert_eq!(e.size.triangles, e.triangles_hint, "{}", e.name);
+            assert_eq!(e.size.ssaa, e.ssaa, "{}", e.name);
+        }
     }
 
     #[test]

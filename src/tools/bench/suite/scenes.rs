@@ -18,6 +18,14 @@ const LECTURE_TOML: &str = include_str!("../../../../examples/lecture.toml");
 /// Triangles of `examples/lecture.toml`: a plane (2), the chair's ten cubes (12 each:
 /// seat, back, four legs, two arm posts, two armrests) and a 64-segment sphere (64 · 62).
 pub(super) const LECTURE_TRIANGLES: u64 = 2 + 10 * 12 + 64 * 62;
+/// Lights of `examples/lecture.toml`: ambient, point, spot and directional.
+pub(super) const LECTURE_LIGHTS: u32 = 4;
+/// Lights of the `micro` scene ([`micro_grid`]): ambient, directional and point.
+pub(super) const MICRO_LIGHTS: u32 = 3;
+/// Lights of the `large` scene ([`large_with`]): ambient, point and spot.
+pub(super) const LARGE_LIGHTS: u32 = 3;
+/// Lights of the `scaling-triangles` scenes: ambient and two points.
+pub(super) const SCALING_TRIANGLES_LIGHTS: u32 = 3;
 
 /// `examples/lecture.toml`, embedded in the binary (it uses only built-in shapes), 800×600.
 /// Its lights' shadows are off, so that every backend draws the same image (the pipeline
