@@ -34,6 +34,9 @@ enum Command {
     Compare(CompareArgs),
     /// Measure warm frame times of several backends on the same scenes, interleaved.
     Bench(BenchArgs),
+    /// Compare two `bench --json` reports: per scene, backend and pass, new ÷ old of the
+    /// medians with a bootstrap interval and a verdict.
+    BenchCompare(BenchCompareArgs),
     /// List the Vulkan devices and the one `render` would pick.
     Info(InfoArgs),
 }
@@ -296,6 +299,14 @@ struct BenchArgs {
     /// `--check DIR`.
     #[arg(long, value_name = "DIR")]
     save_references: Option<PathBuf>,
+    /// Compare the results with an earlier `bench --json` report, as `bench-compare`
+    /// does (on stdout after the table; on stderr with --json).
+    #[arg(long, value_name = "OLD.json")]
+    baseline: Option<PathBuf>,
+    /// With --baseline: fail (status 1) if a comparison is significantly slower by more
+    /// than PCT percent (its interval's lower end above 1 + PCT/100).
+    #[arg(long, value_name = "PCT", requires = "baseline", value_parser = parse_percent)]
+    fail_if_slower: Option<f64>,
     /// Print the results as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -308,6 +319,22 @@ struct BenchArgs {
     plot: Option<PathBuf>,
     #[command(flatten)]
     device: DeviceArgs,
+}
+
+#[derive(clap::Args)]
+struct BenchCompareArgs {
+    /// The earlier report (`bench --json`; files without per-frame times compare
+    /// medians only).
+    old: PathBuf,
+    /// The later report.
+    new: PathBuf,
+    /// Print the comparison as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Fail (status 1) if a comparison is significantly slower by more than PCT percent
+    /// (its interval's lower end above 1 + PCT/100).
+    #[arg(long, value_name = "PCT", value_parser = parse_percent)]
+    fail_if_slower: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -561,6 +588,14 @@ fn parse_skip_factor(text: &str) -> Result<f64, String> {
     }
 }
 
+/// `--fail-if-slower`: a percentage, 0 or more and finite.
+fn parse_percent(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(p) if p.is_finite() && p >= 0.0 => Ok(p),
+        _ => Err(format!("`{text}` is not a percentage; allowed: a finite number, 0 or more, e.g. 5")),
+    }
+}
+
 /// A usage error (status 2, with the usage), as clap reports its own.
 fn usage_error(message: String) -> ! {
     use clap::CommandFactory;
@@ -600,6 +635,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(args) => render(args),
         Command::Compare(args) => compare(args),
         Command::Bench(args) => bench(args),
+        Command::BenchCompare(args) => bench_compare(args),
         Command::Info(args) => info(args),
     }
 }
@@ -772,8 +808,8 @@ fn compare(args: CompareArgs) -> anyhow::Result<()> {
 }
 
 /// `bench`: the scene files or the suite, measured with every backend; the report on
-/// stdout (and in the CSV and plots), then any validation messages, unloaded scenes or
-/// failed checks fail the run.
+/// stdout (and in the CSV and plots), then any validation messages, unloaded scenes,
+/// failed checks or slower results than the baseline fail the run.
 fn bench(args: BenchArgs) -> anyhow::Result<()> {
     if args.scenes.is_empty() && args.suite.is_none() {
         bail!("bench needs scene files or `--suite standard`");
@@ -829,7 +865,12 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         }
     };
     let check = CheckOptions { against, save: args.save_references.clone() };
-    // The files come last: check that they can be written before measuring anything.
+    // The baseline and the files come first: a bad baseline or an unwritable destination
+    // fails before anything is measured.
+    let baseline = match &args.baseline {
+        Some(path) => Some(tilelight::bench::baseline::load_report(path).context("--baseline")?),
+        None => None,
+    };
     if let Some(path) = &args.csv {
         tilelight::output::check_destination(path).context("--csv")?;
     }
@@ -878,6 +919,21 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
             );
         }
     }
+    let mut slower = Vec::new();
+    if let (Some(old), Some(path)) = (&baseline, &args.baseline) {
+        let comparison =
+            tilelight::bench::baseline::compare_runs(old, &report, &path.display().to_string(), "this run");
+        if args.json {
+            tilelight::bench::baseline::write_comparison(&mut std::io::stderr().lock(), &comparison)?;
+        } else {
+            out!();
+            let mut stdout = std::io::stdout().lock();
+            tilelight::bench::baseline::write_comparison(&mut stdout, &comparison).map_err(stdout_error)?;
+        }
+        if let Some(pct) = args.fail_if_slower {
+            slower = slower_lines(&comparison, pct);
+        }
+    }
     check_validation(&renderers)?;
     // Scenes that could not be loaded are in the report, and fail the run.
     let mut unloaded: Vec<&str> = report
@@ -898,6 +954,48 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
             })
             .collect();
         bail!("--check: {} result(s) failed:\n  {}", failed.len(), lines.join("\n  "));
+    }
+    if !slower.is_empty() {
+        bail!("--fail-if-slower: {} comparison(s) significantly slower:\n  {}", slower.len(), slower.join("\n  "));
+    }
+    Ok(())
+}
+
+/// The comparisons significantly slower than `pct` percent, one line each.
+fn slower_lines(comparison: &tilelight::bench::baseline::RunComparison, pct: f64) -> Vec<String> {
+    comparison
+        .slower_than(pct)
+        .iter()
+        .map(|c| {
+            let [lo, hi] = c.interval.unwrap_or([f64::NAN; 2]);
+            format!(
+                "{} {} {}: new ÷ old {:.3} [{lo:.3}, {hi:.3}], over 1 + {pct}%",
+                c.scene, c.backend, c.pass, c.ratio
+            )
+        })
+        .collect()
+}
+
+/// `bench-compare OLD NEW`: the comparison on stdout; `--fail-if-slower` fails the run.
+fn bench_compare(args: BenchCompareArgs) -> anyhow::Result<()> {
+    use tilelight::bench::baseline::{compare_runs, load_report, write_comparison};
+    let old = load_report(&args.old)?;
+    let new = load_report(&args.new)?;
+    let comparison = compare_runs(&old, &new, &args.old.display().to_string(), &args.new.display().to_string());
+    if args.json {
+        out!("{}", serde_json::to_string_pretty(&comparison)?);
+    } else {
+        write_comparison(&mut std::io::stdout().lock(), &comparison).map_err(stdout_error)?;
+    }
+    if let Some(pct) = args.fail_if_slower {
+        let slower = slower_lines(&comparison, pct);
+        if !slower.is_empty() {
+            bail!(
+                "{} comparison(s) significantly slower by more than {pct}%:\n  {}",
+                slower.len(),
+                slower.join("\n  ")
+            );
+        }
     }
     Ok(())
 }

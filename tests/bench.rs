@@ -298,6 +298,191 @@ fn the_check_passes_on_agreeing_frames_and_fails_on_an_altered_reference() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
+/// A report of one result (`s`, `compute`) with these frame times and a `shade` pass of
+/// half of each.
+fn report(frames: &[f64]) -> serde_json::Value {
+    let mut sorted = frames.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median =
+        |v: &[f64]| if v.len() % 2 == 1 { v[v.len() / 2] } else { 0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2]) };
+    let halves: Vec<f64> = frames.iter().map(|t| t / 2.0).collect();
+    serde_json::json!({
+        "schema_version": 2,
+        "device": "test device",
+        "driver": "test driver",
+        "date": "2026-01-01",
+        "results": [{
+            "scene": "s",
+            "group": "file",
+            "backend": "compute",
+            "frames": frames.len(),
+            "median_ms": median(&sorted),
+            "frames_ms": frames,
+            "passes_ms": {"shade": median(&sorted) / 2.0},
+            "passes": {"shade": {"median_ms": median(&sorted) / 2.0, "frames_ms": halves}},
+        }]
+    })
+}
+
+/// 30 frame times around 20 ms, ±2 ms, scrambled.
+fn frames(scale: f64) -> Vec<f64> {
+    (0..30).map(|i| scale * (18.0 + ((i * 7) % 31) as f64 * 4.0 / 30.0)).collect()
+}
+
+fn write_json(dir: &Path, name: &str, value: &serde_json::Value) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string(value).unwrap()).unwrap();
+    path
+}
+
+fn compare(old: &Path, new: &Path, extra: &[&str]) -> (std::process::Output, serde_json::Value) {
+    let out = tilelight().arg("bench-compare").arg(old).arg(new).arg("--json").args(extra).output().unwrap();
+    let json = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (out, json)
+}
+
+#[test]
+fn bench_compare_finds_known_changes_and_fails_if_slower() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = frames(1.0);
+    let mut sorted = base.clone();
+    sorted.sort_by(f64::total_cmp);
+    let old_median = 0.5 * (sorted[14] + sorted[15]);
+    let old = write_json(dir.path(), "old.json", &report(&base));
+    for (scale, verdict) in [(1.0, "no_significant_change"), (1.5, "slower"), (0.5, "faster")] {
+        let new = write_json(dir.path(), &format!("new-{scale}.json"), &report(&frames(scale)));
+        let (out, json) = compare(&old, &new, &[]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let changes = json["changes"].as_array().unwrap();
+        assert_eq!(changes.len(), 2, "the frame and the shade pass: {json}");
+        for (c, pass, median) in [(&changes[0], "frame", old_median), (&changes[1], "shade", old_median / 2.0)] {
+            assert_eq!(c["pass"], pass);
+            assert_eq!(c["verdict"], verdict, "×{scale}: {c}");
+            let ratio = c["ratio"].as_f64().unwrap();
+            assert!((ratio - scale).abs() < 1e-9, "×{scale}: {c}");
+            assert!((c["old_median_ms"].as_f64().unwrap() - median).abs() < 1e-9, "{c}");
+            let [lo, hi] = [c["interval"][0].as_f64().unwrap(), c["interval"][1].as_f64().unwrap()];
+            assert!(lo <= scale && scale <= hi, "×{scale}: [{lo}, {hi}]");
+            assert!(hi - lo < 0.25 * scale, "×{scale}: a narrow interval, [{lo}, {hi}]");
+        }
+        assert!(json["unmatched"].as_array().unwrap().is_empty());
+        assert_eq!((json["resamples"].as_u64(), json["confidence"].as_f64()), (Some(2000), Some(0.95)));
+        // Reproducible: the same files, the same intervals.
+        assert_eq!(compare(&old, &new, &[]).1, json);
+    }
+    // --fail-if-slower: 1.5× is significantly slower by more than 10 %, not by more than 60 %.
+    let slower = dir.path().join("new-1.5.json");
+    let (out, _) = compare(&old, &slower, &["--fail-if-slower", "10"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("significantly slower") && stderr.contains("s compute frame"), "{stderr}");
+    assert_eq!(compare(&old, &slower, &["--fail-if-slower", "60"]).0.status.code(), Some(0));
+    for same in ["new-1.json", "new-0.5.json"] {
+        assert_eq!(
+            compare(&old, &dir.path().join(same), &["--fail-if-slower", "0"]).0.status.code(),
+            Some(0),
+            "{same}"
+        );
+    }
+    let out =
+        tilelight().arg("bench-compare").arg(&old).arg(&slower).args(["--fail-if-slower", "-5"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    // The table says it too.
+    let out = tilelight().arg("bench-compare").arg(&old).arg(&slower).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("95 % interval from 2000 bootstrap resamples") && stdout.contains("slower"), "{stdout}");
+}
+
+#[test]
+fn bench_compare_lists_what_one_file_lacks_and_reads_old_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut one = report(&frames(1.0));
+    let mut other = report(&frames(1.0));
+    one["results"][0]["scene"] = "only-old".into();
+    other["results"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"scene": "t", "backend": "cpu", "median_ms": 1.0}));
+    let (a, b) = (write_json(dir.path(), "a.json", &one), write_json(dir.path(), "b.json", &other));
+    let (out, json) = compare(&a, &b, &[]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let unmatched: Vec<String> = json["unmatched"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|u| {
+            format!(
+                "{} {} {}",
+                u["scene"].as_str().unwrap(),
+                u["backend"].as_str().unwrap(),
+                u["why"].as_str().unwrap()
+            )
+        })
+        .collect();
+    assert_eq!(
+        unmatched,
+        ["s compute only in the new file", "t cpu only in the new file", "only-old compute only in the old file"]
+    );
+    // A report from before per-frame times: medians compared, no interval, and it says so.
+    let old = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/bench/lavapipe-2026-12-13.json");
+    let (out, json) = compare(&old, &old, &["--fail-if-slower", "0"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let changes = json["changes"].as_array().unwrap();
+    assert!(changes.len() > 57, "every result and pass: {}", changes.len());
+    for c in changes {
+        assert_eq!((c["verdict"].as_str(), c["ratio"].as_f64()), (Some("not_tested"), Some(1.0)), "{c}");
+        assert!(c["interval"].is_null() && c["note"].as_str().unwrap().contains("no per-frame times"), "{c}");
+    }
+    let out = tilelight().arg("bench-compare").arg(&old).arg(&old).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("not tested: no per-frame times in either file"));
+    // A bad file names itself and the field.
+    let bad = write_json(dir.path(), "bad.json", &serde_json::json!({"results": [{"scene": "s", "backend": 3}]}));
+    let out = tilelight().arg("bench-compare").arg(&old).arg(&bad).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("bad.json") && stderr.contains("results[0].backend"), "{stderr}");
+}
+
+#[test]
+fn bench_with_a_baseline_compares_and_fails_if_slower() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = small_scene(dir.path(), "small", 64, 1);
+    // A baseline where the cpu frame took a microsecond: this run is far slower.
+    let mut fast = report(&[0.001; 5]);
+    fast["results"][0]["scene"] = "small".into();
+    fast["results"][0]["backend"] = "cpu".into();
+    let baseline = write_json(dir.path(), "fast.json", &fast);
+    let out = tilelight()
+        .arg("bench")
+        .arg(&a)
+        .args(["--backends", "cpu", "--frames", "3", "--baseline"])
+        .arg(&baseline)
+        .args(["--fail-if-slower", "5"])
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stdout.contains("small") && stdout.contains("slower"), "{stdout}");
+    assert!(stderr.contains("--fail-if-slower") && stderr.contains("small cpu frame"), "{stderr}");
+    // Without --fail-if-slower the comparison is shown and the run succeeds; a bad
+    // baseline fails before anything is measured.
+    let out = tilelight()
+        .arg("bench")
+        .arg(&a)
+        .args(["--backends", "cpu", "--frames", "2", "--baseline"])
+        .arg(&baseline)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let missing = dir.path().join("missing.json");
+    let out =
+        tilelight().arg("bench").arg(&a).args(["--backends", "cpu", "--baseline"]).arg(&missing).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.json") && out.stdout.is_empty());
+    let out = tilelight().arg("bench").arg(&a).args(["--backends", "cpu", "--fail-if-slower", "5"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "--fail-if-slower needs --baseline");
+}
+
 #[test]
 fn a_backend_over_its_budget_is_measured_on_one_frame_and_marked() {
     let dir = tempfile::tempdir().unwrap();

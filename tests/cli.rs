@@ -331,11 +331,14 @@ fn a_closed_stdout_ends_the_run_quietly() {
     let scene = dir.path().join("s.toml");
     std::fs::write(&scene, "[output]\nwidth = 16\nheight = 12\n[[object]]\nshape = \"cube\"\n").unwrap();
     let scene = scene.to_str().unwrap();
-    let runs: [&[&str]; 5] = [
+    let report = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bench/lavapipe-2026-12-13.json");
+    let runs: [&[&str]; 7] = [
         &["info"],
         &["compare", scene],
         &["bench", scene, "--backends", "cpu", "--frames", "1", "--json"],
         &["bench", scene, "--backends", "cpu", "--frames", "1"],
+        &["bench", scene, "--backends", "cpu", "--frames", "1", "--baseline", report],
+        &["bench-compare", report, report],
         &["render", scene, "-o", "-"],
     ];
     for args in runs {

@@ -20,8 +20,10 @@
 //! result with its error, a skipped one a result that says why.
 //!
 //! Around the loop: [`stats`] summarizes the frames, [`meta`] says what the run ran on,
-//! and [`check`] compares the frames with the cpu backend's.
+//! [`check`] compares the frames with the cpu backend's, and [`baseline`] compares two
+//! runs.
 
+pub mod baseline;
 pub mod budget;
 pub mod check;
 pub mod meta;
