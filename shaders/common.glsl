@@ -212,6 +212,8 @@ layout(set = SET_TARGETS, binding = B_COLOR, rgba8ui) uniform uimage2D color_out
 // The same world positions and normals, read as texels by the shading pass.
 layout(set = SET_TARGETS, binding = B_WORLD_TEXELS) uniform samplerBuffer world_texels;
 layout(set = SET_TARGETS, binding = B_NORMAL_TEXELS) uniform samplerBuffer normal_texels;
+// The clip positions as texels, for setup's reads of a triangle's corners.
+layout(set = SET_TARGETS, binding = B_CLIP_TEXELS) uniform samplerBuffer clip_texels;
 // Written by the light-culling pass: per tile the number of lights that can reach what it
 // shows (ALL_LIGHTS: use them all), and their indices, tile_list_slots() a tile.
 layout(set = SET_TARGETS, binding = B_TILE_LIGHT_COUNT, std430) buffer TileLightCountBlock { uint tile_light_count[]; };

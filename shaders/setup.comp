@@ -125,9 +125,11 @@ void main() {
     if (t >= scene.triangle_count) {
         return;
     }
+    // Through texel buffers: on llvmpipe a fetch is a gather, a storage-buffer read at a
+    // per-triangle index a masked scalar load per lane and word.
     vec4 c[3];
     for (uint k = 0u; k < 3u; k++) {
-        c[k] = clip_positions[indices[3u * t + k]];
+        c[k] = texelFetch(clip_texels, int(texelFetch(index_texels, int(3u * t + k)).x));
     }
 
     // Non-finite positions (from overflowing transforms) have no place on screen.

@@ -69,7 +69,7 @@ static TARGET_BINDINGS: [BindingDesc; FIXED_TARGETS.len() + 2 * planes::COUNT] =
     all
 };
 
-const FIXED_TARGETS: [BindingDesc; 20] = [
+const FIXED_TARGETS: [BindingDesc; 21] = [
     b(sc::B_CLIP, Ty::STORAGE_BUFFER, "clip positions"),
     b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
     b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
@@ -90,6 +90,7 @@ const FIXED_TARGETS: [BindingDesc; 20] = [
     b(sc::B_RESOLVED_SURFACE, Ty::STORAGE_BUFFER, "resolved eye depth and normals"),
     b(sc::B_SEGMENT_HITS, Ty::STORAGE_BUFFER, "segments hit"),
     b(sc::B_SEGMENTS, Ty::STORAGE_BUFFER, "shading segments"),
+    b(sc::B_CLIP_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "clip positions as texels"),
 ];
 
 #[cfg(test)]

@@ -210,9 +210,13 @@ pub const B_RESOLVED_SURFACE: u32 = 17;
 /// (`y << 16 | x`). One word a segment each.
 pub const B_SEGMENT_HITS: u32 = 18;
 pub const B_SEGMENTS: u32 = 19;
+/// The clip positions again, as a texel buffer (`rgba32f`): how setup reads a triangle's
+/// corners (a texel fetch is a gather on llvmpipe, a storage read at a per-triangle index a
+/// masked load per lane and word).
+pub const B_CLIP_TEXELS: u32 = 20;
 /// The first of the output planes' bindings, two a plane, up to the end of the set
 /// (`gpu/planes.rs`: `PlaneId::binding`, `PlaneId::resolved_binding`).
-pub const B_PLANES: u32 = 20;
+pub const B_PLANES: u32 = 21;
 
 /// Most lights a tile's list holds (fewer where the device's storage-buffer range cannot
 /// hold that many for every tile of the image: the list's length is the buffer's share of
@@ -314,6 +318,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_RESOLVED_SURFACE", B_RESOLVED_SURFACE),
     ("B_SEGMENT_HITS", B_SEGMENT_HITS),
     ("B_SEGMENTS", B_SEGMENTS),
+    ("B_CLIP_TEXELS", B_CLIP_TEXELS),
     ("B_PLANES", B_PLANES),
     ("TILE_LIGHTS", TILE_LIGHTS),
     ("ALL_LIGHTS", ALL_LIGHTS),

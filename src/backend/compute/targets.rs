@@ -84,6 +84,7 @@ struct Transformed {
     // The views first: fields drop in order, and a view must not outlive its buffer.
     world_texels: BufferView,
     normal_texels: BufferView,
+    clip_texels: BufferView,
     clip: Buffer,
     world: Buffer,
     normal: Buffer,
@@ -264,9 +265,11 @@ impl Targets {
             let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
             let world = Buffer::new(ctx, "world positions", size, texels, Memory::GpuOnly)?;
             let normal = Buffer::new(ctx, "world normals", size, texels, Memory::GpuOnly)?;
+            let clip = Buffer::new(ctx, "clip positions", size, texels, Memory::GpuOnly)?;
             self.xformed = Some(Transformed {
                 vertices,
-                clip: Buffer::new(ctx, "clip positions", size, STORAGE, Memory::GpuOnly)?,
+                clip_texels: clip.texel_view(rgba32f, 16, "clip positions as texels")?,
+                clip,
                 world_texels: world.texel_view(rgba32f, 16, "world positions as texels")?,
                 normal_texels: normal.texel_view(rgba32f, 16, "world normals as texels")?,
                 world,
@@ -333,6 +336,7 @@ impl Targets {
             (sc::B_NORMAL, buffer(&x.normal)),
             (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
             (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
+            (sc::B_CLIP_TEXELS, Resource::Texels(&x.clip_texels)),
             (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
             (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
             (sc::B_SEGMENT_HITS, buffer(&e.segment_hits)),
