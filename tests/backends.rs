@@ -367,31 +367,14 @@ fn compute_and_cpu_agree_on_the_lecture_with_shadows_but_at_outlines() {
     assert!(scene.has_shadows());
     let (gpu, cpu) = (render_with(Backend::Compute, &scene), render_with(Backend::Cpu, &scene));
     assert!(coverage_differences(&gpu, &cpu).is_empty() || !exact_device());
-    let (w, h) = (gpu.width as i64, gpu.height as i64);
-    let mut outline = 0;
-    for y in 0..h {
-        for x in 0..w {
-            let (g, c) = (gpu.pixel(x as u32, y as u32), cpu.pixel(x as u32, y as u32));
-            if g.iter().zip(c).all(|(&a, b)| a.abs_diff(b) <= 1) {
-                continue;
-            }
-            outline += 1;
-            for (k, &value) in g.iter().enumerate() {
-                let around = (-4..=4).flat_map(|dy| (-4..=4).map(move |dx| (x + dx, y + dy)));
-                let near: Vec<u8> = around
-                    .filter(|&(xx, yy)| (0..w).contains(&xx) && (0..h).contains(&yy))
-                    .map(|(xx, yy)| cpu.pixel(xx as u32, yy as u32)[k])
-                    .collect();
-                let (lo, hi) = (*near.iter().min().unwrap(), *near.iter().max().unwrap());
-                assert!(
-                    value.saturating_add(1) >= lo && value <= hi.saturating_add(1),
-                    "pixel ({x}, {y}) channel {k}: compute {value}, cpu between {lo} and {hi} around it"
-                );
-            }
-        }
-    }
+    // Every pixel over 1/255 lies between the cpu image's colors within 4 pixels of it
+    // (a soft shadow edge against a hard one), the rule `bench --check` applies too.
+    let outside = tilelight::compare::outside_neighbourhood(&gpu, &cpu, 4);
+    assert_eq!(outside, 0, "{outside} pixels differ by more than the cpu's colors around them");
     // The outlines are thin: a few pixels wide along each shadow's edge.
-    assert!(outline < (w * h) as usize / 100, "{outline} pixels differ");
+    let outline =
+        (0..gpu.rgb.len() / 3).filter(|&i| (0..3).any(|k| gpu.rgb[3 * i + k].abs_diff(cpu.rgb[3 * i + k]) > 1)).count();
+    assert!(outline < gpu.rgb.len() / 3 / 100, "{outline} pixels differ");
 }
 
 /// other devices (Vulkan allows 2.5 ULP division) a vertex may land one sub-pixel step

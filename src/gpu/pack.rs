@@ -155,17 +155,21 @@ pub fn culls_lights(scene: &Scene) -> bool {
     if scene.lights.len() > sc::UBO_LIGHTS as usize {
         return true;
     }
+    let ranges: Vec<f32> = scene
+        .lights
+        .iter()
+        .filter(|l| matches!(l.kind, LightKind::Point { .. } | LightKind::Spot { .. }))
+        .filter_map(|l| l.range)
+        .collect();
+    // The box walks every vertex: only for a scene with enough ranged lights to count.
+    if ranges.len() < sc::CULL_MIN_SMALL as usize {
+        return false;
+    }
     let Some((lo, hi)) = crate::gpu::shadow::world_bounds(scene) else {
         return false;
     };
     let size = (hi - lo).length();
-    let small = scene
-        .lights
-        .iter()
-        .filter(|l| matches!(l.kind, LightKind::Point { .. } | LightKind::Spot { .. }))
-        .filter(|l| l.range.is_some_and(|r| r < 0.25 * size))
-        .count();
-    small >= sc::CULL_MIN_SMALL as usize
+    ranges.iter().filter(|&&r| r < 0.25 * size).count() >= sc::CULL_MIN_SMALL as usize
 }
 
 /// Where the lights of `light_order` `order` begin in kind-grouped lights.

@@ -147,7 +147,7 @@ impl ComputeRenderer {
     /// The shading pipeline for `scene`'s variant, made where this renderer has none yet
     /// (at upload, or at a frame after [`ComputeRenderer::subgroup_shading`] changed).
     fn shading_pipeline(&mut self, scene: &VulkanScene) -> Result<&ComputePipeline> {
-        let variant = passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading);
+        let variant = self.shading_variant(scene);
         Ok(match self.shade.entry(variant) {
             Entry::Occupied(slot) => slot.into_mut(),
             Entry::Vacant(slot) => slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?),
@@ -156,7 +156,12 @@ impl ComputeRenderer {
 
     /// Whether `scene`'s frames shade with the subgroup variant.
     pub fn shades_with_subgroups(&self, scene: &VulkanScene) -> bool {
-        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading).subgroups()
+        self.shading_variant(scene).subgroups()
+    }
+
+    /// The shading variant `scene`'s frames use with this renderer's settings.
+    fn shading_variant(&self, scene: &VulkanScene) -> passes::shade::Variant {
+        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading)
     }
 
     /// Renders the maps `which` of `layers` (the views of `scene`'s shadow maps, as its
@@ -290,6 +295,7 @@ impl ComputeRenderer {
     /// the readback copies, for a shadow map the shadow store.
     fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
+        let variant = self.shading_variant(scene);
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
         ts.reset(&rec);
@@ -335,7 +341,7 @@ impl ComputeRenderer {
         }
         let shade = self
             .shade
-            .get(&passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading))
+            .get(&variant)
             .ok_or_else(|| Error::Internal("a frame recorded before its shading pipeline was made".into()))?;
         passes::segments::record(&rec, &self.segments, &self.segment_queue, view.extent);
         pass_barrier();
