@@ -369,8 +369,9 @@ mod loop_budget {
     fn the_tile_path_stays_below_the_limiter() {
         // The edge set-up, then a job's tiles, each first tested against up to
         // MAX_POLY_VERTS edges as a whole (skipped ones in a loop of their own), then
-        // per pixel against as many; the other case's two loops one masked pass each.
-        let worst = MAX_POLY_VERTS + JOB_TILES * (2 + 2 * MAX_POLY_VERTS) + 4;
+        // per pixel against as many, and its pixel's segment marked (one segment, and the
+        // pass that ends the loop); the other case's two loops one masked pass each.
+        let worst = MAX_POLY_VERTS + JOB_TILES * (2 + 2 * MAX_POLY_VERTS + 2) + 4;
         assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "tiles: {worst}");
     }
 
