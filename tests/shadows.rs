@@ -446,8 +446,8 @@ fn shadow_warnings(lights: &str, scale: f64) -> (Vec<String>, Vec<String>) {
 /// Shadow maps that cannot resolve an object's shadow say so, naming the light and the
 /// object: in a view, where the map a sphere is looked up in has texels of more than a
 /// quarter of its size and more than a pixel (a sphere of radius 0.1 under a directional
-/// light with maps of 64 texels, over a plane of scale 100); at upload, a light inside the sphere (nearer than its
-/// maps' near plane) and lights the detail budget leaves without detail maps. A plane of
+/// light with maps of 64 texels, over a plane of scale 100); at upload, a light on the sphere (nearer its
+/// triangles than its maps' near plane, but not one inside it) and lights the detail budget leaves without detail maps. A plane of
 /// scale 100 or a point light 316 units away, which the lights' own maps could not
 /// resolve, get detail maps and no warning; so do the examples.
 #[test]
@@ -465,11 +465,16 @@ fn shadow_maps_too_coarse_or_too_near_are_warned_about() {
         "{view:?}"
     );
     assert!(view[0].contains("raise `shadow_map` (now 64, at most 4096)"), "{view:?}");
-    let (inside, _) = shadow_warnings(&light("type = \"point\"\nposition = [0.0, 0.8, 0.0]"), 4.0);
+    // A light on the sphere's bottom pole (one of its vertices) is nearer it than any near
+    // plane; one at its centre is inside its box but half a unit from its triangles, as a
+    // lamp in a room is inside the room's box: no warning.
+    let (on, _) = shadow_warnings(&light("type = \"point\"\nposition = [0.0, 0.3, 0.0]"), 4.0);
     assert!(
-        inside.iter().any(|w| w.contains("object[1] comes nearer the light than its shadow maps' near plane")),
-        "{inside:?}"
+        on.iter().any(|w| w.contains("object[1] comes nearer the light than its shadow maps' near plane")),
+        "{on:?}"
     );
+    let (inside, _) = shadow_warnings(&light("type = \"point\"\nposition = [0.0, 0.8, 0.0]"), 4.0);
+    assert!(inside.is_empty(), "{inside:?}");
     // Five point lights' own maps fill 30 of the 32 maps of 1024² the budget holds: none
     // gets detail maps, and each says so.
     let five: String = (0..5).map(|i| light(&format!("type = \"point\"\nposition = [{i}.0, 4.0, 0.0]"))).collect();

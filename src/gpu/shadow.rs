@@ -143,6 +143,9 @@ pub struct ShadowPlan {
     /// Each object's index and world-space box (objects without vertices left out), for
     /// the warnings.
     objects: Vec<(usize, (Vec3, Vec3))>,
+    /// Per scene light: the first object whose triangles come nearer the point or spot
+    /// light than its maps' near plane, with that plane's distance.
+    too_near: Vec<Option<(usize, f32)>>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -229,7 +232,9 @@ impl ShadowPlan {
                 offset += mine.size as u64 * mine.size as u64;
             }
         }
-        ShadowPlan { layers, own, lights, bounds, texels: offset, objects: object_boxes(scene).collect() }
+        let objects: Vec<_> = object_boxes(scene).collect();
+        let too_near = lights.iter().map(|l| l.and_then(|l| too_near(scene, &objects, &layers, &l))).collect();
+        ShadowPlan { layers, own, lights, bounds, texels: offset, objects, too_near }
     }
 
     /// Every map, the detail slots unused: what an upload starts with.
@@ -400,13 +405,7 @@ impl ShadowPlan {
                     (DETAIL_BUDGET_TEXELS * 4) >> 20
                 ));
             }
-            let position = light_position(&shadowed.kind);
-            let too_near = self.objects.iter().find_map(|&(j, (lo, hi))| {
-                let layer = &self.layers[layer_of(shadowed.first, shadowed.count, position, (lo + hi) / 2.0)];
-                let nearest = position.clamp(lo, hi).distance(position);
-                (layer.orthographic == 0 && nearest < layer.near).then_some((j, layer.near))
-            });
-            if let Some((j, near)) = too_near {
+            if let Some((j, near)) = self.too_near[i] {
                 out.push(format!(
                     "light[{i}]: object[{j}] comes nearer the light than its shadow maps' near plane ({near:.3e}, \
                      1/{} of their depth range): it casts no shadow there; move the light away from it",
@@ -505,6 +504,72 @@ fn light_position(kind: &LightKind) -> Vec3 {
         LightKind::Point { position } | LightKind::Spot { position, .. } => position,
         _ => Vec3::ZERO,
     }
+}
+
+/// The first of `objects` (index and world-space box) whose triangles come nearer the point
+/// or spot light `shadowed` than the near plane of the map their nearest point falls in,
+/// with that plane's distance: those parts of it cast no shadow. Only objects whose box
+/// comes that near are searched, triangle by triangle.
+fn too_near(
+    scene: &Scene,
+    objects: &[(usize, (Vec3, Vec3))],
+    layers: &[ShadowLayer],
+    shadowed: &Shadowed,
+) -> Option<(usize, f32)> {
+    let position = match shadowed.kind {
+        LightKind::Point { position } | LightKind::Spot { position, .. } => position,
+        _ => return None,
+    };
+    let farthest_near = layers[shadowed.first..][..shadowed.count as usize].iter().map(|l| l.near).fold(0.0, f32::max);
+    objects.iter().find_map(|&(j, (lo, hi))| {
+        if position.clamp(lo, hi).distance(position) >= farthest_near {
+            return None;
+        }
+        let object = &scene.objects[j];
+        let world: Vec<Vec3> = object.mesh.positions.iter().map(|p| object.model.transform_point3(*p)).collect();
+        object.mesh.indices.iter().find_map(|t| {
+            let q = nearest_on_triangle(position, world[t[0] as usize], world[t[1] as usize], world[t[2] as usize]);
+            let near = layers[layer_of(shadowed.first, shadowed.count, position, q)].near;
+            (q.distance(position) < near).then_some((j, near))
+        })
+    })
+}
+
+/// The point of triangle `a b c` nearest `p` (by the triangle's Voronoi regions: a corner,
+/// an edge, or the inside; `a` for a triangle without area that none of these holds).
+fn nearest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let sum = va + vb + vc;
+    if sum.abs() <= f32::MIN_POSITIVE {
+        return a;
+    }
+    a + ab * (vb / sum) + ac * (vc / sum)
 }
 
 /// Each object's world-space box, with its index (objects without vertices left out).
@@ -1012,5 +1077,39 @@ mod tests {
         assert_eq!(with, [true, true, false, false]);
         assert_eq!(plan.warnings().len(), 2);
         assert!(plan.atlas_texels() <= DETAIL_BUDGET_TEXELS);
+    }
+
+    /// The nearest point of a triangle: against the nearest of a fine grid of the
+    /// triangle's points (barycentric steps of 1/200), for points in each Voronoi region.
+    #[test]
+    fn nearest_point_on_a_triangle_matches_a_fine_search() {
+        let (a, b, c) = (Vec3::new(0.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.5, 1.5, 0.3));
+        let n = 200;
+        let grid: Vec<Vec3> = (0..=n)
+            .flat_map(|i| (0..=n - i).map(move |j| (i, j)))
+            .map(|(i, j)| a + (b - a) * (i as f32 / n as f32) + (c - a) * (j as f32 / n as f32))
+            .collect();
+        let points = [
+            Vec3::new(-1.0, -1.0, 0.5), // corner a
+            Vec3::new(3.0, -0.5, 0.0),  // corner b
+            Vec3::new(0.5, 3.0, 1.0),   // corner c
+            Vec3::new(1.0, -2.0, 0.2),  // edge ab
+            Vec3::new(-1.0, 1.0, 0.0),  // edge ac
+            Vec3::new(2.0, 1.5, 0.0),   // edge bc
+            Vec3::new(0.8, 0.5, 2.0),   // above the inside
+            Vec3::new(0.8, 0.5, -0.7),  // below the inside
+        ];
+        for p in points {
+            let q = nearest_on_triangle(p, a, b, c);
+            let best = grid.iter().map(|g| g.distance(p)).fold(f32::MAX, f32::min);
+            assert!(
+                (q.distance(p) - best).abs() < 0.01 && q.distance(p) <= best + 1e-5,
+                "{p}: {q} at {} vs {best}",
+                q.distance(p)
+            );
+        }
+        // A triangle without area: its longest edge.
+        let q = nearest_on_triangle(Vec3::new(1.0, 1.0, 0.0), a, b, Vec3::new(1.0, 0.0, 0.0));
+        assert!(q.distance(Vec3::new(1.0, 0.0, 0.0)) < 1e-6, "{q}");
     }
 }
