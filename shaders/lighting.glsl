@@ -35,8 +35,10 @@ bool blinn_phong() {
 layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 
 // The largest slope (tangent of the angle between the normal and the light) the depth
-// tolerance grows with.
-const float MAX_SHADOW_SLOPE = 16.0;
+// tolerance grows with: 63°. Beyond it the normal offset's own b / cos ψ covers a plane's
+// slope; a larger cap lets light leak past occluders that touch
+// the surface, such as Sponza's ledges and jambs (docs/experiments.md).
+const float MAX_SHADOW_SLOPE = 2.0;
 
 // The map of a light whose maps begin at `first` that point x is looked up in: for a cube
 // (six maps), the face x's direction from the light falls on (its largest component; ties
@@ -92,9 +94,10 @@ float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
 }
 
 // The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a
-// point with unit normal n and unit direction i toward the light (docs/lighting-model.md,
-// "Shadows"). 1 for a light without shadows.
-float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
+// point with unit shading normal n, unit normal g of its triangle's plane and unit
+// direction i toward the light (docs/lighting-model.md, "Shadows"). 1 for a light without
+// shadows.
+float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
         return 1.0;
     }
@@ -127,9 +130,14 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
     float bias = s.depth_bias * texel;
     // Looked up from p moved off the surface, along its normal toward the light, by the bias;
     // a tap occludes it when nearer the light by more than the bias times (1 + the slope).
-    float c = dot(n, i);
-    vec3 q = p + (c >= 0.0 ? n : -n) * bias;
-    c = abs(c);
+    vec3 q = p + (dot(n, i) >= 0.0 ? n : -n) * bias;
+    // The slope: the tangent of the smaller of the angles that i makes with the shading
+    // normal and with the plane's (either sign). At a crease the smoothed normal can graze
+    // the light where the face does not, or the other way round, and the larger slope's
+    // tolerance lets the faces beside it, which the cpu backend's ray meets, through as
+    // light. On a plane, q's offset along the normal already puts it b / cos ψ before the
+    // plane along the light's ray, ψ the plane's angle to i.
+    float c = max(abs(dot(g, i)), abs(dot(n, i)));
     vec4 clip = s.view_proj * vec4(q, 1.0);
     // q stays in the detail map that holds p unless a large bias takes it out; near a
     // cube's seam it may fall on the next face. Either way it is looked up where it lies.
@@ -168,12 +176,13 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 i) {
 // profile) that scales all three components. The specular cosine is r · v (Phong, r the
 // mirror direction of i) or n · h (Blinn–Phong, h the unit halfway vector of i and v; 0
 // where i = −v and there is no halfway direction). Where the light casts shadows, its
-// diffuse and specular parts are scaled by the share of it that reaches p.
-vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 v, vec3 i, float scale) {
+// diffuse and specular parts are scaled by the share of it that reaches p (g: the unit
+// normal of p's triangle's plane, for the lookup's slope).
+vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v, vec3 i, float scale) {
     vec3 result = m.ambient.rgb * L.ambient * scale;
     float i_dot_n = dot(i, n);
     if (SHADE_SHADOWS != 0u && i_dot_n > 0.0 && scale > 0.0) {
-        scale *= shadow_visibility(L, p, n, i);
+        scale *= shadow_visibility(L, p, n, g, i);
     }
     result += m.diffuse.rgb * L.diffuse * (scale * max(i_dot_n, 0.0));
     if (i_dot_n > 0.0) {
@@ -193,8 +202,8 @@ vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 v, vec3 i, float scal
 
 // One function per kind of light, so that each kind's loop holds only its own code.
 // (Ambient lights are summed on the host: their whole part is k_a times the sum.)
-vec3 directional_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
-    return phong_terms(L, m, p, n, v, -L.direction.xyz, 1.0);
+vec3 directional_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
+    return phong_terms(L, m, p, n, g, v, -L.direction.xyz, 1.0);
 }
 
 // The unit direction i from p toward a point light, and its falloff, 0 beyond its range
@@ -206,18 +215,18 @@ float point_falloff(Light L, vec3 p, out vec3 i) {
     return L.range > 0.0 && dist2 > L.range * L.range ? 0.0 : 1.0 / dist2;
 }
 
-vec3 point_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
+vec3 point_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
     vec3 i;
     float scale = point_falloff(L, p, i);
-    return phong_terms(L, m, p, n, v, i, scale);
+    return phong_terms(L, m, p, n, g, v, i, scale);
 }
 
-vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 v) {
+vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
     vec3 i;
     float scale = point_falloff(L, p, i);
     float cos_theta = dot(L.direction.xyz, -i);
     scale = cos_theta < L.cos_cutoff ? 0.0 : scale * spot_factor(cos_theta, L.exponent);
-    return phong_terms(L, m, p, n, v, i, scale);
+    return phong_terms(L, m, p, n, g, v, i, scale);
 }
 
 #ifdef SUBGROUP_LIGHTS
@@ -291,9 +300,10 @@ uint listed_light(uint i, bool listed, uint base) {
 
 // The reflected intensity R at point p with normal n (need not be unit length), summed
 // over every light of the scene. n is already on the lit side (surface.glsl,
-// shading_normal: lighting is two-sided). `tile` is the screen tile whose light list (from the culling pass)
+// shading_normal: lighting is two-sided); g is the unit normal of p's triangle's plane
+// (any unit vector where no light casts shadows). `tile` is the screen tile whose light list (from the culling pass)
 // holds every point and spot light that can reach p, or ALL_LIGHTS to consider them all.
-vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
+vec3 shade_point(Material m, vec3 p, vec3 n, vec3 g, uint tile) {
     vec3 v = normalize(view.eye.xyz - p);
     n = normalize(n);
     vec3 color = m.ambient.rgb * scene.ambient.rgb;
@@ -302,7 +312,7 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
                  (SHADE_LIGHT_SOURCE == SOURCE_RUNTIME && scene.light_count <= UBO_LIGHTS);
     if ((SHADE_LIGHT_KINDS & KIND_DIRECTIONAL) != 0u) {
         for (uint l = scene.directional_first; l < scene.point_first; l++) {
-            color += directional_light(scene_light(l, block), m, p, n, v);
+            color += directional_light(scene_light(l, block), m, p, n, g, v);
         }
     }
     // Point and spot lights: all of them, or the tile's list when culling made one
@@ -323,12 +333,12 @@ vec3 shade_point(Material m, vec3 p, vec3 n, uint tile) {
 #endif
     if ((SHADE_LIGHT_KINDS & KIND_POINT) != 0u) {
         for (uint i = points.x; i < points.y; i++) {
-            color += point_light(scene_light(listed_light(i, listed, base), block), m, p, n, v);
+            color += point_light(scene_light(listed_light(i, listed, base), block), m, p, n, g, v);
         }
     }
     if ((SHADE_LIGHT_KINDS & KIND_SPOT) != 0u) {
         for (uint i = spots.x; i < spots.y; i++) {
-            color += spot_light(scene_light(listed_light(i, listed, base), block), m, p, n, v);
+            color += spot_light(scene_light(listed_light(i, listed, base), block), m, p, n, g, v);
         }
     }
     return color;

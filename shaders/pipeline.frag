@@ -40,7 +40,7 @@ void main() {
         n = bary.x * corner_normal[0] + bary.y * corner_normal[1] + bary.z * corner_normal[2];
     }
     n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));
-    vec3 c = shade_point(materials[tri_material[triangle]], p, n, ALL_LIGHTS);
+    vec3 c = shade_point(materials[tri_material[triangle]], p, n, n, ALL_LIGHTS);
     out_color = uvec4(quantize(c), 255u);
     out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, floatBitsToUint(eye_depth(p)), pack_normal(n));
 }

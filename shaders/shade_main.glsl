@@ -50,7 +50,8 @@ void main() {
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         Material m = material_at(t);
-        vec3 lit = shade_point(m, p, n, tile_xy.y * view.tiles.x + tile_xy.x);
+        vec3 g = degen ? n : normalize(N);   // the plane's normal, for the shadow lookups' slope
+        vec3 lit = shade_point(m, p, n, g, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
         albedo = hit != NO_TRIANGLE ? m.diffuse.rgb : albedo;
         if ((view.flags & VIEW_SURFACE) != 0u && hit != NO_TRIANGLE) {   // only where stored below
