@@ -34,10 +34,10 @@ bool blinn_phong() {
 // it per scene; the graphics pipeline has none).
 layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 
-// The largest slope (tangent of the angle between the normal and the light) the depth
-// tolerance grows with: 63°. Beyond it the normal offset's own b / cos ψ covers a plane's
-// slope; a larger cap lets light leak past occluders that touch
-// the surface, such as Sponza's ledges and jambs (docs/experiments.md).
+// The most the depth tolerance grows by for a plane's slope, in texels of the map: the
+// slope of a plane at 63° to the light. More lets light leak past occluders that touch a
+// surface the light grazes, such as Sponza's ledges and jambs (docs/experiments.md,
+// "Shadow tolerance on Sponza").
 const float MAX_SHADOW_SLOPE = 2.0;
 
 // The map of a light whose maps begin at `first` that point x is looked up in: for a cube
@@ -94,8 +94,8 @@ float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
 }
 
 // The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a
-// point with unit shading normal n, unit normal g of its triangle's plane and unit
-// direction i toward the light (docs/lighting-model.md, "Shadows"). 1 for a light without
+// point with unit shading normal n, unit normal g of its triangle's face the eye sees and
+// unit direction i toward the light (docs/lighting-model.md, "Shadows"). 1 for a light without
 // shadows.
 float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
@@ -128,16 +128,9 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     // The bias: depth_bias texels of the map at p, in world units.
     float texel = ortho ? s.texel_size : p_clip.w * s.texel_size;
     float bias = s.depth_bias * texel;
-    // Looked up from p moved off the surface, along its normal toward the light, by the bias;
-    // a tap occludes it when nearer the light by more than the bias times (1 + the slope).
-    vec3 q = p + (dot(n, i) >= 0.0 ? n : -n) * bias;
-    // The slope: the tangent of the smaller of the angles that i makes with the shading
-    // normal and with the plane's (either sign). At a crease the smoothed normal can graze
-    // the light where the face does not, or the other way round, and the larger slope's
-    // tolerance lets the faces beside it, which the cpu backend's ray meets, through as
-    // light. On a plane, q's offset along the normal already puts it b / cos ψ before the
-    // plane along the light's ray, ψ the plane's angle to i.
-    float c = max(abs(dot(g, i)), abs(dot(n, i)));
+    // Looked up from p moved off the surface, along its normal toward the light, by the bias.
+    vec3 side = dot(n, i) >= 0.0 ? n : -n;
+    vec3 q = p + side * bias;
     vec4 clip = s.view_proj * vec4(q, 1.0);
     // q stays in the detail map that holds p unless a large bias takes it out; near a
     // cube's seam it may fall on the next face. Either way it is looked up where it lies.
@@ -147,9 +140,21 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
         ortho = s.orthographic != 0u;
         clip = s.view_proj * vec4(q, 1.0);
     }
-    float slope = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), MAX_SHADOW_SLOPE);
     float distance = ortho ? s.near + clip.z * (s.far - s.near) : clip.w;
-    float reach = distance - bias * (1.0 + slope);
+    // A tap occludes q when nearer the light than q by more than the bias plus what p's
+    // plane itself needs: across the up to 1.5 texels a side between q and a tap's centre
+    // the plane's distance changes by up to 1.5 √2 t tan ψ (ψ its angle to i), less how far
+    // q's offset already put it before the plane along the light's ray, b (side · g) / cos ψ.
+    // Where the shading normal is the plane's and b is 1.5 texels, that is nothing up to
+    // ψ = 45°; at most it is MAX_SHADOW_SLOPE texels (grazing light, or a smoothed normal
+    // turned far from its face). Where the
+    // light is behind the face the eye sees (g · i ≤ 0), the face is in the way, as the cpu
+    // backend's ray from q finds: the bias alone.
+    float cos_g = dot(g, i);
+    float tan_g = sqrt(max(1.0 - cos_g * cos_g, 0.0)) / max(cos_g, 1e-6);
+    float ahead = bias * dot(side, g) / max(cos_g, 1e-6);
+    float slope = cos_g > 0.0 ? clamp(2.1213203 * texel * tan_g - ahead, 0.0, MAX_SHADOW_SLOPE * texel) : 0.0;
+    float reach = distance - bias - slope;
     // The texel q falls in, as the raster lays out the map (row 0 at the top).
     vec2 ndc = clip.xy / clip.w;
     float size = float(s.size);
@@ -177,7 +182,7 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
 // mirror direction of i) or n · h (Blinn–Phong, h the unit halfway vector of i and v; 0
 // where i = −v and there is no halfway direction). Where the light casts shadows, its
 // diffuse and specular parts are scaled by the share of it that reaches p (g: the unit
-// normal of p's triangle's plane, for the lookup's slope).
+// normal of p's triangle's face the eye sees, for the lookup's tolerance).
 vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v, vec3 i, float scale) {
     vec3 result = m.ambient.rgb * L.ambient * scale;
     float i_dot_n = dot(i, n);
@@ -300,8 +305,8 @@ uint listed_light(uint i, bool listed, uint base) {
 
 // The reflected intensity R at point p with normal n (need not be unit length), summed
 // over every light of the scene. n is already on the lit side (surface.glsl,
-// shading_normal: lighting is two-sided); g is the unit normal of p's triangle's plane
-// (any unit vector where no light casts shadows). `tile` is the screen tile whose light list (from the culling pass)
+// shading_normal: lighting is two-sided); g is the unit normal of the face of p's triangle
+// that the eye sees (any unit vector where no light casts shadows). `tile` is the screen tile whose light list (from the culling pass)
 // holds every point and spot light that can reach p, or ALL_LIGHTS to consider them all.
 vec3 shade_point(Material m, vec3 p, vec3 n, vec3 g, uint tile) {
     vec3 v = normalize(view.eye.xyz - p);

@@ -50,7 +50,7 @@ void main() {
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         Material m = material_at(t);
-        vec3 g = degen ? n : normalize(N);   // the plane's normal, for the shadow lookups' slope
+        vec3 g = degen ? n : normalize(dot(N, v) < 0.0 ? -N : N);   // the face the eye sees, for shadows
         vec3 lit = shade_point(m, p, n, g, tile_xy.y * view.tiles.x + tile_xy.x);
         color = hit != NO_TRIANGLE ? lit : color;
         albedo = hit != NO_TRIANGLE ? m.diffuse.rgb : albedo;

@@ -1,8 +1,9 @@
 //! Shadows (docs/lighting-model.md, "Shadows"): a sphere over a plane casts a shadow whose
 //! outline follows from the geometry alone; pixels well inside it get only the ambient
 //! terms, pixels well outside the full Phong sum, both computed here from the formulas. A
-//! lit convex sphere never shadows itself (no acne). Compute (shadow maps) and cpu (rays)
-//! are both checked.
+//! lit convex sphere never shadows itself (no acne), nor does a wall whose smoothed normal
+//! turns from its face. Compute (shadow maps) and cpu (rays) are both checked, and on an
+//! atrium of boxes (Sponza's shapes) compute against cpu away from the rays' edges.
 
 mod common;
 
@@ -174,6 +175,7 @@ on_backends!(compute: Compute, cpu: Cpu; [
     a_spheres_shadow_survives_on_a_huge_plane_under_a_directional_light,
     a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light,
     a_light_just_under_the_ceiling_lights_the_room,
+    a_wall_whose_smoothed_normal_turns_shows_no_acne,
 ]);
 
 /// A lone sphere lit from `light`: with shadows on it must look as with them off wherever
@@ -617,4 +619,175 @@ fn a_moving_camera_fits_its_detail_maps_without_creating_anything() {
         }
     }
     assert!(renderer.take_messages().is_empty());
+}
+
+/// OBJ text (no normals, so the loader smooths them over faces sharing a position) of the
+/// axis-aligned boxes `boxes`, each `[x0, y0, z0, x1, y1, z1]`, as 12 triangles.
+fn boxes_obj(boxes: &[[f64; 6]]) -> String {
+    let mut out = String::from("# boxes\n");
+    for (k, b) in boxes.iter().enumerate() {
+        for i in 0..8 {
+            let pick = |bit: usize, lo: f64, hi: f64| if i & bit == 0 { lo } else { hi };
+            out += &format!("v {} {} {}\n", pick(1, b[0], b[3]), pick(2, b[1], b[4]), pick(4, b[2], b[5]));
+        }
+        for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
+            let v = |j: usize| 8 * k + q[j] + 1;
+            out += &format!("f {} {} {}\nf {} {} {}\n", v(0), v(1), v(2), v(0), v(2), v(3));
+        }
+    }
+    out
+}
+
+/// `scene` (TOML naming `mesh = "boxes.obj"`) with the boxes `boxes` written beside it,
+/// loaded from a temporary directory.
+fn boxes_scene(boxes: &[[f64; 6]], scene: &str) -> Scene {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("boxes.obj"), boxes_obj(boxes)).unwrap();
+    std::fs::write(dir.path().join("scene.toml"), scene).unwrap();
+    tilelight::scene::load(&dir.path().join("scene.toml")).unwrap()
+}
+
+/// A box wall (x from 12 to 12.2) standing on a box floor, in one OBJ without normals: the
+/// wall's lower corners share positions with the floor's, so its smoothed normal turns
+/// toward the floor's, by 40° halfway up. A sun at 68° to the wall lights it, and nothing
+/// occludes it, so with shadows its pixels must be those without, where the wall is more
+/// than 0.5 above the floor (nearer, the 3 × 3 filter reaches the floor across the
+/// corner): on all but one in a thousand, and those darker by one tap of the nine at most
+/// (the tolerance's cap of two texels, where the normal turns most). A tolerance taken
+/// from the shading normal's angle, which faces the light more than the wall does, drew a
+/// moiré of acne over 1 174 of its pixels.
+fn a_wall_whose_smoothed_normal_turns_shows_no_acne(backend: Backend) {
+    let boxes = [[-12.0, -0.2, -6.0, 12.0, 0.0, 6.0], [12.0, 0.0, -6.0, 12.2, 9.0, 6.0]];
+    let text = |shadows: bool| {
+        format!(
+            "[output]\nwidth = 256\nheight = 192\n[camera]\neye = [-10.0, 2.0, 0.5]\ntarget = [12.0, 4.0, 0.0]\n\
+             fov_y = 60.0\nnear = 0.1\nfar = 100.0\n[[light]]\ntype = \"directional\"\n\
+             direction = [0.45, -1.0, 0.5]\ndiffuse = [0.8, 0.8, 0.8]\nshadows = {shadows}\n[[object]]\n\
+             mesh = \"boxes.obj\"\n"
+        )
+    };
+    let (with, without) = (
+        render_with(backend, &boxes_scene(&boxes, &text(true))),
+        render_with(backend, &boxes_scene(&boxes, &text(false))),
+    );
+    let cam = TestCamera::new([-10.0, 2.0, 0.5], [12.0, 4.0, 0.0], [0.0, 1.0, 0.0], 60.0, 256, 192);
+    let (mut checked, mut differ) = (0, Vec::new());
+    for y in 0..with.height {
+        for x in 0..with.width {
+            // The wall's face toward the floor, x = 12, well above the floor.
+            let Some(p) = cam.hit_plane(x, y, DVec3::X, 12.0) else { continue };
+            if p.y < 0.5 || p.y > 8.8 || p.z.abs() > 5.8 || with.triangle_at(x, y).is_none_or(|t| t < 12) {
+                continue;
+            }
+            checked += 1;
+            let (a, b) = (with.pixel(x, y), without.pixel(x, y));
+            if a != b {
+                // One texel of the nine, at most, and on few pixels.
+                let ninth = a.iter().zip(b).all(|(&a, b)| a <= b && 9 * (b - a) as u32 <= b as u32 + 9);
+                assert!(ninth, "{backend}: wall pixel ({x}, {y}) at {p} is {a:?} with shadows, {b:?} without");
+                differ.push((x, y));
+            }
+        }
+    }
+    assert!(checked > 5000, "{backend}: only {checked} wall pixels checked");
+    assert!(
+        differ.len() * 1000 <= checked,
+        "{backend}: {} of {checked} wall pixels darker with shadows: {differ:?}",
+        differ.len()
+    );
+}
+
+/// An atrium of boxes, the shapes of Sponza that shadow maps find hard: columns under
+/// capitals, a gallery slab and a thin balustrade, ledges and window jambs along the
+/// walls, all in one OBJ without normals (so smoothed across every crease, as a real
+/// file without `vn` is). Under a point light in the middle, a spot from above and a sun,
+/// the compute backend's maps may differ from the cpu backend's rays by more than 32/255
+/// on at most 0.02 % of the pixels away from the rays' edges (no edge of the cpu image
+/// within 3 pixels: its 7 × 7 neighbourhood spans at most 32/255 in every channel). Before
+/// the tolerance followed the face, the sun drew acne on the end wall: 0.025 %.
+#[test]
+fn an_atrium_of_boxes_matches_the_rays_away_from_edges() {
+    let mut boxes = vec![
+        [-12.0, -0.2, -6.0, 12.0, 0.0, 6.0], // floor
+        [-12.0, 0.0, -6.2, 12.0, 9.0, -6.0], // long walls
+        [-12.0, 0.0, 6.0, 12.0, 9.0, 6.2],
+        [-12.2, 0.0, -6.0, -12.0, 9.0, 6.0], // end walls
+        [12.0, 0.0, -6.0, 12.2, 9.0, 6.0],
+    ];
+    for s in [-1.0f64, 1.0] {
+        let z = 4.0 * s;
+        for k in -5..=5 {
+            let x = 2.0 * k as f64;
+            boxes.push([x - 0.3, 0.0, z - 0.3, x + 0.3, 3.6, z + 0.3]); // column
+            boxes.push([x - 0.4, 3.6, z - 0.4, x + 0.4, 3.8, z + 0.4]); // capital
+            boxes.push([x - 0.25, 4.3, z - 0.25, x + 0.25, 7.5, z + 0.25]); // upper column
+        }
+        let (lo, hi) = if s > 0.0 { (z - 0.4, 6.0) } else { (-6.0, z + 0.4) };
+        boxes.push([-11.0, 3.8, lo, 11.0, 4.3, hi]); // gallery slab
+        let (lo, hi) = if s > 0.0 { (z - 0.45, z - 0.3) } else { (z + 0.3, z + 0.45) };
+        boxes.push([-11.0, 4.3, lo, 11.0, 5.2, hi]); // balustrade
+        let w = 6.0 * s;
+        let (lo, hi) = if s > 0.0 { (w - 0.25, w) } else { (w, w + 0.25) };
+        for y in [2.0, 6.2, 8.6] {
+            boxes.push([-12.0, y, lo, 12.0, y + 0.2, hi]); // ledges
+        }
+        let (lo, hi) = if s > 0.0 { (w - 0.12, w) } else { (w, w + 0.12) };
+        for k in -5..5 {
+            let x = 2.0 * k as f64 + 1.0;
+            boxes.push([x - 0.6, 5.0, lo, x - 0.5, 7.0, hi]); // window jambs and lintel
+            boxes.push([x + 0.5, 5.0, lo, x + 0.6, 7.0, hi]);
+            boxes.push([x - 0.6, 7.0, lo, x + 0.6, 7.1, hi]);
+        }
+    }
+    let lights = [
+        ("point", "type = \"point\"\nposition = [1.0, 6.0, 0.3]\ndiffuse = [40.0, 40.0, 40.0]"),
+        (
+            "spot",
+            "type = \"spot\"\nposition = [3.0, 12.0, 1.0]\ndirection = [-0.3, -1.0, -0.2]\ncutoff = 45.0\n\
+             diffuse = [120.0, 120.0, 120.0]",
+        ),
+        ("directional", "type = \"directional\"\ndirection = [0.45, -1.0, 0.5]\ndiffuse = [0.8, 0.8, 0.8]"),
+    ];
+    for (name, light) in lights {
+        let text = format!(
+            "[output]\nwidth = 320\nheight = 240\nbackground = [0.1, 0.1, 0.12]\n[camera]\n\
+             eye = [-10.0, 2.0, 0.5]\ntarget = [6.0, 5.0, -0.5]\nfov_y = 60.0\nnear = 0.1\nfar = 100.0\n\
+             [[light]]\ntype = \"ambient\"\nambient = [0.1, 0.1, 0.1]\n[[light]]\n{light}\nshadows = true\n\
+             [[object]]\nmesh = \"boxes.obj\"\n[object.material]\nambient = [0.8, 0.8, 0.8]\n\
+             diffuse = [0.8, 0.8, 0.8]\n"
+        );
+        let scene = boxes_scene(&boxes, &text);
+        let (gpu, cpu) = (render_with(Backend::Compute, &scene), render_with(Backend::Cpu, &scene));
+        let (w, h) = (cpu.width as i64, cpu.height as i64);
+        let mut away = 0;
+        let mut wrong = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let flat = (0..3).all(|c| {
+                    let around = (-3..=3).flat_map(|dy| (-3..=3).map(move |dx| (x + dx, y + dy)));
+                    let values: Vec<u8> = around
+                        .filter(|&(u, v)| u >= 0 && v >= 0 && u < w && v < h)
+                        .map(|(u, v)| cpu.pixel(u as u32, v as u32)[c])
+                        .collect();
+                    values.iter().max().unwrap() - values.iter().min().unwrap() <= 32
+                });
+                if !flat {
+                    continue;
+                }
+                away += 1;
+                let (a, b) = (gpu.pixel(x as u32, y as u32), cpu.pixel(x as u32, y as u32));
+                if a.iter().zip(b).any(|(a, b)| a.abs_diff(b) > 32) {
+                    wrong.push((x, y, a, b));
+                }
+            }
+        }
+        let total = (w * h) as usize;
+        assert!(away * 2 > total, "{name}: only {away} of {total} pixels away from edges");
+        assert!(
+            wrong.len() * 5000 <= total,
+            "{name}: {} pixels differ away from edges, {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(8)]
+        );
+    }
 }
