@@ -154,7 +154,20 @@ void main() {
     poly[1] = c[1];
     poly[2] = c[2];
     poly_count = 3u;
+    // The planes some corner lies outside of, clipped against in order. A loop over those
+    // alone: llvmpipe runs a branch's body whether or not a lane takes it, and skips a
+    // loop's body only once no lane of the eight is left in it, so a loop over all five
+    // planes ran the clipping code five times for every triangle (most need none).
+    uint outside = 0u;
     for (uint plane = 0u; plane < 5u; plane++) {
+        bool any_out = plane_distance(plane, c[0]) < 0.0 || plane_distance(plane, c[1]) < 0.0 ||
+                       plane_distance(plane, c[2]) < 0.0;
+        outside |= any_out ? 1u << plane : 0u;
+    }
+    while (outside != 0u) {
+        uint plane = uint(findLSB(outside));
+        outside &= outside - 1u;
+        // Clipping against an earlier plane may have moved every corner inside this one.
         bool any_out = false;
         for (uint j = 0u; j < poly_count; j++) {
             any_out = any_out || plane_distance(plane, poly[j]) < 0.0;
