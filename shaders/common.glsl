@@ -145,6 +145,13 @@ layout(set = SET_SCENE, binding = B_INDEX_TEXELS) uniform usamplerBuffer index_t
 // (material_at): three rgba32f texels a Material.
 layout(set = SET_SCENE, binding = B_TRI_MATERIAL_TEXELS) uniform usamplerBuffer tri_material_texels;
 layout(set = SET_SCENE, binding = B_MATERIAL_TEXELS) uniform samplerBuffer material_texels;
+// The vertices (the position's bits, and the object's index in w: integer texels, since
+// a float texel read may flush the small index's bits, a denormal, to zero), their
+// normals and the objects (nine texels each: model columns, normal-matrix columns, flags)
+// as texels: how the transform pass reads them (surface.glsl, vertex_world).
+layout(set = SET_SCENE, binding = B_VERTEX_TEXELS) uniform usamplerBuffer vertex_texels;
+layout(set = SET_SCENE, binding = B_VERTEX_NORMAL_TEXELS) uniform samplerBuffer vertex_normal_texels;
+layout(set = SET_SCENE, binding = B_OBJECT_TEXELS) uniform samplerBuffer object_texels;
 layout(set = SET_SCENE, binding = B_SHADOW_LAYERS, std430) readonly buffer ShadowLayerBlock { ShadowLayer shadow_layers[]; };
 // Per texel of every map, one after the other: the distance along the map's view to the
 // nearest surface, +inf where there is none. Written once per upload (shadow_store.comp).

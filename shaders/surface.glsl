@@ -12,12 +12,29 @@ vec3 unit_or_zero(vec3 n) {
 }
 
 // World position and unit (or zero) world normal of vertex `index`: one arithmetic for
-// the compute transform pass and the graphics pipeline's stages.
+// the compute transform pass and the graphics pipeline's stages. The compute pass reads
+// the vertex and its object as texels (a gather each on llvmpipe, where a struct read
+// from a storage buffer at a per-vertex index is a masked load per lane and word).
 void vertex_world(uint index, out vec3 world, out vec3 normal) {
-    Object o = objects[vertices[index].object];
-    precise vec4 w = transform_point(o.model, vertices[index].position);
+#ifdef STAGE_COMPUTE
+    uvec4 v = texelFetch(vertex_texels, int(index));
+    int o = 9 * int(v.w);
+    mat4 model = mat4(texelFetch(object_texels, o), texelFetch(object_texels, o + 1),
+                      texelFetch(object_texels, o + 2), texelFetch(object_texels, o + 3));
+    mat3 normal_matrix = mat3(texelFetch(object_texels, o + 4).xyz, texelFetch(object_texels, o + 5).xyz,
+                              texelFetch(object_texels, o + 6).xyz);
+    vec3 position = uintBitsToFloat(v.xyz);
+    vec3 n = texelFetch(vertex_normal_texels, int(index)).xyz;
+#else
+    Object obj = objects[vertices[index].object];
+    mat4 model = obj.model;
+    mat3 normal_matrix = mat3(obj.normal_matrix);
+    vec3 position = vertices[index].position;
+    vec3 n = vertex_normals[index].xyz;
+#endif
+    precise vec4 w = transform_point(model, position);
     world = w.xyz;
-    normal = unit_or_zero(mat3(o.normal_matrix) * vertex_normals[index].xyz);
+    normal = unit_or_zero(normal_matrix * n);
 }
 
 // A triangle is degenerate when its corners are within 1e-3 of a line: the sine of the

@@ -27,6 +27,9 @@ pub struct VulkanScene {
     index_texels: BufferView,
     tri_material_texels: BufferView,
     material_texels: BufferView,
+    vertex_texels: BufferView,
+    vertex_normal_texels: BufferView,
+    object_texels: BufferView,
     scene_constants: Buffer,
     vertices: Buffer,
     normals: Buffer,
@@ -177,20 +180,37 @@ impl VulkanScene {
         let materials = upload(ctx, &rec, s, "materials", material_list, storage | texels)?;
         let tri_material_texels = view(&tri_material, vk::Format::R32_UINT, 4, "triangle materials as texels")?;
         let material_texels = view(&materials, vk::Format::R32G32B32A32_SFLOAT, 16, "materials as texels")?;
+        // At least one vertex and one object, so that their texel views have a texel.
+        let one = |n: usize| n.max(1);
+        let (mut positions, mut normals) = (positions, normals);
+        positions.resize(one(positions.len()), bytemuck::Zeroable::zeroed());
+        normals.resize(one(normals.len()), [0.0; 4]);
+        let vertices = upload(ctx, &rec, s, "vertex positions", &positions, storage | texels)?;
+        let normals = upload(ctx, &rec, s, "vertex normals", &normals, storage | texels)?;
+        let zero_object = [bytemuck::Zeroable::zeroed()];
+        let object_list = if flat.objects.is_empty() { &zero_object[..] } else { &flat.objects[..] };
+        let objects = upload(ctx, &rec, s, "objects", object_list, storage | texels)?;
+        let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
+        let vertex_texels = view(&vertices, vk::Format::R32G32B32A32_UINT, 16, "vertex positions as texels")?;
+        let vertex_normal_texels = view(&normals, rgba32f, 16, "vertex normals as texels")?;
+        let object_texels = view(&objects, rgba32f, 16, "objects as texels")?;
         let shadow_usage = storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
         let shadow_maps = Buffer::new(ctx, "shadow maps", atlas_bytes.max(4), shadow_usage, Memory::GpuOnly)?;
         let uploaded = VulkanScene {
             constants,
             scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,
-            vertices: upload(ctx, &rec, s, "vertex positions", &positions, storage)?,
-            normals: upload(ctx, &rec, s, "vertex normals", &normals, storage)?,
+            vertices,
+            normals,
             indices,
             index_texels,
             tri_material_texels,
             material_texels,
+            vertex_texels,
+            vertex_normal_texels,
+            object_texels,
             tri_material,
             materials,
-            objects: upload(ctx, &rec, s, "objects", &flat.objects, storage)?,
+            objects,
             lights: upload(ctx, &rec, s, "lights", &flat.lights, storage)?,
             light_block: upload(ctx, &rec, s, "light block", &light_block(&flat.lights), uniform)?,
             shadow_views: std::sync::Mutex::new(ShadowViews::new(ctx, shadow_layers)?),
@@ -234,6 +254,9 @@ impl VulkanScene {
                 (sc::B_SHADOW_LAYER_TEXELS, Resource::Texels(&views.texels)),
                 (sc::B_TRI_MATERIAL_TEXELS, Resource::Texels(&self.tri_material_texels)),
                 (sc::B_MATERIAL_TEXELS, Resource::Texels(&self.material_texels)),
+                (sc::B_VERTEX_TEXELS, Resource::Texels(&self.vertex_texels)),
+                (sc::B_VERTEX_NORMAL_TEXELS, Resource::Texels(&self.vertex_normal_texels)),
+                (sc::B_OBJECT_TEXELS, Resource::Texels(&self.object_texels)),
             ],
         )
     }
@@ -477,13 +500,14 @@ fn check_light_count(ctx: &Context, lights: usize) -> Result<()> {
 
 /// The scene's arrays fit the buffers this device binds: 16 bytes a vertex per array,
 /// 12 bytes a triangle of indices, each in one storage buffer of at most
-/// `maxStorageBufferRange` bytes, and (for the compute path, which reads indices as
-/// texels) three texels a triangle within `maxTexelBufferElements`.
+/// `maxStorageBufferRange` bytes, and (for the compute path, which reads indices and
+/// vertices as texels) three texels a triangle and one a vertex within
+/// `maxTexelBufferElements`.
 fn check_scene_size(ctx: &Context, vertices: u64, triangles: u64, reads_texels: bool) -> Result<()> {
     let range = ctx.info().max_storage_buffer_range as u64;
     let texels = ctx.info().max_texel_buffer_elements as u64;
     let max_triangles = if reads_texels { (range / 12).min(texels / 3) } else { range / 12 };
-    let max_vertices = range / 16;
+    let max_vertices = if reads_texels { (range / 16).min(texels) } else { range / 16 };
     if triangles > max_triangles || vertices > max_vertices {
         return Err(Error::TooLarge(format!(
             "the scene has {triangles} triangles and {vertices} vertices; {} keeps them in buffers of at most \

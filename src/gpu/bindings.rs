@@ -40,6 +40,9 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_SHADOW_LAYER_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "shadow map views as texels"),
         b(sc::B_TRI_MATERIAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "triangle materials as texels"),
         b(sc::B_MATERIAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "materials as texels"),
+        b(sc::B_VERTEX_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "vertex positions as texels"),
+        b(sc::B_VERTEX_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "vertex normals as texels"),
+        b(sc::B_OBJECT_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "objects as texels"),
     ],
 };
 

@@ -166,6 +166,15 @@ pub const B_SHADOW_LAYER_TEXELS: u32 = 13;
 /// on llvmpipe, a texel fetch a gather).
 pub const B_TRI_MATERIAL_TEXELS: u32 = 14;
 pub const B_MATERIAL_TEXELS: u32 = 15;
+/// The vertex positions (their object's index in `w`), the vertex normals and the objects
+/// (nine texels an object: the model matrix's columns, the normal matrix's, then the
+/// flags) again, as texel buffers (`rgba32ui` for the positions, whose `w` is an integer;
+/// `rgba32f`): how the transform pass reads them (a storage
+/// read at a per-vertex index is a masked load per lane and word on llvmpipe, a texel
+/// fetch a gather).
+pub const B_VERTEX_TEXELS: u32 = 16;
+pub const B_VERTEX_NORMAL_TEXELS: u32 = 17;
+pub const B_OBJECT_TEXELS: u32 = 18;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
@@ -304,6 +313,9 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_SHADOW_LAYER_TEXELS", B_SHADOW_LAYER_TEXELS),
     ("B_TRI_MATERIAL_TEXELS", B_TRI_MATERIAL_TEXELS),
     ("B_MATERIAL_TEXELS", B_MATERIAL_TEXELS),
+    ("B_VERTEX_TEXELS", B_VERTEX_TEXELS),
+    ("B_VERTEX_NORMAL_TEXELS", B_VERTEX_NORMAL_TEXELS),
+    ("B_OBJECT_TEXELS", B_OBJECT_TEXELS),
     ("B_WORLD", B_WORLD),
     ("B_NORMAL", B_NORMAL),
     ("B_WORLD_TEXELS", B_WORLD_TEXELS),
