@@ -30,8 +30,9 @@ bool blinn_phong() {
            (SHADE_REFLECTION == REFLECTION_RUNTIME && (scene.flags & SCENE_BLINN_PHONG) != 0u);
 }
 
-// Whether the shading code looks up shadow maps (src/backend/compute/passes/shade.rs specializes
-// it per scene; the graphics pipeline has none).
+// Whether the shading code looks up shadow maps, and the view's detail maps too
+// (SHADOWS_OWN, SHADOWS_DETAIL: src/backend/compute/passes/shade.rs specializes it per
+// scene and view; the graphics pipeline has none).
 layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 
 // The most the depth tolerance grows by for a plane's slope, in texels of the map: the
@@ -111,8 +112,9 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     uint layer = own;
     ShadowLayer s = shadow_layer(own);
     vec4 p_clip = s.view_proj * vec4(p, 1.0);
-    uint detail = texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w;
-    if (detail != 0u) {
+    // (A pipeline for a view without detail maps compiles none of this: SHADOWS_OWN.)
+    uint detail = SHADE_SHADOWS == SHADOWS_DETAIL ? texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w : 0u;
+    if (SHADE_SHADOWS == SHADOWS_DETAIL && detail != 0u) {
         vec2 splits = uintBitsToFloat(texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 6).xy);
         float depth = dot(p - view.eye.xyz, view.ray_forward.xyz);
         uint slot = detail - 1u + (depth >= splits.x ? 1u : 0u) + (depth >= splits.y ? 1u : 0u);

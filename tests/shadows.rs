@@ -791,3 +791,33 @@ fn an_atrium_of_boxes_matches_the_rays_away_from_edges() {
         );
     }
 }
+
+/// One renderer alternating a view that gives the light detail maps (over the plane of
+/// scale 1 000) and one that gives none (up at the sky): each frame's shading is
+/// specialized for its view (the detail maps' lookup compiled in or out), both variants
+/// are made at upload, and a view's frame is the same before and after the other's.
+#[test]
+fn views_with_and_without_detail_maps_alternate_on_one_renderer() {
+    let text =
+        sphere_over_a_huge_plane("type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]");
+    let scene = parse(&text);
+    let mut renderer = validated(Backend::Compute);
+    let uploaded = renderer.upload(&scene).unwrap();
+    let near = tilelight::scene::View::of(&scene);
+    let mut sky = near;
+    sky.camera.target = sky.camera.eye + glam::Vec3::Y;
+    sky.camera.up = glam::Vec3::Z;
+    // The first frame makes the frame's targets; none after it makes anything.
+    renderer.render(&uploaded, &sky).unwrap();
+    let counts = device_counts(&renderer);
+    let first = renderer.render(&uploaded, &near).unwrap();
+    let up = renderer.render(&uploaded, &sky).unwrap();
+    let again = renderer.render(&uploaded, &near).unwrap();
+    assert_eq!(first.rgb, again.rgb, "the near view changed after the sky's");
+    assert!((0..up.height).all(|y| (0..up.width).all(|x| up.triangle_at(x, y).is_none())), "the sky shows a triangle");
+    let cpu = render_with(Backend::Cpu, &scene);
+    let same = first.rgb.iter().zip(&cpu.rgb).filter(|(a, b)| a.abs_diff(**b) <= 1).count();
+    assert!(same * 1000 >= first.rgb.len() * 995, "{same} of {} channels agree with the cpu's", first.rgb.len());
+    assert_eq!(device_counts(&renderer), counts, "a frame made a pipeline or memory");
+    assert!(renderer.take_messages().is_empty());
+}

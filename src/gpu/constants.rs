@@ -83,9 +83,14 @@ pub const SCENE_CULLED: u32 = 4;
 /// Lights of small range a scene needs before its lights are culled although they fit the
 /// light block (`SCENE_CULLED`).
 pub const CULL_MIN_SMALL: u32 = 16;
-/// Whether the shading pass looks up shadow maps (1) or not (0): a scene without shadows
-/// compiles no shadow code at all.
+/// Whether the shading pass looks up shadow maps: not at all (0: a scene without shadows
+/// compiles no shadow code), the lights' own maps only (`SHADOWS_OWN`: a view that gives no
+/// light detail maps), or the view's detail maps too (`SHADOWS_DETAIL`). On llvmpipe an
+/// `if` runs its body for every pixel, so a lookup that a view cannot need is compiled out
+/// (the detail maps' choice was a fifth of `medium-shadows`' shading, which has none).
 pub const SPEC_SHADOWS: u32 = 3;
+pub const SHADOWS_OWN: u32 = 1;
+pub const SHADOWS_DETAIL: u32 = 2;
 
 /// Bits of `SPEC_LIGHT_KINDS`. Ambient lights need none: the scene constants carry their sum.
 pub const KIND_DIRECTIONAL: u32 = 1;
@@ -293,6 +298,8 @@ pub const ALL: &[(&str, u32)] = &[
     ("KIND_SPOT", KIND_SPOT),
     ("KINDS_ALL", KINDS_ALL),
     ("SOURCE_RUNTIME", SOURCE_RUNTIME),
+    ("SHADOWS_OWN", SHADOWS_OWN),
+    ("SHADOWS_DETAIL", SHADOWS_DETAIL),
     ("SOURCE_BLOCK", SOURCE_BLOCK),
     ("SOURCE_STORAGE", SOURCE_STORAGE),
     ("SET_SCENE", SET_SCENE),

@@ -94,6 +94,9 @@ pub struct ComputeRenderer {
     pub count_coverage: bool,
     /// Whether shading may use the subgroup variant where the device's subgroups serve it.
     pub subgroup_shading: bool,
+    /// Whether the view of the frame being rendered gives some light detail shadow maps
+    /// (set by [`ComputeRenderer::fit_shadow_maps`]): its shading compiles their lookup in.
+    detail_maps: bool,
 }
 
 impl ComputeRenderer {
@@ -129,6 +132,7 @@ impl ComputeRenderer {
             target_set,
             count_coverage: false,
             subgroup_shading: true,
+            detail_maps: false,
             layout,
             ctx: ctx.clone(),
         })
@@ -138,7 +142,13 @@ impl ComputeRenderer {
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
         let uploaded =
             VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
-        self.shading_pipeline(&uploaded)?;
+        // Both shading variants of a scene with shadows, with and without the detail maps'
+        // lookup, so that no frame makes a pipeline whichever its view needs.
+        for detail_maps in [false, uploaded.constants.flags & crate::gpu::constants::SCENE_SHADOWS != 0] {
+            self.detail_maps = detail_maps;
+            self.shading_pipeline(&uploaded)?;
+        }
+        self.detail_maps = false;
         let own: Vec<usize> = (0..uploaded.shadows.own_layers().len()).collect();
         self.render_shadow_maps(&uploaded, uploaded.shadows.layers(), &own)?;
         Ok(uploaded)
@@ -161,7 +171,7 @@ impl ComputeRenderer {
 
     /// The shading variant `scene`'s frames use with this renderer's settings.
     fn shading_variant(&self, scene: &VulkanScene) -> passes::shade::Variant {
-        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading)
+        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading, self.detail_maps)
     }
 
     /// Renders the maps `which` of `layers` (the views of `scene`'s shadow maps, as its
@@ -203,10 +213,12 @@ impl ComputeRenderer {
     /// Fits `scene`'s detail shadow maps to `view` and renders those whose view changed
     /// since the last frame (none where the view is the same, or needs none).
     fn fit_shadow_maps(&mut self, scene: &VulkanScene, view: &View) -> Result<()> {
+        self.detail_maps = false;
         if scene.shadows.own_layers().is_empty() {
             return Ok(());
         }
         let layers = scene.shadows.fit(view);
+        self.detail_maps = layers[..scene.shadows.own_layers().len()].iter().any(|l| l.detail != 0);
         let lock = || scene.shadow_views.lock().map_err(|_| Error::Internal("the shadow views' lock".into()));
         let changed = lock()?.update(&layers)?;
         let rendered = self.render_shadow_maps(scene, &layers, &changed);

@@ -10,16 +10,17 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::constants::{
     KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG, SCENE_CULLED,
-    SCENE_SHADOWS, SEGMENT_PIXELS, SHADE_WG, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE,
-    SPEC_REFLECTION, SPEC_SHADOWS,
+    SCENE_SHADOWS, SEGMENT_PIXELS, SHADE_WG, SHADOWS_DETAIL, SHADOWS_OWN, SOURCE_BLOCK, SOURCE_STORAGE,
+    SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, SPEC_SHADOWS,
 };
 use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
 use crate::vulkan::{Buffer, ComputePipeline, Context, PipelineLayout, Recorder};
 
 /// What a scene's shading pipeline is specialized for: the kinds of light it has, where
-/// they are read from, the specular term's form and whether it has shadows (`SPEC_*` in
-/// `src/gpu/constants.rs`); and whether it is the subgroup variant.
+/// they are read from, the specular term's form and whether it has shadows, and with the
+/// view's detail maps (`SPEC_*` in `src/gpu/constants.rs`); and whether it is the subgroup
+/// variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
     kinds: u32,
@@ -31,8 +32,10 @@ pub struct Variant {
 
 impl Variant {
     /// The variant for a scene with these constants: the subgroup variant where `allowed`
-    /// and the device's subgroups serve it ([`subgroups_serve`]).
-    pub fn of(ctx: &Context, constants: &SceneConstants, allowed: bool) -> Variant {
+    /// and the device's subgroups serve it ([`subgroups_serve`]); for a scene with shadows,
+    /// with the detail maps' lookup where the view gives some light detail maps
+    /// (`detail_maps`).
+    pub fn of(ctx: &Context, constants: &SceneConstants, allowed: bool, detail_maps: bool) -> Variant {
         let SceneConstants {
             directional_first: directional, point_first: point, spot_first: spot, spot_end: end, ..
         } = *constants;
@@ -47,7 +50,11 @@ impl Variant {
             } else {
                 REFLECTION_PHONG
             },
-            shadows: (constants.flags & SCENE_SHADOWS != 0) as u32,
+            shadows: match (constants.flags & SCENE_SHADOWS != 0, detail_maps) {
+                (false, _) => 0,
+                (true, false) => SHADOWS_OWN,
+                (true, true) => SHADOWS_DETAIL,
+            },
             subgroups: false,
         }
         .with_subgroups(ctx, allowed)
