@@ -355,8 +355,6 @@ fn explained(scene: &Scene, x: u32, y: u32, a: Option<u32>, b: Option<u32>) -> b
     near_edge || depth_tie
 }
 
-/// True on lavapipe, whose float division is correctly rounded: there the compute and CPU
-/// backends must agree bit for bit, and the driver's snapping matches on the grids. On
 /// The lecture scene with its shadows: the same triangle at every pixel, and where a color
 /// differs by more than 1/255 it is a penumbra, a value between the colors the cpu backend's
 /// hard shadow puts within four pixels of it (the compute backend's 3 × 3 filter blends
@@ -377,6 +375,8 @@ fn compute_and_cpu_agree_on_the_lecture_with_shadows_but_at_outlines() {
     assert!(outline < gpu.rgb.len() / 3 / 100, "{outline} pixels differ");
 }
 
+/// True on lavapipe, whose float division is correctly rounded: there the compute and CPU
+/// backends must agree bit for bit, and the driver's snapping matches on the grids. On
 /// other devices (Vulkan allows 2.5 ULP division) a vertex may land one sub-pixel step
 /// apart, and such differences must instead be explained.
 fn exact_device() -> bool {
