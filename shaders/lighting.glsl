@@ -114,7 +114,7 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     vec4 p_clip = s.view_proj * vec4(p, 1.0);
     // (A pipeline for a view without detail maps compiles none of this: SHADOWS_OWN.)
     uint detail = SHADE_SHADOWS == SHADOWS_DETAIL ? texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w : 0u;
-    if (SHADE_SHADOWS == SHADOWS_DETAIL && detail != 0u) {
+    if (detail != 0u) {
         vec2 splits = uintBitsToFloat(texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 6).xy);
         float depth = dot(p - view.eye.xyz, view.ray_forward.xyz);
         uint slot = detail - 1u + (depth >= splits.x ? 1u : 0u) + (depth >= splits.y ? 1u : 0u);
@@ -149,9 +149,9 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     // q's offset already put it before the plane along the light's ray, b (side · g) / cos ψ.
     // Where the shading normal is the plane's and b is 1.5 texels, that is nothing up to
     // ψ = 45°; at most it is MAX_SHADOW_SLOPE texels (grazing light, or a smoothed normal
-    // turned far from its face). Where the
-    // light is behind the face the eye sees (g · i ≤ 0), the face is in the way, as the cpu
-    // backend's ray from q finds: the bias alone.
+    // turned far from its face). Where the light is behind the face the eye sees
+    // (g · i ≤ 0), the face is in the way, as the cpu backend's ray from q finds: the bias
+    // alone.
     float cos_g = dot(g, i);
     float tan_g = sqrt(max(1.0 - cos_g * cos_g, 0.0)) / max(cos_g, 1e-6);
     float ahead = bias * dot(side, g) / max(cos_g, 1e-6);

@@ -98,6 +98,14 @@ impl ShadowViews {
 }
 
 /// A GPU-only buffer filled from a staging copy recorded into `rec`.
+/// `data`, or one zeroed element where it is empty.
+fn at_least_one<T: Pod>(data: &[T]) -> std::borrow::Cow<'_, [T]> {
+    match data.is_empty() {
+        true => std::borrow::Cow::Owned(vec![T::zeroed()]),
+        false => std::borrow::Cow::Borrowed(data),
+    }
+}
+
 fn upload<T: Pod>(
     ctx: &Arc<Context>,
     rec: &Recorder,
@@ -174,22 +182,14 @@ impl VulkanScene {
         };
         let index_texels = view(&indices, vk::Format::R32_UINT, 4, "indices as texels")?;
         let tri_material = upload(ctx, &rec, s, "triangle materials", &flat.tri_material, storage | texels)?;
-        // At least one material, so that its texel view has a texel (a scene may have no objects).
-        let zero = [bytemuck::Zeroable::zeroed()];
-        let material_list = if flat.materials.is_empty() { &zero[..] } else { &flat.materials[..] };
-        let materials = upload(ctx, &rec, s, "materials", material_list, storage | texels)?;
+        // At least one material, vertex and object, so that their texel views have a texel
+        // (a scene may have no objects).
+        let materials = upload(ctx, &rec, s, "materials", &at_least_one(&flat.materials), storage | texels)?;
         let tri_material_texels = view(&tri_material, vk::Format::R32_UINT, 4, "triangle materials as texels")?;
         let material_texels = view(&materials, vk::Format::R32G32B32A32_SFLOAT, 16, "materials as texels")?;
-        // At least one vertex and one object, so that their texel views have a texel.
-        let one = |n: usize| n.max(1);
-        let (mut positions, mut normals) = (positions, normals);
-        positions.resize(one(positions.len()), bytemuck::Zeroable::zeroed());
-        normals.resize(one(normals.len()), [0.0; 4]);
-        let vertices = upload(ctx, &rec, s, "vertex positions", &positions, storage | texels)?;
-        let normals = upload(ctx, &rec, s, "vertex normals", &normals, storage | texels)?;
-        let zero_object = [bytemuck::Zeroable::zeroed()];
-        let object_list = if flat.objects.is_empty() { &zero_object[..] } else { &flat.objects[..] };
-        let objects = upload(ctx, &rec, s, "objects", object_list, storage | texels)?;
+        let vertices = upload(ctx, &rec, s, "vertex positions", &at_least_one(&positions), storage | texels)?;
+        let normals = upload(ctx, &rec, s, "vertex normals", &at_least_one(&normals), storage | texels)?;
+        let objects = upload(ctx, &rec, s, "objects", &at_least_one(&flat.objects), storage | texels)?;
         let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
         let vertex_texels = view(&vertices, vk::Format::R32G32B32A32_UINT, 16, "vertex positions as texels")?;
         let vertex_normal_texels = view(&normals, rgba32f, 16, "vertex normals as texels")?;

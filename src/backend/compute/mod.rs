@@ -145,19 +145,18 @@ impl ComputeRenderer {
         // Both shading variants of a scene with shadows, with and without the detail maps'
         // lookup, so that no frame makes a pipeline whichever its view needs.
         for detail_maps in [false, uploaded.constants.flags & crate::gpu::constants::SCENE_SHADOWS != 0] {
-            self.detail_maps = detail_maps;
-            self.shading_pipeline(&uploaded)?;
+            self.shading_pipeline(&uploaded, detail_maps)?;
         }
-        self.detail_maps = false;
         let own: Vec<usize> = (0..uploaded.shadows.own_layers().len()).collect();
         self.render_shadow_maps(&uploaded, uploaded.shadows.layers(), &own)?;
         Ok(uploaded)
     }
 
-    /// The shading pipeline for `scene`'s variant, made where this renderer has none yet
-    /// (at upload, or at a frame after [`ComputeRenderer::subgroup_shading`] changed).
-    fn shading_pipeline(&mut self, scene: &VulkanScene) -> Result<&ComputePipeline> {
-        let variant = self.shading_variant(scene);
+    /// The shading pipeline for `scene`'s variant (for a view with detail shadow maps where
+    /// `detail_maps`), made where this renderer has none yet (at upload, or at a frame after
+    /// [`ComputeRenderer::subgroup_shading`] changed).
+    fn shading_pipeline(&mut self, scene: &VulkanScene, detail_maps: bool) -> Result<&ComputePipeline> {
+        let variant = self.shading_variant(scene, detail_maps);
         Ok(match self.shade.entry(variant) {
             Entry::Occupied(slot) => slot.into_mut(),
             Entry::Vacant(slot) => slot.insert(passes::shade::pipeline(&self.ctx, &self.layout, variant)?),
@@ -166,12 +165,13 @@ impl ComputeRenderer {
 
     /// Whether `scene`'s frames shade with the subgroup variant.
     pub fn shades_with_subgroups(&self, scene: &VulkanScene) -> bool {
-        self.shading_variant(scene).subgroups()
+        self.shading_variant(scene, false).subgroups()
     }
 
-    /// The shading variant `scene`'s frames use with this renderer's settings.
-    fn shading_variant(&self, scene: &VulkanScene) -> passes::shade::Variant {
-        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading, self.detail_maps)
+    /// The shading variant of `scene` with this renderer's settings, for a view that gives
+    /// some light detail shadow maps where `detail_maps`.
+    fn shading_variant(&self, scene: &VulkanScene, detail_maps: bool) -> passes::shade::Variant {
+        passes::shade::Variant::of(&self.ctx, &scene.constants, self.subgroup_shading, detail_maps)
     }
 
     /// Renders the maps `which` of `layers` (the views of `scene`'s shadow maps, as its
@@ -242,7 +242,7 @@ impl ComputeRenderer {
         let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
         self.ctx.check_extent(samples.width, samples.height)?;
         self.fit_shadow_maps(scene, view)?;
-        self.shading_pipeline(scene)?;
+        self.shading_pipeline(scene, self.detail_maps)?;
         let mut constants = ViewConstants::new(&samples);
         constants.flags |= outputs.view_flags();
         constants.ssaa = ssaa;
@@ -307,7 +307,7 @@ impl ComputeRenderer {
     /// the readback copies, for a shadow map the shadow store.
     fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
-        let variant = self.shading_variant(scene);
+        let variant = self.shading_variant(scene, self.detail_maps);
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
         ts.reset(&rec);
