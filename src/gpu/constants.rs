@@ -370,9 +370,10 @@ mod loop_budget {
     #[test]
     fn setup_stays_below_the_limiter() {
         let n = MAX_POLY_VERTS;
-        // Clip-space copy, two 3-vertex loops, 5 planes of clipping, snap, area, winding
-        // reversal, fan, bounding box, the Prim write.
-        let clipping = n + 3 + 3 + 5 * (1 + n) + n + n + n / 2 + n + n + n;
+        // Clip-space copy, two 3-vertex loops, the 5 planes' outcodes, then at most 5 planes
+        // of clipping (the loop's pass, the corners' test, Sutherland–Hodgman), snap, area,
+        // winding reversal, fan, bounding box, the Prim write.
+        let clipping = n + 3 + 3 + 5 + 5 * (1 + n + n) + n + n + n / 2 + n + n + n;
         // A triangle covering every tile of the largest image queues that many jobs ...
         let tiles = (MAX_SIDE / TILE_SIZE).pow(2);
         let jobs = tiles.div_ceil(JOB_TILES);
