@@ -281,6 +281,13 @@ void mark_segments(uint y, uint x0, uint x1) {
         segment_hits[k] = 1u;
     }
 }
+
+// The same for the one segment of pixel (x, y), without a loop (the tile path's form).
+void mark_segment(uint y, uint x) {
+    if ((view.flags & VIEW_SHADOW_MAP) == 0u) {
+        segment_hits[y * ((view.extent.x + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS) + x / SEGMENT_PIXELS] = 1u;
+    }
+}
 #endif
 
 

@@ -141,7 +141,8 @@ struct RenderArgs {
     /// (the reference renderer, no Vulkan needed).
     #[arg(long, default_value = "compute")]
     backend: Backend,
-    /// Print the GPU time of each pass.
+    /// Print the GPU time of each pass (and, for compute, what its tile path and shading
+    /// did: primitives, jobs, shaded segments and submissions).
     #[arg(long)]
     timings: bool,
     #[command(flatten)]
@@ -514,6 +515,16 @@ fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Fram
     );
     for (pass, ms) in &frame.timings {
         out!("{pass:>10}: {ms:8.3} ms");
+    }
+    if backend == Backend::Compute {
+        let stats = frame.stats;
+        out!(
+            "tile path: {} primitives in {} jobs; shading: {} segments; {} submission(s)",
+            stats.tile_prims,
+            stats.tile_jobs,
+            stats.shaded_segments,
+            stats.submissions
+        );
     }
     Ok(())
 }

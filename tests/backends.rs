@@ -228,9 +228,18 @@ fn on_a_cone_edge(scene: &Scene, t: u32, x: u32, y: u32) -> bool {
 }
 
 fn assert_compute_matches_cpu(name: &str, scene: &Scene) {
-    let gpu = render_with(Backend::Compute, scene);
     let cpu = render_with(Backend::Cpu, scene);
-    let differ = coverage_differences(&gpu, &cpu);
+    let gpu = render_with(Backend::Compute, scene);
+    assert_frame_matches_cpu(name, scene, &gpu, &cpu);
+    // The tile path's other variant (per pixel of a tile where the device's default is per
+    // column, or the reverse) is held to the same reference, and to the very same frame.
+    let other = render_other_tile_path(scene);
+    assert_frame_matches_cpu(&format!("{name}, the other tile path"), scene, &other, &cpu);
+    assert!(other.rgb == gpu.rgb && other.triangle == gpu.triangle, "{name}: the tile path's variants differ");
+}
+
+fn assert_frame_matches_cpu(name: &str, scene: &Scene, gpu: &Frame, cpu: &Frame) {
+    let differ = coverage_differences(gpu, cpu);
     if exact_device() {
         assert!(
             differ.is_empty(),

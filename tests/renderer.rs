@@ -296,6 +296,46 @@ fn both_shading_variants_make_the_same_frame() {
     }
 }
 
+/// The tile path's two variants, an invocation per pixel of a tile and per column of it,
+/// make byte-identical frames where it draws the shadow maps too (the lecture's lights cast
+/// shadows: cube maps of a point light and a spot light's map, rendered by the same
+/// rasterizer at upload), with 2×2 samples a pixel, at a size no tile divides, and the
+/// same ids, depths, normals and coverage counts.
+#[test]
+fn both_tile_path_variants_make_the_same_frame_and_shadow_maps() {
+    let _serial = one_at_a_time();
+    let path = format!("{}/examples/lecture.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut lecture = tilelight::scene::load(path.as_ref()).unwrap();
+    (lecture.width, lecture.height) = (203, 150);
+    assert!(lecture.lights.iter().any(|l| l.shadows.is_some()), "the lecture's lights cast shadows");
+    let outputs = tilelight::FrameOutputs { surface: true, ..Default::default() };
+    let frames: Vec<(Frame, u64)> = [true, false]
+        .into_iter()
+        .map(|columns| {
+            let mut renderer = validated(Backend::Compute);
+            renderer.set_tile_columns(columns);
+            assert_eq!(renderer.tile_columns(), columns);
+            renderer.set_outputs(outputs).unwrap();
+            renderer.set_ssaa(2).unwrap();
+            renderer.set_count_coverage(true);
+            let uploaded = renderer.upload(&lecture).unwrap();
+            let frame = renderer.render(&uploaded, &View::of(&lecture)).unwrap();
+            assert_no_messages(&renderer);
+            let prims = frame.stats.tile_prims;
+            (frame, prims)
+        })
+        .collect();
+    let ((columns, prims), (pixels, _)) = (&frames[0], &frames[1]);
+    assert!(*prims > 0, "the lecture's large triangles take the tile path");
+    assert!(columns.triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE), "nothing drawn");
+    assert!(columns.rgb == pixels.rgb, "the variants' colors differ");
+    assert!(columns.triangle == pixels.triangle, "the variants' triangle ids differ");
+    assert!(columns.depth == pixels.depth, "the variants' depths differ");
+    assert!(columns.eye_depth == pixels.eye_depth && columns.normals == pixels.normals, "the surfaces differ");
+    assert!(columns.coverage == pixels.coverage, "the variants' coverage counts differ");
+    assert!(columns.coverage.iter().any(|&c| c > 1), "no pixel covered twice: the counts were not made");
+}
+
 /// `small_scene` at `width` × 72 with `lights` point and spot lights of small range.
 fn ranged_lights_scene(width: u32, lights: u32) -> Scene {
     let mut scene = small_scene();

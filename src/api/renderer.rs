@@ -209,6 +209,24 @@ impl Renderer {
         }
     }
 
+    /// Whether the compute backend's tile path (the raster of large triangles) runs an
+    /// invocation per column of a 16×16 tile rather than per pixel. The default is per
+    /// column on CPU devices (lavapipe), which run a workgroup eight invocations at a time
+    /// and repeat a tile's loop for each eight, and per pixel on GPUs, whose many lanes
+    /// want many invocations. Both give the same image; this is for comparing them. Other
+    /// backends ignore it.
+    pub fn set_tile_columns(&mut self, on: bool) {
+        if let Inner::Compute(r) = &mut self.inner {
+            r.tile_columns = on;
+        }
+    }
+
+    /// Whether the compute backend's tile path runs an invocation per column of a tile
+    /// ([`Renderer::set_tile_columns`]); false on the other backends.
+    pub fn tile_columns(&self) -> bool {
+        matches!(&self.inner, Inner::Compute(r) if r.tile_columns)
+    }
+
     /// Whether the compute backend shades `scene`'s frames with its subgroup variant
     /// ([`Renderer::set_subgroup_shading`]); false on the other backends.
     pub fn shades_with_subgroups(&self, scene: &GpuScene) -> bool {

@@ -12,6 +12,8 @@ pub const TILE_SIZE: u32 = 16;
 pub const SUBPIXEL_BITS: u32 = 8;
 /// Largest convex polygon that near-plane and guard-band clipping can make of a triangle.
 pub const MAX_POLY_VERTS: u32 = 8;
+// tiles.comp's `polygon_inside` tests the eight edges one by one.
+const _: () = assert!(MAX_POLY_VERTS == 8, "shaders/tiles.comp's polygon_inside tests eight edges");
 /// Largest extent, in pixels, of a triangle that setup rasterizes itself (the small
 /// path): its snapped vertices span at most this many pixels in x and in y, so its edge
 /// functions stay below 2^29 and are exact in 32 bits (64 is the most that allows).
@@ -388,10 +390,12 @@ mod loop_budget {
     #[test]
     fn the_tile_path_stays_below_the_limiter() {
         // The edge set-up, then a job's tiles, each first tested against up to
-        // MAX_POLY_VERTS edges as a whole (skipped ones in a loop of their own), then
-        // per pixel against as many, and its pixel's segment marked (one segment, and the
-        // pass that ends the loop); the other case's two loops one masked pass each.
-        let worst = MAX_POLY_VERTS + JOB_TILES * (2 + 2 * MAX_POLY_VERTS + 2) + 4;
+        // MAX_POLY_VERTS edges as a whole (skipped ones in a loop of their own), then an
+        // invocation's pixels, a whole column of TILE_SIZE in the column variant (a loop,
+        // counted even where the compiler unrolls it), each tested against every edge
+        // and its segment marked without a loop; the other case's two loops one masked
+        // pass each.
+        let worst = MAX_POLY_VERTS + JOB_TILES * (2 + MAX_POLY_VERTS + TILE_SIZE) + 4;
         assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "tiles: {worst}");
     }
 

@@ -74,13 +74,40 @@ pub fn render_with(backend: Backend, scene: &Scene) -> Frame {
 
 /// [`render_with`], with the renderer asked for `outputs` for this one frame.
 pub fn render_outputs(backend: Backend, scene: &Scene, outputs: tilelight::FrameOutputs) -> Frame {
+    render_adjusted(
+        backend,
+        scene,
+        |r| r.set_outputs(outputs).expect("outputs this backend makes"),
+        |r| r.set_outputs(tilelight::FrameOutputs::default()).unwrap(),
+    )
+}
+
+/// [`render_with`] on the compute backend with its tile path in the variant it does not
+/// take by default on this device (per pixel of a tile on a CPU, per column on a GPU).
+pub fn render_other_tile_path(scene: &Scene) -> Frame {
+    render_adjusted(
+        Backend::Compute,
+        scene,
+        |r| r.set_tile_columns(!r.tile_columns()),
+        |r| r.set_tile_columns(!r.tile_columns()),
+    )
+}
+
+/// [`render_with`], with the shared renderer changed by `set` for this one frame and
+/// changed back by `reset` after it.
+fn render_adjusted(
+    backend: Backend,
+    scene: &Scene,
+    set: impl FnOnce(&mut Renderer),
+    reset: impl FnOnce(&mut Renderer),
+) -> Frame {
     let mut renderers = renderers().lock().unwrap_or_else(|p| p.into_inner());
     take_messages(&renderers);
     let renderer = renderers.iter_mut().find(|r| r.backend() == backend).expect("a renderer per backend");
-    renderer.set_outputs(outputs).expect("outputs this backend makes");
+    set(renderer);
     let gpu_scene = renderer.upload(scene).expect("upload");
     let out = renderer.render(&gpu_scene, &View::of(scene));
-    renderer.set_outputs(tilelight::FrameOutputs::default()).unwrap();
+    reset(renderer);
     drop(gpu_scene);
     let out = out.expect("render");
     let messages = take_messages(&renderers);

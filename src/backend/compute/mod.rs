@@ -6,7 +6,8 @@
 //!    walks its few pixels), a large one or a clipped polygon is queued as a primitive
 //!    with jobs of up to `JOB_TILES` tiles;
 //! 3. queue: the number of jobs becomes the tile path's indirect dispatch;
-//! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles;
+//! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles (per
+//!    column of a tile on a CPU device, [`ComputeRenderer::tile_columns`]);
 //! 5. cull (only for scenes with more lights than the uniform block holds): per screen
 //!    tile, the point and spot lights that can reach what it shows;
 //! 6. segments: every run of `SEGMENT_PIXELS` pixels of a row is listed as showing a
@@ -72,7 +73,9 @@ pub struct ComputeRenderer {
     transform: ComputePipeline,
     setup: ComputePipeline,
     queue: ComputePipeline,
+    /// The tile path's two variants: an invocation per pixel of a tile, and per column.
     tiles: ComputePipeline,
+    tiles_columns: ComputePipeline,
     cull: ComputePipeline,
     segments: ComputePipeline,
     segment_queue: ComputePipeline,
@@ -94,6 +97,9 @@ pub struct ComputeRenderer {
     pub count_coverage: bool,
     /// Whether shading may use the subgroup variant where the device's subgroups serve it.
     pub subgroup_shading: bool,
+    /// Whether the tile path runs an invocation per column of a tile rather than per
+    /// pixel (the same image; by default on CPU devices, where it is the faster).
+    pub tile_columns: bool,
     /// Whether the view of the frame being rendered gives some light detail shadow maps
     /// (set by [`ComputeRenderer::fit_shadow_maps`]): its shading compiles their lookup in.
     detail_maps: bool,
@@ -115,7 +121,8 @@ impl ComputeRenderer {
             transform: passes::transform::pipeline(ctx, &layout)?,
             setup: passes::setup::pipeline(ctx, &layout)?,
             queue: passes::queue::pipeline(ctx, &layout)?,
-            tiles: passes::tiles::pipeline(ctx, &layout)?,
+            tiles: passes::tiles::pipeline(ctx, &layout, false)?,
+            tiles_columns: passes::tiles::pipeline(ctx, &layout, true)?,
             cull: passes::cull::pipeline(ctx, &layout)?,
             segments: passes::segments::pipeline(ctx, &layout)?,
             segment_queue: passes::segments::queue_pipeline(ctx, &layout)?,
@@ -132,6 +139,7 @@ impl ComputeRenderer {
             target_set,
             count_coverage: false,
             subgroup_shading: true,
+            tile_columns: passes::tiles::columns_serve(ctx),
             detail_maps: false,
             layout,
             ctx: ctx.clone(),
@@ -325,7 +333,8 @@ impl ComputeRenderer {
         ts.mark(&rec, "setup");
         passes::queue::record(&rec, &self.queue);
         pass_barrier();
-        passes::tiles::record(&rec, &self.tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
+        let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles };
+        passes::tiles::record(&rec, tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "tiles");
         if let Work::ShadowMap { texels } = work {

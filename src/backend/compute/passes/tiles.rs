@@ -1,6 +1,9 @@
 //! The tile path. Reads `jobs`, `prims` and the queue; records hits into `visibility`
-//! and `coverage`. One workgroup per job (up to `JOB_TILES` tiles of one primitive), one
-//! invocation per pixel of a tile; dispatched indirectly from the queue.
+//! and `coverage`. One workgroup per job (up to `JOB_TILES` tiles of one primitive),
+//! dispatched indirectly from the queue, in one of two variants that make the same
+//! image: one invocation per pixel of a tile (`tiles.comp`, for GPUs), or per column of
+//! it (`tiles_columns.comp`, for CPU devices, which run eight invocations at a time and
+//! repeat a tile's loop step and test for each eight).
 
 use std::sync::Arc;
 
@@ -9,8 +12,18 @@ use crate::gpu::constants::TILE_SIZE;
 use crate::gpu::shaders as spirv;
 use crate::vulkan::{Buffer, ComputePipeline, Context, PipelineLayout, Recorder};
 
-pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<ComputePipeline> {
-    ComputePipeline::new(ctx, "tiles", spirv::TILES_COMP, layout, [TILE_SIZE, TILE_SIZE, 1])
+/// The variant with an invocation per column of a tile where `columns`, else per pixel.
+pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, columns: bool) -> Result<ComputePipeline> {
+    if columns {
+        ComputePipeline::new(ctx, "tiles (columns)", spirv::TILES_COLUMNS_COMP, layout, [TILE_SIZE, 1, 1])
+    } else {
+        ComputePipeline::new(ctx, "tiles", spirv::TILES_COMP, layout, [TILE_SIZE, TILE_SIZE, 1])
+    }
+}
+
+/// Whether the tile path takes the column variant on this device by default: on a CPU.
+pub fn columns_serve(ctx: &Context) -> bool {
+    ctx.info().kind == ash::vk::PhysicalDeviceType::CPU
 }
 
 /// `args` holds the dispatch (three words) at `offset` bytes.
