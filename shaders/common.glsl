@@ -250,11 +250,14 @@ bool queue_fits() {
     return wrapped == 0u && prim_count <= uint(prims.length()) && job_count <= uint(jobs.length());
 }
 
+// Whether the raster counts the primitives covering each pixel centre (SPEC_COUNT_COVERAGE).
+layout(constant_id = SPEC_COUNT_COVERAGE) const uint COUNT_COVERAGE = 0u;
+
 // One hit at pixel `p`: counts it (when coverage is counted), and keeps it if it is the nearest so far (the atomic
 // minimum of depth bits then id: ties go to the lower triangle index, whatever the order).
 // Depth is clamped at 0; a hit beyond the far plane (depth > 1) is counted, not kept.
 void record_hit(uint p, float depth, uint triangle) {
-    if ((view.flags & VIEW_COUNT_COVERAGE) != 0u) {
+    if (COUNT_COVERAGE != 0u) {
         atomicAdd(coverage[p], 1u);
     }
     uint depth_bits = floatBitsToUint(depth);

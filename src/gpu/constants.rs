@@ -106,9 +106,13 @@ pub const SOURCE_RUNTIME: u32 = 0;
 pub const SOURCE_BLOCK: u32 = 1;
 pub const SOURCE_STORAGE: u32 = 2;
 
-/// `ViewConstants::flags` bit: count the primitives covering each pixel centre (costs
-/// one more atomic per covered pixel; off unless asked for).
-pub const VIEW_COUNT_COVERAGE: u32 = 1;
+/// Specialization constant of the raster passes (setup's small path and the tile path,
+/// `record_hit` in `shaders/common.glsl`): 1 to count the primitives covering each pixel
+/// centre (one more atomic per covered pixel; off unless asked for), 0 not to. A constant,
+/// not a view flag, because llvmpipe runs an `if`'s body for every recorded pixel even
+/// where no lane takes it: the flag's untaken atomic was 4–7 % of setup (the small path)
+/// and of the tile path.
+pub const SPEC_COUNT_COVERAGE: u32 = 4;
 /// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
 /// (`B_SURFACE`).
 pub const VIEW_SURFACE: u32 = 2;
@@ -275,7 +279,6 @@ pub const ALL: &[(&str, u32)] = &[
     ("SHADOW_DETAIL_MARGIN", SHADOW_DETAIL_MARGIN),
     ("SHADOW_DETAIL_MAPS", SHADOW_DETAIL_MAPS),
     ("OBJECT_CULL_BACK_FACES", OBJECT_CULL_BACK_FACES),
-    ("VIEW_COUNT_COVERAGE", VIEW_COUNT_COVERAGE),
     ("VIEW_SURFACE", VIEW_SURFACE),
     ("VIEW_SRGB", VIEW_SRGB),
     ("VIEW_SHADOW_MAP", VIEW_SHADOW_MAP),
@@ -295,6 +298,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("SCENE_SHADOWS", SCENE_SHADOWS),
     ("SCENE_CULLED", SCENE_CULLED),
     ("SPEC_SHADOWS", SPEC_SHADOWS),
+    ("SPEC_COUNT_COVERAGE", SPEC_COUNT_COVERAGE),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),
     ("KIND_SPOT", KIND_SPOT),

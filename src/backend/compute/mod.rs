@@ -71,11 +71,12 @@ pub struct ComputeRenderer {
     ctx: Arc<Context>,
     layout: PipelineLayout,
     transform: ComputePipeline,
-    setup: ComputePipeline,
+    /// Setup and the tile path's two variants (an invocation per pixel of a tile, and per
+    /// column), each with and without coverage counting.
+    setup: passes::Counting,
     queue: ComputePipeline,
-    /// The tile path's two variants: an invocation per pixel of a tile, and per column.
-    tiles: ComputePipeline,
-    tiles_columns: ComputePipeline,
+    tiles: passes::Counting,
+    tiles_columns: passes::Counting,
     cull: ComputePipeline,
     segments: ComputePipeline,
     segment_queue: ComputePipeline,
@@ -119,10 +120,10 @@ impl ComputeRenderer {
         let target_set = target_pool.allocate(layout.set(bindings::TARGETS.set), "target set")?;
         Ok(ComputeRenderer {
             transform: passes::transform::pipeline(ctx, &layout)?,
-            setup: passes::setup::pipeline(ctx, &layout)?,
+            setup: passes::setup::pipelines(ctx, &layout)?,
             queue: passes::queue::pipeline(ctx, &layout)?,
-            tiles: passes::tiles::pipeline(ctx, &layout, false)?,
-            tiles_columns: passes::tiles::pipeline(ctx, &layout, true)?,
+            tiles: passes::tiles::pipelines(ctx, &layout, false)?,
+            tiles_columns: passes::tiles::pipelines(ctx, &layout, true)?,
             cull: passes::cull::pipeline(ctx, &layout)?,
             segments: passes::segments::pipeline(ctx, &layout)?,
             segment_queue: passes::segments::queue_pipeline(ctx, &layout)?,
@@ -260,9 +261,6 @@ impl ComputeRenderer {
             constants.flags |= crate::gpu::planes::HDR.store_flag();
             constants.flags |= outputs.planes.iter().fold(0, |bits, id| bits | id.resolve_flag());
         }
-        if self.count_coverage {
-            constants.flags |= crate::gpu::constants::VIEW_COUNT_COVERAGE;
-        }
         let culled = scene.constants.flags & crate::gpu::constants::SCENE_CULLED != 0;
         self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa, culled)?;
         self.view.write(&constants)?;
@@ -328,13 +326,13 @@ impl ComputeRenderer {
         passes::transform::record(&rec, &self.transform, vertices);
         pass_barrier();
         ts.mark(&rec, "transform");
-        passes::setup::record(&rec, &self.setup, triangles);
+        passes::setup::record(&rec, self.setup.get(count_coverage), triangles);
         pass_barrier();
         ts.mark(&rec, "setup");
         passes::queue::record(&rec, &self.queue);
         pass_barrier();
         let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles };
-        passes::tiles::record(&rec, tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
+        passes::tiles::record(&rec, tiles.get(count_coverage), self.targets.queue(), targets::DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "tiles");
         if let Work::ShadowMap { texels } = work {

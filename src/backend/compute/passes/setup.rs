@@ -6,13 +6,17 @@
 
 use std::sync::Arc;
 
+use super::Counting;
 use crate::error::Result;
 use crate::gpu::constants::{DISPATCH_ROW, LINEAR_WG};
 use crate::gpu::shaders as spirv;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 
-pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<ComputePipeline> {
-    ComputePipeline::new(ctx, "setup", spirv::SETUP_COMP, layout, [LINEAR_WG, 1, 1])
+/// The pipelines without and with coverage counting.
+pub fn pipelines(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<Counting> {
+    Counting::new(|constants| {
+        ComputePipeline::specialized(ctx, "setup", spirv::SETUP_COMP, layout, [LINEAR_WG, 1, 1], constants, false)
+    })
 }
 
 pub fn record(rec: &Recorder, pipeline: &ComputePipeline, triangle_count: u32) {
