@@ -504,7 +504,8 @@ fn views_rate(per_sec: f64) -> String {
     format!("{per_sec:.1} views/s")
 }
 
-fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Frame) -> anyhow::Result<()> {
+fn print_timings(renderer: &Renderer, scene: &Scene, view: &BatchView, frame: &Frame) -> anyhow::Result<()> {
+    let backend = renderer.backend();
     out!(
         "{backend}: view `{}`, {} triangles, {} lights, {}x{} pixels",
         view.name,
@@ -519,7 +520,8 @@ fn print_timings(backend: Backend, scene: &Scene, view: &BatchView, frame: &Fram
     if backend == Backend::Compute {
         let stats = frame.stats;
         out!(
-            "tile path: {} primitives in {} jobs; shading: {} segments; {} submission(s)",
+            "tile path ({}): {} primitives in {} jobs; shading: {} segments; {} submission(s)",
+            if renderer.tile_columns() { "an invocation per column of a tile" } else { "an invocation per pixel" },
             stats.tile_prims,
             stats.tile_jobs,
             stats.shaded_segments,
@@ -723,7 +725,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         bar.inc(1);
         let Err(e) = result else {
             if args.timings {
-                print_timings(args.backend, &scene, view, &frame)?;
+                print_timings(&renderers[0], &scene, view, &frame)?;
             }
             continue;
         };

@@ -235,7 +235,10 @@ fn assert_compute_matches_cpu(name: &str, scene: &Scene) {
     // column, or the reverse) is held to the same reference, and to the very same frame.
     let other = render_other_tile_path(scene);
     assert_frame_matches_cpu(&format!("{name}, the other tile path"), scene, &other, &cpu);
-    assert!(other.rgb == gpu.rgb && other.triangle == gpu.triangle, "{name}: the tile path's variants differ");
+    assert!(
+        other.rgb == gpu.rgb && other.triangle == gpu.triangle && other.depth == gpu.depth,
+        "{name}: the tile path's variants differ"
+    );
 }
 
 fn assert_frame_matches_cpu(name: &str, scene: &Scene, gpu: &Frame, cpu: &Frame) {

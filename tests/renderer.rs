@@ -309,7 +309,7 @@ fn both_tile_path_variants_make_the_same_frame_and_shadow_maps() {
     (lecture.width, lecture.height) = (203, 150);
     assert!(lecture.lights.iter().any(|l| l.shadows.is_some()), "the lecture's lights cast shadows");
     let outputs = tilelight::FrameOutputs { surface: true, ..Default::default() };
-    let frames: Vec<(Frame, u64)> = [true, false]
+    let frames: Vec<(Frame, tilelight::FrameStats)> = [true, false]
         .into_iter()
         .map(|columns| {
             let mut renderer = validated(Backend::Compute);
@@ -321,12 +321,15 @@ fn both_tile_path_variants_make_the_same_frame_and_shadow_maps() {
             let uploaded = renderer.upload(&lecture).unwrap();
             let frame = renderer.render(&uploaded, &View::of(&lecture)).unwrap();
             assert_no_messages(&renderer);
-            let prims = frame.stats.tile_prims;
-            (frame, prims)
+            let stats = frame.stats;
+            (frame, stats)
         })
         .collect();
-    let ((columns, prims), (pixels, _)) = (&frames[0], &frames[1]);
-    assert!(*prims > 0, "the lecture's large triangles take the tile path");
+    let ((columns, stats), (pixels, _)) = (&frames[0], &frames[1]);
+    assert!(stats.tile_prims > 0, "the lecture's large triangles take the tile path");
+    // Some primitive spans more than one job, so that jobs begin inside a row of its tile
+    // rectangle: the edge functions are carried from the job's first tile on.
+    assert!(stats.tile_jobs > stats.tile_prims, "no primitive spans two jobs: {stats:?}");
     assert!(columns.triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE), "nothing drawn");
     assert!(columns.rgb == pixels.rgb, "the variants' colors differ");
     assert!(columns.triangle == pixels.triangle, "the variants' triangle ids differ");

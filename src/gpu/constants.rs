@@ -5,15 +5,16 @@
 //! the same constants for dispatch sizes and descriptor writes, and checks the workgroup
 //! sizes read back from the compiled SPIR-V against them when it builds a pipeline.
 
-/// Side of a square screen tile in pixels: a tile-path workgroup covers one tile at a time,
-/// one invocation a pixel, and the culling pass lists lights per tile.
+/// Side of a square screen tile in pixels: a tile-path workgroup covers one tile at a time
+/// (one invocation a pixel, or a column of the tile on CPU devices), and the culling pass
+/// lists lights per tile.
 pub const TILE_SIZE: u32 = 16;
 /// Fractional bits of the fixed-point screen coordinates used by the edge functions.
 pub const SUBPIXEL_BITS: u32 = 8;
 /// Largest convex polygon that near-plane and guard-band clipping can make of a triangle.
 pub const MAX_POLY_VERTS: u32 = 8;
-// tiles.comp's `polygon_inside` tests the eight edges one by one.
-const _: () = assert!(MAX_POLY_VERTS == 8, "shaders/tiles.comp's polygon_inside tests eight edges");
+// tiles_main.glsl's `polygon_inside` tests the eight edges one by one.
+const _: () = assert!(MAX_POLY_VERTS == 8, "shaders/tiles_main.glsl's polygon_inside tests eight edges");
 /// Largest extent, in pixels, of a triangle that setup rasterizes itself (the small
 /// path): its snapped vertices span at most this many pixels in x and in y, so its edge
 /// functions stay below 2^29 and are exact in 32 bits (64 is the most that allows).
@@ -110,8 +111,8 @@ pub const SOURCE_STORAGE: u32 = 2;
 /// `record_hit` in `shaders/common.glsl`): 1 to count the primitives covering each pixel
 /// centre (one more atomic per covered pixel; off unless asked for), 0 not to. A constant,
 /// not a view flag, because llvmpipe runs an `if`'s body for every recorded pixel even
-/// where no lane takes it: the flag's untaken atomic was 4–7 % of setup (the small path)
-/// and of the tile path.
+/// where no lane takes it: the flag's untaken atomic was 1–7 % of setup (the small path)
+/// and 7 % of Sponza's tile path.
 pub const SPEC_COUNT_COVERAGE: u32 = 4;
 /// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
 /// (`B_SURFACE`).
@@ -393,13 +394,14 @@ mod loop_budget {
 
     #[test]
     fn the_tile_path_stays_below_the_limiter() {
-        // The edge set-up, then a job's tiles, each first tested against up to
-        // MAX_POLY_VERTS edges as a whole (skipped ones in a loop of their own), then an
-        // invocation's pixels, a whole column of TILE_SIZE in the column variant (a loop,
-        // counted even where the compiler unrolls it), each tested against every edge
-        // and its segment marked without a loop; the other case's two loops one masked
-        // pass each.
-        let worst = MAX_POLY_VERTS + JOB_TILES * (2 + MAX_POLY_VERTS + TILE_SIZE) + 4;
+        // The edge set-up (and the pass that ends its loop), then a job's tiles: the
+        // tile loop's pass and the skipping loop's, the tile tested against up to
+        // MAX_POLY_VERTS edges as a whole (a loop, and its ending pass), then an
+        // invocation's pixels, a whole column of TILE_SIZE in the column variant (a loop
+        // and its ending pass, counted even where the compiler unrolls it), each tested
+        // against every edge and its segment marked without a loop; the other case's
+        // loops one masked pass each, and the polygon case's edge set-up again.
+        let worst = MAX_POLY_VERTS + 1 + JOB_TILES * (2 + (MAX_POLY_VERTS + 1) + (TILE_SIZE + 1)) + 4 + MAX_POLY_VERTS;
         assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "tiles: {worst}");
     }
 
