@@ -495,6 +495,13 @@ fn shadow_maps_too_coarse_or_too_near_are_warned_about() {
     }
 }
 
+/// [`sphere_over_a_huge_plane`] under a directional light from above, a little askew.
+fn sun_over_a_huge_plane() -> Scene {
+    parse(&sphere_over_a_huge_plane(
+        "type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]",
+    ))
+}
+
 /// A sphere of diameter 1 at height 0.8 over a ground plane of scale 1 000 (2 000 units
 /// across), the reliability report's base scene with a bigger plane, lit by `light` (a
 /// `[[light]]` body with shadows) and an ambient light.
@@ -559,9 +566,7 @@ fn check_shadow_on_a_huge_plane(
 /// sphere), so the view's detail map resolves it.
 fn a_spheres_shadow_survives_on_a_huge_plane_under_a_directional_light(backend: Backend) {
     let dir = DVec3::new(-0.3, -1.0, -0.2).normalize();
-    let scene = parse(&sphere_over_a_huge_plane(
-        "type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]",
-    ));
+    let scene = sun_over_a_huge_plane();
     check_shadow_on_a_huge_plane(
         backend,
         &scene,
@@ -598,9 +603,7 @@ fn a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light(backend
 /// the one before).
 #[test]
 fn a_moving_camera_fits_its_detail_maps_without_creating_anything() {
-    let text =
-        sphere_over_a_huge_plane("type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]");
-    let scene = parse(&text);
+    let scene = sun_over_a_huge_plane();
     let mut renderer = validated(Backend::Compute);
     let uploaded = renderer.upload(&scene).unwrap();
     let mut after_first = None;
@@ -798,9 +801,7 @@ fn an_atrium_of_boxes_matches_the_rays_away_from_edges() {
 /// are made at upload, and a view's frame is the same before and after the other's.
 #[test]
 fn views_with_and_without_detail_maps_alternate_on_one_renderer() {
-    let text =
-        sphere_over_a_huge_plane("type = \"directional\"\ndirection = [-0.3, -1.0, -0.2]\ndiffuse = [0.8, 0.8, 0.8]");
-    let scene = parse(&text);
+    let scene = sun_over_a_huge_plane();
     let mut renderer = validated(Backend::Compute);
     let uploaded = renderer.upload(&scene).unwrap();
     let near = tilelight::scene::View::of(&scene);

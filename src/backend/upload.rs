@@ -97,7 +97,6 @@ impl ShadowViews {
     }
 }
 
-/// A GPU-only buffer filled from a staging copy recorded into `rec`.
 /// `data`, or one zeroed element where it is empty.
 fn at_least_one<T: Pod>(data: &[T]) -> std::borrow::Cow<'_, [T]> {
     match data.is_empty() {
@@ -106,6 +105,7 @@ fn at_least_one<T: Pod>(data: &[T]) -> std::borrow::Cow<'_, [T]> {
     }
 }
 
+/// A GPU-only buffer filled from a staging copy recorded into `rec`.
 fn upload<T: Pod>(
     ctx: &Arc<Context>,
     rec: &Recorder,
@@ -186,11 +186,11 @@ impl VulkanScene {
         // (a scene may have no objects).
         let materials = upload(ctx, &rec, s, "materials", &at_least_one(&flat.materials), storage | texels)?;
         let tri_material_texels = view(&tri_material, vk::Format::R32_UINT, 4, "triangle materials as texels")?;
-        let material_texels = view(&materials, vk::Format::R32G32B32A32_SFLOAT, 16, "materials as texels")?;
+        let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
+        let material_texels = view(&materials, rgba32f, 16, "materials as texels")?;
         let vertices = upload(ctx, &rec, s, "vertex positions", &at_least_one(&positions), storage | texels)?;
         let normals = upload(ctx, &rec, s, "vertex normals", &at_least_one(&normals), storage | texels)?;
         let objects = upload(ctx, &rec, s, "objects", &at_least_one(&flat.objects), storage | texels)?;
-        let rgba32f = vk::Format::R32G32B32A32_SFLOAT;
         let vertex_texels = view(&vertices, vk::Format::R32G32B32A32_UINT, 16, "vertex positions as texels")?;
         let vertex_normal_texels = view(&normals, rgba32f, 16, "vertex normals as texels")?;
         let object_texels = view(&objects, rgba32f, 16, "objects as texels")?;
