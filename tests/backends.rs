@@ -516,6 +516,7 @@ fn lit_scene(width: u32, height: u32) -> Scene {
         diffuse: Vec3::new(0.7, 0.5, 0.3),
         specular: Vec3::new(0.4, 0.4, 0.4),
         shininess: 16.0,
+        ..tilelight::scene::DEFAULT_MATERIAL
     });
     let light = |kind, level: f32| tilelight::scene::Light {
         kind,
@@ -694,6 +695,7 @@ fn zero_length_vertex_normals_shade_with_the_triangle_normal() {
         normals: vec![Vec3::ZERO; 4],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         tri_material: vec![0, 0],
+        ..Default::default()
     };
     scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
     let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize().as_dvec3();
@@ -742,6 +744,7 @@ fn two_sided_lighting_lights_the_side_the_eye_sees() {
             normals: vec![normal; 4],
             indices: indices.to_vec(),
             tri_material: vec![0, 0],
+            ..Default::default()
         };
         scene.objects.push(Object { cull_back_faces: false, mesh, model: Mat4::IDENTITY });
         for backend in [Backend::Compute, Backend::Pipeline, Backend::Cpu] {

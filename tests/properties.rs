@@ -60,7 +60,7 @@ fn mesh() -> impl Strategy<Value = Mesh> {
                 .collect();
             let indices: Vec<[u32; 3]> =
                 corners.iter().map(|&(a, b, c)| [a % n, b % n, c % n].map(|i| i as u32)).collect();
-            Mesh { tri_material: vec![0; indices.len()], positions, normals, indices }
+            Mesh { tri_material: vec![0; indices.len()], positions, normals, indices, ..Default::default() }
         })
 }
 
@@ -81,6 +81,7 @@ fn scene() -> impl Strategy<Value = Scene> {
                 diffuse: Vec3::splat(kd),
                 specular: Vec3::splat(ks),
                 shininess,
+                ..tilelight::scene::DEFAULT_MATERIAL
             });
             scene.lights = lights;
             for mesh in meshes {

@@ -228,7 +228,7 @@ fn many_triangles_in_one_tile(backend: Backend) {
     let normals = vec![Vec3::Z; positions.len()];
     scene.objects.push(Object {
         cull_back_faces: false,
-        mesh: Mesh { positions, normals, indices, tri_material },
+        mesh: Mesh { positions, normals, indices, tri_material, ..Default::default() },
         model: Mat4::IDENTITY,
     });
     let out = render_with(backend, &scene);

@@ -11,9 +11,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{
-    limits, obj, Camera, Light, LightKind, Material, Mesh, Object, Scene, Shadows, DEFAULT_MATERIAL, MAX_EXTENT,
-};
+use super::{limits, Camera, Light, LightKind, Material, Mesh, Object, Scene, Shadows, DEFAULT_MATERIAL, MAX_EXTENT};
 use crate::error::SceneError;
 
 const MAX_SEGMENTS: u32 = 4096;
@@ -233,8 +231,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
 
     for (i, object) in file.object.iter().enumerate() {
         let at = ctx.at(object, &format!("object[{i}]"));
-        let object = at.object(object.get_ref(), &mut scene)?;
-        scene.objects.push(object);
+        let objects = at.object(object.get_ref(), &mut scene)?;
+        scene.objects.extend(objects);
     }
     // Each camera against each object's reach (limits::MAX_REACH), at the camera's line.
     let corners = limits::object_corners(&scene);
@@ -576,23 +574,32 @@ impl At<'_> {
         Ok(mat)
     }
 
-    fn object(&self, o: &ObjectDef, scene: &mut Scene) -> Result<Object, SceneError> {
+    /// One object of the scene file: a model file's parts (one object each, under the
+    /// object's transform), or a built-in shape.
+    fn object(&self, o: &ObjectDef, scene: &mut Scene) -> Result<Vec<Object>, SceneError> {
         let override_material = o.material.as_ref().map(|m| self.material(m)).transpose()?;
         if o.segments.is_some() && o.shape != Some(ShapeDef::Sphere) {
             return Err(self.err("segments", "applies only to shape = \"sphere\""));
         }
-        let mut mesh = match (&o.mesh, o.shape) {
+        let smooth = o.smooth != Some(false);
+        let parts = match (&o.mesh, o.shape) {
             (Some(_), Some(_)) => return Err(self.err("", "has both `mesh` and `shape`; give exactly one")),
             (None, None) => {
-                return Err(self.err("", "needs `mesh` (an OBJ file) or `shape` (\"sphere\", \"cube\" or \"plane\")"))
+                return Err(self.err(
+                    "",
+                    format!(
+                        "needs `mesh` (a model file: {}) or `shape` (\"sphere\", \"cube\" or \"plane\")",
+                        super::model::EXTENSIONS
+                    ),
+                ))
             }
             (Some(mesh_path), None) => {
                 let full = resolve(self.path, mesh_path);
-                obj::load(&full, scene)?
+                super::model::load(&full, scene, super::model::Options { smooth })?.parts
             }
             (None, Some(shape)) => {
                 let material = scene.add_material(override_material.unwrap_or(DEFAULT_MATERIAL));
-                match shape {
+                let mesh = match shape {
                     ShapeDef::Sphere => {
                         let segments = o.segments.unwrap_or(64);
                         if !(3..=MAX_SEGMENTS).contains(&segments) {
@@ -603,16 +610,10 @@ impl At<'_> {
                     }
                     ShapeDef::Cube => Mesh::cube(material),
                     ShapeDef::Plane => Mesh::plane(material),
-                }
+                };
+                vec![super::model::Part { mesh, cull_back_faces: false }]
             }
         };
-        if let (Some(m), Some(_)) = (override_material, &o.mesh) {
-            let material = scene.add_material(m);
-            mesh.tri_material.iter_mut().for_each(|t| *t = material);
-        }
-        if o.smooth == Some(false) {
-            mesh = mesh.flat_shaded();
-        }
 
         let translate = self.finite("translate", o.translate.unwrap_or([0.0; 3]))?;
         let rotate = self.finite("rotate", o.rotate.unwrap_or([0.0; 3]))?;
@@ -631,8 +632,24 @@ impl At<'_> {
         let r = rotate * (std::f32::consts::PI / 180.0);
         let rotation = Quat::from_euler(EulerRot::ZYX, r.z, r.y, r.x);
         let model = Mat4::from_scale_rotation_translation(scale, rotation, translate);
-        limits::check_object(&mesh, &model).map_err(|e| self.err("", e))?;
-        Ok(Object { mesh, model, cull_back_faces: o.cull_back_faces.unwrap_or(false) })
+        let override_material = match (override_material, &o.mesh) {
+            (Some(m), Some(_)) => Some(scene.add_material(m)),
+            _ => None,
+        };
+        let mut objects = Vec::with_capacity(parts.len());
+        for part in parts {
+            let mut mesh = part.mesh;
+            if let Some(material) = override_material {
+                mesh.tri_material.iter_mut().for_each(|t| *t = material);
+            }
+            if !smooth && o.shape.is_some() {
+                mesh = mesh.flat_shaded(); // a model file's loader made its own flat normals
+            }
+            limits::check_object(&mesh, &model).map_err(|e| self.err("", e))?;
+            let cull_back_faces = o.cull_back_faces.unwrap_or(false) || part.cull_back_faces;
+            objects.push(Object { mesh, model, cull_back_faces });
+        }
+        Ok(objects)
     }
 }
 

@@ -1,6 +1,6 @@
 //! Triangle meshes: built-in shapes, normal generation and flat shading.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3, Vec4};
 
 /// An indexed triangle mesh in object space, with a material index per triangle.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -10,6 +10,13 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     pub indices: Vec<[u32; 3]>,
     pub tri_material: Vec<u32>,
+    /// Texture coordinates, one per position, or none (empty): (0, 0) is the first
+    /// texel's corner, u runs along the image's rows and v down its columns (glTF's
+    /// convention; OBJ's `vt`, whose v runs up, is flipped on loading).
+    pub uvs: Vec<Vec2>,
+    /// Linear RGBA vertex colours, one per position, or none (empty). Colour multiplies
+    /// `k_d` and `k_a` (docs/lighting-model.md, "Textures and vertex colours").
+    pub colors: Vec<Vec4>,
 }
 
 impl Mesh {
@@ -101,6 +108,29 @@ impl Mesh {
         self.tri_material.reserve_exact(triangles);
     }
 
+    /// Checks that every per-vertex array has one entry per position (or none, for the
+    /// optional ones) and that every index names a position; the message says which.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.positions.len();
+        if self.normals.len() != n {
+            return Err(format!("{} normals for {n} positions", self.normals.len()));
+        }
+        for (name, len) in [("texture coordinates", self.uvs.len()), ("vertex colours", self.colors.len())] {
+            if len != 0 && len != n {
+                return Err(format!("{len} {name} for {n} positions; give one per position, or none"));
+            }
+        }
+        if self.tri_material.len() != self.indices.len() {
+            return Err(format!("{} material indices for {} triangles", self.tri_material.len(), self.indices.len()));
+        }
+        if let Some((t, i)) = (self.indices.iter().enumerate())
+            .find_map(|(t, tri)| tri.iter().find(|&&i| i as usize >= n).map(|&i| (t, i)))
+        {
+            return Err(format!("triangle {t} refers to vertex {i}, but there are only {n}"));
+        }
+        Ok(())
+    }
+
     fn push_triangle(&mut self, t: [u32; 3], material: u32) {
         self.indices.push(t);
         self.tri_material.push(material);
@@ -139,12 +169,19 @@ impl Mesh {
         normals.iter().map(|n| n.normalize_or_zero()).collect()
     }
 
-    /// The same surface with flat face normals: every triangle gets its own three vertices.
+    /// The same surface with flat face normals: every triangle gets its own three vertices
+    /// (with their texture coordinates and colours).
     pub fn flat_shaded(&self) -> Mesh {
         let mut flat = Mesh::default();
         for (t, &material) in self.indices.iter().zip(&self.tri_material) {
             let [a, b, c] = t.map(|i| self.positions[i as usize]);
             flat.push_flat_triangle([a, b, c], (b - a).cross(c - a).normalize_or_zero(), material);
+            if !self.uvs.is_empty() {
+                flat.uvs.extend(t.map(|i| self.uvs[i as usize]));
+            }
+            if !self.colors.is_empty() {
+                flat.colors.extend(t.map(|i| self.colors[i as usize]));
+            }
         }
         flat
     }

@@ -5,26 +5,72 @@
 //! `gpu/pack.rs` packs it into the arrays the passes read.
 
 mod file;
+mod gltf;
 pub mod input;
 pub mod limits;
 mod mesh;
+pub mod model;
 mod obj;
+mod ply;
+mod stl;
+pub mod texture;
 
 use glam::{Mat3, Mat4, Vec3};
 
 pub use file::{load, parse, MAX_SHADOW_MAP, MIN_SHADOW_MAP};
 pub use mesh::Mesh;
+pub use texture::{Texture, TextureMap};
 
-/// OpenGL's default material: ambient 0.2, diffuse 0.8, specular 0, shininess 0.
-pub const DEFAULT_MATERIAL: Material =
-    Material { ambient: Vec3::splat(0.2), diffuse: Vec3::splat(0.8), specular: Vec3::ZERO, shininess: 0.0 };
+/// OpenGL's default material: ambient 0.2, diffuse 0.8, specular 0, shininess 0; no
+/// emission and no textures.
+pub const DEFAULT_MATERIAL: Material = Material::phong(Vec3::splat(0.2), Vec3::splat(0.8), Vec3::ZERO, 0.0);
 
+/// A Phong material (docs/lighting-model.md). Each map, when given, multiplies its
+/// factor by the texture's linear colour at the point; vertex colours multiply `k_d`
+/// and `k_a` as well.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// k_a.
     pub ambient: Vec3,
+    /// k_d.
     pub diffuse: Vec3,
+    /// k_s.
     pub specular: Vec3,
+    /// α.
     pub shininess: f32,
+    /// k_e: light the surface gives off itself, added unlit.
+    pub emission: Vec3,
+    /// Multiplies `k_d`, and `k_a` too unless `ambient_map` is given (MTL `map_Kd`, glTF
+    /// `baseColorTexture`).
+    pub diffuse_map: Option<TextureMap>,
+    /// Multiplies `k_a` (MTL `map_Ka`).
+    pub ambient_map: Option<TextureMap>,
+    /// Multiplies `k_s` (MTL `map_Ks`).
+    pub specular_map: Option<TextureMap>,
+    /// Multiplies `k_e` (MTL `map_Ke`, glTF `emissiveTexture`).
+    pub emission_map: Option<TextureMap>,
+}
+
+impl Material {
+    /// The lecture's material: the four Phong factors, no emission, no textures.
+    pub const fn phong(ambient: Vec3, diffuse: Vec3, specular: Vec3, shininess: f32) -> Material {
+        Material {
+            ambient,
+            diffuse,
+            specular,
+            shininess,
+            emission: Vec3::ZERO,
+            diffuse_map: None,
+            ambient_map: None,
+            specular_map: None,
+            emission_map: None,
+        }
+    }
+
+    /// The maps it uses, in the order `diffuse`, `ambient`, `specular`, `emission`.
+    pub fn maps(&self) -> [Option<TextureMap>; 4] {
+        [self.diffuse_map, self.ambient_map, self.specular_map, self.emission_map]
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,6 +243,8 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Every material of the scene; meshes refer to them by index.
     pub materials: Vec<Material>,
+    /// Every texture of the scene; materials refer to them by index.
+    pub textures: Vec<Texture>,
     /// What loading the scene's files tolerated (see [`Warning`](crate::error::Warning)).
     pub warnings: Vec<crate::error::Warning>,
     /// The specular term's form (docs/lighting-model.md): Phong, the spec's model, unless
@@ -247,6 +295,7 @@ impl Default for Scene {
             lights: Vec::new(),
             objects: Vec::new(),
             materials: Vec::new(),
+            textures: Vec::new(),
             warnings: Vec::new(),
             reflection: Reflection::Phong,
             views: Vec::new(),
@@ -272,6 +321,12 @@ impl Scene {
     /// Whether any light casts shadows.
     pub fn has_shadows(&self) -> bool {
         self.lights.iter().any(Light::casts_shadows)
+    }
+
+    /// Adds a texture and returns its index.
+    pub fn add_texture(&mut self, texture: Texture) -> u32 {
+        self.textures.push(texture);
+        (self.textures.len() - 1) as u32
     }
 
     /// Adds a material and returns its index.

@@ -223,6 +223,7 @@ fn convert_material(m: &tobj::Material) -> Result<Material, String> {
         diffuse: unit("Kd", m.diffuse, DEFAULT_MATERIAL.diffuse)?,
         specular: unit("Ks", m.specular, DEFAULT_MATERIAL.specular)?,
         shininess,
+        ..crate::scene::DEFAULT_MATERIAL
     })
 }
 

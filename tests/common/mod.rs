@@ -354,12 +354,24 @@ pub fn ambient_scene(width: u32, height: u32) -> Scene {
 }
 
 pub fn flat_color(scene: &mut Scene, rgb: [f32; 3]) -> u32 {
-    scene.add_material(Material { ambient: Vec3::from(rgb), diffuse: Vec3::ZERO, specular: Vec3::ZERO, shininess: 0.0 })
+    scene.add_material(Material {
+        ambient: Vec3::from(rgb),
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        shininess: 0.0,
+        ..tilelight::scene::DEFAULT_MATERIAL
+    })
 }
 
 /// A triangle mesh from corner lists, with a +Z normal (only ambient light is used).
 pub fn mesh(positions: Vec<Vec3>, indices: Vec<[u32; 3]>, material: u32) -> Mesh {
-    Mesh { normals: vec![Vec3::Z; positions.len()], tri_material: vec![material; indices.len()], positions, indices }
+    Mesh {
+        normals: vec![Vec3::Z; positions.len()],
+        tri_material: vec![material; indices.len()],
+        positions,
+        indices,
+        ..Default::default()
+    }
 }
 
 /// The world x (or y) on the plane z = 0 that projects to screen coordinate `s` for the

@@ -77,11 +77,8 @@ impl Lcg {
 /// Adds the suite's materials and returns their indices: red plastic, green matte,
 /// blue gloss, gold, white, and a grey floor.
 fn palette(scene: &mut Scene) -> [u32; 6] {
-    let m = |ambient: [f32; 3], diffuse: [f32; 3], specular: f32, shininess: f32| Material {
-        ambient: Vec3::from(ambient),
-        diffuse: Vec3::from(diffuse),
-        specular: Vec3::splat(specular),
-        shininess,
+    let m = |ambient: [f32; 3], diffuse: [f32; 3], specular: f32, shininess: f32| {
+        Material::phong(Vec3::from(ambient), Vec3::from(diffuse), Vec3::splat(specular), shininess)
     };
     [
         scene.add_material(m([0.25, 0.04, 0.04], [0.75, 0.14, 0.12], 0.6, 32.0)),
@@ -92,6 +89,7 @@ fn palette(scene: &mut Scene) -> [u32; 6] {
             diffuse: Vec3::new(0.78, 0.6, 0.22),
             specular: Vec3::new(0.8, 0.7, 0.45),
             shininess: 48.0,
+            ..crate::scene::DEFAULT_MATERIAL
         }),
         scene.add_material(m([0.25, 0.25, 0.25], [0.85, 0.85, 0.82], 0.3, 16.0)),
         scene.add_material(m([0.2, 0.2, 0.2], [0.5, 0.5, 0.52], 0.0, 0.0)),
@@ -479,6 +477,7 @@ pub fn coverage(share: f32) -> Scene {
         diffuse: Vec3::new(0.8, 0.75, 0.65),
         specular: Vec3::splat(0.3),
         shininess: 20.0,
+        ..crate::scene::DEFAULT_MATERIAL
     });
     let (around, rings) = COVERAGE_SPHERE;
     scene.objects.push(object(Mesh::uv_sphere(around, rings, material), Mat4::IDENTITY, true));
