@@ -355,7 +355,13 @@ fn ranged_lights_scene(width: u32, lights: u32) -> Scene {
         let kind = if i % 2 == 0 {
             tilelight::scene::LightKind::Point { position }
         } else {
-            tilelight::scene::LightKind::Spot { position, direction: Vec3::NEG_Y, cutoff_deg: 60.0, exponent: 2.0 }
+            tilelight::scene::LightKind::Spot {
+                position,
+                direction: Vec3::NEG_Y,
+                cutoff_deg: 60.0,
+                exponent: 2.0,
+                inner_cutoff_deg: None,
+            }
         };
         scene.lights.push(tilelight::scene::Light {
             kind,
@@ -420,6 +426,7 @@ fn every_combination_of_light_kinds_matches_the_cpu_backend() {
             direction: Vec3::new(0.3, -1.0, -0.3).normalize(),
             cutoff_deg: 35.0,
             exponent: 4.0,
+            inner_cutoff_deg: None,
         },
         ambient: Vec3::splat(0.02),
         diffuse: Vec3::splat(9.0),

@@ -111,7 +111,7 @@ fn light_to_gpu(l: &Light) -> structs::Light {
             gpu.kind = sc::LIGHT_POINT;
             gpu.position = position.extend(1.0).to_array();
         }
-        LightKind::Spot { position, direction, cutoff_deg, exponent } => {
+        LightKind::Spot { position, direction, cutoff_deg, exponent, inner_cutoff_deg: _ } => {
             gpu.kind = sc::LIGHT_SPOT;
             gpu.position = position.extend(1.0).to_array();
             gpu.direction = direction.extend(0.0).to_array();

@@ -923,6 +923,7 @@ mod tests {
             direction: Vec3::NEG_Y,
             cutoff_deg,
             exponent: 0.0,
+            inner_cutoff_deg: None,
         };
         assert_eq!(layers(&scene_with(spot(30.0))).len(), 1);
         assert_eq!(layers(&scene_with(spot(SINGLE_MAP_CUTOFF_DEG))).len(), 1);
@@ -961,6 +962,7 @@ mod tests {
             direction: Vec3::new(0.35, -1.0, 0.0),
             cutoff_deg: 40.0,
             exponent: 0.0,
+            inner_cutoff_deg: None,
         };
         scene.lights[0].kind = tilted;
         let layer = &self::layers(&scene)[0];

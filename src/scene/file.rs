@@ -501,6 +501,7 @@ impl At<'_> {
                     direction: self.direction("direction", need("direction", l.direction)?)?,
                     cutoff_deg: cutoff,
                     exponent,
+                    inner_cutoff_deg: None,
                 }
             }
         };

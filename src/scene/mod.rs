@@ -85,6 +85,10 @@ pub enum LightKind {
         direction: Vec3,
         cutoff_deg: f32,
         exponent: f32,
+        /// The smooth cone of `KHR_lights_punctual`: within this angle the spot factor is
+        /// full, and it falls smoothly to zero at `cutoff_deg` (docs/lighting-model.md).
+        /// `None`: the lecture's hard cone.
+        inner_cutoff_deg: Option<f32>,
     },
     /// `direction` is unit length and points the way the light travels.
     Directional {

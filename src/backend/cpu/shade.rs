@@ -159,7 +159,7 @@ fn shade_pixel(
                 }
                 (to.normalize(), 1.0 / to.length_squared())
             }
-            LightKind::Spot { position, direction, cutoff_deg, exponent } => {
+            LightKind::Spot { position, direction, cutoff_deg, exponent, inner_cutoff_deg: _ } => {
                 let to = position.as_dvec3() - p;
                 if beyond(light.range, to) {
                     continue;
