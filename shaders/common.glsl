@@ -61,6 +61,8 @@ struct Material {
     vec4 diffuse;        // rgb: k_d
     vec3 specular;       // k_s
     float shininess;     // alpha
+    vec4 emission;       // rgb: k_e
+    vec4 maps;           // k_d, k_a, k_s, k_e maps: texture-table map + 1, 0 for none
 };
 
 // A light source; see docs/lighting-model.md. Read from a std430 buffer and a std140
@@ -142,7 +144,7 @@ layout(set = SET_SCENE, binding = B_LIGHT_BLOCK, std140) uniform LightUniformBlo
 #endif
 layout(set = SET_SCENE, binding = B_INDEX_TEXELS) uniform usamplerBuffer index_texels;
 // The triangles' materials and the materials again, as texels for the shading pass
-// (material_at): three rgba32f texels a Material.
+// (material_at): MATERIAL_TEXELS rgba32f texels a Material.
 layout(set = SET_SCENE, binding = B_TRI_MATERIAL_TEXELS) uniform usamplerBuffer tri_material_texels;
 layout(set = SET_SCENE, binding = B_MATERIAL_TEXELS) uniform samplerBuffer material_texels;
 // The vertices (the position's bits, and the object's index in w: integer texels, since
@@ -168,9 +170,10 @@ layout(set = SET_SCENE, binding = B_SHADOW_LAYER_TEXELS) uniform usamplerBuffer 
 
 // Triangle t's material, read as texels.
 Material material_at(uint t) {
-    int m = 3 * int(texelFetch(tri_material_texels, int(t)).x);
+    int m = int(MATERIAL_TEXELS) * int(texelFetch(tri_material_texels, int(t)).x);
     vec4 specular = texelFetch(material_texels, m + 2);
-    return Material(texelFetch(material_texels, m), texelFetch(material_texels, m + 1), specular.xyz, specular.w);
+    return Material(texelFetch(material_texels, m), texelFetch(material_texels, m + 1), specular.xyz, specular.w,
+                    texelFetch(material_texels, m + 3), texelFetch(material_texels, m + 4));
 }
 
 // The view set: camera and image size of the frame being rendered.

@@ -233,6 +233,10 @@ vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
     float scale = point_falloff(L, p, i);
     float cos_theta = dot(L.direction.xyz, -i);
     scale = cos_theta < L.cos_cutoff ? 0.0 : scale * spot_factor(cos_theta, L.exponent);
+    // The smooth cone (KHR_lights_punctual): ((cos θ − cos θ_max) / (cos θ_inner − cos θ_max))²,
+    // clamped to [0, 1]; direction.w holds the denominator's reciprocal, 0 for a hard cone.
+    float cone = clamp((cos_theta - L.cos_cutoff) * L.direction.w, 0.0, 1.0);
+    scale *= L.direction.w > 0.0 ? cone * cone : 1.0;
     return phong_terms(L, m, p, n, g, v, i, scale);
 }
 

@@ -6,12 +6,15 @@
 #include "common.glsl"
 #include "lighting.glsl"
 #include "surface.glsl"
+#include "texture.glsl"
 
 layout(location = 0) in vec3 world;
 layout(location = 1) in vec3 normal;
 layout(location = 2) flat in uint triangle;
 layout(location = 3) flat in uint object;
 layout(location = 4) flat in vec3 triangle_normal;   // zero: a degenerate triangle
+layout(location = 5) in vec2 uv;
+layout(location = 6) in vec4 vertex_tint;
 
 layout(location = 0) out uvec4 out_color;
 // NDC depth bits and triangle id, as in the compute visibility buffer, then the eye
@@ -19,6 +22,11 @@ layout(location = 0) out uvec4 out_color;
 layout(location = 1) out uvec4 out_visibility;
 
 void main() {
+    // Texture footprints from the driver's derivatives over pixel quads, not from the
+    // triangle as the compute pass computes them (docs/lighting-model.md gives the
+    // tolerance this costs); taken first, while the whole quad runs.
+    vec2 uv_dx = dFdx(uv);
+    vec2 uv_dy = dFdy(uv);
     // Per-object back-face culling. frontFace is counter-clockwise, and the vertex stage's
     // y flip keeps what is counter-clockwise on screen counter-clockwise for Vulkan.
     if (!gl_FrontFacing && (objects[object].flags & OBJECT_CULL_BACK_FACES) != 0u) {
@@ -40,7 +48,8 @@ void main() {
         n = bary.x * corner_normal[0] + bary.y * corner_normal[1] + bary.z * corner_normal[2];
     }
     n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));
-    vec3 c = shade_point(materials[tri_material[triangle]], p, n, n, ALL_LIGHTS);
+    Material m = textured(materials[tri_material[triangle]], uv, uv_dx, uv_dy, vertex_tint);
+    vec3 c = shade_point(m, p, n, n, ALL_LIGHTS) + m.emission.rgb;
     out_color = uvec4(quantize(c), 255u);
     out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, floatBitsToUint(eye_depth(p)), pack_normal(n));
 }

@@ -6,6 +6,7 @@
 // rule of surface.glsl and hands the fragment stage its normal (flat), zero if degenerate.
 #include "common.glsl"
 #include "surface.glsl"
+#include "texture.glsl"
 
 layout(location = 0) out vec3 out_world;
 layout(location = 1) out vec3 out_normal;
@@ -13,6 +14,8 @@ layout(location = 2) flat out uint out_triangle;
 layout(location = 3) flat out uint out_object;
 // The triangle's normal (B − A) × (C − A), or zero for a degenerate triangle.
 layout(location = 4) flat out vec3 out_triangle_normal;
+layout(location = 5) out vec2 out_uv;
+layout(location = 6) out vec4 out_color;
 
 void main() {
     uint triangle = uint(gl_VertexIndex) / 3u;
@@ -28,6 +31,8 @@ void main() {
         out_triangle_normal = degenerate(out_world, b, c, N) ? vec3(0.0) : N;
     }
     precise vec4 clip = transform_point(view.view_proj, out_world);
+    out_uv = vertex_uv(indices[gl_VertexIndex]);
+    out_color = vertex_color(indices[gl_VertexIndex]);
     out_triangle = triangle;
     out_object = vertices[indices[gl_VertexIndex]].object;
     // tilelight's NDC has +Y up; Vulkan's framebuffer y grows downward.

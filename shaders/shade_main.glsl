@@ -10,6 +10,7 @@
 #include "lighting.glsl"
 #include "surface.glsl"
 #include "segments.glsl"
+#include "texture.glsl"
 
 layout(local_size_x = SHADE_WG) in;
 
@@ -50,8 +51,21 @@ void main() {
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         Material m = material_at(t);
+        if ((scene.flags & (SCENE_TEXTURES | SCENE_VERTEX_COLORS)) != 0u) {   // the same for every invocation
+            // The footprint of the pixel: where the rays through the next pixel along x and
+            // along y meet the triangle's plane (zero for a degenerate triangle).
+            vec3 unused;
+            vec3 bx;
+            vec3 by;
+            surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(1u, 0u)), degen, unused, bx);
+            surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(0u, 1u)), degen, unused, by);
+            mat3x2 uvs = mat3x2(vertex_uv(corner.x), vertex_uv(corner.y), vertex_uv(corner.z));
+            vec4 tint = bary.x * vertex_color(corner.x) + bary.y * vertex_color(corner.y) + bary.z * vertex_color(corner.z);
+            vec2 uv = uvs * bary;
+            m = textured(m, uv, degen ? vec2(0.0) : uvs * bx - uv, degen ? vec2(0.0) : uvs * by - uv, tint);
+        }
         vec3 g = degen ? n : normalize(dot(N, v) < 0.0 ? -N : N);   // the face the eye sees, for shadows
-        vec3 lit = shade_point(m, p, n, g, tile_xy.y * view.tiles.x + tile_xy.x);
+        vec3 lit = shade_point(m, p, n, g, tile_xy.y * view.tiles.x + tile_xy.x) + m.emission.rgb;
         color = hit != NO_TRIANGLE ? lit : color;
         albedo = hit != NO_TRIANGLE ? m.diffuse.rgb : albedo;
         if ((view.flags & VIEW_SURFACE) != 0u && hit != NO_TRIANGLE) {   // only where stored below

@@ -48,9 +48,52 @@ pub struct VulkanScene {
     // Before its buffer: a view must not outlive it.
     shadow_texels: BufferView,
     shadow_maps: Buffer,
+    surfaces: SurfaceBuffers,
     _pool: DescriptorPool,
     /// The scene set (set 0), written once.
     pub set: vk::DescriptorSet,
+}
+
+/// What textures a surface: the vertices' texture coordinates and colours, the texture
+/// table and the textures' texels (`B_VERTEX_UV_TEXELS`, `B_VERTEX_COLOR_TEXELS`,
+/// `B_TEXTURE_TABLE`, `B_TEXTURE_TEXELS`), each at least one texel long.
+struct SurfaceBuffers {
+    // Before the buffers: a view must not outlive its buffer.
+    views: [BufferView; 4],
+    _buffers: [Buffer; 4],
+}
+
+impl SurfaceBuffers {
+    fn upload(
+        ctx: &Arc<Context>,
+        rec: &commands::Recorder,
+        staging: &mut Vec<Buffer>,
+        flat: &crate::gpu::pack::FlatScene,
+    ) -> Result<Self> {
+        let t = &flat.textures;
+        let limit = (ctx.info().max_texel_buffer_elements as u64).min(ctx.info().max_storage_buffer_range as u64 / 4);
+        if t.texels.len() as u64 > limit {
+            return Err(Error::TooLarge(format!(
+                "the scene's textures have {} texels with their mipmaps, more than this device addresses through \
+                 one texel buffer ({limit}); use fewer or smaller textures",
+                t.texels.len()
+            )));
+        }
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+        let uvs = upload(ctx, rec, staging, "vertex texture coordinates", &at_least_one(&flat.uvs), usage)?;
+        let colors = upload(ctx, rec, staging, "vertex colours", &at_least_one(&flat.colors), usage)?;
+        let table = upload(ctx, rec, staging, "texture table", &at_least_one(&t.table), usage)?;
+        let texels = upload(ctx, rec, staging, "texture texels", &at_least_one(&t.texels), usage)?;
+        Ok(SurfaceBuffers {
+            views: [
+                uvs.texel_view(vk::Format::R32G32_SFLOAT, 8, "vertex texture coordinates as texels")?,
+                colors.texel_view(vk::Format::R32G32_UINT, 8, "vertex colours as texels")?,
+                table.texel_view(vk::Format::R32G32B32A32_UINT, 16, "texture table as texels")?,
+                texels.texel_view(vk::Format::R32_UINT, 4, "texture texels as texels")?,
+            ],
+            _buffers: [uvs, colors, table, texels],
+        })
+    }
 }
 
 /// The shadow maps' views in the scene set's buffer, and what it holds now.
@@ -217,6 +260,7 @@ impl VulkanScene {
             shadow_texels: shadow_maps.texel_view(vk::Format::R32_SFLOAT, 4, "shadow maps as texels")?,
             shadow_maps,
             shadows,
+            surfaces: SurfaceBuffers::upload(ctx, &rec, s, &flat)?,
             _pool: pool,
             set,
         };
@@ -257,6 +301,10 @@ impl VulkanScene {
                 (sc::B_VERTEX_TEXELS, Resource::Texels(&self.vertex_texels)),
                 (sc::B_VERTEX_NORMAL_TEXELS, Resource::Texels(&self.vertex_normal_texels)),
                 (sc::B_OBJECT_TEXELS, Resource::Texels(&self.object_texels)),
+                (sc::B_VERTEX_UV_TEXELS, Resource::Texels(&self.surfaces.views[0])),
+                (sc::B_VERTEX_COLOR_TEXELS, Resource::Texels(&self.surfaces.views[1])),
+                (sc::B_TEXTURE_TABLE, Resource::Texels(&self.surfaces.views[2])),
+                (sc::B_TEXTURE_TEXELS, Resource::Texels(&self.surfaces.views[3])),
             ],
         )
     }

@@ -43,6 +43,10 @@ pub static SCENE: SetDesc = SetDesc {
         b(sc::B_VERTEX_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "vertex positions as texels"),
         b(sc::B_VERTEX_NORMAL_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "vertex normals as texels"),
         b(sc::B_OBJECT_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "objects as texels"),
+        b(sc::B_TEXTURE_TABLE, Ty::UNIFORM_TEXEL_BUFFER, "texture table"),
+        b(sc::B_TEXTURE_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "texture texels"),
+        b(sc::B_VERTEX_UV_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "vertex texture coordinates"),
+        b(sc::B_VERTEX_COLOR_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "vertex colours"),
     ],
 };
 

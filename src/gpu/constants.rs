@@ -83,6 +83,23 @@ pub const SCENE_SHADOWS: u32 = 2;
 /// the scene's size (lamps that light their neighbourhood: most tiles list few of them),
 /// whose shading would otherwise take every light at every pixel.
 pub const SCENE_CULLED: u32 = 4;
+/// `SceneConstants::flags` bit: some mesh of the scene has vertex colours.
+pub const SCENE_VERTEX_COLORS: u32 = 8;
+/// `SceneConstants::flags` bit: some material of the scene has a texture map.
+pub const SCENE_TEXTURES: u32 = 16;
+/// A texture map's `TEX_*` flags: the wrap mode of u (bits 0–1) and of v (bits 2–3),
+/// `TEX_WRAP_*` each, and the filters.
+pub const TEX_WRAP_REPEAT: u32 = 0;
+pub const TEX_WRAP_CLAMP: u32 = 1;
+pub const TEX_WRAP_MIRROR: u32 = 2;
+pub const TEX_WRAP_V_SHIFT: u32 = 2;
+/// Bilinear where the footprint is at most a texel (else nearest).
+pub const TEX_MAG_LINEAR: u32 = 16;
+/// Bilinear within a level where the footprint is larger (else nearest).
+pub const TEX_MIN_LINEAR: u32 = 32;
+/// Mipmaps: the nearest level, or the two nearest blended (neither: level 0 only).
+pub const TEX_MIP_NEAREST: u32 = 64;
+pub const TEX_MIP_LINEAR: u32 = 128;
 /// Lights of small range a scene needs before its lights are culled although they fit the
 /// light block (`SCENE_CULLED`).
 pub const CULL_MIN_SMALL: u32 = 16;
@@ -172,12 +189,14 @@ pub const B_SHADOW_TEXELS: u32 = 12;
 /// the shading pass reads them (a struct read from a storage buffer at a per-pixel index
 /// is a masked load per lane and word on llvmpipe, a texel fetch a gather).
 pub const B_SHADOW_LAYER_TEXELS: u32 = 13;
-/// The triangles' materials (`r32ui`) and the materials (`rgba32f`, three texels a
-/// material: k_a, k_d, then k_s and shininess) again, as texel buffers: how the shading
+/// The triangles' materials (`r32ui`) and the materials (`rgba32f`, `MATERIAL_TEXELS` a
+/// material: k_a, k_d, then k_s and shininess, k_e, the maps) again, as texel buffers: how the shading
 /// pass reads them (a storage read at a per-pixel index is a masked load per lane and word
 /// on llvmpipe, a texel fetch a gather).
 pub const B_TRI_MATERIAL_TEXELS: u32 = 14;
 pub const B_MATERIAL_TEXELS: u32 = 15;
+/// Texels of 16 bytes a material takes (`structs::Material`).
+pub const MATERIAL_TEXELS: u32 = 5;
 /// The vertex positions (their object's index in `w`), the vertex normals and the objects
 /// (nine texels an object: the model matrix's columns, the normal matrix's, then the
 /// flags) again, as texel buffers (`rgba32ui` for the positions, whose `w` is an integer;
@@ -187,6 +206,19 @@ pub const B_MATERIAL_TEXELS: u32 = 15;
 pub const B_VERTEX_TEXELS: u32 = 16;
 pub const B_VERTEX_NORMAL_TEXELS: u32 = 17;
 pub const B_OBJECT_TEXELS: u32 = 18;
+/// The textures' table (`rgba32ui`): per texture map three texels (its first level's
+/// texel in this table, its level count, its `TEX_*` flags; then the two rows of its
+/// coordinate transform, as float bits), then per mip level one texel (its first texel
+/// in `B_TEXTURE_TEXELS`, its width, its height). One texel when the scene has no textures.
+pub const B_TEXTURE_TABLE: u32 = 19;
+/// Every mip level of every texture, one after the other, one `r32ui` texel each: RGBA8,
+/// RGB sRGB-encoded, alpha linear (`unpackUnorm4x8`).
+pub const B_TEXTURE_TEXELS: u32 = 20;
+/// Per vertex: its texture coordinates (`rg32f`; zero for a mesh without) and its linear
+/// colour (`rg32ui`, four unorm16 channels; white for a mesh without). One texel each when
+/// no mesh of the scene has them (`SCENE_UVS`, `SCENE_VERTEX_COLORS`).
+pub const B_VERTEX_UV_TEXELS: u32 = 21;
+pub const B_VERTEX_COLOR_TEXELS: u32 = 22;
 
 /// Binding of the view set.
 pub const B_VIEW_CONSTANTS: u32 = 0;
@@ -298,6 +330,16 @@ pub const ALL: &[(&str, u32)] = &[
     ("SCENE_BLINN_PHONG", SCENE_BLINN_PHONG),
     ("SCENE_SHADOWS", SCENE_SHADOWS),
     ("SCENE_CULLED", SCENE_CULLED),
+    ("SCENE_VERTEX_COLORS", SCENE_VERTEX_COLORS),
+    ("SCENE_TEXTURES", SCENE_TEXTURES),
+    ("TEX_WRAP_REPEAT", TEX_WRAP_REPEAT),
+    ("TEX_WRAP_CLAMP", TEX_WRAP_CLAMP),
+    ("TEX_WRAP_MIRROR", TEX_WRAP_MIRROR),
+    ("TEX_WRAP_V_SHIFT", TEX_WRAP_V_SHIFT),
+    ("TEX_MAG_LINEAR", TEX_MAG_LINEAR),
+    ("TEX_MIN_LINEAR", TEX_MIN_LINEAR),
+    ("TEX_MIP_NEAREST", TEX_MIP_NEAREST),
+    ("TEX_MIP_LINEAR", TEX_MIP_LINEAR),
     ("SPEC_SHADOWS", SPEC_SHADOWS),
     ("SPEC_COUNT_COVERAGE", SPEC_COUNT_COVERAGE),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
@@ -327,9 +369,14 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_SHADOW_LAYER_TEXELS", B_SHADOW_LAYER_TEXELS),
     ("B_TRI_MATERIAL_TEXELS", B_TRI_MATERIAL_TEXELS),
     ("B_MATERIAL_TEXELS", B_MATERIAL_TEXELS),
+    ("MATERIAL_TEXELS", MATERIAL_TEXELS),
     ("B_VERTEX_TEXELS", B_VERTEX_TEXELS),
     ("B_VERTEX_NORMAL_TEXELS", B_VERTEX_NORMAL_TEXELS),
     ("B_OBJECT_TEXELS", B_OBJECT_TEXELS),
+    ("B_TEXTURE_TABLE", B_TEXTURE_TABLE),
+    ("B_TEXTURE_TEXELS", B_TEXTURE_TEXELS),
+    ("B_VERTEX_UV_TEXELS", B_VERTEX_UV_TEXELS),
+    ("B_VERTEX_COLOR_TEXELS", B_VERTEX_COLOR_TEXELS),
     ("B_WORLD", B_WORLD),
     ("B_NORMAL", B_NORMAL),
     ("B_WORLD_TEXELS", B_WORLD_TEXELS),

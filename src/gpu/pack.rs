@@ -20,6 +20,95 @@ pub struct FlatScene {
     pub objects: Vec<structs::Object>,
     /// Grouped by kind: ambient, directional, point, then spot lights.
     pub lights: Vec<structs::Light>,
+    /// Per vertex, when some mesh has texture coordinates and some material a map
+    /// (`SCENE_TEXTURES`), else empty: its texture coordinates, zero for a mesh without.
+    pub uvs: Vec<[f32; 2]>,
+    /// Per vertex, when some mesh has vertex colours (`SCENE_VERTEX_COLORS`), else empty:
+    /// its linear colour as four unorm16 channels, white for a mesh without.
+    pub colors: Vec<[u32; 2]>,
+    /// The texture table and texels (`B_TEXTURE_TABLE`, `B_TEXTURE_TEXELS`); empty without
+    /// texture maps.
+    pub textures: PackedTextures,
+}
+
+/// Every texture map of a scene's materials, with the mip levels of their textures.
+#[derive(Clone, Debug, Default)]
+pub struct PackedTextures {
+    /// Three texels a map (first level's texel, level count, `TEX_*` flags; the transform's
+    /// two rows as float bits), then a texel a level (first texel, width, height).
+    pub table: Vec<[u32; 4]>,
+    /// RGBA8 texels of every level of every texture used, one after the other.
+    pub texels: Vec<u32>,
+    /// Each map's (texture, transform) in table order.
+    pub maps: Vec<crate::scene::TextureMap>,
+}
+
+impl PackedTextures {
+    /// The number of `map` in the table (plus one, as `Material::maps` stores it).
+    fn number(&self, map: Option<crate::scene::TextureMap>) -> f32 {
+        map.and_then(|m| self.maps.iter().position(|&k| k == m)).map_or(0.0, |i| (i + 1) as f32)
+    }
+
+    /// Packs the maps of `scene`'s materials; each texture's levels once, however many
+    /// maps use it. The mip chains are built in parallel.
+    pub fn new(scene: &Scene) -> PackedTextures {
+        use rayon::prelude::*;
+        let mut maps: Vec<crate::scene::TextureMap> = Vec::new();
+        for m in scene.materials.iter().flat_map(|m| m.maps()).flatten() {
+            if !maps.contains(&m) {
+                maps.push(m);
+            }
+        }
+        if maps.is_empty() {
+            return PackedTextures::default();
+        }
+        let mut used: Vec<u32> = maps.iter().map(|m| m.texture).collect();
+        used.sort_unstable();
+        used.dedup();
+        let chains: Vec<Vec<crate::scene::texture::Level>> =
+            used.par_iter().map(|&t| scene.textures[t as usize].mip_chain()).collect();
+        let mut packed = PackedTextures { maps, ..PackedTextures::default() };
+        let first_level = 3 * packed.maps.len() as u32;
+        // Each used texture's first level in the table, in `used` order.
+        let mut level_at = Vec::with_capacity(used.len());
+        let mut levels: Vec<[u32; 4]> = Vec::new();
+        for chain in &chains {
+            level_at.push(first_level + levels.len() as u32);
+            for level in chain {
+                levels.push([packed.texels.len() as u32, level.width, level.height, 0]);
+                packed.texels.extend(level.texels.iter().map(|&t| u32::from_le_bytes(t)));
+            }
+        }
+        for m in &packed.maps {
+            let k = used.binary_search(&m.texture).expect("every map's texture is packed");
+            let texture = &scene.textures[m.texture as usize];
+            let bits = |r: [f32; 3]| [r[0].to_bits(), r[1].to_bits(), r[2].to_bits(), 0];
+            packed.table.push([level_at[k], chains[k].len() as u32, sampler_flags(&texture.sampler), 0]);
+            packed.table.push(bits(m.transform[0]));
+            packed.table.push(bits(m.transform[1]));
+        }
+        packed.table.extend(levels);
+        packed
+    }
+}
+
+/// A sampler's `TEX_*` flags.
+pub fn sampler_flags(s: &crate::scene::texture::Sampler) -> u32 {
+    use crate::scene::texture::{Filter, Wrap};
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => sc::TEX_WRAP_REPEAT,
+        Wrap::ClampToEdge => sc::TEX_WRAP_CLAMP,
+        Wrap::MirroredRepeat => sc::TEX_WRAP_MIRROR,
+    };
+    wrap(s.wrap_u)
+        | wrap(s.wrap_v) << sc::TEX_WRAP_V_SHIFT
+        | if s.mag == Filter::Linear { sc::TEX_MAG_LINEAR } else { 0 }
+        | if s.min == Filter::Linear { sc::TEX_MIN_LINEAR } else { 0 }
+        | match s.mip {
+            None => 0,
+            Some(Filter::Nearest) => sc::TEX_MIP_NEAREST,
+            Some(Filter::Linear) => sc::TEX_MIP_LINEAR,
+        }
 }
 
 impl FlatScene {
@@ -30,11 +119,15 @@ impl FlatScene {
 
 /// Packs `scene` for the GPU.
 pub fn flatten(scene: &Scene) -> FlatScene {
+    let textures = PackedTextures::new(scene);
     let mut flat = FlatScene {
-        materials: scene.materials.iter().map(material_to_gpu).collect(),
+        materials: scene.materials.iter().map(|m| material_to_gpu(m, &textures)).collect(),
         lights: Vec::with_capacity(scene.lights.len()),
+        textures,
         ..FlatScene::default()
     };
+    let has_uvs = !flat.textures.maps.is_empty() && scene.objects.iter().any(|o| !o.mesh.uvs.is_empty());
+    let has_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
     // Each light that casts shadows knows its maps: they are numbered in scene order.
     let mut layer = 0;
     for light in &scene.lights {
@@ -58,6 +151,22 @@ pub fn flatten(scene: &Scene) -> FlatScene {
             normal: n.to_array(),
             pad: 0.0,
         }));
+        if has_uvs {
+            match mesh.uvs.is_empty() {
+                true => flat.uvs.extend(std::iter::repeat_n([0.0; 2], mesh.positions.len())),
+                false => flat.uvs.extend(mesh.uvs.iter().map(|uv| uv.to_array())),
+            }
+        }
+        if has_colors {
+            let unorm = |c: glam::Vec4| {
+                let q = |v: f32| (v.clamp(0.0, 1.0) * 65535.0).round() as u32;
+                [q(c.x) | q(c.y) << 16, q(c.z) | q(c.w) << 16]
+            };
+            match mesh.colors.is_empty() {
+                true => flat.colors.extend(std::iter::repeat_n([u32::MAX; 2], mesh.positions.len())),
+                false => flat.colors.extend(mesh.colors.iter().map(|&c| unorm(c))),
+            }
+        }
         flat.indices.extend(mesh.indices.iter().flat_map(|t| t.map(|i| base + i)));
         flat.tri_material.extend_from_slice(&mesh.tri_material);
         flat.objects.push(structs::Object {
@@ -72,12 +181,14 @@ pub fn flatten(scene: &Scene) -> FlatScene {
     flat
 }
 
-fn material_to_gpu(m: &Material) -> structs::Material {
+fn material_to_gpu(m: &Material, textures: &PackedTextures) -> structs::Material {
     structs::Material {
         ambient: m.ambient.extend(0.0).to_array(),
         diffuse: m.diffuse.extend(0.0).to_array(),
         specular: m.specular.to_array(),
         shininess: m.shininess,
+        emission: m.emission.extend(0.0).to_array(),
+        maps: m.maps().map(|map| textures.number(map)),
     }
 }
 
@@ -111,10 +222,19 @@ fn light_to_gpu(l: &Light) -> structs::Light {
             gpu.kind = sc::LIGHT_POINT;
             gpu.position = position.extend(1.0).to_array();
         }
-        LightKind::Spot { position, direction, cutoff_deg, exponent, inner_cutoff_deg: _ } => {
+        LightKind::Spot { position, direction, cutoff_deg, exponent, inner_cutoff_deg } => {
             gpu.kind = sc::LIGHT_SPOT;
             gpu.position = position.extend(1.0).to_array();
-            gpu.direction = direction.extend(0.0).to_array();
+            // w: the smooth cone's 1 / (cos θ_inner − cos θ_max), 0 for the hard cone.
+            let cone = inner_cutoff_deg.map_or(0.0, |inner| {
+                let (inner, outer) = ((inner as f64).to_radians().cos(), (cutoff_deg as f64).to_radians().cos());
+                if inner > outer {
+                    (1.0 / (inner - outer)) as f32
+                } else {
+                    0.0
+                }
+            });
+            gpu.direction = direction.extend(cone).to_array();
             // cutoff = 180° must admit every direction, even a dot product that rounds below -1.
             gpu.cos_cutoff = if cutoff_deg >= 180.0 { -2.0 } else { cutoff_deg.to_radians().cos() };
             gpu.exponent = exponent;
@@ -138,7 +258,9 @@ impl SceneConstants {
                 crate::scene::Reflection::Phong => 0,
                 crate::scene::Reflection::BlinnPhong => crate::gpu::constants::SCENE_BLINN_PHONG,
             } | if scene.has_shadows() { crate::gpu::constants::SCENE_SHADOWS } else { 0 }
-                | if culls_lights(scene) { sc::SCENE_CULLED } else { 0 },
+                | if culls_lights(scene) { sc::SCENE_CULLED } else { 0 }
+                | if flat.uvs.is_empty() { 0 } else { sc::SCENE_TEXTURES }
+                | if flat.colors.is_empty() { 0 } else { sc::SCENE_VERTEX_COLORS },
             directional_first: first_of(&flat.lights, 1),
             point_first: first_of(&flat.lights, 2),
             spot_first: first_of(&flat.lights, 3),

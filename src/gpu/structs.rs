@@ -143,6 +143,11 @@ pub struct Material {
     pub specular: [f32; 3],
     /// The shininess alpha.
     pub shininess: f32,
+    /// rgb: k_e, the emission (w: 0).
+    pub emission: [f32; 4],
+    /// The texture maps of k_d, k_a, k_s and k_e: each its number in the texture table
+    /// plus one, 0 for none (floats: exact, and no denormal for a texel read to flush).
+    pub maps: [f32; 4],
 }
 
 /// A light source (`Light` in GLSL; docs/lighting-model.md): std430 in `LightBlock`, and
@@ -163,7 +168,8 @@ pub struct Light {
     pub range: f32,
     /// Point and spot: xyz, its position (w: 1).
     pub position: [f32; 4],
-    /// Spot and directional: xyz, the direction the light travels (w: 0).
+    /// Spot and directional: xyz, the direction the light travels. w, spot: the smooth
+    /// cone's `1 / (cos θ_inner − cos θ_max)`, 0 for the lecture's hard cone.
     pub direction: [f32; 4],
     /// I_a.
     pub ambient: [f32; 3],
@@ -283,3 +289,5 @@ const _: () = assert!(std::mem::size_of::<Light>() == 16 * crate::gpu::constants
 
 #[cfg(test)]
 mod layout;
+
+const _: () = assert!(std::mem::size_of::<Material>() == 16 * crate::gpu::constants::MATERIAL_TEXELS as usize);

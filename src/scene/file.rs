@@ -80,6 +80,7 @@ struct LightDef {
     position: Option<[f32; 3]>,
     direction: Option<[f32; 3]>,
     cutoff: Option<f32>,
+    inner_cutoff: Option<f32>,
     exponent: Option<f32>,
     range: Option<f32>,
     /// Casts shadows (point, spot, directional lights); off by default.
@@ -435,6 +436,7 @@ impl At<'_> {
                 "position",
                 "direction",
                 "cutoff",
+                "inner_cutoff",
                 "exponent",
                 "range",
                 "shadows",
@@ -452,6 +454,7 @@ impl At<'_> {
             ("position", l.position.is_some()),
             ("direction", l.direction.is_some()),
             ("cutoff", l.cutoff.is_some()),
+            ("inner_cutoff", l.inner_cutoff.is_some()),
             ("exponent", l.exponent.is_some()),
             ("range", l.range.is_some()),
             ("shadows", l.shadows.is_some()),
@@ -501,7 +504,17 @@ impl At<'_> {
                     direction: self.direction("direction", need("direction", l.direction)?)?,
                     cutoff_deg: cutoff,
                     exponent,
-                    inner_cutoff_deg: None,
+                    inner_cutoff_deg: match l.inner_cutoff {
+                        Some(inner) if !(inner >= 0.0 && inner < cutoff) => {
+                            return Err(self.err(
+                                "inner_cutoff",
+                                format!(
+                                    "{inner} is out of range; allowed: 0 <= inner_cutoff < cutoff ({cutoff}) degrees"
+                                ),
+                            ))
+                        }
+                        inner => inner,
+                    },
                 }
             }
         };

@@ -10,6 +10,7 @@ pub mod input;
 pub mod limits;
 mod mesh;
 pub mod model;
+mod mtl_maps;
 mod obj;
 mod ply;
 mod stl;

@@ -9,7 +9,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3, Vec4};
 
 use super::{input, Material, Mesh, Scene, DEFAULT_MATERIAL};
 use crate::error::{SceneError, Warning};
@@ -25,7 +25,7 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
     let dir = path.parent().unwrap_or(Path::new(""));
     let mtl_error: RefCell<Option<SceneError>> = RefCell::new(None);
     let warnings: RefCell<Vec<Warning>> = RefCell::new(Vec::new());
-    let libraries: RefCell<Vec<std::path::PathBuf>> = RefCell::new(Vec::new());
+    let libraries: RefCell<Vec<super::mtl_maps::Library>> = RefCell::new(Vec::new());
     let load_mtl = |name: &Path| -> tobj::MTLLoadResult {
         let full = dir.join(name);
         let line = keyword_lines(&text, "mtllib").find(|(_, rest)| Path::new(rest) == name).map(|(n, _)| n);
@@ -41,18 +41,19 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
             });
             return Ok(Default::default());
         }
-        libraries.borrow_mut().push(full.clone());
         let parsed = input::read_text(&full, "material library", input::MAX_TEXT_BYTES).and_then(|mtl| {
             check_mtl_lines(&mtl).map_err(|(line, message)| SceneError {
                 file: full.clone(),
                 line: Some(line),
                 message,
             })?;
-            tobj::load_mtl_buf(&mut mtl.as_bytes()).map_err(|e| SceneError {
+            let parsed = tobj::load_mtl_buf(&mut mtl.as_bytes()).map_err(|e| SceneError {
                 file: full.clone(),
                 line: None,
                 message: format!("invalid material library: {e}"),
-            })
+            })?;
+            libraries.borrow_mut().push(super::mtl_maps::Library { path: full.clone(), text: mtl });
+            Ok(parsed)
         });
         parsed.map_err(|e| {
             mtl_error.borrow_mut().get_or_insert(e);
@@ -68,8 +69,9 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
     scene.warnings.extend(warnings.into_inner());
     scene.sources.push(super::Source { path: path.to_path_buf(), role: "a mesh of the scene".into() });
     let of = path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
-    for library in libraries.into_inner() {
-        scene.sources.push(super::Source { path: library, role: format!("a material library of `{of}`") });
+    let libraries = libraries.into_inner();
+    for library in &libraries {
+        scene.sources.push(super::Source { path: library.path.clone(), role: format!("a material library of `{of}`") });
     }
     let materials = materials.map_err(|e| err(None, format!("cannot load its material libraries: {e}")))?;
 
@@ -101,15 +103,16 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
             ),
         });
     }
-    let mut material_ids = Vec::with_capacity(materials.len());
+    let mut converted = Vec::with_capacity(materials.len());
     for m in &materials {
-        let material = convert_material(m).map_err(|message| SceneError {
+        converted.push(convert_material(m).map_err(|message| SceneError {
             file: dir.join(mtl_file_name(&text).unwrap_or_default()),
             line: None,
             message: format!("material `{}`: {message}", m.name),
-        })?;
-        material_ids.push(scene.add_material(material));
+        })?);
     }
+    super::mtl_maps::apply(&materials, &mut converted, &libraries, scene, &of)?;
+    let material_ids: Vec<u32> = converted.into_iter().map(|m| scene.add_material(m)).collect();
     let mut default_id = None;
 
     // tobj starts a new model at every `o`, `g` and `usemtl` and renumbers positions per
@@ -129,6 +132,8 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
     }
 
     let mut mesh = Mesh::default();
+    // Texture coordinates and colours for every vertex, kept when some model has them.
+    let (mut uvs, mut mesh_colors, mut any_uvs, mut any_colors) = (Vec::new(), Vec::new(), false, false);
     for model in &models {
         let m = &model.mesh;
         let material = match m.material_id.and_then(|i| material_ids.get(i)) {
@@ -144,28 +149,49 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
             positions.iter().map(|p| smooth_normals.get(&key(*p)).copied().unwrap_or(Vec3::ZERO)).collect()
         };
 
-        // One mesh vertex per distinct (position, normal) pair of this model.
-        let mut remap: HashMap<(u32, u32), u32> = HashMap::new();
+        let texcoords: Vec<Vec2> = m.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], 1.0 - t[1])).collect();
+        let has_uvs = !m.texcoord_indices.is_empty();
+        let colors: Vec<Vec4> = m.vertex_color.chunks_exact(3).map(|c| vertex_color([c[0], c[1], c[2]])).collect();
+
+        // One mesh vertex per distinct (position, normal, texture coordinate) of this model.
+        let mut remap: HashMap<(u32, u32, u32), u32> = HashMap::new();
         let mut corners = Vec::with_capacity(m.indices.len());
         for (k, &pi) in m.indices.iter().enumerate() {
             let ni = if has_normals { m.normal_indices[k] } else { pi };
-            let id = *remap.entry((pi, ni)).or_insert_with(|| {
+            let ti = if has_uvs { m.texcoord_indices[k] } else { 0 };
+            let id = *remap.entry((pi, ni, ti)).or_insert_with(|| {
                 let normal = if has_normals { file_normals[ni as usize] } else { smooth[pi as usize] };
                 mesh.positions.push(positions[pi as usize]);
                 mesh.normals.push(normal.normalize_or_zero());
+                uvs.push(if has_uvs { texcoords[ti as usize] } else { Vec2::ZERO });
+                mesh_colors.push(colors.get(pi as usize).copied().unwrap_or(Vec4::ONE));
                 (mesh.positions.len() - 1) as u32
             });
             corners.push(id);
         }
+        any_uvs |= has_uvs;
+        any_colors |= !colors.is_empty();
         for t in corners.chunks_exact(3) {
             mesh.indices.push([t[0], t[1], t[2]]);
             mesh.tri_material.push(material);
         }
     }
+    if any_uvs {
+        mesh.uvs = uvs;
+    }
+    if any_colors {
+        mesh.colors = mesh_colors;
+    }
     if mesh.indices.is_empty() {
         return Err(err(None, "has no faces (`f` lines); a mesh needs at least one triangle".into()));
     }
     Ok(mesh)
+}
+
+/// An OBJ vertex colour (`v x y z r g b`), sRGB-encoded as PLY's are, in linear RGBA.
+fn vertex_color(c: [f32; 3]) -> Vec4 {
+    let [r, g, b] = c.map(|v| super::texture::srgb_to_linear(v.clamp(0.0, 1.0)));
+    Vec4::new(r, g, b, 1.0)
 }
 
 /// The lines (1-based) that start with `keyword`, and the rest of each, trimmed.
@@ -218,12 +244,18 @@ fn convert_material(m: &tobj::Material) -> Result<Material, String> {
     if !(shininess >= 0.0 && shininess.is_finite()) {
         return Err(format!("Ns {shininess} is out of range; allowed: Ns >= 0"));
     }
+    let emission = match m.emissive {
+        None => Vec3::ZERO,
+        Some(v) if v.iter().all(|c| *c >= 0.0 && c.is_finite()) => Vec3::from_array(v),
+        Some(v) => return Err(format!("Ke {v:?} is out of range; allowed: each channel >= 0")),
+    };
     Ok(Material {
         ambient: unit("Ka", m.ambient, DEFAULT_MATERIAL.ambient)?,
         diffuse: unit("Kd", m.diffuse, DEFAULT_MATERIAL.diffuse)?,
         specular: unit("Ks", m.specular, DEFAULT_MATERIAL.specular)?,
         shininess,
-        ..crate::scene::DEFAULT_MATERIAL
+        emission,
+        ..DEFAULT_MATERIAL
     })
 }
 

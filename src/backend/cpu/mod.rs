@@ -13,6 +13,7 @@ mod setup;
 mod shade;
 mod shadow;
 mod surface;
+mod texture;
 
 use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;
@@ -72,6 +73,8 @@ pub struct CpuScene {
     occluders: Option<shadow::Occluders>,
     /// The shadow maps whose texels set where shadow rays leave from.
     pub shadows: crate::gpu::shadow::ShadowPlan,
+    /// Texture coordinates, vertex colours and textures.
+    surfaces: texture::Surfaces,
 }
 
 impl CpuScene {
@@ -80,6 +83,7 @@ impl CpuScene {
         CpuScene {
             occluders: shadow::Occluders::new(scene, &flat),
             shadows: crate::gpu::shadow::ShadowPlan::new(scene),
+            surfaces: texture::Surfaces::new(scene),
             flat,
             scene: scene.clone(),
         }
@@ -182,7 +186,7 @@ fn render_samples(prepared: &CpuScene, view: &View, layers: &[ShadowLayer], outp
         layers,
         depth: crate::gpu::shadow::ViewDepth::of(view),
     });
-    let shaded = shade::shade(scene, &constants, flat, &vertices, &vis, outputs, shadows.as_ref());
+    let shaded = shade::shade(scene, &constants, flat, &prepared.surfaces, &vertices, &vis, outputs, shadows.as_ref());
     lap("shade");
     frame.width = view.width;
     frame.height = view.height;

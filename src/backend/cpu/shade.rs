@@ -6,13 +6,14 @@ use rayon::prelude::*;
 use super::raster::Visible;
 use super::shadow::Shadows;
 use super::surface;
+use super::texture::Surfaces;
 use super::Transformed;
 use crate::gpu::constants::NO_TRIANGLE;
 use crate::gpu::frame::{encode_normal, quantize_channel, FrameOutputs};
 use crate::gpu::pack::FlatScene;
 use crate::gpu::planes::{self, PlaneId, PLANES};
 use crate::gpu::structs::ViewConstants;
-use crate::scene::{LightKind, Material, Reflection, Scene};
+use crate::scene::{LightKind, Reflection, Scene};
 
 /// What the shading pass makes: the 8-bit color, and the outputs asked for (else empty):
 /// the surface, and the planes (one per row of `PLANES`).
@@ -24,11 +25,12 @@ pub struct Shaded {
     pub planes: Vec<Vec<f32>>,
 }
 
-/// What a pixel sees: the visible point, the normal it was lit with, its material.
-struct Seen<'a> {
+/// What a pixel sees: the visible point, the normal it was lit with, its albedo (`k_d`
+/// with its map and the vertex colour).
+struct Seen {
     point: DVec3,
     normal: DVec3,
-    material: &'a Material,
+    albedo: DVec3,
 }
 
 /// The value of the plane `id` at a pixel whose linear color is `color` and which sees
@@ -38,15 +40,17 @@ fn plane_value(id: PlaneId, color: DVec3, seen: Option<&Seen>) -> [f64; 4] {
     let rgb = |c: DVec3| [c.x, c.y, c.z, 0.0];
     match id {
         planes::HDR => rgb(color),
-        planes::ALBEDO => rgb(seen.map_or(DVec3::ZERO, |s| s.material.diffuse.as_dvec3())),
+        planes::ALBEDO => rgb(seen.map_or(DVec3::ZERO, |s| s.albedo)),
         other => unreachable!("plane `{}` has no value in the cpu backend", other.plane().name),
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn shade(
     scene: &Scene,
     view: &ViewConstants,
     flat: &FlatScene,
+    surfaces: &Surfaces,
     vertices: &[Transformed],
     vis: &[Visible],
     outputs: FrameOutputs,
@@ -69,9 +73,8 @@ pub fn shade(
                 } else {
                     let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
                     let at = Pixel { x, y, width, height };
-                    let (color, p, n) = shade_pixel(scene, flat, vertices, shadows, &inv_view_proj, eye, t, at);
-                    let material = &scene.materials[flat.tri_material[t] as usize];
-                    (color, Some(Seen { point: p, normal: n, material }))
+                    let lit = shade_pixel(scene, flat, surfaces, vertices, shadows, &inv_view_proj, eye, t, at);
+                    (lit.color, Some(Seen { point: lit.point, normal: lit.normal, albedo: lit.albedo }))
                 };
                 out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
                 if outputs.surface {
@@ -115,33 +118,52 @@ struct Pixel {
     height: u32,
 }
 
+/// A lit pixel: its linear colour, the visible point, its shading normal, its albedo.
+struct Lit {
+    color: DVec3,
+    point: DVec3,
+    normal: DVec3,
+    albedo: DVec3,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn shade_pixel(
     scene: &Scene,
     flat: &FlatScene,
+    surfaces: &Surfaces,
     vertices: &[Transformed],
     shadows: Option<&Shadows>,
     inv_view_proj: &DMat4,
     eye: DVec3,
     t: usize,
     Pixel { x, y, width, height }: Pixel,
-) -> (DVec3, DVec3, DVec3) {
-    let [a, b, c] = [0, 1, 2].map(|k| vertices[flat.indices[3 * t + k] as usize]);
+) -> Lit {
+    let corners = [0, 1, 2].map(|k| flat.indices[3 * t + k] as usize);
+    let [a, b, c] = corners.map(|i| vertices[i]);
+    // The camera ray through the centre of pixel (x, y), continued past the image's edge.
+    let ray = |x: u32, y: u32| {
+        let ndc_x = (x as f64 + 0.5) / width as f64 * 2.0 - 1.0;
+        let ndc_y = 1.0 - (y as f64 + 0.5) / height as f64 * 2.0;
+        let near = *inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
+        near.truncate() / near.w - eye
+    };
     // The pixel's camera ray meets the triangle (surface.rs: its plane, or for a
     // degenerate triangle its longest edge), and the corners' weights there.
-    let ndc_x = (x as f64 + 0.5) / width as f64 * 2.0 - 1.0;
-    let ndc_y = 1.0 - (y as f64 + 0.5) / height as f64 * 2.0;
-    let near = *inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
-    let dir = near.truncate() / near.w - eye;
     let [pa, pb, pc] = [a.world, b.world, c.world].map(|v| v.as_dvec3());
     let tri_n = (pb - pa).cross(pc - pa);
     let degen = surface::degenerate(pa, pb, pc, tri_n);
-    let (p, bary) = surface::surface_point(pa, pb, pc, tri_n, eye, dir, degen);
+    let (p, bary) = surface::surface_point(pa, pb, pc, tri_n, eye, ray(x, y), degen);
     let v = (eye - p).normalize_or_zero();
     let interpolated = bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3();
     let normal = surface::shading_normal(interpolated, tri_n, degen, v);
     let m = scene.materials[flat.tri_material[t] as usize];
-    let (ka, kd, ks, alpha) = (m.ambient.as_dvec3(), m.diffuse.as_dvec3(), m.specular.as_dvec3(), m.shininess as f64);
+    // The footprint: where the rays through the next pixel along x and y meet the plane.
+    let next = |x: u32, y: u32| match degen {
+        true => bary,
+        false => surface::surface_point(pa, pb, pc, tri_n, eye, ray(x, y), false).1,
+    };
+    let f = surfaces.factors(&m, corners, bary, next(x + 1, y), next(x, y + 1));
+    let (ka, kd, ks, alpha) = (f.ambient, f.diffuse, f.specular, m.shininess as f64);
 
     let mut total = DVec3::ZERO;
     for (index, light) in scene.lights.iter().enumerate() {
@@ -159,7 +181,7 @@ fn shade_pixel(
                 }
                 (to.normalize(), 1.0 / to.length_squared())
             }
-            LightKind::Spot { position, direction, cutoff_deg, exponent, inner_cutoff_deg: _ } => {
+            LightKind::Spot { position, direction, cutoff_deg, exponent, inner_cutoff_deg } => {
                 let to = position.as_dvec3() - p;
                 if beyond(light.range, to) {
                     continue;
@@ -173,6 +195,14 @@ fn shade_pixel(
                 } else {
                     cos_theta.max(0.0).powf(exponent as f64)
                 };
+                // The smooth cone, between the inner angle and the cutoff.
+                let cone = match inner_cutoff_deg.map(|d| (d as f64).to_radians().cos()) {
+                    Some(cos_inner) if cos_inner > cos_cutoff => {
+                        ((cos_theta - cos_cutoff) / (cos_inner - cos_cutoff)).clamp(0.0, 1.0).powi(2)
+                    }
+                    _ => 1.0,
+                };
+                let factor = factor * cone;
                 (to.normalize(), factor / to.length_squared())
             }
         };
@@ -194,7 +224,7 @@ fn shade_pixel(
             total += ks * is * (scale * f);
         }
     }
-    (total, p, normal)
+    Lit { color: total + f.emission, point: p, normal, albedo: kd }
 }
 
 /// Whether a point `to` away from a light lies beyond the light's range: then the light

@@ -1,0 +1,133 @@
+//! The texture maps of MTL materials: `map_Kd`, `map_Ka`, `map_Ks` and `map_Ke`, each a
+//! file relative to its material library. A file that is missing is a warning (naming the
+//! library, its line and the path tried) and the material keeps its factor; a file that
+//! is no readable image is an error naming it. Each file is decoded once, however many
+//! materials use it, and the files decode in parallel.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::{Material, Scene, Source, TextureMap};
+use crate::error::{SceneError, Warning};
+
+/// A material library that was read: its path and text.
+pub struct Library {
+    pub path: PathBuf,
+    pub text: String,
+}
+
+/// Which of a material's maps an MTL keyword sets.
+const KEYWORDS: [&str; 4] = ["map_Kd", "map_Ka", "map_Ks", "map_Ke"];
+
+/// A map that one material asks for: which slot, and the file.
+struct Wanted {
+    material: usize,
+    slot: usize,
+    file: PathBuf,
+    library: usize,
+    line: usize,
+}
+
+/// Gives `materials` (as converted, in tobj's order) the maps their libraries name, adding
+/// the textures to `scene`. `of` names the OBJ file, for the sources' roles.
+pub fn apply(
+    tobj_materials: &[tobj::Material],
+    materials: &mut [Material],
+    libraries: &[Library],
+    scene: &mut Scene,
+    of: &str,
+) -> Result<(), SceneError> {
+    let mut wanted = Vec::new();
+    for (index, m) in tobj_materials.iter().enumerate() {
+        let Some((library, lines)) = definition(libraries, &m.name) else { continue };
+        for (n, raw) in lines {
+            let mut words = raw.split('#').next().unwrap_or("").split_whitespace();
+            let Some(slot) = words.next().and_then(|k| KEYWORDS.iter().position(|&w| w == k)) else { continue };
+            let args: Vec<&str> = words.collect();
+            // Options (`-s 1 1 1`, `-o …`, `-clamp on`) come before the file name, which is last.
+            let Some(name) = args.last() else { continue };
+            if args.len() > 1 {
+                scene.warnings.push(Warning {
+                    file: libraries[library].path.clone(),
+                    line: Some(n),
+                    message: format!(
+                        "`{}` options `{}` are not read; the map is used as if it had none",
+                        KEYWORDS[slot],
+                        args[..args.len() - 1].join(" ")
+                    ),
+                });
+            }
+            let dir = libraries[library].path.parent().unwrap_or(Path::new(""));
+            wanted.push(Wanted { material: index, slot, file: dir.join(name), library, line: n });
+        }
+    }
+    // Each existing file once, decoded in parallel.
+    let mut files: Vec<PathBuf> = Vec::new();
+    for w in &wanted {
+        if w.file.is_file() && !files.contains(&w.file) {
+            files.push(w.file.clone());
+        }
+    }
+    let decoded: Vec<Result<super::Texture, String>> = {
+        use rayon::prelude::*;
+        files.par_iter().map(|f| super::Texture::open(f)).collect()
+    };
+    let mut index_of: HashMap<PathBuf, u32> = HashMap::new();
+    for (file, texture) in files.into_iter().zip(decoded) {
+        let texture = texture.map_err(|message| SceneError { file: file.clone(), line: None, message })?;
+        scene.sources.push(Source { path: file.clone(), role: format!("a texture of `{of}`") });
+        index_of.insert(file, scene.add_texture(texture));
+    }
+    for w in wanted {
+        let Some(&texture) = index_of.get(&w.file) else {
+            scene.warnings.push(Warning {
+                file: libraries[w.library].path.clone(),
+                line: Some(w.line),
+                message: format!(
+                    "`{}` of material `{}`: no such file (tried `{}`); the material's factor is used instead",
+                    KEYWORDS[w.slot],
+                    tobj_materials[w.material].name,
+                    w.file.display()
+                ),
+            });
+            continue;
+        };
+        let m = &mut materials[w.material];
+        let map = Some(TextureMap::new(texture));
+        match w.slot {
+            0 => m.diffuse_map = map,
+            1 => m.ambient_map = map,
+            2 => m.specular_map = map,
+            _ => m.emission_map = map,
+        }
+    }
+    Ok(())
+}
+
+/// The library that defines material `name` (its last definition, as tobj keeps it), and
+/// the numbered lines (1-based) of that definition.
+fn definition<'a>(libraries: &'a [Library], name: &str) -> Option<(usize, Vec<(usize, &'a str)>)> {
+    let mut found = None;
+    for (index, library) in libraries.iter().enumerate() {
+        let mut current: Option<Vec<(usize, &str)>> = None;
+        for (n, line) in library.text.lines().enumerate() {
+            let mut words = line.split_whitespace();
+            if words.next() == Some("newmtl") {
+                if let Some(lines) = current.take() {
+                    found = Some((index, lines));
+                }
+                if words.next() == Some(name) {
+                    current = Some(Vec::new());
+                }
+                continue;
+            }
+            if let Some(lines) = current.as_mut() {
+                lines.push((n + 1, line));
+            }
+        }
+        if let Some(lines) = current {
+            found = Some((index, lines));
+        }
+    }
+    found
+}
