@@ -77,8 +77,14 @@ impl DeviceArgs {
 /// The scene file and what the command line changes in it (`render` and `compare`).
 #[derive(clap::Args)]
 struct SceneArgs {
-    /// The scene file (TOML).
+    /// The scene file (.toml), or a model file (.obj, .gltf, .glb, .ply, .stl) to render
+    /// as it is: its own cameras and lights if it has them, else framed from `--view` and
+    /// lit by the default rig (README, "Rendering a model file").
     scene: PathBuf,
+    /// For a model file without cameras: the side the framing camera looks from, in the
+    /// model's axes (+Y up, its front toward +Z).
+    #[arg(long, value_parser = parse_direction, default_value = "front")]
+    view: tilelight::scene::Direction,
     /// Image width in pixels (overrides [output] width).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_EXTENT)))]
     width: Option<u32>,
@@ -95,7 +101,8 @@ struct SceneArgs {
 
 impl SceneArgs {
     fn load(&self) -> anyhow::Result<Scene> {
-        let mut scene = tilelight::scene::load(&self.scene)?;
+        let framing = tilelight::scene::Framing { direction: self.view, width: self.width, height: self.height };
+        let mut scene = tilelight::scene::load_with(&self.scene, &framing)?;
         print_warnings(&scene);
         if let Some(w) = self.width {
             scene.width = w;
@@ -108,6 +115,15 @@ impl SceneArgs {
         }
         Ok(scene)
     }
+}
+
+fn parse_direction(name: &str) -> Result<tilelight::scene::Direction, String> {
+    let names = tilelight::scene::Direction::NAMES;
+    names
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|&(_, d)| d)
+        .ok_or_else(|| format!("unknown view `{name}`; allowed: {}", names.map(|(n, _)| n).join(", ")))
 }
 
 #[derive(clap::Args)]

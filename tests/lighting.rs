@@ -226,6 +226,46 @@ fn spot_with_full_cutoff_and_zero_exponent_is_a_point_light(backend: Backend) {
     assert_eq!(spot.rgb, point.rgb);
 }
 
+/// The smooth cone (`inner_cutoff`, KHR_lights_punctual): full within 15°, zero past 30°,
+/// and between them the point light's every term times
+/// ((cos θ − cos 30°) / (cos 15° − cos 30°))², computed here from the definition. Pixels
+/// within half a degree of either angle are left out.
+fn spot_smooth_cone_falls_off_between_its_angles(backend: Backend) {
+    let material = "ambient = [0.2, 0.2, 0.2]\ndiffuse = [0.7, 0.8, 0.9]\nspecular = [0.5, 0.5, 0.5]\nshininess = 16.0";
+    let out = render_toml_with(
+        backend,
+        &plane_scene(
+            material,
+            "[[light]]\ntype = \"spot\"\nposition = [0.0, 0.0, 2.0]\ndirection = [0.0, 0.0, -1.0]\n\
+             cutoff = 30.0\ninner_cutoff = 15.0\nambient = [1.0, 1.0, 1.0]\n\
+             diffuse = [4.0, 4.0, 4.0]\nspecular = [2.0, 2.0, 2.0]",
+        ),
+    );
+    let m = TestMaterial { ka: grey(0.2), kd: DVec3::new(0.7, 0.8, 0.9), ks: grey(0.5), alpha: 16.0 };
+    let point = [TestLight::Point { pos: SPOT_POS, ia: grey(1.0), id: grey(4.0), is: grey(2.0) }];
+    let cam = camera();
+    let (mut inside, mut between, mut outside) = (0, 0, 0);
+    for y in 0..H {
+        for x in 0..W {
+            let p = cam.hit_plane(x, y, DVec3::Z, 0.0).unwrap();
+            let theta = angle_off_axis(p);
+            if (theta - 15.0).abs() < 0.5 || (theta - 30.0).abs() < 0.5 {
+                continue;
+            }
+            let (cos_in, cos_out) = (15f64.to_radians().cos(), 30f64.to_radians().cos());
+            let t = ((theta.to_radians().cos() - cos_out) / (cos_in - cos_out)).clamp(0.0, 1.0);
+            let expected = if theta > 30.0 { DVec3::ZERO } else { t * t * phong(p, DVec3::Z, cam.eye, m, &point) };
+            assert_close(out.pixel(x, y), expected, &format!("pixel ({x}, {y}), {theta:.2}° off the axis"));
+            match theta {
+                t if t < 15.0 => inside += 1,
+                t if t < 30.0 => between += 1,
+                _ => outside += 1,
+            }
+        }
+    }
+    assert!(inside > 50 && between > 200 && outside > 200, "{inside} inside, {between} between, {outside} outside");
+}
+
 fn directional_light(backend: Backend) {
     let out = render_toml_with(
         backend,
@@ -469,6 +509,7 @@ on_every_backend!(
     spot_is_lit_inside_the_cone_and_black_outside,
     spot_exponent_shapes_the_profile,
     spot_with_full_cutoff_and_zero_exponent_is_a_point_light,
+    spot_smooth_cone_falls_off_between_its_angles,
     directional_light,
     specular_highlight_sits_at_the_mirror_direction,
     no_specular_where_the_light_is_behind_the_surface,

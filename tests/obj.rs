@@ -231,8 +231,13 @@ fn meshes_must_be_regular_files_within_the_size_limit() {
         tilelight::scene::load(&path)
     };
     // A device that never ends, and a FIFO that would block: refused before any read.
+    let zero = dir.path().join("zero.obj");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let e = scene_with(&zero).unwrap_err().to_string();
+    assert!(e.contains("zero.obj") && e.contains("not a regular file"), "{e}");
+    // A mesh whose name tells no format.
     let e = scene_with(std::path::Path::new("/dev/zero")).unwrap_err().to_string();
-    assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+    assert!(e.contains("/dev/zero") && e.contains(".obj, .gltf, .glb, .ply and .stl"), "{e}");
     let fifo = dir.path().join("pipe.obj");
     assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
     let e = scene_with(&fifo).unwrap_err().to_string();

@@ -142,7 +142,8 @@ fn article(word: &str) -> &'static str {
 }
 
 /// Reads and loads a scene file, with the meshes it names.
-pub fn load(path: &Path) -> Result<Scene, SceneError> {
+/// Reads a TOML scene file.
+pub fn load_toml(path: &Path) -> Result<Scene, SceneError> {
     let text = super::input::read_text(path, "scene file", super::input::MAX_TEXT_BYTES)?;
     let mut scene = parse(&text, path)?;
     scene.sources.insert(0, super::Source { path: path.to_path_buf(), role: "the scene file".into() });

@@ -5,6 +5,7 @@
 //! `gpu/pack.rs` packs it into the arrays the passes read.
 
 mod file;
+pub mod framing;
 mod gltf;
 pub mod input;
 pub mod limits;
@@ -18,9 +19,31 @@ pub mod texture;
 
 use glam::{Mat3, Mat4, Vec3};
 
-pub use file::{load, parse, MAX_SHADOW_MAP, MIN_SHADOW_MAP};
+pub use file::{parse, MAX_SHADOW_MAP, MIN_SHADOW_MAP};
+pub use framing::{Direction, Framing};
 pub use mesh::Mesh;
 pub use texture::{Texture, TextureMap};
+
+/// Reads a scene: a TOML scene file (`.toml`), or a model file (`.obj`, `.gltf`, `.glb`,
+/// `.ply`, `.stl`) as a scene of its own, framed from the front ([`framing`]).
+pub fn load(path: &std::path::Path) -> Result<Scene, crate::error::SceneError> {
+    load_with(path, &framing::Framing::default())
+}
+
+/// [`load`], a model file framed as `framing` says (unless it has cameras of its own).
+pub fn load_with(path: &std::path::Path, framing: &framing::Framing) -> Result<Scene, crate::error::SceneError> {
+    let toml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    match toml {
+        true => file::load_toml(path),
+        false => {
+            model::Format::of(path).map_err(|mut e| {
+                e.message.push_str("; a scene file ends in .toml");
+                e
+            })?;
+            framing::model_scene(path, framing)
+        }
+    }
+}
 
 /// OpenGL's default material: ambient 0.2, diffuse 0.8, specular 0, shininess 0; no
 /// emission and no textures.

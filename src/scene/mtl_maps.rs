@@ -38,9 +38,11 @@ pub fn apply(
     of: &str,
 ) -> Result<(), SceneError> {
     let mut wanted = Vec::new();
+    let definitions = definitions(libraries);
     for (index, m) in tobj_materials.iter().enumerate() {
-        let Some((library, lines)) = definition(libraries, &m.name) else { continue };
-        for (n, raw) in lines {
+        let Some((library, lines)) = definitions.get(m.name.as_str()) else { continue };
+        let library = *library;
+        for &(n, raw) in lines {
             let mut words = raw.split('#').next().unwrap_or("").split_whitespace();
             let Some(slot) = words.next().and_then(|k| KEYWORDS.iter().position(|&w| w == k)) else { continue };
             let args: Vec<&str> = words.collect();
@@ -104,29 +106,25 @@ pub fn apply(
     Ok(())
 }
 
-/// The library that defines material `name` (its last definition, as tobj keeps it), and
-/// the numbered lines (1-based) of that definition.
-fn definition<'a>(libraries: &'a [Library], name: &str) -> Option<(usize, Vec<(usize, &'a str)>)> {
-    let mut found = None;
+/// Each material's definition: the library that defines it (its last definition, as
+/// tobj keeps it), and that definition's numbered lines (1-based), by name. One pass over
+/// the libraries, so that files of many materials stay linear.
+fn definitions(libraries: &[Library]) -> HashMap<&str, (usize, Vec<(usize, &str)>)> {
+    let mut found: HashMap<&str, (usize, Vec<(usize, &str)>)> = HashMap::new();
     for (index, library) in libraries.iter().enumerate() {
-        let mut current: Option<Vec<(usize, &str)>> = None;
+        let mut current: Option<&str> = None;
         for (n, line) in library.text.lines().enumerate() {
             let mut words = line.split_whitespace();
             if words.next() == Some("newmtl") {
-                if let Some(lines) = current.take() {
-                    found = Some((index, lines));
-                }
-                if words.next() == Some(name) {
-                    current = Some(Vec::new());
+                current = words.next();
+                if let Some(name) = current {
+                    found.insert(name, (index, Vec::new()));
                 }
                 continue;
             }
-            if let Some(lines) = current.as_mut() {
-                lines.push((n + 1, line));
+            if let Some(entry) = current.and_then(|name| found.get_mut(name)) {
+                entry.1.push((n + 1, line));
             }
-        }
-        if let Some(lines) = current {
-            found = Some((index, lines));
         }
     }
     found
