@@ -50,6 +50,8 @@ mod container;
 mod geometry;
 mod material;
 mod punctual;
+#[cfg(test)]
+mod tests;
 
 use std::path::{Path, PathBuf};
 
