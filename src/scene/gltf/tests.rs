@@ -930,6 +930,37 @@ fn geometry_that_is_not_finite_or_absent_is_an_error() {
     assert!(load_error(&cycle).contains("nodes[0] is reached twice"));
 }
 
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models").join(name)
+}
+
+/// Files exported by trimesh (scripts/make-gltf-fixtures).
+#[test]
+fn files_from_another_exporter_load() {
+    let (model, scene) = load_path(&fixture("textured-box.glb")).unwrap();
+    let mesh = only_mesh(&model);
+    assert!(model.parts[0].cull_back_faces);
+    assert_eq!((mesh.positions.len(), mesh.indices.len(), mesh.uvs.len()), (24, 12, 24));
+    assert!(mesh.positions.iter().all(|p| p.abs().max_element() == 0.5));
+    assert!(mesh.uvs.iter().all(|uv| uv.min_element() >= 0.0 && uv.max_element() <= 1.0));
+    for t in 0..12 {
+        let [a, b, c] = mesh.indices[t].map(|i| mesh.positions[i as usize]);
+        assert!(face(mesh, t).dot((a + b + c) / 3.0) > 0.0, "triangle {t} faces inward");
+    }
+    let texture = &scene.textures[scene.materials[mesh.tri_material[0] as usize].diffuse_map.unwrap().texture as usize];
+    assert_eq!((texture.width, texture.height), (4, 4));
+    assert_eq!((texture.texels[0], texture.texels[3]), ([0, 0, 200, 255], [240, 0, 200, 255]));
+
+    let (model, _) = load_path(&fixture("colored-sphere.glb")).unwrap();
+    let mesh = only_mesh(&model);
+    assert_eq!((mesh.positions.len(), mesh.indices.len()), (42, 80));
+    for (p, (n, c)) in mesh.positions.iter().zip(mesh.normals.iter().zip(&mesh.colors)) {
+        assert!(n.dot(*p) > 0.9, "{n} at {p}");
+        let want = ((*p + 1.0) / 2.0 * 255.0).round() / 255.0;
+        assert!((c.truncate() - want).abs().max_element() < 1e-6 && c.w == 1.0, "{c} at {p}");
+    }
+}
+
 #[test]
 fn base64_decodes_with_and_without_padding() {
     for bytes in [&b""[..], b"a", b"ab", b"abc", b"abcd", &[0, 255, 128, 7, 9]] {
