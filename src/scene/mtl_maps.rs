@@ -106,11 +106,14 @@ pub fn apply(
     Ok(())
 }
 
+/// Where a material is defined: its library's index, and its lines (number, text).
+type Definition<'a> = (usize, Vec<(usize, &'a str)>);
+
 /// Each material's definition: the library that defines it (its last definition, as
 /// tobj keeps it), and that definition's numbered lines (1-based), by name. One pass over
 /// the libraries, so that files of many materials stay linear.
-fn definitions(libraries: &[Library]) -> HashMap<&str, (usize, Vec<(usize, &str)>)> {
-    let mut found: HashMap<&str, (usize, Vec<(usize, &str)>)> = HashMap::new();
+fn definitions(libraries: &[Library]) -> HashMap<&str, Definition<'_>> {
+    let mut found: HashMap<&str, Definition> = HashMap::new();
     for (index, library) in libraries.iter().enumerate() {
         let mut current: Option<&str> = None;
         for (n, line) in library.text.lines().enumerate() {
