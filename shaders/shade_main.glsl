@@ -51,18 +51,25 @@ void main() {
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         Material m = material_at(t);
-        if ((scene.flags & (SCENE_TEXTURES | SCENE_VERTEX_COLORS)) != 0u) {   // the same for every invocation
-            // The footprint of the pixel: where the rays through the next pixel along x and
-            // along y meet the triangle's plane (zero for a degenerate triangle).
-            vec3 unused;
-            vec3 bx;
-            vec3 by;
-            surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(1u, 0u)), degen, unused, bx);
-            surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(0u, 1u)), degen, unused, by);
-            mat3x2 uvs = mat3x2(vertex_uv(corner.x), vertex_uv(corner.y), vertex_uv(corner.z));
+        if (scene_has(SCENE_TEXTURES) || scene_has(SCENE_VERTEX_COLORS)) {   // the same for every invocation
             vec4 tint = bary.x * vertex_color(corner.x) + bary.y * vertex_color(corner.y) + bary.z * vertex_color(corner.z);
-            vec2 uv = uvs * bary;
-            m = textured(m, uv, degen ? vec2(0.0) : uvs * bx - uv, degen ? vec2(0.0) : uvs * by - uv, tint);
+            vec2 uv = vec2(0.0);
+            vec2 dx = vec2(0.0);
+            vec2 dy = vec2(0.0);
+            if (scene_has(SCENE_TEXTURES)) {
+                // The footprint of the pixel: where the rays through the next pixel along x
+                // and along y meet the triangle's plane (none for a degenerate triangle).
+                vec3 unused;
+                vec3 bx;
+                vec3 by;
+                surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(1u, 0u)), degen, unused, bx);
+                surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(0u, 1u)), degen, unused, by);
+                mat3x2 uvs = mat3x2(vertex_uv(corner.x), vertex_uv(corner.y), vertex_uv(corner.z));
+                uv = uvs * bary;
+                dx = degen ? vec2(0.0) : uvs * bx - uv;
+                dy = degen ? vec2(0.0) : uvs * by - uv;
+            }
+            m = textured(m, uv, dx, dy, tint);
         }
         vec3 g = degen ? n : normalize(dot(N, v) < 0.0 ? -N : N);   // the face the eye sees, for shadows
         vec3 lit = shade_point(m, p, n, g, tile_xy.y * view.tiles.x + tile_xy.x) + m.emission.rgb;

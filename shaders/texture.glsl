@@ -12,6 +12,15 @@ layout(set = SET_SCENE, binding = B_TEXTURE_TEXELS) uniform usamplerBuffer textu
 layout(set = SET_SCENE, binding = B_VERTEX_UV_TEXELS) uniform samplerBuffer vertex_uv_texels;
 layout(set = SET_SCENE, binding = B_VERTEX_COLOR_TEXELS) uniform usamplerBuffer vertex_color_texels;
 
+// The surface data the shading may need (SPEC_SURFACES): the scene's SCENE_TEXTURES and
+// SCENE_VERTEX_COLORS bits where the compute pass specializes it, else both, and the
+// scene's flags decide.
+layout(constant_id = SPEC_SURFACES) const uint SHADE_SURFACES = SCENE_TEXTURES | SCENE_VERTEX_COLORS;
+
+bool scene_has(uint bit) {
+    return (SHADE_SURFACES & bit) != 0u && (scene.flags & bit) != 0u;
+}
+
 float srgb_decode(float c) {
     return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
 }
@@ -86,10 +95,16 @@ vec4 sample_map(uint map, vec2 uv, vec2 dx, vec2 dy) {
 // k_s times the specular map, k_e times the emission map; k_d and k_a times the vertex
 // colour. uv and its derivatives dx, dy as for sample_map.
 Material textured(Material m, vec2 uv, vec2 dx, vec2 dy, vec4 vertex_color) {
-    vec3 kd = m.maps.x > 0.0 ? sample_map(uint(m.maps.x) - 1u, uv, dx, dy).rgb : vec3(1.0);
-    vec3 ka = m.maps.y > 0.0 ? sample_map(uint(m.maps.y) - 1u, uv, dx, dy).rgb : kd;
-    vec3 ks = m.maps.z > 0.0 ? sample_map(uint(m.maps.z) - 1u, uv, dx, dy).rgb : vec3(1.0);
-    vec3 ke = m.maps.w > 0.0 ? sample_map(uint(m.maps.w) - 1u, uv, dx, dy).rgb : vec3(1.0);
+    vec3 kd = vec3(1.0);
+    vec3 ka = vec3(1.0);
+    vec3 ks = vec3(1.0);
+    vec3 ke = vec3(1.0);
+    if (scene_has(SCENE_TEXTURES)) {
+        kd = m.maps.x > 0.0 ? sample_map(uint(m.maps.x) - 1u, uv, dx, dy).rgb : kd;
+        ka = m.maps.y > 0.0 ? sample_map(uint(m.maps.y) - 1u, uv, dx, dy).rgb : kd;
+        ks = m.maps.z > 0.0 ? sample_map(uint(m.maps.z) - 1u, uv, dx, dy).rgb : ks;
+        ke = m.maps.w > 0.0 ? sample_map(uint(m.maps.w) - 1u, uv, dx, dy).rgb : ke;
+    }
     m.diffuse.rgb *= kd * vertex_color.rgb;
     m.ambient.rgb *= ka * vertex_color.rgb;
     m.specular *= ks;
@@ -99,12 +114,12 @@ Material textured(Material m, vec2 uv, vec2 dx, vec2 dy, vec4 vertex_color) {
 
 // A vertex's texture coordinates and linear colour (white where the mesh has none).
 vec2 vertex_uv(uint index) {
-    return (scene.flags & SCENE_TEXTURES) != 0u ? texelFetch(vertex_uv_texels, int(index)).xy : vec2(0.0);
+    return scene_has(SCENE_TEXTURES) ? texelFetch(vertex_uv_texels, int(index)).xy : vec2(0.0);
 }
 
 vec4 vertex_color(uint index) {
-    uvec2 c = texelFetch(vertex_color_texels, int(index)).xy;
-    return (scene.flags & SCENE_VERTEX_COLORS) != 0u ? vec4(unpackUnorm2x16(c.x), unpackUnorm2x16(c.y)) : vec4(1.0);
+    uvec2 c = scene_has(SCENE_VERTEX_COLORS) ? texelFetch(vertex_color_texels, int(index)).xy : uvec2(~0u);
+    return vec4(unpackUnorm2x16(c.x), unpackUnorm2x16(c.y));
 }
 
 #endif

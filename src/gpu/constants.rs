@@ -131,6 +131,11 @@ pub const SOURCE_STORAGE: u32 = 2;
 /// where no lane takes it: the flag's untaken atomic was 1–7 % of setup (the small path)
 /// and 7 % of Sponza's tile path.
 pub const SPEC_COUNT_COVERAGE: u32 = 4;
+/// Which of `SCENE_TEXTURES` and `SCENE_VERTEX_COLORS` the shading pass may need: the
+/// scene's own bits (`passes/shade.rs`), so that a scene without textures or vertex
+/// colours compiles no texture code (on llvmpipe an `if` runs its body for every pixel);
+/// both by default, read from the scene's flags (the graphics pipeline).
+pub const SPEC_SURFACES: u32 = 5;
 /// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
 /// (`B_SURFACE`).
 pub const VIEW_SURFACE: u32 = 2;
@@ -342,6 +347,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("TEX_MIP_LINEAR", TEX_MIP_LINEAR),
     ("SPEC_SHADOWS", SPEC_SHADOWS),
     ("SPEC_COUNT_COVERAGE", SPEC_COUNT_COVERAGE),
+    ("SPEC_SURFACES", SPEC_SURFACES),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),
     ("KIND_SPOT", KIND_SPOT),

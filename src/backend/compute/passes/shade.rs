@@ -10,8 +10,8 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::constants::{
     KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG, SCENE_CULLED,
-    SCENE_SHADOWS, SEGMENT_PIXELS, SHADE_WG, SHADOWS_DETAIL, SHADOWS_OWN, SOURCE_BLOCK, SOURCE_STORAGE,
-    SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, SPEC_SHADOWS,
+    SCENE_SHADOWS, SCENE_TEXTURES, SCENE_VERTEX_COLORS, SEGMENT_PIXELS, SHADE_WG, SHADOWS_DETAIL, SHADOWS_OWN, SOURCE_BLOCK, SOURCE_STORAGE,
+    SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, SPEC_SHADOWS, SPEC_SURFACES,
 };
 use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
@@ -27,6 +27,8 @@ pub struct Variant {
     source: u32,
     reflection: u32,
     shadows: u32,
+    /// The scene's `SCENE_TEXTURES` and `SCENE_VERTEX_COLORS` bits.
+    surfaces: u32,
     subgroups: bool,
 }
 
@@ -55,6 +57,7 @@ impl Variant {
                 (true, false) => SHADOWS_OWN,
                 (true, true) => SHADOWS_DETAIL,
             },
+            surfaces: constants.flags & (SCENE_TEXTURES | SCENE_VERTEX_COLORS),
             subgroups: false,
         }
         .with_subgroups(ctx, allowed)
@@ -93,6 +96,7 @@ pub fn pipeline(ctx: &Arc<Context>, layout: &PipelineLayout, variant: Variant) -
         (SPEC_LIGHT_SOURCE, variant.source),
         (SPEC_REFLECTION, variant.reflection),
         (SPEC_SHADOWS, variant.shadows),
+        (SPEC_SURFACES, variant.surfaces),
     ];
     ComputePipeline::specialized(ctx, "shade", spirv, layout, [SHADE_WG, 1, 1], &constants, variant.subgroups)
 }
