@@ -75,41 +75,120 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Failure> {
     let header = Parser::<Ignored>::new().read_header(&mut reader).map_err(|e| header_error(bytes, &e))?;
     let layout = Layout::of(&header).map_err(|message| (None, message))?;
 
-    let ascii = header.encoding == Encoding::Ascii;
-    let (mut vertices, mut faces) = (None, None);
+    let mut rows = Rows { input: reader.get_ref(), line: reader.line(), encoding: header.encoding };
+    let (mut corners, mut faces) = (Vec::new(), Faces::default());
     for element in header.elements.values() {
-        let first_line = reader.line();
-        check_size(element, ascii, reader.get_ref().len()).map_err(|message| (None, message))?;
-        let failed = |e: ParseError| payload_error(bytes, element, first_line, ascii, &e);
+        rows.check_size(element).map_err(|message| (None, message))?;
         match element.name.as_str() {
-            "vertex" => {
-                vertices = Some((first_line, read::<VertexRow>(&mut reader, element, &header).map_err(failed)?))
-            }
-            "face" => faces = Some((first_line, read::<FaceRow>(&mut reader, element, &header).map_err(failed)?)),
-            _ => {
-                read::<Ignored>(&mut reader, element, &header).map_err(failed)?;
-            }
+            "vertex" => rows.read(element, |row: VertexRow| layout.vertex(row).map(|c| corners.push(c)))?,
+            "face" => rows.read(element, |row: FaceRow| faces.add(&layout, row))?,
+            _ => rows.read(element, |_: Ignored| Ok(()))?,
         }
     }
-    let line = |first: usize, i: usize| ascii.then_some(first + i);
-    let (vertex_line, vertices) = vertices.unwrap_or_default();
-    let (face_line, faces) = faces.unwrap_or_default();
-    let corners = convert_vertices(&layout, &vertices).map_err(|(i, m)| (line(vertex_line, i), m))?;
-    let mesh = build_mesh(&layout, corners, &faces).map_err(|(i, m)| (line(face_line, i), m))?;
-    Ok(Parsed { mesh, textures })
+    Ok(Parsed { mesh: build_mesh(&layout, corners, faces), textures })
 }
 
-/// Reads one element's rows; elements without properties have nothing to read in a
-/// binary file.
-fn read<E: PropertyAccess>(
-    reader: &mut Reader<&[u8]>,
-    element: &ElementDef,
-    header: &Header,
-) -> Result<Vec<E>, ParseError> {
-    if header.encoding != Encoding::Ascii && element.properties.is_empty() {
-        return Ok(Vec::new());
+/// The payload as it is read, row by row: what is left of it, the line it starts at
+/// (for ASCII) and its encoding.
+struct Rows<'a> {
+    input: &'a [u8],
+    line: usize,
+    encoding: Encoding,
+}
+
+impl Rows<'_> {
+    /// Reads `element`'s rows one by one, each handed to `each` as soon as it is read.
+    /// An error, the crate's or `each`'s, names the row and, in ASCII, its line.
+    fn read<E: PropertyAccess>(
+        &mut self,
+        element: &ElementDef,
+        mut each: impl FnMut(E) -> Result<(), String>,
+    ) -> Result<(), Failure> {
+        let ascii = self.encoding == Encoding::Ascii;
+        if !ascii && element.properties.is_empty() {
+            return Ok(()); // nothing to read, however many rows
+        }
+        let parser = Parser::<E>::new();
+        for i in 0..element.count {
+            let line = ascii.then_some(self.line);
+            let fail = |message: String| (line, format!("{} {i}: {message}", element.name));
+            let row = self.next_row(&parser, element).map_err(|e| {
+                fail(e.unwrap_or_else(|| {
+                    format!(
+                        "the file ends before this row is whole; the header declares {} `{}` elements (the file \
+                         is truncated, or the count is wrong)",
+                        element.count, element.name
+                    )
+                }))
+            })?;
+            each(row).map_err(fail)?;
+        }
+        Ok(())
     }
-    Parser::<E>::new().read_payload_for_element(reader, element, header)
+
+    /// The next row of `element`; the error is `None` where the file ends first.
+    fn next_row<E: PropertyAccess>(&mut self, parser: &Parser<E>, element: &ElementDef) -> Result<E, Option<String>> {
+        let binary = |result: Result<E, ParseError>| {
+            result.map_err(|e| (e.kind() != ErrorKind::UnexpectedEof).then(|| reason(&e)))
+        };
+        match self.encoding {
+            Encoding::Ascii => {
+                let text = self.next_line().ok_or(None)?;
+                let text = std::str::from_utf8(text).map_err(|_| Some("the line is not UTF-8 text".to_string()))?;
+                parser.read_ascii_element(text, element).map_err(|e| {
+                    Some(format!("cannot read `{}` as the header declares it: {}", text.trim(), reason(&e)))
+                })
+            }
+            Encoding::BinaryLittleEndian => binary(parser.read_little_endian_element(&mut self.input, element)),
+            Encoding::BinaryBigEndian => binary(parser.read_big_endian_element(&mut self.input, element)),
+        }
+    }
+
+    /// The next line of an ASCII payload, without its `\n`; `None` at the end.
+    fn next_line(&mut self) -> Option<&[u8]> {
+        if self.input.is_empty() {
+            return None;
+        }
+        let end = self.input.iter().position(|&b| b == b'\n').unwrap_or(self.input.len());
+        let (line, rest) = self.input.split_at(end);
+        self.input = rest.get(1..).unwrap_or(&[]);
+        self.line += 1;
+        Some(line)
+    }
+
+    /// Checks that a binary file has room for `element`'s rows before they are read: a
+    /// count far beyond the file's size would otherwise be trusted. ASCII rows are one
+    /// line each, so the end of the file stops them.
+    fn check_size(&self, element: &ElementDef) -> Result<(), String> {
+        if self.encoding == Encoding::Ascii {
+            return Ok(());
+        }
+        let row: usize = element
+            .properties
+            .values()
+            .map(|p| match &p.data_type {
+                PropertyType::Scalar(t) => size_of(t),
+                PropertyType::List(count, _) => size_of(count),
+            })
+            .sum();
+        let remaining = self.input.len();
+        match row.checked_mul(element.count) {
+            Some(needed) if needed <= remaining => Ok(()),
+            _ => Err(format!(
+                "the header declares {} `{}` elements of at least {row} bytes each, but only {remaining} bytes are \
+                 left in the file (the file is truncated, or the count is wrong)",
+                element.count, element.name
+            )),
+        }
+    }
+}
+
+/// The innermost reason of the crate's error: it nests its messages ("Couldn't read
+/// element line … Error: …").
+fn reason(e: &ParseError) -> String {
+    let (_, message) = crate_error("", e);
+    let inner = message.rsplit("Error: ").next().unwrap_or(&message);
+    inner.trim_start_matches([':', ' ']).trim_end_matches([' ', ',', ';']).to_string()
 }
 
 /// The crate's error, in one line: `what: message`, with its line.
@@ -151,63 +230,6 @@ fn type_name(t: &PropertyType) -> String {
     match t {
         PropertyType::Scalar(t) => scalar(t),
         PropertyType::List(count, t) => format!("list {} {}", scalar(count), scalar(t)),
-    }
-}
-
-/// An error reading `element`'s rows, which start at line (or, binary, row counter)
-/// `first`: which row failed and why (for ASCII, with the line's text).
-fn payload_error(bytes: &[u8], element: &ElementDef, first: usize, ascii: bool, e: &ParseError) -> Failure {
-    let row = e.line().map(|l| l.saturating_sub(first));
-    let which = match row {
-        Some(i) => format!("{} {i}", element.name),
-        None => format!("element `{}`", element.name),
-    };
-    if e.kind() == ErrorKind::UnexpectedEof {
-        let message = format!(
-            "{which}: the file ends before it; the header declares {} `{}` elements (the file is truncated, or \
-             the count is wrong)",
-            element.count, element.name
-        );
-        return (e.line().filter(|_| ascii), message);
-    }
-    let (line, message) = crate_error(&which, e);
-    if !ascii {
-        return (None, message);
-    }
-    // The crate nests its messages ("Couldn't read element line … Error: …"): the line's
-    // text and the innermost reason say it all.
-    let text = line.and_then(|l| bytes.split(|&b| b == b'\n').nth(l - 1)).map(String::from_utf8_lossy);
-    match (text, message.rsplit("Error: ").next()) {
-        (Some(text), Some(reason)) => {
-            let reason = reason.trim_end_matches([' ', ',', ';']);
-            (line, format!("{which}: cannot read `{}` as the header declares it: {reason}", text.trim()))
-        }
-        _ => (line, message),
-    }
-}
-
-/// Checks that a binary file has room for `element`'s rows before they are read: a
-/// count far beyond the file's size would otherwise be trusted. ASCII rows are one line
-/// each, so the end of the file stops them.
-fn check_size(element: &ElementDef, ascii: bool, remaining: usize) -> Result<(), String> {
-    if ascii {
-        return Ok(());
-    }
-    let row: usize = element
-        .properties
-        .values()
-        .map(|p| match &p.data_type {
-            PropertyType::Scalar(t) => size_of(t),
-            PropertyType::List(count, _) => size_of(count),
-        })
-        .sum();
-    match row.checked_mul(element.count) {
-        Some(needed) if needed <= remaining => Ok(()),
-        _ => Err(format!(
-            "the header declares {} `{}` elements of at least {row} bytes each, but only {remaining} bytes are left \
-             in the file (the file is truncated, or the count is wrong)",
-            element.count, element.name
-        )),
     }
 }
 
@@ -294,6 +316,8 @@ fn slot_of(name: &str) -> Option<usize> {
 /// names it gives them (for messages).
 #[derive(Debug)]
 struct Layout {
+    /// The header's vertex count, which face indices must stay below.
+    vertex_count: usize,
     normals: bool,
     /// The colour names the file uses, and whether it has alpha.
     colours: Option<([&'static str; 4], bool)>,
@@ -346,7 +370,7 @@ impl Layout {
             }
         }
         let corner_uvs = Layout::check_faces(header)?;
-        Ok(Layout { normals, colours, uvs, corner_uvs })
+        Ok(Layout { vertex_count: vertex.count, normals, colours, uvs, corner_uvs })
     }
 
     /// Checks the `face` element: at least one, with an integer index list. Returns
@@ -508,111 +532,110 @@ struct Corner {
     uv: Vec2,
 }
 
-/// Checks and converts the vertex rows; the error names the row and what is wrong.
-fn convert_vertices(layout: &Layout, rows: &[VertexRow]) -> Result<Vec<Corner>, (usize, String)> {
-    let finite = |i: usize, what: &str, names: &[&str], values: &[f32]| {
-        if values.iter().all(|v| v.is_finite()) {
-            return Ok(());
-        }
-        Err((i, format!("vertex {i}: {what} ({}) {values:?} is not finite; allowed: finite numbers", names.join(", "))))
-    };
-    let mut corners = Vec::with_capacity(rows.len());
-    for (i, VertexRow(v)) in rows.iter().enumerate() {
+impl Layout {
+    /// Checks and converts a vertex row; the error says what is wrong with it.
+    fn vertex(&self, VertexRow(v): VertexRow) -> Result<Corner, String> {
+        let finite = |what: &str, names: &[&str], values: &[f32]| {
+            if values.iter().all(|v| v.is_finite()) {
+                return Ok(());
+            }
+            Err(format!("{what} ({}) {values:?} is not finite; allowed: finite numbers", names.join(", ")))
+        };
         let mut corner = Corner { position: Vec3::ZERO, normal: Vec3::ZERO, colour: Vec4::ONE, uv: Vec2::ZERO };
-        finite(i, "the position", &["x", "y", "z"], &v[slot::X..slot::X + 3])?;
+        finite("the position", &["x", "y", "z"], &v[slot::X..slot::X + 3])?;
         corner.position = Vec3::from_slice(&v[slot::X..]);
-        if layout.normals {
-            finite(i, "the normal", &["nx", "ny", "nz"], &v[slot::NX..slot::NX + 3])?;
+        if self.normals {
+            finite("the normal", &["nx", "ny", "nz"], &v[slot::NX..slot::NX + 3])?;
             corner.normal = Vec3::from_slice(&v[slot::NX..]).normalize_or_zero();
         }
-        if let Some((names, alpha)) = layout.colours {
+        if let Some((names, alpha)) = self.colours {
             let channels = if alpha { 4 } else { 3 };
             let c = &v[slot::RED..slot::RED + channels];
             if !c.iter().all(|c| (0.0..=1.0).contains(c)) {
-                return Err((
-                    i,
-                    format!(
-                        "vertex {i}: the colour ({}) {c:?} is out of range; allowed: 0 to the type's maximum for \
-                         integers (255 for uchar), 0 to 1 for floats",
-                        names[..channels].join(", ")
-                    ),
+                return Err(format!(
+                    "the colour ({}) {c:?} is out of range; allowed: 0 to the type's maximum for integers (255 for \
+                     uchar), 0 to 1 for floats",
+                    names[..channels].join(", ")
                 ));
             }
             let a = if alpha { c[3] } else { 1.0 };
             corner.colour = Vec4::new(srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), a);
         }
-        if let Some(names) = layout.uvs {
-            finite(i, "the texture coordinates", &names, &v[slot::U..slot::U + 2])?;
+        if let Some(names) = self.uvs {
+            finite("the texture coordinates", &names, &v[slot::U..slot::U + 2])?;
             corner.uv = Vec2::new(v[slot::U], 1.0 - v[slot::U + 1]);
         }
-        corners.push(corner);
+        Ok(corner)
     }
-    Ok(corners)
 }
 
-/// The mesh of `corners` and the faces' polygons, fanned into triangles (0, i, i + 1).
-/// Per-corner texture coordinates give a vertex for each distinct (vertex, coordinates)
-/// pair. The error names the face and what is wrong with it.
-fn build_mesh(layout: &Layout, corners: Vec<Corner>, faces: &[FaceRow]) -> Result<Mesh, (usize, String)> {
-    for (f, face) in faces.iter().enumerate() {
-        check_face(f, face, corners.len(), layout.corner_uvs)?;
-    }
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(faces.len());
-    let mut corner_uvs: Vec<[Vec2; 3]> = Vec::new();
-    for face in faces {
+/// The faces as they are read: their polygons fanned into triangles (0, i, i + 1), and
+/// each triangle's corners' texture coordinates where faces carry them.
+#[derive(Debug, Default)]
+struct Faces {
+    triangles: Vec<[u32; 3]>,
+    uvs: Vec<[Vec2; 3]>,
+}
+
+impl Faces {
+    /// Checks a face row and adds its triangles; the error says what is wrong with it.
+    fn add(&mut self, layout: &Layout, face: FaceRow) -> Result<(), String> {
+        check_face(&face, layout.vertex_count, layout.corner_uvs)?;
         let uv = |k: usize| Vec2::new(face.texcoord[2 * k], 1.0 - face.texcoord[2 * k + 1]);
         for k in 1..face.indices.len() - 1 {
             let [a, b, c] = [0, k, k + 1];
-            triangles.push([face.indices[a], face.indices[b], face.indices[c]]);
+            self.triangles.push([face.indices[a], face.indices[b], face.indices[c]]);
             if layout.corner_uvs {
-                corner_uvs.push([uv(a), uv(b), uv(c)]);
+                self.uvs.push([uv(a), uv(b), uv(c)]);
             }
         }
+        Ok(())
     }
+}
+
+/// The mesh of the vertices and the faces' triangles. Per-corner texture coordinates
+/// give a vertex for each distinct (vertex, coordinates) pair.
+fn build_mesh(layout: &Layout, corners: Vec<Corner>, faces: Faces) -> Mesh {
     let positions: Vec<Vec3> = corners.iter().map(|c| c.position).collect();
     let normals = if layout.normals {
         corners.iter().map(|c| c.normal).collect()
     } else {
-        Mesh::area_weighted_normals(&positions, &triangles)
+        Mesh::area_weighted_normals(&positions, &faces.triangles)
     };
-    let colours = layout.colours.is_some();
-    let mut mesh = Mesh { positions, normals, indices: triangles, ..Mesh::default() };
-    if colours {
+    let mut mesh = Mesh { positions, normals, indices: faces.triangles, ..Mesh::default() };
+    if layout.colours.is_some() {
         mesh.colors = corners.iter().map(|c| c.colour).collect();
     }
     if layout.corner_uvs {
-        split_by_uv(&mut mesh, &corner_uvs);
+        split_by_uv(&mut mesh, &faces.uvs);
     } else if layout.uvs.is_some() {
         mesh.uvs = corners.iter().map(|c| c.uv).collect();
     }
-    Ok(mesh)
+    mesh
 }
 
-/// Checks face `f`: at least 3 indices, none negative or out of range, and two texture
-/// coordinates per corner if faces have them.
-fn check_face(f: usize, face: &FaceRow, vertices: usize, corner_uvs: bool) -> Result<(), (usize, String)> {
+/// Checks a face: at least 3 indices, none negative or out of range (`vertices` is the
+/// header's count), and two texture coordinates per corner if faces have them.
+fn check_face(face: &FaceRow, vertices: usize, corner_uvs: bool) -> Result<(), String> {
     if let Some(index) = face.negative {
-        return Err((f, format!("face {f}: index {index} is negative; indices count vertices from 0")));
+        return Err(format!("index {index} is negative; indices count vertices from 0"));
     }
     let count = face.indices.len();
     if count < 3 {
-        return Err((f, format!("face {f} has {count} vertices; a face needs at least 3")));
+        return Err(format!("{count} vertices; a face needs at least 3"));
     }
     if let Some(&index) = face.indices.iter().find(|&&i| i as usize >= vertices) {
-        return Err((f, format!("face {f}: index {index} out of range; the file has {vertices} vertices")));
+        return Err(format!("index {index} out of range; the file has {vertices} vertices"));
     }
     if corner_uvs {
         if face.texcoord.len() != 2 * count {
-            return Err((
-                f,
-                format!(
-                    "face {f} has {count} vertices but {} texcoord values; allowed: two (u v) per vertex",
-                    face.texcoord.len()
-                ),
+            return Err(format!(
+                "{count} vertices but {} texcoord values; allowed: two (u v) per vertex",
+                face.texcoord.len()
             ));
         }
         if !face.texcoord.iter().all(|t| t.is_finite()) {
-            return Err((f, format!("face {f}: texcoord {:?} is not finite; allowed: finite numbers", face.texcoord)));
+            return Err(format!("texcoord {:?} is not finite; allowed: finite numbers", face.texcoord));
         }
     }
     Ok(())
@@ -655,7 +678,8 @@ fn texture(path: &Path, ply: &Parsed, scene: &mut Scene) -> Result<Option<Textur
         let names: HashSet<&str> = ply.textures.iter().map(|(_, n)| n.as_str()).collect();
         if names.len() > 1 {
             warnings.push(warn(format!(
-                "the header names {} textures (comment TextureFile); tilelight uses the first, `{name}`, for every face",
+                "the header names {} textures (comment TextureFile); tilelight uses the first, `{name}`, for every \
+                 face",
                 ply.textures.len()
             )));
         }
@@ -1233,6 +1257,30 @@ mod tests {
         }
     }
 
+    #[test]
+    fn several_texture_files_use_the_first_with_a_warning() {
+        let dir = tempfile::tempdir().unwrap();
+        write_png(&dir.path().join("a.png"));
+        let (mesh, scene) =
+            load_bytes(dir.path(), "m.ply", &textured_square(&["TextureFile a.png", "TextureFile b.png"]));
+        mesh.unwrap();
+        assert_eq!(scene.textures.len(), 1);
+        assert_eq!(scene.sources[1].path, dir.path().join("a.png"));
+        assert_eq!(scene.warnings.len(), 1);
+        assert!(scene.warnings[0].message.contains("uses the first, `a.png`"), "{:?}", scene.warnings);
+    }
+
+    #[test]
+    fn per_corner_texture_coordinates_must_match_the_corners() {
+        let faces = El {
+            name: "face",
+            props: vec![P::L(T::UChar, T::Int, "vertex_indices"), P::L(T::UChar, T::Float, "texcoord")],
+            rows: vec![vec![vec![0.0, 1.0, 2.0], vec![0.0, 0.0, 0.5, 0.0]]],
+        };
+        let e = load_err(&encode(Enc::Little, &[], &[vertex_element(T::Float, vec![], |_| vec![]), faces]));
+        assert!(e.message.contains("face 0: 3 vertices but 4 texcoord values"), "{e}");
+    }
+
     fn fixture(name: &str) -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/models").join(name)
     }
@@ -1401,7 +1449,7 @@ mod tests {
         let cases: [(&[&[f64]], &str); 3] = [
             (&[&[0.0, 1.0, 2.0], &[0.0, 9.0, 902.0]], "face 1: index 9 out of range; the file has 9 vertices"),
             (&[&[0.0, 1.0, 2.0], &[0.0, 1.0, 2.0], &[0.0, -1.0, 2.0]], "face 2: index -1 is negative"),
-            (&[&[0.0, 1.0]], "face 0 has 2 vertices; a face needs at least 3"),
+            (&[&[0.0, 1.0]], "face 0: 2 vertices; a face needs at least 3"),
         ];
         for (faces, message) in cases {
             for encoding in ENCODINGS {
