@@ -1079,8 +1079,9 @@ fn info(args: InfoArgs) -> anyhow::Result<()> {
         out!("{}: {} ({}, Vulkan {}, {}) {status}", d.index, d.name, d.kind_name(), d.api_version_string(), d.driver);
         // What bounds the scenes it can render, and which shading variant it gets.
         out!(
-            "   storage buffers up to {} MiB, images up to {}², subgroups of {}{}{}",
+            "   storage buffers up to {} MiB, texel buffers up to {} texels, images up to {}², subgroups of {}{}{}",
             d.max_storage_buffer_range / (1 << 20),
+            d.max_texel_buffer_elements,
             d.max_image_dimension_2d,
             d.subgroup_size,
             if d.subgroup_shuffle { " with shuffles" } else { "" },

@@ -71,7 +71,9 @@ impl SurfaceBuffers {
         flat: &crate::gpu::pack::FlatScene,
     ) -> Result<Self> {
         let t = &flat.textures;
-        let limit = (ctx.info().max_texel_buffer_elements as u64).min(ctx.info().max_storage_buffer_range as u64 / 4);
+        // The texels are read only as a texel buffer, which `maxTexelBufferElements` bounds,
+        // not the storage-buffer range (on lavapipe 2^27 texels, 512 MiB, against 128 MiB).
+        let limit = (ctx.info().max_texel_buffer_elements as u64).min(ctx.info().max_allocation_size / 4);
         if t.texels.len() as u64 > limit {
             return Err(Error::TooLarge(format!(
                 "the scene's textures have {} texels with their mipmaps, more than this device addresses through \
@@ -83,7 +85,14 @@ impl SurfaceBuffers {
         let uvs = upload(ctx, rec, staging, "vertex texture coordinates", &at_least_one(&flat.uvs), usage)?;
         let colors = upload(ctx, rec, staging, "vertex colours", &at_least_one(&flat.colors), usage)?;
         let table = upload(ctx, rec, staging, "texture table", &at_least_one(&t.table), usage)?;
-        let texels = upload(ctx, rec, staging, "texture texels", &at_least_one(&t.texels), usage)?;
+        let texels = upload(
+            ctx,
+            rec,
+            staging,
+            "texture texels",
+            &at_least_one(&t.texels),
+            vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER,
+        )?;
         Ok(SurfaceBuffers {
             views: [
                 uvs.texel_view(vk::Format::R32G32_SFLOAT, 8, "vertex texture coordinates as texels")?,

@@ -5,7 +5,7 @@
 //! | group | what it stresses |
 //! | --- | --- |
 //! | `lecture` | the example scene of `examples/lecture.toml`, 800×600, its shadows off |
-//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, and `medium-shadows`, the same with shadows from every light (both compute and cpu) |
+//! | `medium` | ~500 k triangles of 10–100 px each, 8 point and spot lights, 1920×1080; `medium-ssaa-2`, the same with 2×2 samples a pixel, `medium-shadows`, the same with shadows from every light (both compute and cpu), and `textured`, the same with every object textured (256 textures of 256² to 2048², generated) |
 //! | `micro` | ~2.2 M triangles of about one pixel, filling the whole 1920×1080 screen |
 //! | `large` | 40 triangles, each covering a large part of the 1920×1080 screen |
 //! | `coverage` | the frame of a dataset render: one 64 512-triangle sphere covering 5, 25 or 60 % of a 1024² image (`coverage-5` …), and `empty`, nothing in view; an ambient and a point light |
@@ -27,10 +27,10 @@ use super::budget::SceneSize;
 use crate::scene::Scene;
 pub use scenes::{
     coverage, field, lamp_field_params, large, large_with, lecture, many_lamps, medium, medium_shadows, micro,
-    micro_grid, scaling_pixels, scaling_triangles, scaling_triangles_count, FieldParams, Lcg, COVERAGE_FOV_DEG,
-    COVERAGE_SIZE, COVERAGE_SPHERE, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA, FIELD_MAX_STACK,
-    FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LAMP_FIELD, LAMP_HEIGHTS, LAMP_INTENSITY, LAMP_RANGE, LAMP_TRIANGLES,
-    LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID,
+    micro_grid, scaling_pixels, scaling_triangles, scaling_triangles_count, textured, FieldParams, Lcg,
+    COVERAGE_FOV_DEG, COVERAGE_SIZE, COVERAGE_SPHERE, FIELD_COLS, FIELD_DISTANCE, FIELD_INTENSITY_PER_AREA,
+    FIELD_MAX_STACK, FIELD_PITCH_DEG, FIELD_ROWS, FIELD_SPACING, LAMP_FIELD, LAMP_HEIGHTS, LAMP_INTENSITY, LAMP_RANGE,
+    LAMP_TRIANGLES, LARGE_QUADS, LARGE_SINGLES, MICRO_GRID, SCALING_GRID,
 };
 use scenes::{LARGE_LIGHTS, LECTURE_LIGHTS, LECTURE_TRIANGLES, MICRO_LIGHTS, SCALING_TRIANGLES_LIGHTS};
 pub use shapes::{
@@ -124,6 +124,7 @@ pub fn standard() -> Vec<SuiteEntry> {
         SuiteEntry::new("medium-shadows", "medium", medium_triangles, (HD.0, HD.1, MEDIUM_LIGHTS), || {
             Ok(medium_shadows())
         }),
+        SuiteEntry::new("textured", "medium", medium_triangles, (HD.0, HD.1, MEDIUM_LIGHTS), || Ok(textured())),
         SuiteEntry::new(
             "micro",
             "micro",
@@ -234,6 +235,7 @@ mod tests {
                 "medium",
                 "medium-ssaa-2",
                 "medium-shadows",
+                "textured",
                 "micro",
                 "large",
                 "empty",
@@ -269,7 +271,7 @@ mod tests {
                 n if n.starts_with("coverage-") || n == "empty" => "coverage",
                 n if n.starts_with("scaling-tris-") => "scaling-triangles",
                 n if n.starts_with("scaling-px-") => "scaling-pixels",
-                "medium-ssaa-2" | "medium-shadows" => "medium",
+                "medium-ssaa-2" | "medium-shadows" | "textured" => "medium",
                 n => n,
             };
             assert_eq!(e.group, expected, "{}", e.name);

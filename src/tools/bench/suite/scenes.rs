@@ -329,6 +329,56 @@ pub fn medium_shadows() -> Scene {
     scene
 }
 
+/// The sides of the `textured` scene's textures and how many of each: 256 textures,
+/// 72.7 M texels with their mipmaps.
+pub const TEXTURED_SIDES: [(u32, u32); 4] = [(256, 192), (512, 48), (1024, 12), (2048, 4)];
+
+/// The `medium` scene with every object textured: each object's material gets a diffuse
+/// map, one of `TEXTURED_SIDES`' textures in turn, generated here (a checkerboard of
+/// eight squares a side, each square a colour of its own, with fine stripes), at texture
+/// coordinates projected from the object's positions (`(x + z, y) / 2`, so a map repeats
+/// every two units), sampled trilinearly with repeat.
+pub fn textured() -> Scene {
+    let mut scene = medium(MEDIUM_LIGHTS);
+    let mut lcg = Lcg::new(0x7E57_0FED);
+    let sides: Vec<u32> = TEXTURED_SIDES.iter().flat_map(|&(side, n)| std::iter::repeat_n(side, n as usize)).collect();
+    let colours: Vec<[[u8; 3]; 2]> =
+        sides.iter().map(|_| [0, 1].map(|_| [0, 1, 2].map(|_| 40 + lcg.below(200) as u8))).collect();
+    let textures: Vec<crate::scene::Texture> = {
+        use rayon::prelude::*;
+        (sides.par_iter().zip(&colours).enumerate())
+            .map(|(i, (&side, pair))| {
+                let square = (side / 8).max(1);
+                let texels = (0..side * side)
+                    .map(|k| {
+                        let (x, y) = (k % side, k / side);
+                        let c = pair[((x / square + y / square) % 2) as usize];
+                        let stripe = if (x + y) % 16 < 2 { 0.75 } else { 1.0 };
+                        let [r, g, b] = c.map(|v| (v as f32 * stripe) as u8);
+                        [r, g, b, 255]
+                    })
+                    .collect();
+                crate::scene::Texture::from_texels(&format!("textured scene texture {i}"), side, side, texels)
+                    .expect("sides within the limit")
+            })
+            .collect()
+    };
+    let first_material = scene.materials.len();
+    let base = scene.materials.clone();
+    for (i, texture) in textures.into_iter().enumerate() {
+        let t = scene.add_texture(texture);
+        let factors = base[i % base.len()];
+        scene.add_material(Material { diffuse_map: Some(crate::scene::TextureMap::new(t)), ..factors });
+    }
+    for (i, object) in scene.objects.iter_mut().enumerate() {
+        let material = (first_material + i % sides.len()) as u32;
+        let mesh = &mut object.mesh;
+        mesh.tri_material.iter_mut().for_each(|m| *m = material);
+        mesh.uvs = mesh.positions.iter().map(|p| glam::Vec2::new(p.x + p.z, p.y) * 0.5).collect();
+    }
+    scene
+}
+
 /// A `scaling-pixels` scene: the medium layout at ~100 k triangles and 8 lights, at
 /// `width × height` (same camera; the aspect follows the size).
 pub fn scaling_pixels(width: u32, height: u32) -> Scene {
