@@ -946,7 +946,7 @@ mod tests {
 
     #[test]
     fn the_three_encodings_load_alike() {
-        let normal = |i: usize| vec![vec![0.0], vec![0.0], vec![if i % 2 == 0 { 1.0 } else { 2.0 }]];
+        let normal = |i: usize| vec![vec![0.0], vec![0.0], vec![if i.is_multiple_of(2) { 1.0 } else { 2.0 }]];
         let extra = vec![P::S(T::Float, "nx"), P::S(T::Float, "ny"), P::S(T::Float, "nz")];
         let mut meshes = Vec::new();
         for encoding in ENCODINGS {

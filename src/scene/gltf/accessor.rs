@@ -245,7 +245,7 @@ pub fn assemble(mode: Mode, v: &[u32]) -> Result<Vec<[u32; 3]>, String> {
     let n = v.len();
     Ok(match mode {
         Mode::Triangles => {
-            if n % 3 != 0 {
+            if !n.is_multiple_of(3) {
                 return Err(format!("a TRIANGLES primitive of {n} vertices; it needs a multiple of 3"));
             }
             v.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()

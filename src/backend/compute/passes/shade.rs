@@ -83,8 +83,8 @@ impl Variant {
 pub fn subgroups_serve(ctx: &Context, source: u32) -> bool {
     let info = ctx.info();
     let size = info.subgroup_size;
-    let one_list = source == SOURCE_BLOCK || SEGMENT_PIXELS % size == 0;
-    info.subgroup_shuffle && info.full_subgroups && size >= 6 && SHADE_WG % size == 0 && one_list
+    let one_list = source == SOURCE_BLOCK || SEGMENT_PIXELS.is_multiple_of(size);
+    info.subgroup_shuffle && info.full_subgroups && size >= 6 && SHADE_WG.is_multiple_of(size) && one_list
 }
 
 /// The pipeline of `variant`: the subgroup variant, requiring full subgroups, or the plain

@@ -862,7 +862,7 @@ mod tests {
             let mvp = view_proj * o.model;
             for t in &o.mesh.indices {
                 k += 1;
-                if k % stride != 0 {
+                if !k.is_multiple_of(stride) {
                     continue;
                 }
                 sampled += 1;
