@@ -21,14 +21,11 @@ bool scene_has(uint bit) {
     return (SHADE_SURFACES & bit) != 0u && (scene.flags & bit) != 0u;
 }
 
-float srgb_decode(float c) {
-    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
-}
-
-// Texel (x, y), already wrapped, of a level (first texel, width, height) in linear RGBA.
+// Texel (x, y), already wrapped, of a level (first texel, width, height) in linear RGBA:
+// decoded from sRGB at upload, four unorm16 channels.
 vec4 texel_at(uvec4 level, ivec2 xy) {
-    vec4 c = unpackUnorm4x8(texelFetch(texture_texels, int(level.x + uint(xy.y) * level.y + uint(xy.x))).x);
-    return vec4(srgb_decode(c.r), srgb_decode(c.g), srgb_decode(c.b), c.a);
+    uvec2 c = texelFetch(texture_texels, int(level.x + uint(xy.y) * level.y + uint(xy.x))).xy;
+    return vec4(unpackUnorm2x16(c.x), unpackUnorm2x16(c.y));
 }
 
 // A texel coordinate wrapped into [0, n) by a TEX_WRAP_* mode, as Vulkan's samplers do.

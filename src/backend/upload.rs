@@ -73,7 +73,7 @@ impl SurfaceBuffers {
         let t = &flat.textures;
         // The texels are read only as a texel buffer, which `maxTexelBufferElements` bounds,
         // not the storage-buffer range (on lavapipe 2^27 texels, 512 MiB, against 128 MiB).
-        let limit = (ctx.info().max_texel_buffer_elements as u64).min(ctx.info().max_allocation_size / 4);
+        let limit = (ctx.info().max_texel_buffer_elements as u64).min(ctx.info().max_allocation_size / 8);
         if t.texels.len() as u64 > limit {
             return Err(Error::TooLarge(format!(
                 "the scene's textures have {} texels with their mipmaps, more than this device addresses through \
@@ -98,7 +98,7 @@ impl SurfaceBuffers {
                 uvs.texel_view(vk::Format::R32G32_SFLOAT, 8, "vertex texture coordinates as texels")?,
                 colors.texel_view(vk::Format::R32G32_UINT, 8, "vertex colours as texels")?,
                 table.texel_view(vk::Format::R32G32B32A32_UINT, 16, "texture table as texels")?,
-                texels.texel_view(vk::Format::R32_UINT, 4, "texture texels as texels")?,
+                texels.texel_view(vk::Format::R32G32_UINT, 8, "texture texels as texels")?,
             ],
             _buffers: [uvs, colors, table, texels],
         })

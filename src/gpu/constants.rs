@@ -216,8 +216,8 @@ pub const B_OBJECT_TEXELS: u32 = 18;
 /// coordinate transform, as float bits), then per mip level one texel (its first texel
 /// in `B_TEXTURE_TEXELS`, its width, its height). One texel when the scene has no textures.
 pub const B_TEXTURE_TABLE: u32 = 19;
-/// Every mip level of every texture, one after the other, one `r32ui` texel each: RGBA8,
-/// RGB sRGB-encoded, alpha linear (`unpackUnorm4x8`).
+/// Every mip level of every texture, one after the other, one `rg32ui` texel each: the
+/// stored texel decoded to linear RGBA at upload, four unorm16 channels (`unpackUnorm2x16`).
 pub const B_TEXTURE_TEXELS: u32 = 20;
 /// Per vertex: its texture coordinates (`rg32f`; zero for a mesh without) and its linear
 /// colour (`rg32ui`, four unorm16 channels; white for a mesh without). One texel each when

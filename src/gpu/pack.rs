@@ -37,8 +37,9 @@ pub struct PackedTextures {
     /// Three texels a map (first level's texel, level count, `TEX_*` flags; the transform's
     /// two rows as float bits), then a texel a level (first texel, width, height).
     pub table: Vec<[u32; 4]>,
-    /// RGBA8 texels of every level of every texture used, one after the other.
-    pub texels: Vec<u32>,
+    /// The texels of every level of every texture used, one after the other, decoded to
+    /// linear and stored as four unorm16 channels (r | g << 16, b | a << 16).
+    pub texels: Vec<[u32; 2]>,
     /// Each map's (texture, transform) in table order.
     pub maps: Vec<crate::scene::TextureMap>,
 }
@@ -72,13 +73,20 @@ impl PackedTextures {
         // Each used texture's first level in the table, in `used` order.
         let mut level_at = Vec::with_capacity(used.len());
         let mut levels: Vec<[u32; 4]> = Vec::new();
+        let mut total = 0;
         for chain in &chains {
             level_at.push(first_level + levels.len() as u32);
             for level in chain {
-                levels.push([packed.texels.len() as u32, level.width, level.height, 0]);
-                packed.texels.extend(level.texels.iter().map(|&t| u32::from_le_bytes(t)));
+                levels.push([total as u32, level.width, level.height, 0]);
+                total += level.texels.len();
             }
         }
+        // Decoded in parallel, level by level, into their places.
+        let all: Vec<&crate::scene::texture::Level> = chains.iter().flatten().collect();
+        let decoded: Vec<Vec<[u32; 2]>> =
+            all.par_iter().map(|level| level.texels.iter().map(|&t| linear_unorm16(t)).collect()).collect();
+        packed.texels.reserve_exact(total);
+        decoded.into_iter().for_each(|d| packed.texels.extend(d));
         for m in &packed.maps {
             let k = used.binary_search(&m.texture).expect("every map's texture is packed");
             let texture = &scene.textures[m.texture as usize];
@@ -90,6 +98,21 @@ impl PackedTextures {
         packed.table.extend(levels);
         packed
     }
+}
+
+/// A stored texel (RGB sRGB-encoded, alpha linear) decoded to linear, as four unorm16
+/// channels: within 1/131070 of the linear value, finer than the 8-bit sRGB step anywhere.
+fn linear_unorm16(t: [u8; 4]) -> [u32; 2] {
+    static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        std::array::from_fn(|b| {
+            let linear = crate::scene::texture::srgb_to_linear(b as f32 / 255.0);
+            (linear.clamp(0.0, 1.0) * 65535.0).round() as u32
+        })
+    });
+    let [r, g, b, a] = t;
+    let alpha = a as u32 * 257; // a / 255 in unorm16, exactly
+    [table[r as usize] | table[g as usize] << 16, table[b as usize] | alpha << 16]
 }
 
 /// A sampler's `TEX_*` flags.
