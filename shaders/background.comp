@@ -14,6 +14,6 @@ void main() {
     bool stores;
     uvec2 pixel = listed_pixel(miss_segments, true, stores);
     if (stores) {
-        store_outputs(pixel.y * view.extent.x + pixel.x, 0.0, 0u, scene.background.rgb, vec3(0.0));
+        store_outputs(pixel.y * view.extent.x + pixel.x, 0.0, 0u, scene.background.rgb, vec3(0.0), vec2(0.0));
     }
 }

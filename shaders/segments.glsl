@@ -37,12 +37,13 @@ uvec2 listed_pixel(uint count, bool from_back, out bool stores) {
 // What the view asks to be stored of a pixel beside its color: its eye depth and packed
 // normal, and each output plane. (The color image is cleared to the background before
 // the raster; only the shading pass writes into it.)
-void store_outputs(uint index, float depth, uint normal, vec3 color, vec3 albedo) {
+void store_outputs(uint index, float depth, uint normal, vec3 color, vec3 albedo, vec2 uv) {
     if ((view.flags & VIEW_SURFACE) != 0u) {
         surface[index] = uvec2(floatBitsToUint(depth), normal);
     }
     store_hdr(index, color);
     store_albedo(index, albedo);
+    store_uv(index, uv);
 }
 
 #endif

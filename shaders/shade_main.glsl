@@ -26,6 +26,7 @@ void main() {
     float depth = 0.0;
     uint normal = 0u;
     vec3 albedo = vec3(0.0);
+    vec2 texcoord = vec2(0.0);
     if (scene.triangle_count > 0u) {   // the same for every invocation
         uint t = hit != NO_TRIANGLE ? hit : 0u;
         // Through texel buffers: on llvmpipe a fetch is a gather, a storage-buffer read at
@@ -51,25 +52,28 @@ void main() {
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         Material m = material_at(t);
-        if (scene_has(SCENE_TEXTURES) || scene_has(SCENE_VERTEX_COLORS)) {   // the same for every invocation
+        if (scene_has(SCENE_UVS) || scene_has(SCENE_VERTEX_COLORS)) {   // the same for every invocation
             vec4 tint = bary.x * vertex_color(corner.x) + bary.y * vertex_color(corner.y) + bary.z * vertex_color(corner.z);
             vec2 uv = vec2(0.0);
             vec2 dx = vec2(0.0);
             vec2 dy = vec2(0.0);
-            if (scene_has(SCENE_TEXTURES)) {
-                // The footprint of the pixel: where the rays through the next pixel along x
-                // and along y meet the triangle's plane (none for a degenerate triangle).
-                vec3 unused;
-                vec3 bx;
-                vec3 by;
-                surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(1u, 0u)), degen, unused, bx);
-                surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(0u, 1u)), degen, unused, by);
+            if (scene_has(SCENE_UVS)) {
                 mat3x2 uvs = mat3x2(vertex_uv(corner.x), vertex_uv(corner.y), vertex_uv(corner.z));
                 uv = uvs * bary;
-                dx = degen ? vec2(0.0) : uvs * bx - uv;
-                dy = degen ? vec2(0.0) : uvs * by - uv;
+                if (scene_has(SCENE_TEXTURES)) {
+                    // The footprint of the pixel: where the rays through the next pixel along
+                    // x and along y meet the triangle's plane (none for a degenerate triangle).
+                    vec3 unused;
+                    vec3 bx;
+                    vec3 by;
+                    surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(1u, 0u)), degen, unused, bx);
+                    surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(0u, 1u)), degen, unused, by);
+                    dx = degen ? vec2(0.0) : uvs * bx - uv;
+                    dy = degen ? vec2(0.0) : uvs * by - uv;
+                }
             }
             m = textured(m, uv, dx, dy, tint);
+            texcoord = hit != NO_TRIANGLE ? uv : texcoord;
         }
         vec3 g = degen ? n : normalize(dot(N, v) < 0.0 ? -N : N);   // the face the eye sees, for shadows
         vec3 lit = shade_point(m, p, n, g, tile_xy.y * view.tiles.x + tile_xy.x) + m.emission.rgb;
@@ -85,7 +89,7 @@ void main() {
         if (hit != NO_TRIANGLE) {
             imageStore(color_out, ivec2(pixel), uvec4(quantize(color), 255u));
         }
-        store_outputs(pixel.y * view.extent.x + pixel.x, depth, normal, color, albedo);
+        store_outputs(pixel.y * view.extent.x + pixel.x, depth, normal, color, albedo, texcoord);
     }
 }
 

@@ -12,10 +12,10 @@ layout(set = SET_SCENE, binding = B_TEXTURE_TEXELS) uniform usamplerBuffer textu
 layout(set = SET_SCENE, binding = B_VERTEX_UV_TEXELS) uniform samplerBuffer vertex_uv_texels;
 layout(set = SET_SCENE, binding = B_VERTEX_COLOR_TEXELS) uniform usamplerBuffer vertex_color_texels;
 
-// The surface data the shading may need (SPEC_SURFACES): the scene's SCENE_TEXTURES and
-// SCENE_VERTEX_COLORS bits where the compute pass specializes it, else both, and the
+// The surface data the shading may need (SPEC_SURFACES): the scene's SCENE_TEXTURES,
+// SCENE_UVS and SCENE_VERTEX_COLORS bits where the compute pass specializes it, else both, and the
 // scene's flags decide.
-layout(constant_id = SPEC_SURFACES) const uint SHADE_SURFACES = SCENE_TEXTURES | SCENE_VERTEX_COLORS;
+layout(constant_id = SPEC_SURFACES) const uint SHADE_SURFACES = SCENE_TEXTURES | SCENE_UVS | SCENE_VERTEX_COLORS;
 
 bool scene_has(uint bit) {
     return (SHADE_SURFACES & bit) != 0u && (scene.flags & bit) != 0u;
@@ -111,7 +111,7 @@ Material textured(Material m, vec2 uv, vec2 dx, vec2 dy, vec4 vertex_color) {
 
 // A vertex's texture coordinates and linear colour (white where the mesh has none).
 vec2 vertex_uv(uint index) {
-    return scene_has(SCENE_TEXTURES) ? texelFetch(vertex_uv_texels, int(index)).xy : vec2(0.0);
+    return scene_has(SCENE_UVS) ? texelFetch(vertex_uv_texels, int(index)).xy : vec2(0.0);
 }
 
 vec4 vertex_color(uint index) {

@@ -113,16 +113,6 @@ fn render_file(dir: &Path, name: &str, bytes: &[u8], backend: Backend) -> tileli
     render_with(backend, &scene)
 }
 
-/// The sRGB standard's decoding.
-fn decode(b: u8) -> f64 {
-    let c = b as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 fn ply_encodings_render_alike_and_colours_follow_the_formula(backend: Backend) {
     let dir = tempfile::tempdir().unwrap();
     let frames: Vec<_> = [("ascii.ply", Ply::Ascii), ("little.ply", Ply::Little), ("big.ply", Ply::Big)]
@@ -144,7 +134,7 @@ fn ply_encodings_render_alike_and_colours_follow_the_formula(backend: Backend) {
                 p.x > 0.13 && p.x < 0.97 && p.y.abs() < 0.97 && p.y > -1.0 + 2.0 * (p.x - 0.1) / 0.9 + 0.05;
             for (k, inside) in [inside_left, inside_right].into_iter().enumerate() {
                 if inside {
-                    let c = COLOURS[k].map(decode);
+                    let c = COLOURS[k].map(srgb_decode);
                     assert_close(frames[0].pixel(x, y), DVec3::from_array(c), &format!("pixel ({x}, {y})"));
                     seen[k] += 1;
                 }

@@ -10,16 +10,6 @@ use tilelight::scene::texture::{Filter, Sampler, Wrap};
 use tilelight::scene::{Material, Object, Scene, Texture, TextureMap, DEFAULT_MATERIAL};
 use tilelight::{Backend, Frame, FrameOutputs};
 
-/// The sRGB standard's decoding of an 8-bit channel.
-fn decode(b: u8) -> f64 {
-    let c = b as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 fn encode(c: f64) -> f64 {
     if c <= 0.0031308 {
         c * 12.92
@@ -93,7 +83,7 @@ fn wrap(i: i64, n: i64, mode: Wrap) -> usize {
 
 fn linear_texel(t: &Texture, x: usize, y: usize) -> DVec4 {
     let c = t.texels[y * t.width as usize + x];
-    DVec4::new(decode(c[0]), decode(c[1]), decode(c[2]), c[3] as f64 / 255.0)
+    DVec4::new(srgb_decode(c[0]), srgb_decode(c[1]), srgb_decode(c[2]), c[3] as f64 / 255.0)
 }
 
 /// The bilinear filter on level 0's texel grid, texels decoded first.
@@ -305,6 +295,43 @@ fn an_oblique_trilinear_plane_agrees_across_backends() {
         assert!(out.rgb.iter().filter(|&&c| c > 0).count() > 20_000, "{backend}: the plane is in view");
         eprintln!("{backend} vs cpu: largest difference {worst}/255");
     }
+}
+
+/// The `uv` output: each pixel's texture coordinates, the square's mapping at the point
+/// its ray meets, within 1e-4 (f32); 0 for the background. Compute and cpu backends.
+#[test]
+fn uv_output_holds_the_texture_coordinates() {
+    for backend in [Backend::Compute, Backend::Cpu] {
+        check_uv_output(backend);
+    }
+}
+
+fn check_uv_output(backend: Backend) {
+    let (uv0, uv1) = ([-0.5, 0.25], [1.5, 2.0]);
+    let scene = textured_square(96, texture(4, 4, NEAREST, noise), uv0, uv1, 3.0, 45.0);
+    let outputs = FrameOutputs::default().with(tilelight::planes::UV);
+    let out = render_outputs(backend, &scene, outputs);
+    let uv = out.plane(tilelight::planes::UV);
+    let cam = TestCamera::new([0.0, 0.0, 3.0], [0.0; 3], [0.0, 1.0, 0.0], 45.0, 96, 96);
+    let mut checked = 0;
+    for y in 0..96 {
+        for x in 0..96 {
+            let i = 2 * (y * 96 + x) as usize;
+            let got = DVec2::new(uv[i] as f64, uv[i + 1] as f64);
+            match cam.hit_plane(x, y, DVec3::Z, 0.0) {
+                Some(p) if p.x.abs() < 0.99 && p.y.abs() < 0.99 => {
+                    let want = square_uv(p, uv0, uv1);
+                    assert!((got - want).length() < 1e-4, "pixel ({x}, {y}): uv {got}, expected {want}");
+                    checked += 1;
+                }
+                Some(p) if p.x.abs() > 1.01 || p.y.abs() > 1.01 => {
+                    assert_eq!(got, DVec2::ZERO, "background ({x}, {y})")
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(checked > 3_000, "{checked} pixels checked");
 }
 
 on_every_backend!(

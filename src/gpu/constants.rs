@@ -87,6 +87,8 @@ pub const SCENE_CULLED: u32 = 4;
 pub const SCENE_VERTEX_COLORS: u32 = 8;
 /// `SceneConstants::flags` bit: some material of the scene has a texture map.
 pub const SCENE_TEXTURES: u32 = 16;
+/// `SceneConstants::flags` bit: some mesh of the scene has texture coordinates.
+pub const SCENE_UVS: u32 = 32;
 /// A texture map's `TEX_*` flags: the wrap mode of u (bits 0–1) and of v (bits 2–3),
 /// `TEX_WRAP_*` each, and the filters.
 pub const TEX_WRAP_REPEAT: u32 = 0;
@@ -131,7 +133,7 @@ pub const SOURCE_STORAGE: u32 = 2;
 /// where no lane takes it: the flag's untaken atomic was 1–7 % of setup (the small path)
 /// and 7 % of Sponza's tile path.
 pub const SPEC_COUNT_COVERAGE: u32 = 4;
-/// Which of `SCENE_TEXTURES` and `SCENE_VERTEX_COLORS` the shading pass may need: the
+/// Which of `SCENE_TEXTURES`, `SCENE_UVS` and `SCENE_VERTEX_COLORS` the shading pass may need: the
 /// scene's own bits (`passes/shade.rs`), so that a scene without textures or vertex
 /// colours compiles no texture code (on llvmpipe an `if` runs its body for every pixel);
 /// both by default, read from the scene's flags (the graphics pipeline).
@@ -337,6 +339,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("SCENE_CULLED", SCENE_CULLED),
     ("SCENE_VERTEX_COLORS", SCENE_VERTEX_COLORS),
     ("SCENE_TEXTURES", SCENE_TEXTURES),
+    ("SCENE_UVS", SCENE_UVS),
     ("TEX_WRAP_REPEAT", TEX_WRAP_REPEAT),
     ("TEX_WRAP_CLAMP", TEX_WRAP_CLAMP),
     ("TEX_WRAP_MIRROR", TEX_WRAP_MIRROR),

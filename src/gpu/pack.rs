@@ -20,8 +20,8 @@ pub struct FlatScene {
     pub objects: Vec<structs::Object>,
     /// Grouped by kind: ambient, directional, point, then spot lights.
     pub lights: Vec<structs::Light>,
-    /// Per vertex, when some mesh has texture coordinates and some material a map
-    /// (`SCENE_TEXTURES`), else empty: its texture coordinates, zero for a mesh without.
+    /// Per vertex, when some mesh has texture coordinates (`SCENE_UVS`), else empty: its
+    /// texture coordinates, zero for a mesh without.
     pub uvs: Vec<[f32; 2]>,
     /// Per vertex, when some mesh has vertex colours (`SCENE_VERTEX_COLORS`), else empty:
     /// its linear colour as four unorm16 channels, white for a mesh without.
@@ -149,7 +149,7 @@ pub fn flatten(scene: &Scene) -> FlatScene {
         textures,
         ..FlatScene::default()
     };
-    let has_uvs = !flat.textures.maps.is_empty() && scene.objects.iter().any(|o| !o.mesh.uvs.is_empty());
+    let has_uvs = scene.objects.iter().any(|o| !o.mesh.uvs.is_empty());
     let has_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
     // Each light that casts shadows knows its maps: they are numbered in scene order.
     let mut layer = 0;
@@ -282,7 +282,8 @@ impl SceneConstants {
                 crate::scene::Reflection::BlinnPhong => crate::gpu::constants::SCENE_BLINN_PHONG,
             } | if scene.has_shadows() { crate::gpu::constants::SCENE_SHADOWS } else { 0 }
                 | if culls_lights(scene) { sc::SCENE_CULLED } else { 0 }
-                | if flat.uvs.is_empty() { 0 } else { sc::SCENE_TEXTURES }
+                | if flat.textures.maps.is_empty() { 0 } else { sc::SCENE_TEXTURES }
+                | if flat.uvs.is_empty() { 0 } else { sc::SCENE_UVS }
                 | if flat.colors.is_empty() { 0 } else { sc::SCENE_VERTEX_COLORS },
             directional_first: first_of(&flat.lights, 1),
             point_first: first_of(&flat.lights, 2),

@@ -78,6 +78,9 @@ pub struct PlaneId(u8);
 pub const HDR: PlaneId = PlaneId(0);
 /// The diffuse reflectance `k_d` of the visible surface, linear; 0 for the background.
 pub const ALBEDO: PlaneId = PlaneId(1);
+/// The visible surface's texture coordinates (the mesh's, before a map's transform); 0
+/// for the background and for meshes without.
+pub const UV: PlaneId = PlaneId(2);
 
 /// Every plane's store bit ([`PlaneId::store_flag`]) together.
 pub const STORE_FLAGS: u32 = {
@@ -94,7 +97,7 @@ pub const STORE_FLAGS: u32 = {
 pub static PLANES: [Plane; COUNT] = TABLE;
 
 /// How many planes there are.
-pub const COUNT: usize = 2;
+pub const COUNT: usize = 3;
 
 /// [`PLANES`] for constant evaluation (the binding table is built from it).
 pub const TABLE: [Plane; COUNT] = [
@@ -118,6 +121,17 @@ pub const TABLE: [Plane; COUNT] = [
         encoding: Encoding::Png8,
         help: "Write each pixel's diffuse reflectance k_d as an 8-bit RGB PNG, unlit (black: background; \
                compute and cpu backends)",
+    },
+    Plane {
+        name: "uv",
+        what: "texture coordinates",
+        api: "`planes::UV`",
+        channels: 2,
+        resolve: Resolve::Centre,
+        pipeline: false,
+        encoding: Encoding::Exr { layer: "uv", channels: &["U", "V"] },
+        help: "Write each pixel's texture coordinates (u along the image's rows, v down; 0 for the background and \
+               meshes without) as 32-bit float OpenEXR (compute and cpu backends)",
     },
 ];
 

@@ -110,7 +110,7 @@ pub fn model_scene(path: &Path, framing: &Framing) -> Result<Scene, SceneError> 
     scene.lights = match model.lights.is_empty() {
         true => default_rig(&framed),
         false => {
-            let mut lights = vec![ambient(FILE_LIGHTS_AMBIENT)];
+            let mut lights = vec![Light::ambient(FILE_LIGHTS_AMBIENT)];
             lights.extend(model.lights);
             lights
         }
@@ -151,17 +151,6 @@ pub fn frame(positions: &[Vec3], direction: Direction, aspect: f32) -> Camera {
     Camera { eye, target: centre, up, fov_y_deg: FRAMING_FOV_DEG, near, far }
 }
 
-fn ambient(level: f32) -> Light {
-    Light {
-        kind: LightKind::Ambient,
-        ambient: Vec3::splat(level),
-        diffuse: Vec3::ZERO,
-        specular: Vec3::ZERO,
-        range: None,
-        shadows: None,
-    }
-}
-
 /// The default rig, relative to `camera`: ambient 0.15; a key light of diffuse 0.8 and
 /// specular 0.5 travelling from the upper left behind the camera, along
 /// `(1, −1, −1)/√3` in the camera's axes (x right, y up, z toward the eye); a fill light
@@ -181,7 +170,7 @@ pub fn default_rig(camera: &Camera) -> Vec<Light> {
         shadows: None,
     };
     vec![
-        ambient(0.15),
+        Light::ambient(0.15),
         directional(Vec3::new(1.0, -1.0, -1.0), 0.8, 0.5),
         directional(Vec3::new(-1.0, -0.2, -0.5), 0.3, 0.0),
     ]

@@ -15,6 +15,8 @@ mod mtl_maps;
 mod obj;
 mod ply;
 mod stl;
+#[cfg(test)]
+mod test_bytes;
 pub mod texture;
 
 use glam::{Mat3, Mat4, Vec3};
@@ -151,6 +153,18 @@ impl Default for Shadows {
 }
 
 impl Light {
+    /// An ambient light of `level` in every channel.
+    pub fn ambient(level: f32) -> Light {
+        Light {
+            kind: LightKind::Ambient,
+            ambient: Vec3::splat(level),
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            range: None,
+            shadows: None,
+        }
+    }
+
     /// Where a point or spot light stands; `None` for the others.
     pub fn position(&self) -> Option<Vec3> {
         match self.kind {

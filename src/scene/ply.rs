@@ -1525,18 +1525,7 @@ mod tests {
         assert!(e.message.contains("vertex 0") && e.message.contains("out of range"), "{e}");
     }
 
-    /// Deterministic pseudo-random bytes (xorshift).
-    fn noise(seed: u64, len: usize) -> Vec<u8> {
-        let mut x = seed | 1;
-        (0..len)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                x as u8
-            })
-            .collect()
-    }
+    use crate::scene::test_bytes::noise;
 
     #[test]
     fn damaged_files_never_panic() {

@@ -169,6 +169,16 @@ macro_rules! on_backends {
     };
 }
 
+/// The sRGB standard's (IEC 61966-2-1) decoding of an 8-bit channel, written out again.
+pub fn srgb_decode(b: u8) -> f64 {
+    let c = b as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// The spec's pixel value: round(255 · clamp(R, 0, 1)).
 pub fn quantize(r: DVec3) -> [u8; 3] {
     let q = |c: f64| (c.clamp(0.0, 1.0) * 255.0).round() as u8;

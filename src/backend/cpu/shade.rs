@@ -31,6 +31,7 @@ struct Seen {
     point: DVec3,
     normal: DVec3,
     albedo: DVec3,
+    uv: glam::DVec2,
 }
 
 /// The value of the plane `id` at a pixel whose linear color is `color` and which sees
@@ -41,6 +42,7 @@ fn plane_value(id: PlaneId, color: DVec3, seen: Option<&Seen>) -> [f64; 4] {
     match id {
         planes::HDR => rgb(color),
         planes::ALBEDO => rgb(seen.map_or(DVec3::ZERO, |s| s.albedo)),
+        planes::UV => seen.map_or([0.0; 4], |s| [s.uv.x, s.uv.y, 0.0, 0.0]),
         other => unreachable!("plane `{}` has no value in the cpu backend", other.plane().name),
     }
 }
@@ -74,7 +76,7 @@ pub fn shade(
                     let (x, y, t) = (x as u32, y as u32, v.triangle as usize);
                     let at = Pixel { x, y, width, height };
                     let lit = shade_pixel(scene, flat, surfaces, vertices, shadows, &inv_view_proj, eye, t, at);
-                    (lit.color, Some(Seen { point: lit.point, normal: lit.normal, albedo: lit.albedo }))
+                    (lit.color, Some(Seen { point: lit.point, normal: lit.normal, albedo: lit.albedo, uv: lit.uv }))
                 };
                 out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
                 if outputs.surface {
@@ -118,12 +120,14 @@ struct Pixel {
     height: u32,
 }
 
-/// A lit pixel: its linear colour, the visible point, its shading normal, its albedo.
+/// A lit pixel: its linear colour, the visible point, its shading normal, its albedo and
+/// texture coordinates.
 struct Lit {
     color: DVec3,
     point: DVec3,
     normal: DVec3,
     albedo: DVec3,
+    uv: glam::DVec2,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -224,7 +228,7 @@ fn shade_pixel(
             total += ks * is * (scale * f);
         }
     }
-    Lit { color: total + f.emission, point: p, normal, albedo: kd }
+    Lit { color: total + f.emission, point: p, normal, albedo: kd, uv: f.uv }
 }
 
 /// Whether a point `to` away from a light lies beyond the light's range: then the light

@@ -23,12 +23,14 @@ pub struct Surfaces {
     textures: Vec<Option<Levels>>,
 }
 
-/// A material after its maps and the vertex colour: the factors at one point.
+/// A material after its maps and the vertex colour: the factors at one point, and the
+/// point's texture coordinates.
 pub struct Factors {
     pub ambient: DVec3,
     pub diffuse: DVec3,
     pub specular: DVec3,
     pub emission: DVec3,
+    pub uv: DVec2,
 }
 
 impl Surfaces {
@@ -84,6 +86,7 @@ impl Surfaces {
             diffuse: m.diffuse.as_dvec3() * kd * tint.truncate(),
             specular: m.specular.as_dvec3() * ks,
             emission: m.emission.as_dvec3() * ke,
+            uv,
         }
     }
 }

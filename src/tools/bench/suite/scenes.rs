@@ -114,14 +114,7 @@ fn point_light(position: Vec3, intensity: Vec3) -> Light {
 }
 
 fn ambient_light(level: f32) -> Light {
-    Light {
-        kind: LightKind::Ambient,
-        ambient: Vec3::splat(level),
-        diffuse: Vec3::ZERO,
-        specular: Vec3::ZERO,
-        range: None,
-        shadows: None,
-    }
+    Light::ambient(level)
 }
 
 // ------------------------------------------------------- the field (medium) ---
