@@ -231,3 +231,62 @@ fn unknown_formats_and_views_are_errors_that_list_what_is_allowed() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("front, back, left, right, top, bottom, iso"), "{err}");
 }
+
+/// `[import] gltf = "…"`: the file's meshes, lights and cameras join the scene file's; with
+/// no camera in the scene file, the file's first camera is the scene's.
+#[test]
+fn an_import_brings_the_files_lights_and_cameras() {
+    let dir = tempfile::tempdir().unwrap();
+    // One triangle, a point light and a camera on nodes, as glTF 2.0 writes them.
+    let positions: Vec<u8> = [[-1.0f32, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]]
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let b64 = {
+        const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        positions
+            .chunks(3)
+            .map(|c| {
+                let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+                let chars = [18, 12, 6, 0].map(|s| T[(n >> s & 63) as usize] as char);
+                chars[..c.len() + 1].iter().collect::<String>() + &"=".repeat(3 - c.len())
+            })
+            .collect::<String>()
+    };
+    let gltf = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0, 1, 2]}}],
+        "nodes": [{{"mesh": 0}}, {{"extensions": {{"KHR_lights_punctual": {{"light": 0}}}}, "translation": [0, 0, 2]}},
+                  {{"camera": 0, "translation": [0, 0, 4], "name": "front"}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "material": 0}}]}}],
+        "materials": [{{"doubleSided": true, "pbrMetallicRoughness": {{"baseColorFactor": [1, 1, 1, 1], "metallicFactor": 0}}}}],
+        "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.7, "znear": 0.5, "zfar": 20}}}}],
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {{"KHR_lights_punctual": {{"lights": [{{"type": "point", "color": [1, 0.5, 0.25], "intensity": 4}}]}}}},
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0]}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
+        "buffers": [{{"byteLength": 36, "uri": "data:application/octet-stream;base64,{b64}"}}]}}"#
+    );
+    std::fs::write(dir.path().join("tri.gltf"), gltf).unwrap();
+    let scene_path = dir.path().join("scene.toml");
+    std::fs::write(
+        &scene_path,
+        "[output]\nwidth = 64\nheight = 64\n[[light]]\ntype = \"ambient\"\nambient = [0.1, 0.1, 0.1]\n\
+         [[object]]\nshape = \"sphere\"\ntranslate = [5.0, 0.0, 0.0]\n[import]\ngltf = \"tri.gltf\"\n",
+    )
+    .unwrap();
+    let scene = tilelight::scene::load(&scene_path).unwrap();
+    assert_eq!(scene.objects.len(), 2, "the sphere, then the file's triangle");
+    assert_eq!(scene.lights.len(), 2, "the scene file's ambient light, then the file's point light");
+    let light = scene.lights[1];
+    assert_eq!(light.kind, tilelight::scene::LightKind::Point { position: glam::Vec3::new(0.0, 0.0, 2.0) });
+    assert_eq!(light.diffuse, glam::Vec3::new(4.0, 2.0, 1.0));
+    assert_eq!(scene.views.len(), 1);
+    assert_eq!(scene.views[0].name, "front");
+    assert_eq!(scene.camera.eye, glam::Vec3::new(0.0, 0.0, 4.0));
+    assert!((scene.camera.fov_y_deg - 0.7f32.to_degrees()).abs() < 1e-4);
+    // And it renders: the triangle is lit at the centre, the corners are background.
+    let out = render_with(Backend::Compute, &scene);
+    assert!(out.triangle_at(32, 36).is_some() && out.pixel(32, 36)[0] > 0);
+    assert_eq!(out.triangle_at(0, 0), None);
+}

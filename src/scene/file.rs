@@ -33,6 +33,14 @@ struct SceneFile<C> {
     light: Vec<Spanned<LightDef>>,
     #[serde(default)]
     object: Vec<Spanned<ObjectDef>>,
+    /// `[import] gltf = "scene.glb"`: a model file whole, its lights and cameras too.
+    import: Option<Spanned<ImportDef>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImportDef {
+    gltf: String,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -168,14 +176,28 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         let f: SceneFile<Vec<Spanned<CameraDef>>> = toml::from_str(text).map_err(toml_error)?;
         let cameras = f.camera.unwrap_or_default();
         (
-            SceneFile { camera: None, reflection: f.reflection, output: f.output, light: f.light, object: f.object },
+            SceneFile {
+                camera: None,
+                reflection: f.reflection,
+                output: f.output,
+                light: f.light,
+                object: f.object,
+                import: f.import,
+            },
             cameras,
         )
     } else {
         let f: SceneFile<Spanned<CameraDef>> = toml::from_str(text).map_err(toml_error)?;
         let cameras = f.camera.into_iter().collect();
         (
-            SceneFile { camera: None, reflection: f.reflection, output: f.output, light: f.light, object: f.object },
+            SceneFile {
+                camera: None,
+                reflection: f.reflection,
+                output: f.output,
+                light: f.light,
+                object: f.object,
+                import: f.import,
+            },
             cameras,
         )
     };
@@ -235,6 +257,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         let at = ctx.at(object, &format!("object[{i}]"));
         let objects = at.object(object.get_ref(), &mut scene)?;
         scene.objects.extend(objects);
+    }
+    if let Some(import) = &file.import {
+        ctx.at(import, "import").import(import.get_ref(), &mut scene)?;
     }
     // Each camera against each object's reach (limits::MAX_REACH), at the camera's line.
     let corners = limits::object_corners(&scene);
@@ -587,6 +612,43 @@ impl At<'_> {
             mat.shininess = s;
         }
         Ok(mat)
+    }
+
+    /// `[import]`: the model file's parts as objects, after the scene file's, its lights
+    /// after the scene file's, and its cameras after the scene file's (the first of them
+    /// the scene's camera when the scene file has none). Names that a camera of the scene
+    /// file has already are an error.
+    fn import(&self, i: &ImportDef, scene: &mut Scene) -> Result<(), SceneError> {
+        let full = resolve(self.path, &i.gltf);
+        let model = super::model::load(&full, scene, super::model::Options::default())?;
+        for part in model.parts {
+            limits::check_object(&part.mesh, &Mat4::IDENTITY).map_err(|e| self.err("gltf", e))?;
+            scene.objects.push(Object {
+                mesh: part.mesh,
+                model: Mat4::IDENTITY,
+                cull_back_faces: part.cull_back_faces,
+            });
+        }
+        scene.lights.extend(model.lights);
+        let had_cameras = !scene.views.is_empty();
+        for camera in model.cameras {
+            if scene.views.iter().any(|v| v.name == camera.name) {
+                return Err(self.err(
+                    "gltf",
+                    format!(
+                        "the file's camera `{}` has the name of a camera of the scene file; names must differ",
+                        camera.name
+                    ),
+                ));
+            }
+            scene.views.push(camera);
+        }
+        if !had_cameras {
+            if let Some(first) = scene.views.first() {
+                scene.camera = first.camera;
+            }
+        }
+        Ok(())
     }
 
     /// One object of the scene file: a model file's parts (one object each, under the
