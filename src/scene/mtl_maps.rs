@@ -44,7 +44,20 @@ pub fn apply(
         let library = *library;
         for &(n, raw) in lines {
             let mut words = raw.split('#').next().unwrap_or("").split_whitespace();
-            let Some(slot) = words.next().and_then(|k| KEYWORDS.iter().position(|&w| w == k)) else { continue };
+            let keyword = words.next();
+            if matches!(keyword, Some("map_d" | "map_Tr")) {
+                scene.warnings.push(Warning {
+                    file: libraries[library].path.clone(),
+                    line: Some(n),
+                    message: format!(
+                        "`{}` of material `{}`: alpha cutout is not supported yet; the material renders opaque",
+                        keyword.unwrap_or_default(),
+                        m.name
+                    ),
+                });
+                continue;
+            }
+            let Some(slot) = keyword.and_then(|k| KEYWORDS.iter().position(|&w| w == k)) else { continue };
             let args: Vec<&str> = words.collect();
             // Options (`-s 1 1 1`, `-o …`, `-clamp on`) come before the file name, which is last.
             let Some(name) = args.last() else { continue };

@@ -278,6 +278,53 @@ mod tests {
         assert_eq!(t.mip_chain().len(), 1);
     }
 
+    /// PNG in grey, grey and alpha, RGB and RGBA, at 8 and 16 bits, and JPEG, encoded here
+    /// by the `image` crate: each decodes to the expected RGBA8 (grey spread to RGB, alpha
+    /// 255 where the image has none, 16 bits rounded to 8).
+    #[test]
+    fn every_colour_type_and_depth_decodes_to_rgba8() {
+        use image::{DynamicImage, ImageBuffer, ImageFormat};
+        let encode = |image: DynamicImage, format: ImageFormat| {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            image.write_to(&mut bytes, format).unwrap();
+            bytes.into_inner()
+        };
+        let cases: Vec<(&str, DynamicImage, [u8; 4])> = vec![
+            ("grey 8", DynamicImage::ImageLuma8(ImageBuffer::from_pixel(3, 2, image::Luma([77]))), [77, 77, 77, 255]),
+            (
+                "grey+alpha 8",
+                DynamicImage::ImageLumaA8(ImageBuffer::from_pixel(3, 2, image::LumaA([77, 9]))),
+                [77, 77, 77, 9],
+            ),
+            ("rgb 8", DynamicImage::ImageRgb8(ImageBuffer::from_pixel(3, 2, image::Rgb([1, 2, 3]))), [1, 2, 3, 255]),
+            (
+                "rgba 8",
+                DynamicImage::ImageRgba8(ImageBuffer::from_pixel(3, 2, image::Rgba([1, 2, 3, 4]))),
+                [1, 2, 3, 4],
+            ),
+            (
+                "grey 16",
+                DynamicImage::ImageLuma16(ImageBuffer::from_pixel(3, 2, image::Luma([257 * 77]))),
+                [77, 77, 77, 255],
+            ),
+            (
+                "rgba 16",
+                DynamicImage::ImageRgba16(ImageBuffer::from_pixel(3, 2, image::Rgba([257, 514, 771, 65535]))),
+                [1, 2, 3, 255],
+            ),
+        ];
+        for (what, image, expected) in cases {
+            let t = Texture::decode(&encode(image, ImageFormat::Png), what).unwrap();
+            assert_eq!((t.width, t.height), (3, 2), "{what}");
+            assert!(t.texels.iter().all(|&x| x == expected), "{what}: {:?}", t.texels[0]);
+        }
+        // JPEG is lossy: a flat colour comes back within a few levels.
+        let flat = DynamicImage::ImageRgb8(ImageBuffer::from_pixel(16, 16, image::Rgb([200, 100, 50])));
+        let t = Texture::decode(&encode(flat, ImageFormat::Jpeg), "flat.jpg").unwrap();
+        let close = |a: u8, b: u8| (a as i32 - b as i32).abs() <= 3;
+        assert!(t.texels.iter().all(|x| close(x[0], 200) && close(x[1], 100) && close(x[2], 50) && x[3] == 255));
+    }
+
     #[test]
     fn a_file_that_is_no_image_is_an_error_naming_it() {
         let e = Texture::decode(b"not an image at all", "wood.png").unwrap_err();
