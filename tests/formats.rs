@@ -232,6 +232,102 @@ fn unknown_formats_and_views_are_errors_that_list_what_is_allowed() {
     assert!(!out.status.success() && err.contains("front, back, left, right, top, bottom, iso"), "{err}");
 }
 
+/// Standard base64 (RFC 4648, with padding), for glTF data URIs.
+fn base64(bytes: &[u8]) -> String {
+    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    (bytes.chunks(3))
+        .map(|c| {
+            let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+            let chars = [18, 12, 6, 0].map(|s| T[(n >> s & 63) as usize] as char);
+            chars[..c.len() + 1].iter().collect::<String>() + &"=".repeat(3 - c.len())
+        })
+        .collect()
+}
+
+/// A glTF node hierarchy (a parent with rotation, scale and translation, a child with a
+/// matrix) placing the square [-1, 1]² (facing +Z in its own space): the depth and normal
+/// outputs against the plane that the matrices, composed here with glam from the file's
+/// numbers, put it in, by ray casting each pixel.
+#[test]
+fn a_gltf_node_hierarchy_places_its_mesh_exactly() {
+    use glam::{DMat4, DQuat, DVec3};
+    let dir = tempfile::tempdir().unwrap();
+    let corners = [[-1.0f32, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
+    let mut buffer: Vec<u8> = corners.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    buffer.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    let rotation = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 0.5).normalize(), 0.6);
+    let (scale, translation) = (DVec3::new(1.5, 0.8, 1.0), DVec3::new(0.2, -0.1, -0.5));
+    let child =
+        DMat4::from_cols_array(&[0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.3, 0.2, 1.0]);
+    let q = rotation.to_array();
+    let gltf = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scenes": [{{"nodes": [0]}}],
+        "nodes": [{{"rotation": [{}, {}, {}, {}], "scale": [{}, {}, {}], "translation": [{}, {}, {}], "children": [1]}},
+                  {{"matrix": [{}], "mesh": 0}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0]}},
+                      {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 12}}],
+        "buffers": [{{"byteLength": 60, "uri": "data:application/octet-stream;base64,{}"}}]}}"#,
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        scale.x,
+        scale.y,
+        scale.z,
+        translation.x,
+        translation.y,
+        translation.z,
+        child.to_cols_array().map(|v| v.to_string()).join(", "),
+        base64(&buffer)
+    );
+    std::fs::write(dir.path().join("nodes.gltf"), gltf).unwrap();
+    let scene_path = dir.path().join("scene.toml");
+    std::fs::write(
+        &scene_path,
+        "[output]\nwidth = 80\nheight = 60\n[camera]\neye = [0.5, 0.4, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 50.0\n\
+         [[light]]\ntype = \"ambient\"\nambient = [1.0, 1.0, 1.0]\n[import]\ngltf = \"nodes.gltf\"\n",
+    )
+    .unwrap();
+    let scene = tilelight::scene::load(&scene_path).unwrap();
+    let world = DMat4::from_scale_rotation_translation(scale, rotation, translation) * child;
+    let normal = (world.inverse().transpose().transform_vector3(DVec3::Z)).normalize();
+    let origin = world.transform_point3(DVec3::ZERO);
+    let to_square = world.inverse();
+    let cam = TestCamera::new([0.5, 0.4, 4.0], [0.0; 3], [0.0, 1.0, 0.0], 50.0, 80, 60);
+    for backend in [Backend::Compute, Backend::Cpu, Backend::Pipeline] {
+        let out = render_outputs(backend, &scene, tilelight::FrameOutputs { surface: true, ..Default::default() });
+        let mut checked = 0;
+        for y in 0..60 {
+            for x in 0..80 {
+                let Some(p) = cam.hit_plane(x, y, normal, normal.dot(origin)) else { continue };
+                let local = to_square.transform_point3(p);
+                let i = (y * 80 + x) as usize;
+                if local.x.abs() > 1.02 || local.y.abs() > 1.02 {
+                    assert_eq!(out.triangle_at(x, y), None, "{backend}: ({x}, {y}) lies off the square");
+                    continue;
+                }
+                if local.x.abs() > 0.98 || local.y.abs() > 0.98 {
+                    continue; // the edge: coverage decides
+                }
+                let depth = (p - cam.eye).dot(cam.forward);
+                let got = out.eye_depth[i] as f64;
+                assert!((got - depth).abs() < 1e-4 * depth, "{backend}: ({x}, {y}) depth {got}, expected {depth}");
+                let side = if normal.dot(cam.eye - p) < 0.0 { -normal } else { normal };
+                let want = side.to_array().map(|c| ((0.5 * c + 0.5) * 255.0).round() as i32);
+                let n = &out.normals[3 * i..3 * i + 3];
+                assert!(
+                    n.iter().zip(want).all(|(&g, w)| (g as i32 - w).abs() <= 1),
+                    "{backend}: ({x}, {y}) normal {n:?}, expected {want:?}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{backend}: {checked} pixels checked");
+    }
+}
+
 /// `[import] gltf = "…"`: the file's meshes, lights and cameras join the scene file's; with
 /// no camera in the scene file, the file's first camera is the scene's.
 #[test]
@@ -243,17 +339,7 @@ fn an_import_brings_the_files_lights_and_cameras() {
         .flatten()
         .flat_map(|v| v.to_le_bytes())
         .collect();
-    let b64 = {
-        const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        positions
-            .chunks(3)
-            .map(|c| {
-                let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
-                let chars = [18, 12, 6, 0].map(|s| T[(n >> s & 63) as usize] as char);
-                chars[..c.len() + 1].iter().collect::<String>() + &"=".repeat(3 - c.len())
-            })
-            .collect::<String>()
-    };
+    let b64 = base64(&positions);
     let gltf = format!(
         r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0, 1, 2]}}],
         "nodes": [{{"mesh": 0}}, {{"extensions": {{"KHR_lights_punctual": {{"light": 0}}}}, "translation": [0, 0, 2]}},
