@@ -126,6 +126,10 @@ fn every_plane_agrees_between_compute_and_cpu_with_and_without_ssaa() {
         parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/lecture.toml")).unwrap());
     (scene.width, scene.height) = (96, 72);
     scene.remove_shadows();
+    // Texture coordinates on every object, so that the `uv` plane has values to compare.
+    for object in &mut scene.objects {
+        object.mesh.uvs = object.mesh.positions.iter().map(|p| glam::Vec2::new(p.x + p.z, p.y) * 0.5 + 1.0).collect();
+    }
     let all = FrameOutputs { planes: PlaneSet::of(&PlaneId::all().collect::<Vec<_>>()), ..FrameOutputs::default() };
     for n in [1, 2] {
         let compute = render_ssaa(Backend::Compute, &scene, n, all);

@@ -143,6 +143,7 @@ fn check_required_extensions(ctx: &Ctx, root: &json::Root) -> Result<(), SceneEr
 /// which its accessors rely on.
 fn validate(ctx: &Ctx, root: &json::Root) -> Result<(), SceneError> {
     use json::validation::Validate;
+    check_primitive_accessors(ctx, root)?;
     let mut problems = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| problems.push(format!("{}: {error}", path())));
     if problems.is_empty() {
@@ -152,6 +153,34 @@ fn validate(ctx: &Ctx, root: &json::Root) -> Result<(), SceneError> {
     problems.truncate(LISTED_PROBLEMS);
     let more = if more > 0 { format!("; and {more} more") } else { String::new() };
     Err(ctx.err(format!("invalid glTF: {}{more}", problems.join("; "))))
+}
+
+/// Every primitive's accessors exist: the crate's own validation indexes the accessors by
+/// a primitive's `POSITION` without checking it first (a panic its fuzzing found).
+fn check_primitive_accessors(ctx: &Ctx, root: &json::Root) -> Result<(), SceneError> {
+    let count = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let at = |what: String, index: usize| {
+                ctx.err(format!(
+                    "meshes[{m}].primitives[{p}].{what} is accessor {index}, but the file has {count} accessors"
+                ))
+            };
+            for (semantic, index) in &primitive.attributes {
+                if index.value() >= count {
+                    let name = match semantic {
+                        json::validation::Checked::Valid(s) => s.to_string(),
+                        json::validation::Checked::Invalid => "(an unknown attribute)".to_string(),
+                    };
+                    return Err(at(format!("attributes.{name}"), index.value()));
+                }
+            }
+            if let Some(index) = primitive.indices.filter(|i| i.value() >= count) {
+                return Err(at("indices".to_string(), index.value()));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The bytes of every buffer: the GLB's BIN chunk, a data URI, or a file beside the

@@ -852,6 +852,14 @@ fn malformed_files_are_errors_not_panics() {
     assert!(load_path(&write(dir.path(), "short.glb", &short)).is_err());
     let e = load_path(&write(dir.path(), "cut.glb", &whole[..whole.len() - 4])).unwrap_err().to_string();
     assert!(e.contains("truncated"), "{e}");
+
+    // A primitive naming an accessor the file does not have (the crate's validation would
+    // index past its accessors: found by fuzzing).
+    let mut bin = Bin::default();
+    let mut primitive = square_primitive(&mut bin);
+    primitive["attributes"]["POSITION"] = json!(7);
+    let e = try_load(&embedded(&bin, one_mesh(json!([primitive]), json!({})))).unwrap_err().to_string();
+    assert!(e.contains("meshes[0].primitives[0].attributes.POSITION is accessor 7"), "{e}");
 }
 
 #[test]
