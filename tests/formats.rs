@@ -234,14 +234,8 @@ fn unknown_formats_and_views_are_errors_that_list_what_is_allowed() {
 
 /// Standard base64 (RFC 4648, with padding), for glTF data URIs.
 fn base64(bytes: &[u8]) -> String {
-    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    (bytes.chunks(3))
-        .map(|c| {
-            let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
-            let chars = [18, 12, 6, 0].map(|s| T[(n >> s & 63) as usize] as char);
-            chars[..c.len() + 1].iter().collect::<String>() + &"=".repeat(3 - c.len())
-        })
-        .collect()
+    use base64::Engine;
+    base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
 /// A glTF node hierarchy (a parent with rotation, scale and translation, a child with a
