@@ -37,6 +37,17 @@ struct SceneFile<C> {
     import: Option<Spanned<ImportDef>>,
 }
 
+impl<C> SceneFile<C> {
+    /// The file without its cameras, and its cameras as the list `cameras` makes of them.
+    fn split(
+        self,
+        cameras: impl FnOnce(Option<C>) -> Vec<Spanned<CameraDef>>,
+    ) -> (SceneFile<()>, Vec<Spanned<CameraDef>>) {
+        let SceneFile { reflection, output, camera, light, object, import } = self;
+        (SceneFile { reflection, output, camera: None, light, object, import }, cameras(camera))
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ImportDef {
@@ -172,34 +183,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         camera: Option<toml::Value>,
     }
     let several = matches!(toml::from_str::<Shape>(text).map_err(toml_error)?.camera, Some(toml::Value::Array(_)));
-    let (file, cameras): (SceneFile<()>, Vec<Spanned<CameraDef>>) = if several {
-        let f: SceneFile<Vec<Spanned<CameraDef>>> = toml::from_str(text).map_err(toml_error)?;
-        let cameras = f.camera.unwrap_or_default();
-        (
-            SceneFile {
-                camera: None,
-                reflection: f.reflection,
-                output: f.output,
-                light: f.light,
-                object: f.object,
-                import: f.import,
-            },
-            cameras,
-        )
+    let (file, cameras) = if several {
+        toml::from_str::<SceneFile<Vec<Spanned<CameraDef>>>>(text).map_err(toml_error)?.split(Option::unwrap_or_default)
     } else {
-        let f: SceneFile<Spanned<CameraDef>> = toml::from_str(text).map_err(toml_error)?;
-        let cameras = f.camera.into_iter().collect();
-        (
-            SceneFile {
-                camera: None,
-                reflection: f.reflection,
-                output: f.output,
-                light: f.light,
-                object: f.object,
-                import: f.import,
-            },
-            cameras,
-        )
+        toml::from_str::<SceneFile<Spanned<CameraDef>>>(text).map_err(toml_error)?.split(|c| c.into_iter().collect())
     };
     let ctx = Ctx::new(text, path);
     let mut scene = Scene::default();
