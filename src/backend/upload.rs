@@ -74,11 +74,11 @@ impl SurfaceBuffers {
         // The texels are read only as a texel buffer, which `maxTexelBufferElements` bounds,
         // not the storage-buffer range (on lavapipe 2^27 texels, 512 MiB, against 128 MiB).
         let limit = (ctx.info().max_texel_buffer_elements as u64).min(ctx.info().max_allocation_size / 8);
-        if t.texels.len() as u64 > limit {
+        if t.texel_count() as u64 > limit {
             return Err(Error::TooLarge(format!(
                 "the scene's textures have {} texels with their mipmaps, more than this device addresses through \
                  one texel buffer ({limit}); use fewer or smaller textures",
-                t.texels.len()
+                t.texel_count()
             )));
         }
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
@@ -90,7 +90,7 @@ impl SurfaceBuffers {
             rec,
             staging,
             "texture texels",
-            &at_least_one(&t.texels),
+            &at_least_one(&t.linear_texels()),
             vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER,
         )?;
         Ok(SurfaceBuffers {

@@ -26,7 +26,7 @@ pub struct FlatScene {
     /// Per vertex, when some mesh has vertex colours (`SCENE_VERTEX_COLORS`), else empty:
     /// its linear colour as four unorm16 channels, white for a mesh without.
     pub colors: Vec<[u32; 2]>,
-    /// The texture table and texels (`B_TEXTURE_TABLE`, `B_TEXTURE_TEXELS`); empty without
+    /// The texture table (`B_TEXTURE_TABLE`) and the levels it numbers; empty without
     /// texture maps.
     pub textures: PackedTextures,
 }
@@ -37,11 +37,12 @@ pub struct PackedTextures {
     /// Three texels a map (first level's texel, level count, `TEX_*` flags; the transform's
     /// two rows as float bits), then a texel a level (first texel, width, height).
     pub table: Vec<[u32; 4]>,
-    /// The texels of every level of every texture used, one after the other, decoded to
-    /// linear and stored as four unorm16 channels (r | g << 16, b | a << 16).
-    pub texels: Vec<[u32; 2]>,
     /// Each map's (texture, transform) in table order.
     pub maps: Vec<crate::scene::TextureMap>,
+    /// The textures the maps use (indices into `Scene::textures`, ascending), and each
+    /// one's mip chain, in that order: the levels the table numbers, one after the other.
+    pub used: Vec<u32>,
+    pub chains: Vec<Vec<crate::scene::texture::Level>>,
 }
 
 impl PackedTextures {
@@ -73,7 +74,7 @@ impl PackedTextures {
         // Each used texture's first level in the table, in `used` order.
         let mut level_at = Vec::with_capacity(used.len());
         let mut levels: Vec<[u32; 4]> = Vec::new();
-        let mut total = 0;
+        let mut total = 0usize;
         for chain in &chains {
             level_at.push(first_level + levels.len() as u32);
             for level in chain {
@@ -81,12 +82,6 @@ impl PackedTextures {
                 total += level.texels.len();
             }
         }
-        // Decoded in parallel, level by level, into their places.
-        let all: Vec<&crate::scene::texture::Level> = chains.iter().flatten().collect();
-        let decoded: Vec<Vec<[u32; 2]>> =
-            all.par_iter().map(|level| level.texels.iter().map(|&t| linear_unorm16(t)).collect()).collect();
-        packed.texels.reserve_exact(total);
-        decoded.into_iter().for_each(|d| packed.texels.extend(d));
         for m in &packed.maps {
             let k = used.binary_search(&m.texture).expect("every map's texture is packed");
             let texture = &scene.textures[m.texture as usize];
@@ -96,7 +91,26 @@ impl PackedTextures {
             packed.table.push(bits(m.transform[1]));
         }
         packed.table.extend(levels);
+        (packed.used, packed.chains) = (used, chains);
         packed
+    }
+
+    /// Texels of every level of every used texture.
+    pub fn texel_count(&self) -> usize {
+        self.chains.iter().flatten().map(|l| l.texels.len()).sum()
+    }
+
+    /// The texels of every level of every used texture, one after the other as the table
+    /// numbers them (`B_TEXTURE_TEXELS`), decoded to linear as four unorm16 channels
+    /// (r | g << 16, b | a << 16); decoded in parallel, level by level.
+    pub fn linear_texels(&self) -> Vec<[u32; 2]> {
+        use rayon::prelude::*;
+        let all: Vec<&crate::scene::texture::Level> = self.chains.iter().flatten().collect();
+        let decoded: Vec<Vec<[u32; 2]>> =
+            all.par_iter().map(|level| level.texels.iter().map(|&t| linear_unorm16(t)).collect()).collect();
+        let mut texels = Vec::with_capacity(self.texel_count());
+        decoded.into_iter().for_each(|d| texels.extend(d));
+        texels
     }
 }
 

@@ -79,11 +79,13 @@ pub struct CpuScene {
 
 impl CpuScene {
     pub fn new(scene: &Scene) -> CpuScene {
-        let flat = crate::gpu::pack::flatten(scene);
+        let mut flat = crate::gpu::pack::flatten(scene);
+        // The mip chains move to the cpu's surfaces (the table and the maps stay).
+        let chains = std::mem::take(&mut flat.textures.chains);
         CpuScene {
             occluders: shadow::Occluders::new(scene, &flat),
             shadows: crate::gpu::shadow::ShadowPlan::new(scene),
-            surfaces: texture::Surfaces::new(scene),
+            surfaces: texture::Surfaces::new(scene, &flat.textures.used, chains),
             flat,
             scene: scene.clone(),
         }

@@ -5,13 +5,13 @@
 
 use glam::{DVec2, DVec3, DVec4};
 
-use crate::scene::texture::{Filter, Sampler, Wrap};
+use crate::scene::texture::{Filter, Level, Sampler, Wrap};
 use crate::scene::{Material, Scene, TextureMap};
 
-/// A texture's levels in linear RGBA, and its sampler.
+/// A texture's levels, as stored (decoded texel by texel when sampled), and its sampler.
 struct Levels {
-    /// (width, height, texels) from level 0 down.
-    levels: Vec<(usize, usize, Vec<DVec4>)>,
+    /// From level 0 down.
+    levels: Vec<Level>,
     sampler: Sampler,
 }
 
@@ -34,8 +34,9 @@ pub struct Factors {
 }
 
 impl Surfaces {
-    pub fn new(scene: &Scene) -> Surfaces {
-        use rayon::prelude::*;
+    /// `used` and `chains`: the textures the scene's maps use and their mip chains, as
+    /// `gpu::pack` made them for every backend.
+    pub fn new(scene: &Scene, used: &[u32], chains: Vec<Vec<Level>>) -> Surfaces {
         let mut uvs = Vec::new();
         let mut colors = Vec::new();
         for o in &scene.objects {
@@ -49,19 +50,11 @@ impl Surfaces {
                 false => colors.extend(o.mesh.colors.iter().map(|c| c.as_dvec4().clamp(DVec4::ZERO, DVec4::ONE))),
             }
         }
-        let used: Vec<bool> = (0..scene.textures.len())
-            .map(|t| scene.materials.iter().flat_map(|m| m.maps()).flatten().any(|m| m.texture as usize == t))
-            .collect();
-        let textures = (scene.textures.par_iter().zip(used))
-            .map(|(texture, used)| {
-                used.then(|| Levels {
-                    levels: (texture.mip_chain().into_iter())
-                        .map(|l| (l.width as usize, l.height as usize, l.texels.iter().map(|&t| decode(t)).collect()))
-                        .collect(),
-                    sampler: texture.sampler,
-                })
-            })
-            .collect();
+        // The levels the GPU backends are given too (the stored texels), decoded per fetch.
+        let mut textures: Vec<Option<Levels>> = (0..scene.textures.len()).map(|_| None).collect();
+        for (&t, levels) in used.iter().zip(chains) {
+            textures[t as usize] = Some(Levels { levels, sampler: scene.textures[t as usize].sampler });
+        }
         Surfaces { uvs, colors, textures }
     }
 
@@ -91,9 +84,12 @@ impl Surfaces {
     }
 }
 
+/// A stored texel in linear RGBA: each byte through the sRGB standard's decoding in f64
+/// (a table of the 256 values), alpha linear.
 fn decode(t: [u8; 4]) -> DVec4 {
-    let c = t.map(|v| v as f64 / 255.0);
-    DVec4::new(srgb_to_linear_f64(c[0]), srgb_to_linear_f64(c[1]), srgb_to_linear_f64(c[2]), c[3])
+    static TABLE: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| std::array::from_fn(|b| srgb_to_linear_f64(b as f64 / 255.0)));
+    DVec4::new(table[t[0] as usize], table[t[1] as usize], table[t[2] as usize], t[3] as f64 / 255.0)
 }
 
 /// The sRGB standard's decoding, in f64.
@@ -126,8 +122,7 @@ impl Levels {
         let [r0, r1] = map.transform.map(|r| r.map(|v| v as f64));
         let st = DVec2::new(r0[0] * uv.x + r0[1] * uv.y + r0[2], r1[0] * uv.x + r1[1] * uv.y + r1[2]);
         let linear = |d: DVec2| DVec2::new(r0[0] * d.x + r0[1] * d.y, r1[0] * d.x + r1[1] * d.y);
-        let (w0, h0, _) = &self.levels[0];
-        let size = DVec2::new(*w0 as f64, *h0 as f64);
+        let size = DVec2::new(self.levels[0].width as f64, self.levels[0].height as f64);
         let rho = (linear(dx) * size).length().max((linear(dy) * size).length());
         let lambda = rho.log2();
         let q = (self.levels.len() - 1) as f64;
@@ -153,10 +148,11 @@ impl Levels {
     }
 
     fn level(&self, l: usize, st: DVec2, filter: Filter) -> DVec4 {
-        let (w, h, texels) = &self.levels[l];
-        let (w, h) = (*w as i64, *h as i64);
-        let texel =
-            |x: i64, y: i64| texels[wrap(y, h, self.sampler.wrap_v) * w as usize + wrap(x, w, self.sampler.wrap_u)];
+        let level = &self.levels[l];
+        let (w, h) = (level.width as i64, level.height as i64);
+        let texel = |x: i64, y: i64| {
+            decode(level.texels[wrap(y, h, self.sampler.wrap_v) * w as usize + wrap(x, w, self.sampler.wrap_u)])
+        };
         let t = st * DVec2::new(w as f64, h as f64);
         match filter {
             Filter::Nearest => texel(t.x.floor() as i64, t.y.floor() as i64),
