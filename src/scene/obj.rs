@@ -132,8 +132,9 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
     }
 
     let mut mesh = Mesh::default();
-    // Texture coordinates and colours for every vertex, kept when some model has them.
-    let (mut uvs, mut mesh_colors, mut any_uvs, mut any_colors) = (Vec::new(), Vec::new(), false, false);
+    // Texture coordinates and colours for every vertex, where some model has them.
+    let any_uvs = models.iter().any(|m| !m.mesh.texcoord_indices.is_empty());
+    let any_colors = models.iter().any(|m| !m.mesh.vertex_color.is_empty());
     for model in &models {
         let m = &model.mesh;
         let material = match m.material_id.and_then(|i| material_ids.get(i)) {
@@ -163,24 +164,20 @@ pub fn load(path: &Path, scene: &mut Scene) -> Result<Mesh, SceneError> {
                 let normal = if has_normals { file_normals[ni as usize] } else { smooth[pi as usize] };
                 mesh.positions.push(positions[pi as usize]);
                 mesh.normals.push(normal.normalize_or_zero());
-                uvs.push(if has_uvs { texcoords[ti as usize] } else { Vec2::ZERO });
-                mesh_colors.push(colors.get(pi as usize).copied().unwrap_or(Vec4::ONE));
+                if any_uvs {
+                    mesh.uvs.push(if has_uvs { texcoords[ti as usize] } else { Vec2::ZERO });
+                }
+                if any_colors {
+                    mesh.colors.push(colors.get(pi as usize).copied().unwrap_or(Vec4::ONE));
+                }
                 (mesh.positions.len() - 1) as u32
             });
             corners.push(id);
         }
-        any_uvs |= has_uvs;
-        any_colors |= !colors.is_empty();
         for t in corners.chunks_exact(3) {
             mesh.indices.push([t[0], t[1], t[2]]);
             mesh.tri_material.push(material);
         }
-    }
-    if any_uvs {
-        mesh.uvs = uvs;
-    }
-    if any_colors {
-        mesh.colors = mesh_colors;
     }
     if mesh.indices.is_empty() {
         return Err(err(None, "has no faces (`f` lines); a mesh needs at least one triangle".into()));
