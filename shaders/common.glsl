@@ -63,6 +63,7 @@ struct Material {
     float shininess;     // alpha
     vec4 emission;       // rgb: k_e
     vec4 maps;           // k_d, k_a, k_s, k_e maps: texture-table map + 1, 0 for none
+    vec4 cutout;         // alpha cutout: x cutoff (0: none), y alpha factor, z alpha map + 1
 };
 
 // A light source; see docs/lighting-model.md. Read from a std430 buffer and a std140
@@ -173,7 +174,8 @@ Material material_at(uint t) {
     int m = int(MATERIAL_TEXELS) * int(texelFetch(tri_material_texels, int(t)).x);
     vec4 specular = texelFetch(material_texels, m + 2);
     return Material(texelFetch(material_texels, m), texelFetch(material_texels, m + 1), specular.xyz, specular.w,
-                    texelFetch(material_texels, m + 3), texelFetch(material_texels, m + 4));
+                    texelFetch(material_texels, m + 3), texelFetch(material_texels, m + 4),
+                    texelFetch(material_texels, m + 5));
 }
 
 // The view set: camera and image size of the frame being rendered.
@@ -253,47 +255,6 @@ bool queue_fits() {
     return wrapped == 0u && prim_count <= uint(prims.length()) && job_count <= uint(jobs.length());
 }
 
-// Whether the raster counts the primitives covering each pixel centre (SPEC_COUNT_COVERAGE).
-layout(constant_id = SPEC_COUNT_COVERAGE) const uint COUNT_COVERAGE = 0u;
-
-// One hit at pixel `p`: counts it (when coverage is counted), and keeps it if it is the nearest so far (the atomic
-// minimum of depth bits then id: ties go to the lower triangle index, whatever the order).
-// Depth is clamped at 0; a hit beyond the far plane (depth > 1) is counted, not kept.
-void record_hit(uint p, float depth, uint triangle) {
-    if (COUNT_COVERAGE != 0u) {
-        atomicAdd(coverage[p], 1u);
-    }
-    uint depth_bits = floatBitsToUint(depth);
-    uint64_t key = (uint64_t(depth_bits) << 32) | uint64_t(triangle);
-    // A plain read first: when something strictly nearer is already there (the common
-    // case under overdraw) the atomic, a compare-and-swap loop per lane on a CPU, is
-    // skipped. Only the depth word decides, and only when strictly nearer: whatever value
-    // a racing (even torn) read returns, its depth word was written by some hit, and the
-    // minimum can only be nearer still, so a skipped hit could never have won. Equal
-    // depths go to the atomic, which applies the id tie-break.
-    if (depth <= 1.0 && uint(visibility[p] >> 32) >= depth_bits) {
-        atomicMin(visibility[p], key);
-    }
-}
-
-// Marks the segments of row y from pixel x0 to pixel x1 as hit: shading runs over them.
-// A segment marked where no pixel shows a triangle is shaded all the same, and its pixels
-// get what a miss gets (the background), so marking more than was hit is correct, only
-// slower; every segment with a hit must be marked. A shadow map's view is never shaded,
-// and its targets have no segments.
-void mark_segments(uint y, uint x0, uint x1) {
-    uint row = y * ((view.extent.x + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS);
-    for (uint k = row + x0 / SEGMENT_PIXELS; k <= row + x1 / SEGMENT_PIXELS && (view.flags & VIEW_SHADOW_MAP) == 0u; k++) {
-        segment_hits[k] = 1u;
-    }
-}
-
-// The same for the one segment of pixel (x, y), without a loop (the tile path's form).
-void mark_segment(uint y, uint x) {
-    if ((view.flags & VIEW_SHADOW_MAP) == 0u) {
-        segment_hits[y * ((view.extent.x + SEGMENT_PIXELS - 1u) / SEGMENT_PIXELS) + x / SEGMENT_PIXELS] = 1u;
-    }
-}
 #endif
 
 

@@ -32,6 +32,12 @@ void main() {
     if (!gl_FrontFacing && (objects[object].flags & OBJECT_CULL_BACK_FACES) != 0u) {
         discard;
     }
+    // Alpha cutout, by the rule of the compute raster (texture.glsl, cut_out) at the
+    // driver's interpolated coordinates. (A fragment that discards writes no depth.)
+    Material m = materials[tri_material[triangle]];
+    if ((scene.flags & SCENE_CUTOUT) != 0u && cut_out(m.cutout, uv, vertex_tint.a)) {
+        discard;
+    }
     vec3 N = triangle_normal;
     bool degen = all(equal(N, vec3(0.0)));
     vec3 p = world;
@@ -48,7 +54,7 @@ void main() {
         n = bary.x * corner_normal[0] + bary.y * corner_normal[1] + bary.z * corner_normal[2];
     }
     n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));
-    Material m = textured(materials[tri_material[triangle]], uv, uv_dx, uv_dy, vertex_tint);
+    m = textured(m, uv, uv_dx, uv_dy, vertex_tint);
     vec3 c = shade_point(m, p, n, n, ALL_LIGHTS) + m.emission.rgb;
     out_color = uvec4(quantize(c), 255u);
     out_visibility = uvec4(floatBitsToUint(gl_FragCoord.z), triangle, floatBitsToUint(eye_depth(p)), pack_normal(n));

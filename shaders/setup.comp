@@ -5,7 +5,7 @@
 // itself, and queues a large one (or a clipped polygon) with its jobs for the tile path.
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
-#include "common.glsl"
+#include "raster.glsl"
 
 layout(local_size_x = LINEAR_WG) in;
 

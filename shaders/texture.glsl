@@ -87,6 +87,28 @@ vec4 sample_map(uint map, vec2 uv, vec2 dx, vec2 dy) {
     return blend > 0.0 ? mix(a, b, blend) : a;
 }
 
+// Texture map `map` at mesh coordinates uv on its level 0 with its magnification filter:
+// what the alpha cutout samples, so that a surface is cut alike from every view and at
+// every footprint (docs/lighting-model.md, "Alpha cutout").
+vec4 sample_map_base(uint map, vec2 uv) {
+    uvec4 head = texelFetch(texture_table, int(3u * map));
+    vec3 r0 = uintBitsToFloat(texelFetch(texture_table, int(3u * map + 1u)).xyz);
+    vec3 r1 = uintBitsToFloat(texelFetch(texture_table, int(3u * map + 2u)).xyz);
+    vec2 st = vec2(dot(r0, vec3(uv, 1.0)), dot(r1, vec3(uv, 1.0)));
+    return sample_level(texelFetch(texture_table, int(head.x)), st, (head.z & TEX_MAG_LINEAR) != 0u, head.z);
+}
+
+// Whether a material's alpha cutout (its `cutout`: cutoff, alpha factor, alpha map + 1)
+// removes the surface point at texture coordinates uv with vertex colour alpha
+// `vertex_alpha`: alpha = factor × the map's alpha × vertex alpha, below the cutoff.
+bool cut_out(vec4 cutout, vec2 uv, float vertex_alpha) {
+    float alpha = cutout.y * vertex_alpha;
+    if (cutout.z > 0.0) {
+        alpha *= sample_map_base(uint(cutout.z) - 1u, uv).a;
+    }
+    return alpha < cutout.x;
+}
+
 // The material at a surface point, its texture maps and vertex colour applied: k_d (and
 // k_a, unless it has a map of its own) times the diffuse map, k_a times the ambient map,
 // k_s times the specular map, k_e times the emission map; k_d and k_a times the vertex

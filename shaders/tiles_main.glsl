@@ -7,7 +7,7 @@
 // order of jobs does not matter and the result is deterministic.
 #ifndef TILES_MAIN_GLSL
 #define TILES_MAIN_GLSL
-#include "common.glsl"
+#include "raster.glsl"
 
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE / TILE_PATH_ROWS) in;
 

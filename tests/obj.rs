@@ -336,3 +336,65 @@ fn many_usemtl_switches_and_materials_load_in_linear_time() {
         }
     }
 }
+
+/// A PNG of `w` × `h` from `f(x, y)` in the colour type `color`.
+fn png(path: &std::path::Path, w: u32, h: u32, color: image::ColorType, f: impl Fn(u32, u32) -> [u8; 4]) {
+    let rgba = image::RgbaImage::from_fn(w, h, |x, y| image::Rgba(f(x, y)));
+    let img = image::DynamicImage::ImageRgba8(rgba);
+    let img = match color {
+        image::ColorType::L8 => image::DynamicImage::ImageLuma8(img.to_luma8()),
+        image::ColorType::Rgb8 => image::DynamicImage::ImageRgb8(img.to_rgb8()),
+        _ => img,
+    };
+    img.save(path).unwrap();
+}
+
+/// MTL texture maps: `map_Kd`, `map_Ks` and `map_Ke` set their maps, `map_d` the alpha
+/// cutout (the image's alpha where it has one, the same texture; a grey image's value
+/// otherwise, with `d` as the factor and a cutoff of 0.5). A missing file is a warning
+/// naming the library's line and the path tried; options and `map_Tr` are warned about;
+/// a file that is no image is an error naming it.
+#[test]
+fn mtl_maps_set_textures_and_the_alpha_cutout() {
+    use tilelight::scene::Cutout;
+    let dir = tempfile::tempdir().unwrap();
+    let meshes = dir.path().join("meshes");
+    std::fs::create_dir_all(&meshes).unwrap();
+    png(&meshes.join("leaf.png"), 4, 2, image::ColorType::Rgba8, |x, y| [10 * x as u8, 20, 30 * y as u8, 60 * x as u8]);
+    png(&meshes.join("mask.png"), 2, 2, image::ColorType::L8, |x, y| [if x == y { 255 } else { 0 }; 4]);
+    png(&meshes.join("shine.png"), 2, 2, image::ColorType::Rgb8, |_, _| [200, 100, 50, 255]);
+    let obj = OBJ.replace("v -2.0 -1.0 0.0\n", "v -2.0 -1.0 0.0\nvt 0 0\n").replace("f 1 2 3 4", "f 1/1 2/1 3/1 4/1");
+    let mtl = MTL.replace(
+        "Ns 0\n",
+        "Ns 0\nmap_Kd leaf.png\nmap_d leaf.png\nmap_Ks -s 2 2 1 shine.png\nmap_Ke absent.png\nmap_Tr mask.png\n",
+    ) + "d 0.8\nmap_d mask.png\n";
+    let path = write_files(dir.path(), &obj, &mtl, SCENE);
+    let scene = tilelight::scene::load(&path).unwrap();
+    let red = material_at(&scene, -1.5);
+    let leaf = red.diffuse_map.expect("map_Kd");
+    assert_eq!(scene.textures[leaf.texture as usize].texels[1], [10, 20, 0, 60]);
+    assert_eq!(red.cutout, Some(Cutout { cutoff: 0.5, alpha: 1.0, map: Some(leaf) }), "the RGBA image's own alpha");
+    assert_eq!(scene.textures[red.specular_map.expect("map_Ks").texture as usize].texels[0], [200, 100, 50, 255]);
+    assert_eq!(red.emission_map, None, "the missing file is left out");
+    let blue = material_at(&scene, 1.5);
+    let cutout = blue.cutout.expect("map_d");
+    assert_eq!((cutout.cutoff, cutout.alpha), (0.5, 0.8));
+    let mask = &scene.textures[cutout.map.unwrap().texture as usize];
+    assert_eq!(mask.texels, [[255, 255, 255, 255], [255, 255, 255, 0], [255, 255, 255, 0], [255, 255, 255, 255]]);
+    let w = warnings(&scene);
+    let tried = meshes.join("absent.png");
+    assert!(w.iter().any(|m| m.contains("materials.mtl:9:") && m.contains(&tried.display().to_string())), "{w:?}");
+    assert!(w.iter().any(|m| m.contains("materials.mtl:8:") && m.contains("`-s 2 2 1` are not read")), "{w:?}");
+    assert!(w.iter().any(|m| m.contains("materials.mtl:10:") && m.contains("`map_Tr`")), "{w:?}");
+    assert_eq!(w.len(), 3, "{w:?}");
+    render(&scene);
+
+    std::fs::write(meshes.join("mask.png"), b"not a png").unwrap();
+    let e = tilelight::scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("mask.png"), "{e}");
+    // `d` out of range with a `map_d`.
+    png(&meshes.join("mask.png"), 2, 2, image::ColorType::L8, |_, _| [255; 4]);
+    let path = write_files(dir.path(), &obj, &mtl.replace("d 0.8", "d 1.5"), SCENE);
+    let e = tilelight::scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("`d` 1.5 is out of range"), "{e}");
+}

@@ -89,6 +89,8 @@ pub const SCENE_VERTEX_COLORS: u32 = 8;
 pub const SCENE_TEXTURES: u32 = 16;
 /// `SceneConstants::flags` bit: some mesh of the scene has texture coordinates.
 pub const SCENE_UVS: u32 = 32;
+/// `SceneConstants::flags` bit: some material of the scene has an alpha cutout.
+pub const SCENE_CUTOUT: u32 = 64;
 /// A texture map's `TEX_*` flags: the wrap mode of u (bits 0–1) and of v (bits 2–3),
 /// `TEX_WRAP_*` each, and the filters.
 pub const TEX_WRAP_REPEAT: u32 = 0;
@@ -127,7 +129,7 @@ pub const SOURCE_BLOCK: u32 = 1;
 pub const SOURCE_STORAGE: u32 = 2;
 
 /// Specialization constant of the raster passes (setup's small path and the tile path,
-/// `record_hit` in `shaders/common.glsl`): 1 to count the primitives covering each pixel
+/// `record_hit` in `shaders/raster.glsl`): 1 to count the primitives covering each pixel
 /// centre (one more atomic per covered pixel; off unless asked for), 0 not to. A constant,
 /// not a view flag, because llvmpipe runs an `if`'s body for every recorded pixel even
 /// where no lane takes it: the flag's untaken atomic was 1–7 % of setup (the small path)
@@ -138,6 +140,12 @@ pub const SPEC_COUNT_COVERAGE: u32 = 4;
 /// colours compiles no texture code (on llvmpipe an `if` runs its body for every pixel);
 /// both by default, read from the scene's flags (the graphics pipeline).
 pub const SPEC_SURFACES: u32 = 5;
+/// Specialization constant of the raster passes (`record_hit` in `shaders/raster.glsl`):
+/// 1 to test each covered sample against its material's alpha cutout, 0 not to (a scene
+/// without cutout, whose raster then runs no code for it; on llvmpipe an `if` runs its
+/// body for every recorded pixel). The cutout pipelines are made at the first upload of a
+/// scene that needs them (`SCENE_CUTOUT`).
+pub const SPEC_CUTOUT: u32 = 6;
 /// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
 /// (`B_SURFACE`).
 pub const VIEW_SURFACE: u32 = 2;
@@ -203,7 +211,7 @@ pub const B_SHADOW_LAYER_TEXELS: u32 = 13;
 pub const B_TRI_MATERIAL_TEXELS: u32 = 14;
 pub const B_MATERIAL_TEXELS: u32 = 15;
 /// Texels of 16 bytes a material takes (`structs::Material`).
-pub const MATERIAL_TEXELS: u32 = 5;
+pub const MATERIAL_TEXELS: u32 = 6;
 /// The vertex positions (their object's index in `w`), the vertex normals and the objects
 /// (nine texels an object: the model matrix's columns, the normal matrix's, then the
 /// flags) again, as texel buffers (`rgba32ui` for the positions, whose `w` is an integer;
@@ -340,6 +348,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("SCENE_VERTEX_COLORS", SCENE_VERTEX_COLORS),
     ("SCENE_TEXTURES", SCENE_TEXTURES),
     ("SCENE_UVS", SCENE_UVS),
+    ("SCENE_CUTOUT", SCENE_CUTOUT),
     ("TEX_WRAP_REPEAT", TEX_WRAP_REPEAT),
     ("TEX_WRAP_CLAMP", TEX_WRAP_CLAMP),
     ("TEX_WRAP_MIRROR", TEX_WRAP_MIRROR),
@@ -351,6 +360,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("SPEC_SHADOWS", SPEC_SHADOWS),
     ("SPEC_COUNT_COVERAGE", SPEC_COUNT_COVERAGE),
     ("SPEC_SURFACES", SPEC_SURFACES),
+    ("SPEC_CUTOUT", SPEC_CUTOUT),
     ("KIND_DIRECTIONAL", KIND_DIRECTIONAL),
     ("KIND_POINT", KIND_POINT),
     ("KIND_SPOT", KIND_SPOT),

@@ -56,7 +56,7 @@ impl PackedTextures {
     pub fn new(scene: &Scene) -> PackedTextures {
         use rayon::prelude::*;
         let mut maps: Vec<crate::scene::TextureMap> = Vec::new();
-        for m in scene.materials.iter().flat_map(|m| m.maps()).flatten() {
+        for m in scene.materials.iter().flat_map(|m| m.all_maps()).flatten() {
             if !maps.contains(&m) {
                 maps.push(m);
             }
@@ -226,6 +226,10 @@ fn material_to_gpu(m: &Material, textures: &PackedTextures) -> structs::Material
         shininess: m.shininess,
         emission: m.emission.extend(0.0).to_array(),
         maps: m.maps().map(|map| textures.number(map)),
+        cutout: match m.cutout {
+            None => [0.0; 4],
+            Some(c) => [c.cutoff, c.alpha, textures.number(c.map), 0.0],
+        },
     }
 }
 
@@ -298,7 +302,8 @@ impl SceneConstants {
                 | if culls_lights(scene) { sc::SCENE_CULLED } else { 0 }
                 | if flat.textures.maps.is_empty() { 0 } else { sc::SCENE_TEXTURES }
                 | if flat.uvs.is_empty() { 0 } else { sc::SCENE_UVS }
-                | if flat.colors.is_empty() { 0 } else { sc::SCENE_VERTEX_COLORS },
+                | if flat.colors.is_empty() { 0 } else { sc::SCENE_VERTEX_COLORS }
+                | if flat.materials.iter().any(|m| m.cutout[0] > 0.0) { sc::SCENE_CUTOUT } else { 0 },
             directional_first: first_of(&flat.lights, 1),
             point_first: first_of(&flat.lights, 2),
             spot_first: first_of(&flat.lights, 3),

@@ -148,6 +148,9 @@ pub struct Material {
     /// The texture maps of k_d, k_a, k_s and k_e: each its number in the texture table
     /// plus one, 0 for none (floats: exact, and no denormal for a texel read to flush).
     pub maps: [f32; 4],
+    /// The alpha cutout: x, the cutoff (0 for none: every alpha passes); y, the alpha
+    /// factor; z, the alpha map's number in the texture table plus one (0 for none).
+    pub cutout: [f32; 4],
 }
 
 /// A light source (`Light` in GLSL; docs/lighting-model.md): std430 in `LightBlock`, and

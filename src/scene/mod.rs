@@ -75,6 +75,22 @@ pub struct Material {
     pub specular_map: Option<TextureMap>,
     /// Multiplies `k_e` (MTL `map_Ke`, glTF `emissiveTexture`).
     pub emission_map: Option<TextureMap>,
+    /// Alpha cutout (glTF `alphaMode = MASK`, MTL `map_d`): where the surface's alpha is
+    /// below the cutoff, the triangle is not there at all. `None`: opaque.
+    pub cutout: Option<Cutout>,
+}
+
+/// A material's alpha cutout, as docs/lighting-model.md ("Alpha cutout") defines it: at a
+/// sample, alpha = `alpha` × the map's alpha at level 0 × the vertex colour's alpha; the
+/// sample is hit only where alpha ≥ `cutoff`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cutout {
+    /// The cutoff (glTF `alphaCutoff`, 0.5 by default and for MTL).
+    pub cutoff: f32,
+    /// The alpha factor (glTF base colour factor's alpha, MTL `d`).
+    pub alpha: f32,
+    /// The map whose alpha channel multiplies it (glTF `baseColorTexture`, MTL `map_d`).
+    pub map: Option<TextureMap>,
 }
 
 impl Material {
@@ -90,12 +106,19 @@ impl Material {
             ambient_map: None,
             specular_map: None,
             emission_map: None,
+            cutout: None,
         }
     }
 
     /// The maps it uses, in the order `diffuse`, `ambient`, `specular`, `emission`.
     pub fn maps(&self) -> [Option<TextureMap>; 4] {
         [self.diffuse_map, self.ambient_map, self.specular_map, self.emission_map]
+    }
+
+    /// Every map it samples: the four of [`Material::maps`], then the cutout's.
+    pub fn all_maps(&self) -> [Option<TextureMap>; 5] {
+        let [d, a, s, e] = self.maps();
+        [d, a, s, e, self.cutout.and_then(|c| c.map)]
     }
 }
 

@@ -1,5 +1,7 @@
 //! The texture maps of MTL materials: `map_Kd`, `map_Ka`, `map_Ks` and `map_Ke`, each a
-//! file relative to its material library. A file that is missing is a warning (naming the
+//! file relative to its material library, and `map_d`, the alpha cutout's map (the
+//! image's alpha channel where it has one, else its grey value; with `d` as the factor
+//! and a cutoff of 0.5). A file that is missing is a warning (naming the
 //! library, its line and the path tried) and the material keeps its factor; a file that
 //! is no readable image is an error naming it. Each file is decoded once, however many
 //! materials use it, and the files decode in parallel.
@@ -7,7 +9,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use super::{Material, Scene, Source, TextureMap};
+use super::{Cutout, Material, Scene, Source, TextureMap};
 use crate::error::{SceneError, Warning};
 
 /// A material library that was read: its path and text.
@@ -17,7 +19,13 @@ pub struct Library {
 }
 
 /// Which of a material's maps an MTL keyword sets.
-const KEYWORDS: [&str; 4] = ["map_Kd", "map_Ka", "map_Ks", "map_Ke"];
+const KEYWORDS: [&str; 5] = ["map_Kd", "map_Ka", "map_Ks", "map_Ke", "map_d"];
+
+/// The slot of `map_d` in [`KEYWORDS`].
+const ALPHA: usize = 4;
+
+/// The cutoff of a material with `map_d`.
+pub const MTL_CUTOFF: f32 = 0.5;
 
 /// A map that one material asks for: which slot, and the file.
 struct Wanted {
@@ -45,13 +53,13 @@ pub fn apply(
         for &(n, raw) in lines {
             let mut words = raw.split('#').next().unwrap_or("").split_whitespace();
             let keyword = words.next();
-            if matches!(keyword, Some("map_d" | "map_Tr")) {
+            if keyword == Some("map_Tr") {
                 scene.warnings.push(Warning {
                     file: libraries[library].path.clone(),
                     line: Some(n),
                     message: format!(
-                        "`{}` of material `{}`: alpha cutout is not supported yet; the material renders opaque",
-                        keyword.unwrap_or_default(),
+                        "`map_Tr` of material `{}` is not read (`map_d` gives an alpha cutout); the material renders \
+                         opaque",
                         m.name
                     ),
                 });
@@ -83,18 +91,21 @@ pub fn apply(
             files.push(w.file.clone());
         }
     }
-    let decoded: Vec<Result<super::Texture, String>> = {
+    let decoded: Vec<Result<(super::Texture, bool), String>> = {
         use rayon::prelude::*;
-        files.par_iter().map(|f| super::Texture::open(f)).collect()
+        files.par_iter().map(|f| super::Texture::open_with_alpha(f)).collect()
     };
-    let mut index_of: HashMap<PathBuf, u32> = HashMap::new();
+    // Each file's texture, and whether its image has alpha.
+    let mut index_of: HashMap<PathBuf, (u32, bool)> = HashMap::new();
     for (file, texture) in files.into_iter().zip(decoded) {
-        let texture = texture.map_err(|message| SceneError { file: file.clone(), line: None, message })?;
+        let (texture, has_alpha) = texture.map_err(|message| SceneError { file: file.clone(), line: None, message })?;
         scene.sources.push(Source { path: file.clone(), role: format!("a texture of `{of}`") });
-        index_of.insert(file, scene.add_texture(texture));
+        index_of.insert(file, (scene.add_texture(texture), has_alpha));
     }
+    // The grey value as alpha, for a `map_d` image without alpha: made once per file.
+    let mut scalar_of: HashMap<PathBuf, u32> = HashMap::new();
     for w in wanted {
-        let Some(&texture) = index_of.get(&w.file) else {
+        let Some(&(texture, has_alpha)) = index_of.get(&w.file) else {
             scene.warnings.push(Warning {
                 file: libraries[w.library].path.clone(),
                 line: Some(w.line),
@@ -108,6 +119,28 @@ pub fn apply(
             continue;
         };
         let m = &mut materials[w.material];
+        if w.slot == ALPHA {
+            let texture = match has_alpha {
+                true => texture,
+                false => *scalar_of.entry(w.file.clone()).or_insert_with(|| {
+                    let scalar = scene.textures[texture as usize].luma_as_alpha();
+                    scene.add_texture(scalar)
+                }),
+            };
+            let dissolve = tobj_materials[w.material].dissolve.unwrap_or(1.0);
+            if !(0.0..=1.0).contains(&dissolve) {
+                return Err(SceneError {
+                    file: libraries[w.library].path.clone(),
+                    line: None,
+                    message: format!(
+                        "material `{}`: `d` {dissolve} is out of range; allowed: 0 to 1 (it scales `map_d`'s alpha)",
+                        tobj_materials[w.material].name
+                    ),
+                });
+            }
+            m.cutout = Some(Cutout { cutoff: MTL_CUTOFF, alpha: dissolve, map: Some(TextureMap::new(texture)) });
+            continue;
+        }
         let map = Some(TextureMap::new(texture));
         match w.slot {
             0 => m.diffuse_map = map,

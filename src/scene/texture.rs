@@ -103,14 +103,24 @@ impl Texture {
     /// Reads and decodes an image file (PNG or JPEG). The error names the file and what
     /// was wrong with it.
     pub fn open(path: &Path) -> Result<Texture, String> {
+        Texture::open_with_alpha(path).map(|(t, _)| t)
+    }
+
+    /// [`Texture::open`], and whether the image has an alpha channel.
+    pub fn open_with_alpha(path: &Path) -> Result<(Texture, bool), String> {
         let bytes = super::input::read_bytes(path, "texture", super::input::MAX_MESH_BYTES)
             .map_err(|e| format!("`{}`: {}", path.display(), e.message))?;
-        Texture::decode(&bytes, &path.display().to_string())
+        Texture::decode_with_alpha(&bytes, &path.display().to_string())
     }
 
     /// Decodes an encoded image (PNG or JPEG; 8 or 16 bits; grey, grey and alpha, RGB or
     /// RGBA). 16-bit channels are rounded to 8 bits.
     pub fn decode(bytes: &[u8], name: &str) -> Result<Texture, String> {
+        Texture::decode_with_alpha(bytes, name).map(|(t, _)| t)
+    }
+
+    /// [`Texture::decode`], and whether the image has an alpha channel.
+    pub fn decode_with_alpha(bytes: &[u8], name: &str) -> Result<(Texture, bool), String> {
         let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| format!("cannot read image `{name}`: {e}"))?;
@@ -128,9 +138,25 @@ impl Texture {
         }
         let image = image::load_from_memory_with_format(bytes, format)
             .map_err(|e| format!("cannot decode image `{name}`: {e}"))?;
+        let has_alpha = image.color().has_alpha();
         let rgba = image.into_rgba8();
         let texels = rgba.pixels().map(|p| p.0).collect();
-        Ok(Texture { name: name.to_string(), width, height, texels, sampler: Sampler::default() })
+        Ok((Texture { name: name.to_string(), width, height, texels, sampler: Sampler::default() }, has_alpha))
+    }
+
+    /// The same image with its grey value as alpha (and white colour): the scalar map of
+    /// an image without an alpha channel (an MTL `map_d` in grey or RGB). The grey value
+    /// is the Rec. 709 luma of the stored (encoded) channels, a grey image's own value.
+    pub fn luma_as_alpha(&self) -> Texture {
+        let luma = |t: [u8; 4]| {
+            let sum = 2126 * t[0] as u32 + 7152 * t[1] as u32 + 722 * t[2] as u32;
+            ((sum + 5000) / 10000) as u8
+        };
+        Texture {
+            name: self.name.clone(),
+            texels: self.texels.iter().map(|&t| [255, 255, 255, luma(t)]).collect(),
+            ..self.clone()
+        }
     }
 
     /// A texture from texels made in code (row-major from the top-left).

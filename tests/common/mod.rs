@@ -95,7 +95,7 @@ pub fn render_other_tile_path(scene: &Scene) -> Frame {
 
 /// [`render_with`], with the shared renderer changed by `set` for this one frame and
 /// changed back by `reset` after it.
-fn render_adjusted(
+pub fn render_adjusted(
     backend: Backend,
     scene: &Scene,
     set: impl FnOnce(&mut Renderer),

@@ -72,11 +72,11 @@ pub struct ComputeRenderer {
     layout: PipelineLayout,
     transform: ComputePipeline,
     /// Setup and the tile path's two variants (an invocation per pixel of a tile, and per
-    /// column), each with and without coverage counting.
-    setup: passes::Counting,
+    /// column), each by coverage counting and cutout.
+    setup: passes::Raster,
     queue: ComputePipeline,
-    tiles: passes::Counting,
-    tiles_columns: passes::Counting,
+    tiles: passes::Raster,
+    tiles_columns: passes::Raster,
     cull: ComputePipeline,
     segments: ComputePipeline,
     segment_queue: ComputePipeline,
@@ -151,6 +151,11 @@ impl ComputeRenderer {
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
         let uploaded =
             VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
+        if uploaded.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0 {
+            for raster in [&mut self.setup, &mut self.tiles, &mut self.tiles_columns] {
+                raster.prepare_cutout(&self.ctx, &self.layout)?;
+            }
+        }
         // Both shading variants of a scene with shadows, with and without the detail maps'
         // lookup, so that no frame makes a pipeline whichever its view needs.
         for detail_maps in [false, uploaded.constants.flags & crate::gpu::constants::SCENE_SHADOWS != 0] {
@@ -314,10 +319,13 @@ impl ComputeRenderer {
     fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
         let variant = self.shading_variant(scene, self.detail_maps);
+        let count_coverage = self.count_coverage && matches!(work, Work::Frame);
+        let cutout = scene.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0;
+        let setup = self.setup.get(count_coverage, cutout)?;
+        let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles }.get(count_coverage, cutout)?;
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
         ts.reset(&rec);
-        let count_coverage = self.count_coverage && matches!(work, Work::Frame);
         let background = matches!(work, Work::Frame).then(|| scene.background_rgba8(view.flags & VIEW_SRGB != 0));
         self.targets.record_clear(&rec, count_coverage, background)?;
         rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
@@ -326,13 +334,12 @@ impl ComputeRenderer {
         passes::transform::record(&rec, &self.transform, vertices);
         pass_barrier();
         ts.mark(&rec, "transform");
-        passes::setup::record(&rec, self.setup.get(count_coverage), triangles);
+        passes::setup::record(&rec, setup, triangles);
         pass_barrier();
         ts.mark(&rec, "setup");
         passes::queue::record(&rec, &self.queue);
         pass_barrier();
-        let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles };
-        passes::tiles::record(&rec, tiles.get(count_coverage), self.targets.queue(), targets::DISPATCH_OFFSET);
+        passes::tiles::record(&rec, tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "tiles");
         if let Work::ShadowMap { texels } = work {

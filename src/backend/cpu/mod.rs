@@ -85,7 +85,7 @@ impl CpuScene {
         CpuScene {
             occluders: shadow::Occluders::new(scene, &flat),
             shadows: crate::gpu::shadow::ShadowPlan::new(scene),
-            surfaces: texture::Surfaces::new(scene, &flat.textures.used, chains),
+            surfaces: texture::Surfaces::new(scene, &flat, chains),
             flat,
             scene: scene.clone(),
         }
@@ -180,10 +180,19 @@ fn render_samples(prepared: &CpuScene, view: &View, layers: &[ShadowLayer], outp
 
     let prims = setup_all(scene, flat, &constants, &vertices);
     lap("setup");
-    let vis = raster::raster(&constants, &prims);
+    let surfaces = &prepared.surfaces;
+    let cut = |t: u32, x: u32, y: u32| {
+        let corners = [0, 1, 2].map(|k| flat.indices[3 * t as usize + k] as usize);
+        let [width, height] = constants.extent.map(|v| v as f64);
+        let centre = glam::DVec3::new((x as f64 + 0.5) / width * 2.0 - 1.0, 1.0 - (y as f64 + 0.5) / height * 2.0, 1.0);
+        surfaces.cut_out(t as usize, corners, raster::clip_weights(corners.map(|i| vertices[i].clip), centre))
+    };
+    let vis = raster::raster(&constants, &prims, surfaces.has_cutout().then_some(&cut));
     lap("raster");
     let shadows = prepared.occluders.as_ref().map(|occluders| shadow::Shadows {
         occluders,
+        surfaces,
+        indices: &flat.indices,
         plan: &prepared.shadows,
         layers,
         depth: crate::gpu::shadow::ViewDepth::of(view),

@@ -1,7 +1,7 @@
 //! Binning into tiles, then one rayon task per tile: exact edge functions, top-left rule,
-//! nearest depth with ties to the lower triangle index.
+//! the alpha cutout, nearest depth with ties to the lower triangle index.
 
-use glam::IVec2;
+use glam::{DVec3, IVec2, Vec4};
 use rayon::prelude::*;
 
 use super::setup::Prim;
@@ -36,7 +36,27 @@ pub fn covers(prim: &Prim, px: i64, py: i64) -> bool {
     (0..n).all(|k| inside_edge(prim.verts[k], prim.verts[(k + 1) % n], px, py))
 }
 
-pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> Vec<Visible> {
+/// The corner weights of the point of a triangle (clip-space corners `clip`) seen at the
+/// pixel centre whose NDC is `(x, y, 1)` (`centre`), as the compute raster takes them for
+/// the alpha cutout: proportional to the determinants of the centre with each pair of
+/// corners' homogeneous (x, y, w), a third each where they sum to 0.
+pub fn clip_weights(clip: [Vec4; 3], centre: DVec3) -> DVec3 {
+    let [c0, c1, c2] = clip.map(|c| DVec3::new(c.x as f64, c.y as f64, c.w as f64));
+    let w = DVec3::new(centre.dot(c1.cross(c2)), centre.dot(c2.cross(c0)), centre.dot(c0.cross(c1)));
+    let sum = w.x + w.y + w.z;
+    if sum != 0.0 {
+        w / sum
+    } else {
+        DVec3::splat(1.0 / 3.0)
+    }
+}
+
+/// Whether a triangle's alpha cutout removes its sample at a pixel: (triangle, x, y).
+pub type Cut<'a> = &'a (dyn Fn(u32, u32, u32) -> bool + Sync);
+
+/// The nearest hit at every pixel; `cut`, where the scene has alpha cutout, drops the
+/// samples it removes (they are neither hit nor counted).
+pub fn raster(view: &ViewConstants, prims: &[Option<Prim>], cut: Option<Cut>) -> Vec<Visible> {
     let [width, height] = view.extent;
     let [tiles_x, tiles_y] = view.tiles;
     let mut lists: Vec<Vec<&Prim>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
@@ -58,7 +78,7 @@ pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> Vec<Visible> {
             let mut out = Vec::with_capacity((TILE_SIZE * TILE_SIZE) as usize);
             for y in ty * TILE_SIZE..((ty + 1) * TILE_SIZE).min(height) {
                 for x in tx * TILE_SIZE..((tx + 1) * TILE_SIZE).min(width) {
-                    out.push(pixel(list, x, y));
+                    out.push(pixel(list, x, y, cut));
                 }
             }
             (tile as u32, out)
@@ -78,11 +98,11 @@ pub fn raster(view: &ViewConstants, prims: &[Option<Prim>]) -> Vec<Visible> {
     vis
 }
 
-fn pixel(list: &[&Prim], x: u32, y: u32) -> Visible {
+fn pixel(list: &[&Prim], x: u32, y: u32, cut: Option<Cut>) -> Visible {
     let (px, py) = pixel_centre(x, y);
     let mut best = Visible { depth: u32::MAX, triangle: NO_TRIANGLE, coverage: 0 };
     for prim in list {
-        if !covers(prim, px, py) {
+        if !covers(prim, px, py) || cut.is_some_and(|cut| cut(prim.triangle, x, y)) {
             continue;
         }
         best.coverage += 1;

@@ -13,6 +13,7 @@ use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
 use obvhs::BvhBuildParams;
 
+use super::texture::Surfaces;
 use super::transform_point;
 use crate::gpu::pack::FlatScene;
 use crate::gpu::shadow::{ShadowPlan, ViewDepth};
@@ -34,6 +35,9 @@ pub struct Occluders {
 /// frame's view, whose texels at a point set the offset its ray leaves from.
 pub struct Shadows<'a> {
     pub occluders: &'a Occluders,
+    /// The triangles' alpha cutouts (a cut-out point casts no shadow), and their corners.
+    pub surfaces: &'a Surfaces,
+    pub indices: &'a [u32],
     pub plan: &'a ShadowPlan,
     pub layers: &'a [ShadowLayer],
     /// The view's depth, which picks a light's detail map.
@@ -66,6 +70,19 @@ impl Occluders {
 }
 
 impl Shadows<'_> {
+    /// Whether triangle `t`'s alpha cutout removes its point nearest `p` (a shadow ray's
+    /// hit): corner weights from the areas of the sub-triangles around `p`.
+    fn cut_out(&self, t: usize, p: DVec3) -> bool {
+        let tri = &self.occluders.triangles[t];
+        let [a, b, c] = [tri.v0, tri.v1, tri.v2].map(|v| DVec3::new(v.x as f64, v.y as f64, v.z as f64));
+        let n = (b - a).cross(c - a);
+        let w = DVec3::new(n.dot((b - p).cross(c - p)), n.dot((c - p).cross(a - p)), n.dot((a - p).cross(b - p)));
+        let sum = w.x + w.y + w.z;
+        let w = if sum != 0.0 { w / sum } else { DVec3::splat(1.0 / 3.0) };
+        let corners = [0, 1, 2].map(|k| self.indices[3 * t + k] as usize);
+        self.surfaces.cut_out(t, corners, w)
+    }
+
     /// The share of light `index` (`light`) that reaches point `p` with unit normal `n`,
     /// for the unit direction `i` toward the light: 1 or 0 (1 for a light without shadows).
     ///
@@ -92,7 +109,16 @@ impl Shadows<'_> {
         };
         let ray = Ray::new(a(q.as_vec3()), a(direction.as_vec3()), 0.0, tmax);
         let Occluders { bvh, triangles } = self.occluders;
-        let miss = bvh.ray_traverse_miss(ray, |ray, id| triangles[bvh.primitive_indices[id] as usize].intersect(ray));
+        let cutout = self.surfaces.has_cutout();
+        let miss = bvh.ray_traverse_miss(ray, |ray, id| {
+            let t = bvh.primitive_indices[id] as usize;
+            let distance = triangles[t].intersect(ray);
+            // A hit where the triangle is cut out is no hit: the ray goes on.
+            match cutout && distance < f32::INFINITY && self.cut_out(t, q + direction * distance as f64) {
+                true => f32::INFINITY,
+                false => distance,
+            }
+        });
         if miss {
             1.0
         } else {

@@ -5,8 +5,9 @@
 
 use glam::{DVec2, DVec3, DVec4};
 
+use crate::gpu::pack::FlatScene;
 use crate::scene::texture::{Filter, Level, Sampler, Wrap};
-use crate::scene::{Material, Scene, TextureMap};
+use crate::scene::{Cutout, Material, Scene, TextureMap};
 
 /// A texture's levels, as stored (decoded texel by texel when sampled), and its sampler.
 struct Levels {
@@ -21,6 +22,8 @@ pub struct Surfaces {
     uvs: Vec<DVec2>,
     colors: Vec<DVec4>,
     textures: Vec<Option<Levels>>,
+    /// Each triangle's alpha cutout, in packed order; empty where no material has one.
+    cutouts: Vec<Option<Cutout>>,
 }
 
 /// A material after its maps and the vertex colour: the factors at one point, and the
@@ -36,7 +39,8 @@ pub struct Factors {
 impl Surfaces {
     /// `used` and `chains`: the textures the scene's maps use and their mip chains, as
     /// `gpu::pack` made them for every backend.
-    pub fn new(scene: &Scene, used: &[u32], chains: Vec<Vec<Level>>) -> Surfaces {
+    pub fn new(scene: &Scene, flat: &FlatScene, chains: Vec<Vec<Level>>) -> Surfaces {
+        let used = &flat.textures.used;
         let mut uvs = Vec::new();
         let mut colors = Vec::new();
         for o in &scene.objects {
@@ -55,7 +59,29 @@ impl Surfaces {
         for (&t, levels) in used.iter().zip(chains) {
             textures[t as usize] = Some(Levels { levels, sampler: scene.textures[t as usize].sampler });
         }
-        Surfaces { uvs, colors, textures }
+        let cutouts = match scene.materials.iter().any(|m| m.cutout.is_some()) {
+            true => flat.tri_material.iter().map(|&m| scene.materials[m as usize].cutout).collect(),
+            false => Vec::new(),
+        };
+        Surfaces { uvs, colors, textures, cutouts }
+    }
+
+    /// Whether some triangle has an alpha cutout.
+    pub fn has_cutout(&self) -> bool {
+        !self.cutouts.is_empty()
+    }
+
+    /// Whether triangle `t`'s alpha cutout removes its point with corner weights `w`
+    /// (its vertices `corners`): alpha = the factor × the map's alpha on level 0 with the
+    /// magnification filter × the interpolated vertex alpha, below the cutoff
+    /// (docs/lighting-model.md, "Alpha cutout"). False for a triangle without cutout.
+    pub fn cut_out(&self, t: usize, corners: [usize; 3], w: DVec3) -> bool {
+        let Some(Some(c)) = self.cutouts.get(t) else { return false };
+        let weights = w.to_array();
+        let uv: DVec2 = corners.iter().zip(weights).map(|(&i, w)| self.uvs[i] * w).sum();
+        let vertex_alpha: f64 = corners.iter().zip(weights).map(|(&i, w)| self.colors[i].w * w).sum();
+        let map_alpha = c.map.and_then(|map| self.textures[map.texture as usize].as_ref().map(|l| l.base(&map, uv).w));
+        c.alpha as f64 * vertex_alpha * map_alpha.unwrap_or(1.0) < c.cutoff as f64
     }
 
     /// The factors of material `m` at the point with corner weights `bary` of the
@@ -118,6 +144,14 @@ fn wrap(i: i64, n: i64, mode: Wrap) -> usize {
 }
 
 impl Levels {
+    /// Level 0 at `uv` (through the map's transform) with the magnification filter: what
+    /// the alpha cutout samples.
+    fn base(&self, map: &TextureMap, uv: DVec2) -> DVec4 {
+        let [r0, r1] = map.transform.map(|r| r.map(|v| v as f64));
+        let st = DVec2::new(r0[0] * uv.x + r0[1] * uv.y + r0[2], r1[0] * uv.x + r1[1] * uv.y + r1[2]);
+        self.level(0, st, self.sampler.mag)
+    }
+
     fn sample(&self, map: &TextureMap, uv: DVec2, dx: DVec2, dy: DVec2) -> DVec4 {
         let [r0, r1] = map.transform.map(|r| r.map(|v| v as f64));
         let st = DVec2::new(r0[0] * uv.x + r0[1] * uv.y + r0[2], r1[0] * uv.x + r1[1] * uv.y + r1[2]);

@@ -216,7 +216,7 @@ fn table() -> Vec<Entry> {
             "materials",
             Runtime,
             "Material",
-            fields!(Material { ambient, diffuse, specular, shininess, emission, maps }),
+            fields!(Material { ambient, diffuse, specular, shininess, emission, maps, cutout }),
         ),
         mirror::<Object>(
             "ObjectBlock",

@@ -10,7 +10,7 @@ use super::container::{self, Loaded, Uri};
 use super::Ctx;
 use crate::error::SceneError;
 use crate::scene::texture::{Filter, Sampler, Wrap};
-use crate::scene::{input, Material, Scene, Texture, TextureMap, DEFAULT_MATERIAL};
+use crate::scene::{input, Cutout, Material, Scene, Texture, TextureMap, DEFAULT_MATERIAL};
 
 /// Where GGX's roughness is clamped from below: a smaller one would make a highlight
 /// sharper than a pixel, and an exponent beyond f32's comfort.
@@ -64,7 +64,7 @@ impl Materials {
     ) -> Result<Material, SceneError> {
         let at = format!("materials[{i}]");
         let pbr = m.pbr_metallic_roughness();
-        let [r, g, b, _alpha] = pbr.base_color_factor();
+        let [r, g, b, alpha] = pbr.base_color_factor();
         let base =
             unit_rgb(&format!("{at}.pbrMetallicRoughness.baseColorFactor"), [r, g, b]).map_err(|e| ctx.err(e))?;
         let metallic = unit(&format!("{at}.pbrMetallicRoughness.metallicFactor"), pbr.metallic_factor())
@@ -97,7 +97,13 @@ impl Materials {
                 ctx.tally("alphaMode BLEND is drawn opaque: a visibility buffer keeps one surface per sample", at)
             }
             ::gltf::material::AlphaMode::Mask => {
-                ctx.tally("alphaMode MASK is drawn opaque: alpha cutout is not supported yet", at)
+                let alpha =
+                    unit(&format!("{at}.pbrMetallicRoughness.baseColorFactor[3]"), alpha).map_err(|e| ctx.err(e))?;
+                let cutoff = m.alpha_cutoff().unwrap_or(0.5);
+                if !(cutoff >= 0.0 && cutoff.is_finite()) {
+                    return Err(ctx.err(format!("{at}.alphaCutoff is {cutoff}; allowed: a finite number >= 0")));
+                }
+                material.cutout = Some(Cutout { cutoff, alpha, map: material.diffuse_map });
             }
         }
         Ok(material)

@@ -587,6 +587,33 @@ fn metallic_roughness_becomes_phong_by_the_documented_formula() {
 }
 
 #[test]
+fn mask_materials_cut_out_by_the_base_colour_alpha() {
+    // The cutoff, the base colour factor's alpha, and the base colour texture's alpha.
+    let (bin, mut doc) = textured(json!({"uri": data_uri("image/png", &red_png())}), None, None);
+    doc["materials"][0]["alphaMode"] = json!("MASK");
+    doc["materials"][0]["alphaCutoff"] = json!(0.3);
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = json!([1.0, 1.0, 1.0, 0.8]);
+    let (m, _) = material_of(&embedded(&bin, doc.clone()));
+    let cutout = m.cutout.expect("MASK cuts out");
+    assert_eq!((cutout.cutoff, cutout.alpha), (0.3, 0.8));
+    assert_eq!(cutout.map, m.diffuse_map, "the base colour texture's alpha");
+    assert!(cutout.map.is_some());
+    // glTF's default cutoff, and no texture: the factor alone.
+    let (m, _) = material_of(&with_material(json!({"alphaMode": "MASK"}), json!({})));
+    assert_eq!(m.cutout, Some(crate::scene::Cutout { cutoff: 0.5, alpha: 1.0, map: None }));
+    // OPAQUE and BLEND do not cut.
+    for mode in ["OPAQUE", "BLEND"] {
+        assert_eq!(material_of(&with_material(json!({"alphaMode": mode}), json!({}))).0.cutout, None);
+    }
+    // A cutoff below 0 and an alpha over 1 are errors naming the field.
+    let e = load_error(&with_material(json!({"alphaMode": "MASK", "alphaCutoff": -0.5}), json!({})));
+    assert!(e.contains("materials[0].alphaCutoff is -0.5"), "{e}");
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = json!([1.0, 1.0, 1.0, 1.5]);
+    let e = load_error(&embedded(&bin, doc));
+    assert!(e.contains("baseColorFactor[3]"), "{e}");
+}
+
+#[test]
 fn emission_is_the_factor_times_the_strength() {
     let doc = with_material(
         json!({"emissiveFactor": [1.0, 0.5, 0.25], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4.0}}}),
@@ -912,7 +939,7 @@ fn points_lines_and_blending_are_warned_once_per_file() {
     assert_eq!(once("points and lines"), 1, "{w:?}");
     assert!(w.iter().any(|m| m.contains("points and lines") && m.contains("3 in all")), "{w:?}");
     assert_eq!(once("a visibility buffer keeps one surface per sample"), 1);
-    assert_eq!(once("alpha cutout is not supported yet"), 1);
+    assert_eq!(once("alphaMode"), 1, "MASK is no warning: {w:?}");
     assert_eq!(once("metallicRoughnessTexture is not read"), 1);
 }
 

@@ -6,17 +6,15 @@
 
 use std::sync::Arc;
 
-use super::Counting;
+use super::{Raster, RasterShader};
 use crate::error::Result;
 use crate::gpu::constants::{DISPATCH_ROW, LINEAR_WG};
 use crate::gpu::shaders as spirv;
 use crate::vulkan::{ComputePipeline, Context, PipelineLayout, Recorder};
 
-/// The pipelines without and with coverage counting.
-pub fn pipelines(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<Counting> {
-    Counting::new(|constants| {
-        ComputePipeline::specialized(ctx, "setup", spirv::SETUP_COMP, layout, [LINEAR_WG, 1, 1], constants, false)
-    })
+/// The pipelines by coverage counting and cutout.
+pub fn pipelines(ctx: &Arc<Context>, layout: &PipelineLayout) -> Result<Raster> {
+    Raster::new(ctx, layout, RasterShader { name: "setup", spirv: spirv::SETUP_COMP, size: [LINEAR_WG, 1, 1] })
 }
 
 pub fn record(rec: &Recorder, pipeline: &ComputePipeline, triangle_count: u32) {

@@ -7,20 +7,20 @@
 
 use std::sync::Arc;
 
-use super::Counting;
+use super::{Raster, RasterShader};
 use crate::error::Result;
 use crate::gpu::constants::TILE_SIZE;
 use crate::gpu::shaders as spirv;
 use crate::vulkan::{Buffer, ComputePipeline, Context, PipelineLayout, Recorder};
 
 /// The variant with an invocation per column of a tile where `columns`, else per pixel,
-/// without and with coverage counting.
-pub fn pipelines(ctx: &Arc<Context>, layout: &PipelineLayout, columns: bool) -> Result<Counting> {
-    let (name, spirv, size) = match columns {
-        true => ("tiles (columns)", spirv::TILES_COLUMNS_COMP, [TILE_SIZE, 1, 1]),
-        false => ("tiles", spirv::TILES_COMP, [TILE_SIZE, TILE_SIZE, 1]),
+/// by coverage counting and cutout.
+pub fn pipelines(ctx: &Arc<Context>, layout: &PipelineLayout, columns: bool) -> Result<Raster> {
+    let shader = match columns {
+        true => RasterShader { name: "tiles (columns)", spirv: spirv::TILES_COLUMNS_COMP, size: [TILE_SIZE, 1, 1] },
+        false => RasterShader { name: "tiles", spirv: spirv::TILES_COMP, size: [TILE_SIZE, TILE_SIZE, 1] },
     };
-    Counting::new(|constants| ComputePipeline::specialized(ctx, name, spirv, layout, size, constants, false))
+    Raster::new(ctx, layout, shader)
 }
 
 /// Whether the tile path takes the column variant on this device by default: on a CPU.
