@@ -289,12 +289,26 @@ uint linear_index() {
 }
 #endif
 
-// World-space direction of the camera ray through a pixel centre (not normalized).
-vec3 pixel_ray(uvec2 pixel) {
+// The camera ray through a pixel centre: its origin and its direction (not normalized).
+// Perspective: from the eye, through the pixel. Orthographic (VIEW_ORTHOGRAPHIC): along
+// the view direction, from the pixel's point of the view window (in the eye's plane).
+void pixel_ray(uvec2 pixel, out vec3 origin, out vec3 dir) {
     // From the camera's axes (src/gpu/structs.rs, ViewConstants::ray_forward): a near-plane
     // point less the eye would lose the digits a sliver's width needs.
     vec2 ndc = pixel_centre_ndc(pixel);
-    return view.ray_forward.xyz + ndc.x * view.ray_right.xyz + ndc.y * view.ray_up.xyz;
+    vec3 offset = ndc.x * view.ray_right.xyz + ndc.y * view.ray_up.xyz;
+    bool orthographic = (view.flags & VIEW_ORTHOGRAPHIC) != 0u;
+    origin = orthographic ? view.eye.xyz + offset : view.eye.xyz;
+    dir = orthographic ? view.ray_forward.xyz : view.ray_forward.xyz + offset;
+}
+
+// The unit direction from p toward the viewer (or zero at the eye): toward the eye, or
+// against the view direction for an orthographic camera, whose rays are parallel.
+vec3 toward_viewer(vec3 p) {
+    vec3 v = view.eye.xyz - p;
+    float r = inversesqrt(dot(v, v));
+    v = !isinf(r) && !isnan(r) && r > 0.0 ? v * r : vec3(0.0);
+    return (view.flags & VIEW_ORTHOGRAPHIC) != 0u ? -view.ray_forward.xyz : v;
 }
 
 #endif

@@ -315,7 +315,7 @@ uint listed_light(uint i, bool listed, uint base) {
 // that the eye sees (any unit vector where no light casts shadows). `tile` is the screen tile whose light list (from the culling pass)
 // holds every point and spot light that can reach p, or ALL_LIGHTS to consider them all.
 vec3 shade_point(Material m, vec3 p, vec3 n, vec3 g, uint tile) {
-    vec3 v = normalize(view.eye.xyz - p);
+    vec3 v = toward_viewer(p);
     n = normalize(n);
     vec3 color = m.ambient.rgb * scene.ambient.rgb;
     // Every light fits in the uniform block, or they are read from the storage buffer.
@@ -373,9 +373,11 @@ uvec3 quantize(vec3 c) {
     return uvec3(roundEven(scaled));
 }
 
-// Eye depth: distance from the eye along the camera's viewing direction (clip w).
+// Eye depth: distance from the eye along the camera's viewing direction (clip w for a
+// perspective camera; for an orthographic one, whose w is 1, from the eye's plane).
 float eye_depth(vec3 p) {
-    return (view.view_proj * vec4(p, 1.0)).w;
+    return (view.flags & VIEW_ORTHOGRAPHIC) != 0u ? dot(p - view.eye.xyz, view.ray_forward.xyz)
+                                                   : (view.view_proj * vec4(p, 1.0)).w;
 }
 
 // A unit normal as the normals image stores it: 0.5 n + 0.5 in unorm bytes (rgb; a = 0).

@@ -50,10 +50,13 @@ void main() {
             vertex_world(indices[3u * triangle + k], corner[k], corner_normal[k]);
         }
         vec3 bary;   // (N, zero here, is not used for a degenerate triangle)
-        surface_point(corner[0], corner[1], corner[2], N, view.eye.xyz, pixel_ray(uvec2(gl_FragCoord.xy)), true, p, bary);
+        vec3 origin;
+        vec3 dir;
+        pixel_ray(uvec2(gl_FragCoord.xy), origin, dir);
+        surface_point(corner[0], corner[1], corner[2], N, origin, dir, true, p, bary);
         n = bary.x * corner_normal[0] + bary.y * corner_normal[1] + bary.z * corner_normal[2];
     }
-    n = shading_normal(n, N, degen, unit_or_zero(view.eye.xyz - p));
+    n = shading_normal(n, N, degen, toward_viewer(p));
     m = textured(m, uv, uv_dx, uv_dy, vertex_tint);
     vec3 c = shade_point(m, p, n, n, ALL_LIGHTS) + m.emission.rgb;
     out_color = uvec4(quantize(c), 255u);

@@ -47,8 +47,11 @@ void main() {
         bool degen = degenerate(A, B, C, N);
         vec3 p;
         vec3 bary;
-        surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel), degen, p, bary);
-        vec3 v = unit_or_zero(view.eye.xyz - p);
+        vec3 origin;
+        vec3 dir;
+        pixel_ray(pixel, origin, dir);
+        surface_point(A, B, C, N, origin, dir, degen, p, bary);
+        vec3 v = toward_viewer(p);
         vec3 n = shading_normal(bary.x * na + bary.y * nb + bary.z * nc, N, degen, v);
         uvec2 tile_xy = pixel / TILE_SIZE;
         Material m = material_at(t);
@@ -66,8 +69,10 @@ void main() {
                     vec3 unused;
                     vec3 bx;
                     vec3 by;
-                    surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(1u, 0u)), degen, unused, bx);
-                    surface_point(A, B, C, N, view.eye.xyz, pixel_ray(pixel + uvec2(0u, 1u)), degen, unused, by);
+                    pixel_ray(pixel + uvec2(1u, 0u), origin, dir);
+                    surface_point(A, B, C, N, origin, dir, degen, unused, bx);
+                    pixel_ray(pixel + uvec2(0u, 1u), origin, dir);
+                    surface_point(A, B, C, N, origin, dir, degen, unused, by);
                     dx = degen ? vec2(0.0) : uvs * bx - uv;
                     dy = degen ? vec2(0.0) : uvs * by - uv;
                 }

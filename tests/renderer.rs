@@ -222,11 +222,21 @@ fn bad_views_are_clear_errors() {
     let mut renderer = Renderer::new(&RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap();
     let gpu_scene = renderer.upload(&scene).unwrap();
     let good = View::of(&scene);
-    let cases: [(View, &str); 5] = [
+    let cases: [(View, &str); 6] = [
         (View { width: 0, ..good }, "pixels"),
         (View { height: 20000, ..good }, "pixels"),
         (View { camera: tilelight::scene::Camera { target: good.camera.eye, ..good.camera }, ..good }, "differ"),
         (View { camera: tilelight::scene::Camera { fov_y_deg: 180.0, ..good.camera }, ..good }, "fov_y"),
+        (
+            View {
+                camera: tilelight::scene::Camera {
+                    projection: tilelight::scene::Projection::Orthographic { height: -1.0 },
+                    ..good.camera
+                },
+                ..good
+            },
+            "orthographic height -1",
+        ),
         (View { camera: tilelight::scene::Camera { near: 0.0, ..good.camera }, ..good }, "near"),
     ];
     for (view, expect) in cases {

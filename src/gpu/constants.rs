@@ -146,6 +146,9 @@ pub const SPEC_SURFACES: u32 = 5;
 /// body for every recorded pixel). The cutout pipelines are made at the first upload of a
 /// scene that needs them (`SCENE_CUTOUT`).
 pub const SPEC_CUTOUT: u32 = 6;
+/// `ViewConstants::flags` bit: the camera is orthographic (its pixel rays are parallel,
+/// from the view window: `pixel_ray` in `shaders/common.glsl`).
+pub const VIEW_ORTHOGRAPHIC: u32 = 1;
 /// `ViewConstants::flags` bit: the shading pass writes each pixel's eye depth and normal
 /// (`B_SURFACE`).
 pub const VIEW_SURFACE: u32 = 2;
@@ -327,6 +330,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("SHADOW_DETAIL_MARGIN", SHADOW_DETAIL_MARGIN),
     ("SHADOW_DETAIL_MAPS", SHADOW_DETAIL_MAPS),
     ("OBJECT_CULL_BACK_FACES", OBJECT_CULL_BACK_FACES),
+    ("VIEW_ORTHOGRAPHIC", VIEW_ORTHOGRAPHIC),
     ("VIEW_SURFACE", VIEW_SURFACE),
     ("VIEW_SRGB", VIEW_SRGB),
     ("VIEW_SHADOW_MAP", VIEW_SHADOW_MAP),

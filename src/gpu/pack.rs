@@ -6,7 +6,7 @@ use glam::Mat4;
 
 use crate::gpu::constants as sc;
 use crate::gpu::structs::{self, SceneConstants, ShadowLayer, ViewConstants};
-use crate::scene::{normal_matrix, Light, LightKind, Material, Scene, View};
+use crate::scene::{normal_matrix, Light, LightKind, Material, Projection, Scene, View};
 
 /// The scene packed into the arrays the GPU passes read.
 #[derive(Clone, Debug, Default)]
@@ -358,13 +358,19 @@ impl ViewConstants {
         let forward = (c.target.as_dvec3() - c.eye.as_dvec3()).normalize();
         let right = forward.cross(c.up.as_dvec3()).normalize();
         let up = right.cross(forward);
-        let tan_y = ((c.fov_y_deg as f64).to_radians() / 2.0).tan();
-        let tan_x = tan_y * view.width as f64 / view.height as f64;
+        // The view window's half height: at distance 1 in perspective (tan(fov_y / 2)),
+        // in world units orthographically; its half width by the image's aspect.
+        let (half_y, flags) = match c.projection {
+            Projection::Perspective => (((c.fov_y_deg as f64).to_radians() / 2.0).tan(), 0),
+            Projection::Orthographic { height } => (height as f64 / 2.0, sc::VIEW_ORTHOGRAPHIC),
+        };
+        let half_x = half_y * view.width as f64 / view.height as f64;
         let axis = |v: glam::DVec3| v.as_vec3().extend(0.0).to_array();
         ViewConstants {
             ray_forward: axis(forward),
-            ray_right: axis(right * tan_x),
-            ray_up: axis(up * tan_y),
+            ray_right: axis(right * half_x),
+            ray_up: axis(up * half_y),
+            flags,
             ..ViewConstants::from_matrix(view_proj, c.eye, view.width, view.height)
         }
     }

@@ -17,10 +17,10 @@
 //! `shadow_count`), and for each view the light's first map names its first detail slot
 //! and the depths where the slices change (`ShadowLayer::detail`, `cascade_splits`).
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 use crate::gpu::structs::ShadowLayer;
-use crate::scene::{Light, LightKind, Scene, View};
+use crate::scene::{Light, LightKind, Projection, Scene, View};
 
 /// A spot light whose cutoff is at most this many degrees gets one map; a wider one the
 /// six of a point light.
@@ -281,7 +281,7 @@ impl ShadowPlan {
             // corner, and the deepest point where it is positive lies at a corner or where
             // a line between two corners crosses zero.
             let depth = |p: Vec3| (p - camera.eye).dot(camera.forward);
-            let excess = |p: Vec3| own_texel(p) - DETAIL_PIXELS * camera.pixel_per_distance * depth(p).max(0.0);
+            let excess = |p: Vec3| own_texel(p) - DETAIL_PIXELS * camera.pixel_at(depth(p).max(0.0));
             let mut reach = 0.0f32;
             for (k, &v) in seen.iter().enumerate() {
                 let ev = excess(v);
@@ -341,7 +341,7 @@ impl ShadowPlan {
                 // light's own maps; a multiple of the tile size).
                 let per_pixel = part
                     .iter()
-                    .map(|&p| texel_size(&detail, p) / (camera.pixel_per_distance * depth(p).max(camera.near)))
+                    .map(|&p| texel_size(&detail, p) / camera.pixel_at(depth(p).max(camera.near)))
                     .fold(0.0f32, f32::max);
                 let needed =
                     ((size as f32 * per_pixel).ceil() as u32).next_multiple_of(crate::gpu::constants::TILE_SIZE);
@@ -432,7 +432,7 @@ impl ShadowPlan {
                 let Some(depth) = camera.depth_if_inside(centre) else { continue };
                 let Some(layer) = self.layer_at(layers, i, centre, &view_depth) else { continue };
                 let texel = texel_size(layer, centre);
-                let pixel = depth.max(camera.near) * camera.pixel_per_distance;
+                let pixel = camera.pixel_at(depth.max(camera.near));
                 if size > 0.0
                     && texel > MAX_TEXEL_SHARE * size
                     && texel > pixel
@@ -591,18 +591,21 @@ fn look_along(position: Vec3, direction: Vec3) -> Mat4 {
     Mat4::look_at_rh(position, position + direction, up)
 }
 
-/// The camera of a view, for fitting maps to it: its eye, axes, the tangents of its half
-/// angles, its near and far planes, and the world size of a pixel per unit of depth.
+/// The camera of a view, for fitting maps to it: its eye, axes, near and far planes, and
+/// the view window's half extents at depth `d` along the view, `base + slope · d` (x, y):
+/// `slope` the tangents of the half angles in perspective, `base` the window's half size
+/// orthographically.
 struct Frustum {
     eye: Vec3,
     forward: Vec3,
     right: Vec3,
     up: Vec3,
-    tan_x: f32,
-    tan_y: f32,
+    base: Vec2,
+    slope: Vec2,
     near: f32,
     far: f32,
-    pixel_per_distance: f32,
+    /// The image's height in pixels.
+    pixels: f32,
 }
 
 impl Frustum {
@@ -611,36 +614,42 @@ impl Frustum {
         let forward = (c.target - c.eye).normalize();
         let right = forward.cross(c.up).normalize();
         let up = right.cross(forward);
-        let tan_y = (c.fov_y_deg.to_radians() / 2.0).tan();
-        let tan_x = tan_y * view.width as f32 / view.height as f32;
-        Frustum {
-            eye: c.eye,
-            forward,
-            right,
-            up,
-            tan_x,
-            tan_y,
-            near: c.near,
-            far: c.far,
-            pixel_per_distance: 2.0 * tan_y / view.height as f32,
-        }
+        let aspect = view.width as f32 / view.height as f32;
+        let (base, slope) = match c.projection {
+            Projection::Perspective => {
+                let tan_y = (c.fov_y_deg.to_radians() / 2.0).tan();
+                (Vec2::ZERO, Vec2::new(tan_y * aspect, tan_y))
+            }
+            Projection::Orthographic { height } => (Vec2::new(height * aspect, height) / 2.0, Vec2::ZERO),
+        };
+        Frustum { eye: c.eye, forward, right, up, base, slope, near: c.near, far: c.far, pixels: view.height as f32 }
+    }
+
+    /// The view window's half extents at depth `d`.
+    fn half(&self, d: f32) -> Vec2 {
+        self.base + self.slope * d
+    }
+
+    /// The world size of a pixel at depth `d` along the view.
+    fn pixel_at(&self, d: f32) -> f32 {
+        2.0 * self.half(d).y / self.pixels
     }
 
     /// Depth along the view of `p`, where `p` is inside the frustum.
     fn depth_if_inside(&self, p: Vec3) -> Option<f32> {
         let d = p - self.eye;
         let z = d.dot(self.forward);
-        let inside = z >= self.near
-            && z <= self.far
-            && d.dot(self.right).abs() <= z * self.tan_x
-            && d.dot(self.up).abs() <= z * self.tan_y;
+        let half = self.half(z);
+        let inside =
+            z >= self.near && z <= self.far && d.dot(self.right).abs() <= half.x && d.dot(self.up).abs() <= half.y;
         inside.then_some(z)
     }
 
     /// The part of the frustum between depths `from` and `to`, as a convex solid.
     fn slice(&self, from: f32, to: f32) -> Solid {
         let corner = |d: f32, sx: f32, sy: f32| {
-            self.eye + self.forward * d + self.right * (sx * d * self.tan_x) + self.up * (sy * d * self.tan_y)
+            let half = self.half(d);
+            self.eye + self.forward * d + self.right * (sx * half.x) + self.up * (sy * half.y)
         };
         let v: Vec<Vec3> = [from, to]
             .iter()

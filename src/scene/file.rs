@@ -11,7 +11,9 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{limits, Camera, Light, LightKind, Material, Mesh, Object, Scene, Shadows, DEFAULT_MATERIAL, MAX_EXTENT};
+use super::{
+    limits, Camera, Light, LightKind, Material, Mesh, Object, Projection, Scene, Shadows, DEFAULT_MATERIAL, MAX_EXTENT,
+};
 use crate::error::SceneError;
 
 const MAX_SEGMENTS: u32 = 4096;
@@ -80,6 +82,16 @@ struct CameraDef {
     fov_y: Option<f32>,
     near: Option<f32>,
     far: Option<f32>,
+    projection: Option<ProjectionDef>,
+    /// An orthographic camera's view height, in world units.
+    height: Option<f32>,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq, Debug)]
+#[serde(rename_all = "lowercase")]
+enum ProjectionDef {
+    Perspective,
+    Orthographic,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq, Debug)]
@@ -401,6 +413,34 @@ impl At<'_> {
         }
         if let Some(v) = c.up {
             cam.up = self.direction("up", v)?;
+        }
+        match (c.projection.unwrap_or(ProjectionDef::Perspective), c.height) {
+            (ProjectionDef::Perspective, Some(_)) => {
+                return Err(self.err(
+                    "height",
+                    "is an orthographic camera's (`projection = \"orthographic\"`); a perspective camera's view is \
+                     set by fov_y",
+                ))
+            }
+            (ProjectionDef::Orthographic, None) => {
+                return Err(self.err(
+                    "projection",
+                    "an orthographic camera needs `height`, its view's height in world units (its width follows the \
+                     image's aspect)",
+                ))
+            }
+            (ProjectionDef::Orthographic, Some(h)) => {
+                if c.fov_y.is_some() {
+                    return Err(
+                        self.err("fov_y", "is a perspective camera's; an orthographic camera's view is set by height")
+                    );
+                }
+                if !(h > 0.0 && h.is_finite()) {
+                    return Err(self.err("height", format!("{h} is out of range; allowed: a finite height > 0")));
+                }
+                cam.projection = Projection::Orthographic { height: h };
+            }
+            (ProjectionDef::Perspective, None) => {}
         }
         if let Some(f) = c.fov_y {
             if !(f > 0.0 && f < 180.0) {
@@ -763,6 +803,30 @@ mod tests {
         assert_eq!(blinn.reflection, super::super::Reflection::BlinnPhong);
         let e = error_of("reflection = \"blinn\"\n");
         assert!(e.starts_with("scene.toml:1:") && e.contains("`phong`") && e.contains("`blinn-phong`"), "{e}");
+    }
+
+    #[test]
+    fn an_orthographic_camera_takes_a_height_and_no_fov() {
+        let at = Path::new("scene.toml");
+        let scene =
+            parse("[camera]\nprojection = \"orthographic\"\nheight = 2.5\nnear = 0.01\nfar = 1e5\n", at).unwrap();
+        assert_eq!(scene.camera.projection, Projection::Orthographic { height: 2.5 });
+        // far / near beyond 2^20 is fine: orthographic depth is linear.
+        assert_eq!((scene.camera.near, scene.camera.far), (0.01, 1e5));
+        let list = "[[camera]]\nname = \"top\"\nprojection = \"orthographic\"\nheight = 4\n[[camera]]\nname = \"p\"\n";
+        let views = parse(list, at).unwrap().views;
+        assert_eq!(views[0].camera.projection, Projection::Orthographic { height: 4.0 });
+        assert_eq!(views[1].camera.projection, Projection::Perspective);
+        for (text, what) in [
+            ("[camera]\nprojection = \"orthographic\"\n", "camera.projection: an orthographic camera needs `height`"),
+            ("[camera]\nprojection = \"orthographic\"\nheight = 0\n", "camera.height: 0 is out of range"),
+            ("[camera]\nprojection = \"orthographic\"\nheight = 2\nfov_y = 30\n", "camera.fov_y: is a perspective"),
+            ("[camera]\nheight = 2\n", "camera.height: is an orthographic camera's"),
+            ("[camera]\nprojection = \"fisheye\"\n", "`orthographic`"),
+        ] {
+            let e = error_of(text);
+            assert!(e.contains(what), "{text}: {e}");
+        }
     }
 
     #[test]

@@ -148,7 +148,7 @@ pub fn frame(positions: &[Vec3], direction: Direction, aspect: f32) -> Camera {
     // far plane at most 1e4 times the near one (limits.rs).
     let far = (distance + radius) * 1.01;
     let near = ((distance - radius) * 0.99).max(far * 1e-4);
-    Camera { eye, target: centre, up, fov_y_deg: FRAMING_FOV_DEG, near, far }
+    Camera { eye, target: centre, up, fov_y_deg: FRAMING_FOV_DEG, near, far, ..Camera::default() }
 }
 
 /// The default rig, relative to `camera`: ambient 0.15; a key light of diffuse 0.8 and

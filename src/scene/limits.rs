@@ -73,10 +73,11 @@ pub fn object_corners(scene: &Scene) -> Vec<Option<[Vec3; 8]>> {
     scene.objects.iter().map(|o| world_corners(&o.mesh, &o.model)).collect()
 }
 
-/// `far / near` within [`MAX_DEPTH_RATIO`].
+/// `far / near` within [`MAX_DEPTH_RATIO`], for a perspective camera (an orthographic
+/// one's depth is linear, as fine at far as at near).
 pub fn check_depth_range(camera: &Camera) -> Result<(), String> {
     let ratio = camera.far / camera.near;
-    if ratio > MAX_DEPTH_RATIO {
+    if ratio > MAX_DEPTH_RATIO && camera.projection == super::Projection::Perspective {
         return Err(format!(
             "far / near is {ratio:.3e} (near {}, far {}); f32 depth resolves at most {} (2^20): raise near or lower far",
             camera.near, camera.far, MAX_DEPTH_RATIO
@@ -87,14 +88,21 @@ pub fn check_depth_range(camera: &Camera) -> Result<(), String> {
 
 /// The camera's pixel rays are resolvable in f32 at `height` pixels (see [`MIN_PIXEL_PITCH`]).
 pub fn check_pixel_pitch(camera: &Camera, height: u32) -> Result<(), String> {
-    let pitch = 2.0 * camera.near * (camera.fov_y_deg.to_radians() / 2.0).tan() / height as f32;
+    let pitch = camera.window_height(camera.near) / height as f32;
     let scale = camera.eye.abs().max_element().max(camera.near);
     if pitch.is_nan() || pitch < MIN_PIXEL_PITCH * scale {
+        let (how, fix) = match camera.projection {
+            super::Projection::Perspective => (
+                format!("2 · near · tan(fov_y / 2) / height, with near {}, fov_y {}°", camera.near, camera.fov_y_deg),
+                "widen fov_y, raise near",
+            ),
+            super::Projection::Orthographic { height: h } => {
+                (format!("the orthographic height {h} / the image's height"), "widen the view")
+            }
+        };
         return Err(format!(
-            "a pixel spans {pitch:.3e} on the near plane (2 · near · tan(fov_y / 2) / height, with near {}, fov_y {}°, \
-             height {height}), under 2^-20 of the eye's coordinates ({scale:.3e}): f32 cannot aim the pixel rays; \
-             widen fov_y, raise near, or move the scene nearer the origin",
-            camera.near, camera.fov_y_deg
+            "a pixel spans {pitch:.3e} on the near plane ({how}, height {height}), under 2^-20 of the eye's \
+             coordinates ({scale:.3e}): f32 cannot aim the pixel rays; {fix}, or move the scene nearer the origin"
         ));
     }
     Ok(())

@@ -208,9 +208,22 @@ pub struct Camera {
     pub eye: Vec3,
     pub target: Vec3,
     pub up: Vec3,
+    /// The vertical field of view of a perspective camera, in degrees.
     pub fov_y_deg: f32,
     pub near: f32,
     pub far: f32,
+    pub projection: Projection,
+}
+
+/// How a camera projects the world onto its image (docs/lighting-model.md, "Cameras").
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Projection {
+    /// Rays from the eye, spread over the vertical field of view `fov_y_deg`.
+    #[default]
+    Perspective,
+    /// Rays parallel to the view direction, from a window `height` world units tall (and
+    /// `height` × the image's aspect wide) centred on the eye.
+    Orthographic { height: f32 },
 }
 
 impl Default for Camera {
@@ -222,21 +235,36 @@ impl Default for Camera {
             fov_y_deg: 45.0,
             near: 0.1,
             far: 100.0,
+            projection: Projection::Perspective,
         }
     }
 }
 
 impl Camera {
-    /// World to clip space: right-handed view, depth in [0, 1], +Y up in NDC.
+    /// World to clip space: right-handed view, depth in [0, 1], +Y up in NDC. Orthographic:
+    /// depth linear from near (0) to far (1), clip w = 1.
     pub fn view_proj(&self, width: u32, height: u32) -> Mat4 {
         let aspect = width as f32 / height as f32;
-        let proj = Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far);
+        let proj = match self.projection {
+            Projection::Perspective => Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far),
+            Projection::Orthographic { height: h } => {
+                let (x, y) = (h * aspect / 2.0, h / 2.0);
+                Mat4::orthographic_rh(-x, x, -y, y, self.near, self.far)
+            }
+        };
         proj * Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    /// The view window's height at distance `depth` along the view: 2 · depth ·
+    /// tan(fov_y / 2) in perspective, the window's own height orthographically.
+    pub fn window_height(&self, depth: f32) -> f32 {
+        match self.projection {
+            Projection::Perspective => 2.0 * depth * (self.fov_y_deg.to_radians() / 2.0).tan(),
+            Projection::Orthographic { height } => height,
+        }
     }
 }
 
-/// What one frame shows of a scene: the camera and the image size. Everything else
-/// (geometry, materials, lights, background) belongs to the scene and is uploaded once.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
     pub camera: Camera,
@@ -271,8 +299,14 @@ impl View {
         if c.up.length_squared() == 0.0 || forward.normalize().cross(c.up.normalize()).length_squared() < 1e-12 {
             return bad("camera up must be non-zero and not parallel to target - eye".into());
         }
-        if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
-            return bad(format!("fov_y {} degrees; allowed: 0 < fov_y < 180", c.fov_y_deg));
+        match c.projection {
+            Projection::Perspective if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) => {
+                return bad(format!("fov_y {} degrees; allowed: 0 < fov_y < 180", c.fov_y_deg));
+            }
+            Projection::Orthographic { height } if !(height > 0.0 && height.is_finite()) => {
+                return bad(format!("orthographic height {height}; allowed: a finite height > 0"));
+            }
+            _ => {}
         }
         if !(c.near > 0.0 && c.near.is_finite() && c.far > c.near && c.far.is_finite()) {
             return bad(format!("near {} and far {}; allowed: 0 < near < far, both finite", c.near, c.far));

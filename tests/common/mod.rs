@@ -441,7 +441,15 @@ pub fn pixel_grid_scene(w: u32, h: u32, jitter: bool) -> Scene {
 /// with a 90° field of view and the given near plane, 48×48 pixels.
 pub fn clipped_triangle_scene(tri: [Vec3; 3], near: f32) -> Scene {
     let mut scene = ambient_scene(48, 48);
-    scene.camera = Camera { eye: Vec3::ZERO, target: Vec3::NEG_Z, up: Vec3::Y, fov_y_deg: 90.0, near, far: 100.0 };
+    scene.camera = Camera {
+        eye: Vec3::ZERO,
+        target: Vec3::NEG_Z,
+        up: Vec3::Y,
+        fov_y_deg: 90.0,
+        near,
+        far: 100.0,
+        ..Camera::default()
+    };
     let material = flat_color(&mut scene, [1.0, 0.0, 0.0]);
     scene.objects.push(Object {
         cull_back_faces: false,
@@ -473,6 +481,7 @@ pub fn guard_band_scene() -> Scene {
         fov_y_deg: 60.0,
         near: 0.001,
         far: 20.0,
+        ..Camera::default()
     };
     let red = flat_color(&mut scene, [1.0, 0.0, 0.0]);
     let green = flat_color(&mut scene, [0.0, 1.0, 0.0]);

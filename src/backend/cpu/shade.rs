@@ -8,7 +8,7 @@ use super::shadow::Shadows;
 use super::surface;
 use super::texture::Surfaces;
 use super::Transformed;
-use crate::gpu::constants::NO_TRIANGLE;
+use crate::gpu::constants::{NO_TRIANGLE, VIEW_ORTHOGRAPHIC};
 use crate::gpu::frame::{encode_normal, quantize_channel, FrameOutputs};
 use crate::gpu::pack::FlatScene;
 use crate::gpu::planes::{self, PlaneId, PLANES};
@@ -61,7 +61,7 @@ pub fn shade(
     let [width, height] = view.extent;
     let view_proj = Mat4::from_cols_array_2d(&view.view_proj).as_dmat4();
     let inv_view_proj = view_proj.inverse();
-    let eye = glam::Vec3::from_slice(&view.eye[..3]).as_dvec3();
+    let eye = Viewer::of(view);
     let background = scene.background.as_dvec3();
     let rows: Vec<Shaded> = vis
         .par_chunks(width as usize)
@@ -81,8 +81,9 @@ pub fn shade(
                 out.rgb.extend(color.to_array().map(|c| quantize_channel(c, outputs.srgb)));
                 if outputs.surface {
                     let (depth, normal) = match &seen {
-                        // Eye depth: clip w, the distance along the viewing direction.
-                        Some(s) => ((view_proj * s.point.extend(1.0)).w as f32, encode_normal(s.normal.to_array())),
+                        // Eye depth: the distance along the viewing direction (clip w
+                        // in perspective; from the eye's plane orthographically).
+                        Some(s) => (eye.depth(&view_proj, s.point) as f32, encode_normal(s.normal.to_array())),
                         None => (0.0, [0; 3]),
                     };
                     out.eye_depth.push(depth);
@@ -130,6 +131,41 @@ struct Lit {
     uv: glam::DVec2,
 }
 
+/// Where the view looks from: the eye, the unit view direction, and whether its rays are
+/// parallel (an orthographic camera's).
+#[derive(Clone, Copy)]
+struct Viewer {
+    position: DVec3,
+    forward: DVec3,
+    orthographic: bool,
+}
+
+impl Viewer {
+    fn of(view: &ViewConstants) -> Viewer {
+        Viewer {
+            position: glam::Vec3::from_slice(&view.eye[..3]).as_dvec3(),
+            forward: glam::Vec3::from_slice(&view.ray_forward[..3]).as_dvec3(),
+            orthographic: view.flags & VIEW_ORTHOGRAPHIC != 0,
+        }
+    }
+
+    /// The unit direction from `p` toward the viewer (zero at the eye).
+    fn toward(&self, p: DVec3) -> DVec3 {
+        match self.orthographic {
+            true => -self.forward,
+            false => (self.position - p).normalize_or_zero(),
+        }
+    }
+
+    /// The eye depth of `p`, as the compute backend stores it.
+    fn depth(&self, view_proj: &DMat4, p: DVec3) -> f64 {
+        match self.orthographic {
+            true => (p - self.position).dot(self.forward),
+            false => (*view_proj * p.extend(1.0)).w,
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn shade_pixel(
     scene: &Scene,
@@ -138,33 +174,43 @@ fn shade_pixel(
     vertices: &[Transformed],
     shadows: Option<&Shadows>,
     inv_view_proj: &DMat4,
-    eye: DVec3,
+    eye: Viewer,
     t: usize,
     Pixel { x, y, width, height }: Pixel,
 ) -> Lit {
     let corners = [0, 1, 2].map(|k| flat.indices[3 * t + k] as usize);
     let [a, b, c] = corners.map(|i| vertices[i]);
-    // The camera ray through the centre of pixel (x, y), continued past the image's edge.
+    // The camera ray through the centre of pixel (x, y), continued past the image's edge:
+    // its origin and direction, from the eye through the pixel's near-plane point, or
+    // orthographically from that point along the view.
     let ray = |x: u32, y: u32| {
         let ndc_x = (x as f64 + 0.5) / width as f64 * 2.0 - 1.0;
         let ndc_y = 1.0 - (y as f64 + 0.5) / height as f64 * 2.0;
         let near = *inv_view_proj * DVec4::new(ndc_x, ndc_y, 0.0, 1.0);
-        near.truncate() / near.w - eye
+        let near = near.truncate() / near.w;
+        match eye.orthographic {
+            true => (near, eye.forward),
+            false => (eye.position, near - eye.position),
+        }
     };
     // The pixel's camera ray meets the triangle (surface.rs: its plane, or for a
     // degenerate triangle its longest edge), and the corners' weights there.
     let [pa, pb, pc] = [a.world, b.world, c.world].map(|v| v.as_dvec3());
     let tri_n = (pb - pa).cross(pc - pa);
     let degen = surface::degenerate(pa, pb, pc, tri_n);
-    let (p, bary) = surface::surface_point(pa, pb, pc, tri_n, eye, ray(x, y), degen);
-    let v = (eye - p).normalize_or_zero();
+    let (origin, dir) = ray(x, y);
+    let (p, bary) = surface::surface_point(pa, pb, pc, tri_n, origin, dir, degen);
+    let v = eye.toward(p);
     let interpolated = bary.x * a.normal.as_dvec3() + bary.y * b.normal.as_dvec3() + bary.z * c.normal.as_dvec3();
     let normal = surface::shading_normal(interpolated, tri_n, degen, v);
     let m = scene.materials[flat.tri_material[t] as usize];
     // The footprint: where the rays through the next pixel along x and y meet the plane.
     let next = |x: u32, y: u32| match degen {
         true => bary,
-        false => surface::surface_point(pa, pb, pc, tri_n, eye, ray(x, y), false).1,
+        false => {
+            let (origin, dir) = ray(x, y);
+            surface::surface_point(pa, pb, pc, tri_n, origin, dir, false).1
+        }
     };
     let f = surfaces.factors(&m, corners, bary, next(x + 1, y), next(x, y + 1));
     let (ka, kd, ks, alpha) = (f.ambient, f.diffuse, f.specular, m.shininess as f64);

@@ -1,4 +1,4 @@
-//! `KHR_lights_punctual` lights and perspective cameras, both placed by their nodes: a
+//! `KHR_lights_punctual` lights and cameras (perspective and orthographic), both placed by their nodes: a
 //! node's light shines, and its camera looks, along the node's −Z, in world space.
 
 use std::collections::HashSet;
@@ -13,7 +13,7 @@ use super::Ctx;
 use crate::error::SceneError;
 use crate::scene::limits::{self, MAX_DEPTH_RATIO};
 use crate::scene::model::Part;
-use crate::scene::{Camera, Light, LightKind, NamedCamera};
+use crate::scene::{Camera, Light, LightKind, NamedCamera, Projection};
 
 /// How far beyond the model's farthest corner an infinite camera's far plane lies.
 const FAR_MARGIN: f32 = 1.05;
@@ -72,11 +72,13 @@ pub fn lights(ctx: &Ctx, placed: &[Placed]) -> Result<Vec<Light>, SceneError> {
     Ok(lights)
 }
 
-/// Every placed node's perspective camera, in scene order, named uniquely (the camera's
-/// name, else the node's, else `camera{i}` with the camera's index). An infinite one
-/// (no `zfar`) reaches just past the model's farthest corner; `znear` is raised where
-/// `far / near` would pass [`MAX_DEPTH_RATIO`] (warned). Orthographic cameras are
-/// skipped (warned).
+/// Every placed node's camera, perspective or orthographic, in scene order, named
+/// uniquely (the camera's name, else the node's, else `camera{i}` with the camera's index).
+/// An infinite perspective camera (no `zfar`) reaches just past the model's farthest
+/// corner; its `znear` is raised where `far / near` would pass [`MAX_DEPTH_RATIO`]
+/// (warned). An orthographic camera's window is `2 · ymag` tall (its width follows the
+/// image's aspect, as a perspective camera's does; `xmag` is checked, not used); a `znear` of 0 becomes `zfar · 2^-20`, since tilelight's near plane lies ahead of the
+/// eye.
 pub fn cameras(
     ctx: &mut Ctx,
     document: &::gltf::Document,
@@ -89,31 +91,7 @@ pub fn cameras(
     for p in placed {
         let Some(camera) = p.node.camera() else { continue };
         let at = format!("cameras[{}] (on nodes[{}])", camera.index(), p.node.index());
-        // From the JSON: the crate's `projection()` unwraps the object `type` names, which
-        // validation does not check is there.
-        let json = &document.as_json().cameras[camera.index()];
-        let perspective = match (json.type_, &json.perspective) {
-            (Checked::Valid(Type::Perspective), Some(p)) => p,
-            (Checked::Valid(Type::Orthographic), _) => {
-                ctx.tally("orthographic cameras are not supported yet; skipped", at);
-                continue;
-            }
-            _ => return Err(ctx.err(format!("{at}: its type is \"perspective\" but it has no `perspective` object"))),
-        };
         let bad = |what: String| ctx.err(format!("{at}: {what}"));
-        let (yfov, near, zfar) = (perspective.yfov, perspective.znear, perspective.zfar);
-        if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-            return Err(bad(format!("perspective.yfov is {yfov}; allowed: 0 < yfov < π (radians)")));
-        }
-        if !(near > 0.0 && near.is_finite()) {
-            return Err(bad(format!("perspective.znear is {near}; allowed: a finite number > 0")));
-        }
-        if zfar.is_some_and(|f| !(f > near && f.is_finite())) {
-            return Err(bad(format!(
-                "perspective.zfar is {}; allowed: zfar > znear, finite",
-                zfar.unwrap_or_default()
-            )));
-        }
         let eye = p.world.transform_point3(Vec3::ZERO);
         limits::check_point("its eye", eye).map_err(bad)?;
         let forward = p.world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
@@ -123,20 +101,62 @@ pub fn cameras(
                 "its node's transform collapses the view direction (−Z) or up (+Y), or makes them parallel".into(),
             ));
         }
-        let far = zfar.unwrap_or_else(|| {
-            let reach = corners.iter().map(|c| c.distance(eye)).fold(0.0f32, f32::max);
-            (reach * FAR_MARGIN).max(near * 2.0)
-        });
-        let mut camera_near = near;
-        if far / near > MAX_DEPTH_RATIO {
-            camera_near = far / MAX_DEPTH_RATIO;
-            ctx.warn(format!(
-                "{at}: far / near would be {:.3e} (near {near}, far {far}), beyond the 2^20 that f32 depth resolves; \
-                 near raised to {camera_near}",
-                far / near
-            ));
-        }
-        let view = Camera { eye, target: eye + forward, up, fov_y_deg: yfov.to_degrees(), near: camera_near, far };
+        // From the JSON: the crate's `projection()` unwraps the object `type` names, which
+        // validation does not check is there.
+        let json = &document.as_json().cameras[camera.index()];
+        let view = match (json.type_, &json.perspective, &json.orthographic) {
+            (Checked::Valid(Type::Perspective), Some(perspective), _) => {
+                let (yfov, near, zfar) = (perspective.yfov, perspective.znear, perspective.zfar);
+                if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+                    return Err(bad(format!("perspective.yfov is {yfov}; allowed: 0 < yfov < π (radians)")));
+                }
+                if !(near > 0.0 && near.is_finite()) {
+                    return Err(bad(format!("perspective.znear is {near}; allowed: a finite number > 0")));
+                }
+                if zfar.is_some_and(|f| !(f > near && f.is_finite())) {
+                    return Err(bad(format!(
+                        "perspective.zfar is {}; allowed: zfar > znear, finite",
+                        zfar.unwrap_or_default()
+                    )));
+                }
+                let far = zfar.unwrap_or_else(|| {
+                    let reach = corners.iter().map(|c| c.distance(eye)).fold(0.0f32, f32::max);
+                    (reach * FAR_MARGIN).max(near * 2.0)
+                });
+                let mut camera_near = near;
+                if far / near > MAX_DEPTH_RATIO {
+                    camera_near = far / MAX_DEPTH_RATIO;
+                    ctx.warn(format!(
+                        "{at}: far / near would be {:.3e} (near {near}, far {far}), beyond the 2^20 that f32 depth \
+                         resolves; near raised to {camera_near}",
+                        far / near
+                    ));
+                }
+                Camera { fov_y_deg: yfov.to_degrees(), near: camera_near, far, ..Camera::default() }
+            }
+            (Checked::Valid(Type::Orthographic), _, Some(o)) => {
+                let (xmag, ymag, near, far) = (o.xmag, o.ymag, o.znear, o.zfar);
+                if !(ymag > 0.0 && ymag.is_finite() && xmag > 0.0 && xmag.is_finite()) {
+                    return Err(bad(format!(
+                        "orthographic.xmag {xmag} and ymag {ymag}; allowed: finite numbers > 0 (tilelight does not \
+                         mirror the image)"
+                    )));
+                }
+                if !(near >= 0.0 && far > near && far.is_finite()) {
+                    return Err(bad(format!(
+                        "orthographic.znear {near} and zfar {far}; allowed: 0 <= znear < zfar, finite"
+                    )));
+                }
+                let near = if near > 0.0 { near } else { far / MAX_DEPTH_RATIO };
+                let projection = Projection::Orthographic { height: 2.0 * ymag };
+                Camera { near, far, projection, ..Camera::default() }
+            }
+            (Checked::Valid(Type::Perspective), None, _) => {
+                return Err(bad("its type is \"perspective\" but it has no `perspective` object".into()))
+            }
+            _ => return Err(bad("its type is \"orthographic\" but it has no `orthographic` object".into())),
+        };
+        let view = Camera { eye, target: eye + forward, up, ..view };
         let preferred = camera.name().or(p.node.name()).map(file_name_safe).filter(|n| !n.is_empty());
         let name = unique(&mut names, preferred.unwrap_or_else(|| format!("camera{}", camera.index())));
         cameras.push(NamedCamera { name, camera: view });

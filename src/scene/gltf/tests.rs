@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 use crate::error::SceneError;
 use crate::scene::model::{self, Model, Options};
 use crate::scene::texture::{Filter, Sampler, Wrap};
-use crate::scene::{limits, LightKind, Material, Scene, DEFAULT_MATERIAL};
+use crate::scene::{limits, LightKind, Material, Projection, Scene, DEFAULT_MATERIAL};
 
 const U8: u32 = 5121;
 const U16: u32 = 5123;
@@ -499,16 +499,23 @@ fn perspective_cameras_look_along_their_nodes_minus_z() {
             json!({"camera": 2}),
             json!({"camera": 0}),
             json!({"camera": 0}),
+            json!({"camera": 3}),
         ],
         json!({"cameras": [
             {"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1, "zfar": 50.0}},
             {"type": "perspective", "name": "wide", "perspective": {"yfov": 1.2, "znear": 0.5}},
-            {"type": "orthographic", "orthographic": {"xmag": 1.0, "ymag": 1.0, "znear": 0.1, "zfar": 10.0}},
+            {"type": "orthographic", "name": "plan", "orthographic": {"xmag": 2.0, "ymag": 1.5, "znear": 0.1, "zfar": 10.0}},
+            {"type": "orthographic", "orthographic": {"xmag": 1.0, "ymag": 1.0, "znear": 0.0, "zfar": 8.0}},
         ]}),
     );
-    let (model, scene) = load(&doc);
+    let (model, _) = load(&doc);
     let names: Vec<&str> = model.cameras.iter().map(|c| c.name.as_str()).collect();
-    assert_eq!(names, ["side", "wide", "camera0", "camera0-2"]);
+    assert_eq!(names, ["side", "wide", "plan", "camera0", "camera0-2", "camera3"]);
+    // Orthographic: the window 2 · ymag tall; znear 0 moved to zfar · 2^-20.
+    let plan = model.cameras[2].camera;
+    assert_eq!((plan.projection, plan.near, plan.far), (Projection::Orthographic { height: 3.0 }, 0.1, 10.0));
+    let zero_near = model.cameras[5].camera;
+    assert_eq!((zero_near.projection, zero_near.near), (Projection::Orthographic { height: 2.0 }, 8.0 / 1048576.0));
     let side = model.cameras[0].camera;
     assert!(close(side.eye, Vec3::new(10.0, 1.0, 0.5)), "{}", side.eye);
     assert!(close((side.target - side.eye).normalize(), Vec3::NEG_X) && close(side.up, Vec3::Y));
@@ -518,10 +525,19 @@ fn perspective_cameras_look_along_their_nodes_minus_z() {
     let wide = model.cameras[1].camera;
     let farthest = Vec3::new(1.0, 1.0, -5.0).length();
     assert!((wide.far - farthest * 1.05).abs() < 1e-5, "{}", wide.far);
-    assert_eq!(wide.near, 0.5);
-    assert!(warnings(&scene)
-        .iter()
-        .any(|w| w.contains("orthographic cameras are not supported yet") && w.contains("cameras[2]")));
+    assert_eq!((wide.near, wide.projection), (0.5, Projection::Perspective));
+    // A bad orthographic window or depth range names the camera and the field.
+    for (orthographic, what) in [
+        (json!({"xmag": 1.0, "ymag": 0.0, "znear": 0.1, "zfar": 1.0}), "ymag 0"),
+        (json!({"xmag": 1.0, "ymag": 1.0, "znear": 2.0, "zfar": 1.0}), "znear 2 and zfar 1"),
+    ] {
+        let doc = with_nodes(
+            vec![json!({"camera": 0})],
+            json!({"cameras": [{"type": "orthographic", "orthographic": orthographic}]}),
+        );
+        let e = load_error(&doc);
+        assert!(e.contains("cameras[0]") && e.contains(what), "{e}");
+    }
     // A type whose object is missing is an error (the crate would unwrap it).
     let orthographic = json!({"xmag": 1.0, "ymag": 1.0, "znear": 0.1, "zfar": 1.0});
     let doc = with_nodes(

@@ -208,7 +208,15 @@ impl FieldParams {
         let target = Vec3::new(0.0, 0.0, -0.5 * depth);
         let (sin, cos) = pitch_deg.to_radians().sin_cos();
         let eye = target + Vec3::new(0.0, sin, cos) * distance * depth;
-        Camera { eye, target, up: Vec3::Y, fov_y_deg: 45.0, near: 0.5, far: (eye - target).length() + width + depth }
+        Camera {
+            eye,
+            target,
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+            near: 0.5,
+            far: (eye - target).length() + width + depth,
+            ..Camera::default()
+        }
     }
 
     /// Floor rectangle `(x0, x1, z0, z1)`: under the field, with a margin of one column.
@@ -513,7 +521,15 @@ pub fn coverage(share: f32) -> Scene {
         width: COVERAGE_SIZE,
         height: COVERAGE_SIZE,
         background: Vec3::new(0.1, 0.1, 0.12),
-        camera: Camera { eye, target, up: Vec3::Y, fov_y_deg: COVERAGE_FOV_DEG, near: 0.1, far: 4.0 * distance },
+        camera: Camera {
+            eye,
+            target,
+            up: Vec3::Y,
+            fov_y_deg: COVERAGE_FOV_DEG,
+            near: 0.1,
+            far: 4.0 * distance,
+            ..Camera::default()
+        },
         ..Scene::default()
     };
     let material = scene.add_material(Material {
@@ -623,6 +639,7 @@ pub fn micro_grid(nx: u32, nz: u32) -> Scene {
             fov_y_deg,
             near: 1.0,
             far: 2.0 * camera_height,
+            ..Camera::default()
         },
         ..Scene::default()
     };
@@ -686,6 +703,7 @@ pub fn large_with(quads: u32, singles: u32) -> Scene {
         fov_y_deg: 50.0,
         near: 0.5,
         far: 60.0,
+        ..Camera::default()
     };
     let mut scene = Scene { width, height, background: Vec3::new(0.05, 0.05, 0.08), camera, ..Scene::default() };
     let materials = palette(&mut scene);
@@ -772,6 +790,7 @@ pub fn scaling_triangles(n: u64) -> Scene {
             fov_y_deg: 45.0,
             near: 1.0,
             far: 60.0,
+            ..Camera::default()
         },
         ..Scene::default()
     };
