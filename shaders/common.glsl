@@ -34,7 +34,8 @@ struct ViewConstants {
     uint ssaa;           // samples a pixel along each axis: extent is ssaa times the image's
     uint shadow_layer;   // a shadow map's view: the layer the shadow-store pass writes
     vec4 guard;          // xy: guard-band limits in clip space, |x| <= guard.x * w
-    vec4 ray_forward;    // a pixel's camera ray: ray_forward + x ray_right + y ray_up at NDC (x, y)
+    vec4 ray_forward;    // the unit view direction
+    vec4 ray_centre;     // a pixel's camera ray: ray_centre + x ray_right + y ray_up at NDC (x, y)
     vec4 ray_right;
     vec4 ray_up;
 };
@@ -298,8 +299,8 @@ void pixel_ray(uvec2 pixel, out vec3 origin, out vec3 dir) {
     vec2 ndc = pixel_centre_ndc(pixel);
     vec3 offset = ndc.x * view.ray_right.xyz + ndc.y * view.ray_up.xyz;
     bool orthographic = (view.flags & VIEW_ORTHOGRAPHIC) != 0u;
-    origin = orthographic ? view.eye.xyz + offset : view.eye.xyz;
-    dir = orthographic ? view.ray_forward.xyz : view.ray_forward.xyz + offset;
+    origin = orthographic ? view.eye.xyz + view.ray_centre.xyz + offset : view.eye.xyz;
+    dir = orthographic ? view.ray_forward.xyz : view.ray_centre.xyz + offset;
 }
 
 // The unit direction from p toward the viewer (or zero at the eye): toward the eye, or

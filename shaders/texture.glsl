@@ -12,10 +12,10 @@ layout(set = SET_SCENE, binding = B_TEXTURE_TEXELS) uniform usamplerBuffer textu
 layout(set = SET_SCENE, binding = B_VERTEX_UV_TEXELS) uniform samplerBuffer vertex_uv_texels;
 layout(set = SET_SCENE, binding = B_VERTEX_COLOR_TEXELS) uniform usamplerBuffer vertex_color_texels;
 
-// The surface data the shading may need (SPEC_SURFACES): the scene's SCENE_TEXTURES,
-// SCENE_UVS and SCENE_VERTEX_COLORS bits where the compute pass specializes it, else both, and the
-// scene's flags decide.
-layout(constant_id = SPEC_SURFACES) const uint SHADE_SURFACES = SCENE_TEXTURES | SCENE_UVS | SCENE_VERTEX_COLORS;
+// The surface data the shading may need (SPEC_SURFACES): the scene's SURFACE_BITS
+// (textures, texture coordinates, vertex colours, each map slot) where the compute pass
+// specializes it, else all of them, and the scene's flags decide.
+layout(constant_id = SPEC_SURFACES) const uint SHADE_SURFACES = SURFACE_BITS;
 
 bool scene_has(uint bit) {
     return (SHADE_SURFACES & bit) != 0u && (scene.flags & bit) != 0u;
@@ -118,10 +118,19 @@ Material textured(Material m, vec2 uv, vec2 dx, vec2 dy, vec4 vertex_color) {
     vec3 ka = vec3(1.0);
     vec3 ks = vec3(1.0);
     vec3 ke = vec3(1.0);
-    if (scene_has(SCENE_TEXTURES)) {
+    // Each slot only where some material of the scene uses it: llvmpipe runs a sample's
+    // fetches for every pixel whether or not its material has the map.
+    if (scene_has(SCENE_DIFFUSE_MAPS)) {
         kd = m.maps.x > 0.0 ? sample_map(uint(m.maps.x) - 1u, uv, dx, dy).rgb : kd;
+    }
+    ka = kd;
+    if (scene_has(SCENE_AMBIENT_MAPS)) {
         ka = m.maps.y > 0.0 ? sample_map(uint(m.maps.y) - 1u, uv, dx, dy).rgb : kd;
+    }
+    if (scene_has(SCENE_SPECULAR_MAPS)) {
         ks = m.maps.z > 0.0 ? sample_map(uint(m.maps.z) - 1u, uv, dx, dy).rgb : ks;
+    }
+    if (scene_has(SCENE_EMISSION_MAPS)) {
         ke = m.maps.w > 0.0 ? sample_map(uint(m.maps.w) - 1u, uv, dx, dy).rgb : ke;
     }
     m.diffuse.rgb *= kd * vertex_color.rgb;

@@ -91,6 +91,20 @@ pub const SCENE_TEXTURES: u32 = 16;
 pub const SCENE_UVS: u32 = 32;
 /// `SceneConstants::flags` bit: some material of the scene has an alpha cutout.
 pub const SCENE_CUTOUT: u32 = 64;
+/// `SceneConstants::flags` bits: some material of the scene has a diffuse, ambient,
+/// specular or emission map (`Material::maps`, in that order), each one bit.
+pub const SCENE_DIFFUSE_MAPS: u32 = 128;
+pub const SCENE_AMBIENT_MAPS: u32 = 256;
+pub const SCENE_SPECULAR_MAPS: u32 = 512;
+pub const SCENE_EMISSION_MAPS: u32 = 1024;
+/// The scene bits the shading pass is specialized on (`SPEC_SURFACES`).
+pub const SURFACE_BITS: u32 = SCENE_TEXTURES
+    | SCENE_UVS
+    | SCENE_VERTEX_COLORS
+    | SCENE_DIFFUSE_MAPS
+    | SCENE_AMBIENT_MAPS
+    | SCENE_SPECULAR_MAPS
+    | SCENE_EMISSION_MAPS;
 /// A texture map's `TEX_*` flags: the wrap mode of u (bits 0–1) and of v (bits 2–3),
 /// `TEX_WRAP_*` each, and the filters.
 pub const TEX_WRAP_REPEAT: u32 = 0;
@@ -135,10 +149,12 @@ pub const SOURCE_STORAGE: u32 = 2;
 /// where no lane takes it: the flag's untaken atomic was 1–7 % of setup (the small path)
 /// and 7 % of Sponza's tile path.
 pub const SPEC_COUNT_COVERAGE: u32 = 4;
-/// Which of `SCENE_TEXTURES`, `SCENE_UVS` and `SCENE_VERTEX_COLORS` the shading pass may need: the
-/// scene's own bits (`passes/shade.rs`), so that a scene without textures or vertex
-/// colours compiles no texture code (on llvmpipe an `if` runs its body for every pixel);
-/// both by default, read from the scene's flags (the graphics pipeline).
+/// Which of the `SURFACE_BITS` (textures, texture coordinates, vertex colours, and each
+/// of the four map slots) the shading pass may need: the scene's own bits
+/// (`passes/shade.rs`), so that a scene without textures or vertex colours compiles no
+/// texture code, and one with diffuse maps only samples no other slot (on llvmpipe an
+/// `if` runs its body for every pixel); all by default, read from the scene's flags (the
+/// graphics pipeline).
 pub const SPEC_SURFACES: u32 = 5;
 /// Specialization constant of the raster passes (`record_hit` in `shaders/raster.glsl`):
 /// 1 to test each covered sample against its material's alpha cutout, 0 not to (a scene
@@ -353,6 +369,11 @@ pub const ALL: &[(&str, u32)] = &[
     ("SCENE_TEXTURES", SCENE_TEXTURES),
     ("SCENE_UVS", SCENE_UVS),
     ("SCENE_CUTOUT", SCENE_CUTOUT),
+    ("SCENE_DIFFUSE_MAPS", SCENE_DIFFUSE_MAPS),
+    ("SCENE_AMBIENT_MAPS", SCENE_AMBIENT_MAPS),
+    ("SCENE_SPECULAR_MAPS", SCENE_SPECULAR_MAPS),
+    ("SCENE_EMISSION_MAPS", SCENE_EMISSION_MAPS),
+    ("SURFACE_BITS", SURFACE_BITS),
     ("TEX_WRAP_REPEAT", TEX_WRAP_REPEAT),
     ("TEX_WRAP_CLAMP", TEX_WRAP_CLAMP),
     ("TEX_WRAP_MIRROR", TEX_WRAP_MIRROR),

@@ -6,7 +6,7 @@ use glam::Mat4;
 
 use crate::gpu::constants as sc;
 use crate::gpu::structs::{self, SceneConstants, ShadowLayer, ViewConstants};
-use crate::scene::{normal_matrix, Light, LightKind, Material, Projection, Scene, View};
+use crate::scene::{normal_matrix, Light, LightKind, Material, Scene, View};
 
 /// The scene packed into the arrays the GPU passes read.
 #[derive(Clone, Debug, Default)]
@@ -303,7 +303,8 @@ impl SceneConstants {
                 | if flat.textures.maps.is_empty() { 0 } else { sc::SCENE_TEXTURES }
                 | if flat.uvs.is_empty() { 0 } else { sc::SCENE_UVS }
                 | if flat.colors.is_empty() { 0 } else { sc::SCENE_VERTEX_COLORS }
-                | if flat.materials.iter().any(|m| m.cutout[0] > 0.0) { sc::SCENE_CUTOUT } else { 0 },
+                | if flat.materials.iter().any(|m| m.cutout[0] > 0.0) { sc::SCENE_CUTOUT } else { 0 }
+                | map_slots(&flat.materials),
             directional_first: first_of(&flat.lights, 1),
             point_first: first_of(&flat.lights, 2),
             spot_first: first_of(&flat.lights, 3),
@@ -311,6 +312,12 @@ impl SceneConstants {
             ambient: ambient_sum(&flat.lights),
         }
     }
+}
+
+/// The `SCENE_*_MAPS` bits of the map slots some material uses.
+fn map_slots(materials: &[structs::Material]) -> u32 {
+    let bits = [sc::SCENE_DIFFUSE_MAPS, sc::SCENE_AMBIENT_MAPS, sc::SCENE_SPECULAR_MAPS, sc::SCENE_EMISSION_MAPS];
+    (0..4).filter(|&k| materials.iter().any(|m| m.maps[k] > 0.0)).fold(0, |b, k| b | bits[k])
 }
 
 /// Whether the compute backend culls `scene`'s lights per tile (`SCENE_CULLED`): more
@@ -354,23 +361,15 @@ impl ViewConstants {
     pub fn new(view: &View) -> ViewConstants {
         let c = &view.camera;
         let view_proj = c.view_proj(view.width, view.height);
-        // The camera's axes as look_at_rh makes them, in f64.
-        let forward = (c.target.as_dvec3() - c.eye.as_dvec3()).normalize();
-        let right = forward.cross(c.up.as_dvec3()).normalize();
-        let up = right.cross(forward);
-        // The view window's half height: at distance 1 in perspective (tan(fov_y / 2)),
-        // in world units orthographically; its half width by the image's aspect.
-        let (half_y, flags) = match c.projection {
-            Projection::Perspective => (((c.fov_y_deg as f64).to_radians() / 2.0).tan(), 0),
-            Projection::Orthographic { height } => (height as f64 / 2.0, sc::VIEW_ORTHOGRAPHIC),
-        };
-        let half_x = half_y * view.width as f64 / view.height as f64;
+        // The pixel rays from the camera in f64 (scene::Rays).
+        let rays = c.rays(view.width, view.height);
         let axis = |v: glam::DVec3| v.as_vec3().extend(0.0).to_array();
         ViewConstants {
-            ray_forward: axis(forward),
-            ray_right: axis(right * half_x),
-            ray_up: axis(up * half_y),
-            flags,
+            ray_forward: axis(rays.forward),
+            ray_centre: axis(rays.centre),
+            ray_right: axis(rays.right),
+            ray_up: axis(rays.up),
+            flags: if rays.orthographic { sc::VIEW_ORTHOGRAPHIC } else { 0 },
             ..ViewConstants::from_matrix(view_proj, c.eye, view.width, view.height)
         }
     }
@@ -402,6 +401,7 @@ impl ViewConstants {
             shadow_layer: 0,
             guard: [guard(width), guard(height), 0.0, 0.0],
             ray_forward: [0.0; 4],
+            ray_centre: [0.0; 4],
             ray_right: [0.0; 4],
             ray_up: [0.0; 4],
         }

@@ -17,10 +17,10 @@
 //! `shadow_count`), and for each view the light's first map names its first detail slot
 //! and the depths where the slices change (`ShadowLayer::detail`, `cascade_splits`).
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec3};
 
 use crate::gpu::structs::ShadowLayer;
-use crate::scene::{Light, LightKind, Projection, Scene, View};
+use crate::scene::{Light, LightKind, Scene, View};
 
 /// A spot light whose cutoff is at most this many degrees gets one map; a wider one the
 /// six of a point light.
@@ -591,69 +591,73 @@ fn look_along(position: Vec3, direction: Vec3) -> Mat4 {
     Mat4::look_at_rh(position, position + direction, up)
 }
 
-/// The camera of a view, for fitting maps to it: its eye, axes, near and far planes, and
-/// the view window's half extents at depth `d` along the view, `base + slope · d` (x, y):
-/// `slope` the tangents of the half angles in perspective, `base` the window's half size
-/// orthographically.
+/// The camera of a view, for fitting maps to it: its eye, its pixel rays (`scene::Rays`,
+/// in f32), its near and far planes, and the image's height in pixels.
 struct Frustum {
     eye: Vec3,
     forward: Vec3,
+    centre: Vec3,
     right: Vec3,
     up: Vec3,
-    base: Vec2,
-    slope: Vec2,
+    orthographic: bool,
     near: f32,
     far: f32,
-    /// The image's height in pixels.
     pixels: f32,
 }
 
 impl Frustum {
     fn of(view: &View) -> Frustum {
         let c = &view.camera;
-        let forward = (c.target - c.eye).normalize();
-        let right = forward.cross(c.up).normalize();
-        let up = right.cross(forward);
-        let aspect = view.width as f32 / view.height as f32;
-        let (base, slope) = match c.projection {
-            Projection::Perspective => {
-                let tan_y = (c.fov_y_deg.to_radians() / 2.0).tan();
-                (Vec2::ZERO, Vec2::new(tan_y * aspect, tan_y))
-            }
-            Projection::Orthographic { height } => (Vec2::new(height * aspect, height) / 2.0, Vec2::ZERO),
-        };
-        Frustum { eye: c.eye, forward, right, up, base, slope, near: c.near, far: c.far, pixels: view.height as f32 }
+        let rays = c.rays(view.width, view.height);
+        Frustum {
+            eye: c.eye,
+            forward: rays.forward.as_vec3(),
+            centre: rays.centre.as_vec3(),
+            right: rays.right.as_vec3(),
+            up: rays.up.as_vec3(),
+            orthographic: rays.orthographic,
+            near: c.near,
+            far: c.far,
+            pixels: view.height as f32,
+        }
     }
 
-    /// The view window's half extents at depth `d`.
-    fn half(&self, d: f32) -> Vec2 {
-        self.base + self.slope * d
+    /// The point at NDC (sx, sy) and depth `d` along the view.
+    fn point(&self, d: f32, sx: f32, sy: f32) -> Vec3 {
+        let across = self.centre + self.right * sx + self.up * sy;
+        match self.orthographic {
+            true => self.eye + across + self.forward * d,
+            false => self.eye + across * d,
+        }
     }
 
-    /// The world size of a pixel at depth `d` along the view.
+    /// The world size of a pixel at depth `d` along the view (its height).
     fn pixel_at(&self, d: f32) -> f32 {
-        2.0 * self.half(d).y / self.pixels
+        2.0 * self.up.length() / self.pixels * if self.orthographic { 1.0 } else { d }
     }
 
     /// Depth along the view of `p`, where `p` is inside the frustum.
     fn depth_if_inside(&self, p: Vec3) -> Option<f32> {
         let d = p - self.eye;
         let z = d.dot(self.forward);
-        let half = self.half(z);
-        let inside =
-            z >= self.near && z <= self.far && d.dot(self.right).abs() <= half.x && d.dot(self.up).abs() <= half.y;
-        inside.then_some(z)
+        if !(z >= self.near && z <= self.far) {
+            return None;
+        }
+        // p's NDC: q = sx right + sy up, solved in their plane (they need not be
+        // perpendicular: a skewed K).
+        let q = if self.orthographic { d - self.forward * z } else { d / z } - self.centre;
+        let (rr, ru, uu) = (self.right.dot(self.right), self.right.dot(self.up), self.up.dot(self.up));
+        let (qr, qu) = (q.dot(self.right), q.dot(self.up));
+        let det = rr * uu - ru * ru;
+        let (sx, sy) = ((qr * uu - qu * ru) / det, (qu * rr - qr * ru) / det);
+        (sx.abs() <= 1.0 && sy.abs() <= 1.0).then_some(z)
     }
 
     /// The part of the frustum between depths `from` and `to`, as a convex solid.
     fn slice(&self, from: f32, to: f32) -> Solid {
-        let corner = |d: f32, sx: f32, sy: f32| {
-            let half = self.half(d);
-            self.eye + self.forward * d + self.right * (sx * half.x) + self.up * (sy * half.y)
-        };
         let v: Vec<Vec3> = [from, to]
             .iter()
-            .flat_map(|&d| [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(sx, sy)| corner(d, sx, sy)))
+            .flat_map(|&d| [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(sx, sy)| self.point(d, sx, sy)))
             .collect();
         Solid::hexahedron(&v)
     }

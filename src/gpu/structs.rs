@@ -83,14 +83,17 @@ pub struct ViewConstants {
     /// The guard band in clip space, for x and y: clipping keeps |x| ≤ `guard[0]` · w and
     /// |y| ≤ `guard[1]` · w (z, w: 0).
     pub guard: [f32; 4],
-    /// A pixel's camera ray is `ray_forward + x · ray_right + y · ray_up` at NDC (x, y)
-    /// from the eye: the camera's unit forward, and its right and up axes scaled by the
-    /// tangents of the half field of view (xyz; w: 0), from the camera in f64. Through the
+    /// The camera's unit view direction (xyz; w: 0), which eye depth is measured along.
+    /// Zero for a shadow map's view, as are the three below.
+    pub ray_forward: [f32; 4],
+    /// A pixel's camera ray is `ray_centre + x · ray_right + y · ray_up` at NDC (x, y)
+    /// from the eye (xyz; w: 0), from the camera in f64 (`scene::Rays`): with a field of
+    /// view, the unit forward and the right and up axes scaled by the tangents of the half
+    /// angles; with an intrinsic matrix, off-centre and skewed as K says. Through the
     /// inverse view-projection, the ray would be a near-plane point less the eye, which
     /// loses the digits a sliver's width needs. Orthographic (`VIEW_ORTHOGRAPHIC`): the
-    /// ray runs along `ray_forward` from `eye + x · ray_right + y · ray_up`, the axes
-    /// scaled by the view window's half width and height. Zero for a shadow map's view.
-    pub ray_forward: [f32; 4],
+    /// ray runs along `ray_forward` from `eye + ray_centre + x · ray_right + y · ray_up`.
+    pub ray_centre: [f32; 4],
     pub ray_right: [f32; 4],
     pub ray_up: [f32; 4],
 }

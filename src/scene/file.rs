@@ -12,7 +12,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::{
-    limits, Camera, Light, LightKind, Material, Mesh, Object, Projection, Scene, Shadows, DEFAULT_MATERIAL, MAX_EXTENT,
+    limits, Camera, Convention, Intrinsics, Light, LightKind, Material, Mesh, Object, Projection, Scene, Shadows,
+    DEFAULT_MATERIAL, MAX_EXTENT,
 };
 use crate::error::SceneError;
 
@@ -85,6 +86,22 @@ struct CameraDef {
     projection: Option<ProjectionDef>,
     /// An orthographic camera's view height, in world units.
     height: Option<f32>,
+    /// K, in pixels of `[output]`'s size.
+    intrinsics: Option<IntrinsicsDef>,
+    /// Row-major 4×4 poses, in `convention`'s axes.
+    camera_to_world: Option<[[f64; 4]; 4]>,
+    world_to_camera: Option<[[f64; 4]; 4]>,
+    convention: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct IntrinsicsDef {
+    fx: f32,
+    fy: f32,
+    cx: f32,
+    cy: f32,
+    skew: Option<f32>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq, Debug)]
@@ -228,7 +245,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
     for (i, camera) in cameras.iter().enumerate() {
         let table = if several { format!("camera[{i}]") } else { "camera".to_string() };
         let at = ctx.at(camera, &table);
-        let view = at.camera(camera.get_ref())?;
+        let view = at.camera(camera.get_ref(), (scene.width, scene.height))?;
         let name = match &camera.get_ref().name {
             Some(name) => at.view_name(name)?,
             None if cameras.len() == 1 => "camera".to_string(),
@@ -403,7 +420,7 @@ impl At<'_> {
         Ok(name.to_string())
     }
 
-    fn camera(&self, c: &CameraDef) -> Result<Camera, SceneError> {
+    fn camera(&self, c: &CameraDef, size: (u32, u32)) -> Result<Camera, SceneError> {
         let mut cam = Camera::default();
         if let Some(v) = c.eye {
             cam.eye = self.finite("eye", v)?;
@@ -414,7 +431,30 @@ impl At<'_> {
         if let Some(v) = c.up {
             cam.up = self.direction("up", v)?;
         }
+        self.pose(c, &mut cam)?;
+        if let Some(k) = &c.intrinsics {
+            let intrinsics = Intrinsics {
+                fx: k.fx,
+                fy: k.fy,
+                cx: k.cx,
+                cy: k.cy,
+                skew: k.skew.unwrap_or(0.0),
+                width: size.0,
+                height: size.1,
+            };
+            intrinsics.check().map_err(|e| self.err("intrinsics", e))?;
+            for (field, given) in [("fov_y", c.fov_y.is_some()), ("height", c.height.is_some())] {
+                if given {
+                    return Err(self.err(field, "is not for a camera with `intrinsics`, whose K sets its view"));
+                }
+            }
+            cam.projection = match c.projection {
+                Some(ProjectionDef::Orthographic) => Projection::OrthographicIntrinsics(intrinsics),
+                _ => Projection::Intrinsics(intrinsics),
+            };
+        }
         match (c.projection.unwrap_or(ProjectionDef::Perspective), c.height) {
+            _ if c.intrinsics.is_some() => {}
             (ProjectionDef::Perspective, Some(_)) => {
                 return Err(self.err(
                     "height",
@@ -476,6 +516,42 @@ impl At<'_> {
             );
         }
         Ok(cam)
+    }
+
+    /// A pose matrix (`camera_to_world` or `world_to_camera`, with its `convention`) in
+    /// place of `eye`, `target` and `up`.
+    fn pose(&self, c: &CameraDef, cam: &mut Camera) -> Result<(), SceneError> {
+        let (field, rows, camera_to_world) = match (c.camera_to_world, c.world_to_camera) {
+            (None, None) => {
+                return match &c.convention {
+                    Some(_) => Err(self.err("convention", "names the axes of a pose matrix, and there is none")),
+                    None => Ok(()),
+                };
+            }
+            (Some(_), Some(_)) => {
+                return Err(self.err("world_to_camera", "and camera_to_world are the same pose; give one of them"))
+            }
+            (Some(m), None) => ("camera_to_world", m, true),
+            (None, Some(m)) => ("world_to_camera", m, false),
+        };
+        for (other, given) in [("eye", c.eye.is_some()), ("target", c.target.is_some()), ("up", c.up.is_some())] {
+            if given {
+                return Err(self.err(other, format!("is not for a camera posed by `{field}`, which sets it")));
+            }
+        }
+        let allowed = Convention::NAMES.map(|n| format!("\"{n}\"")).join(", ");
+        let Some(name) = &c.convention else {
+            return Err(self.err(
+                "convention",
+                format!("is required with `{field}` (the camera's axes in the matrix); allowed: {allowed}"),
+            ));
+        };
+        let Some(convention) = Convention::named(name) else {
+            return Err(self.err("convention", format!("\"{name}\" is not one; allowed: {allowed}")));
+        };
+        let (eye, target, up) = convention.pose(rows, camera_to_world).map_err(|e| self.err(field, e))?;
+        (cam.eye, cam.target, cam.up) = (eye, target, up);
+        Ok(())
     }
 
     fn light(&self, l: &LightDef) -> Result<Light, SceneError> {

@@ -77,7 +77,7 @@ pub fn object_corners(scene: &Scene) -> Vec<Option<[Vec3; 8]>> {
 /// one's depth is linear, as fine at far as at near).
 pub fn check_depth_range(camera: &Camera) -> Result<(), String> {
     let ratio = camera.far / camera.near;
-    if ratio > MAX_DEPTH_RATIO && camera.projection == super::Projection::Perspective {
+    if ratio > MAX_DEPTH_RATIO && !camera.is_orthographic() {
         return Err(format!(
             "far / near is {ratio:.3e} (near {}, far {}); f32 depth resolves at most {} (2^20): raise near or lower far",
             camera.near, camera.far, MAX_DEPTH_RATIO
@@ -91,14 +91,17 @@ pub fn check_pixel_pitch(camera: &Camera, height: u32) -> Result<(), String> {
     let pitch = camera.window_height(camera.near) / height as f32;
     let scale = camera.eye.abs().max_element().max(camera.near);
     if pitch.is_nan() || pitch < MIN_PIXEL_PITCH * scale {
+        use super::Projection;
         let (how, fix) = match camera.projection {
-            super::Projection::Perspective => (
+            Projection::Perspective => (
                 format!("2 · near · tan(fov_y / 2) / height, with near {}, fov_y {}°", camera.near, camera.fov_y_deg),
                 "widen fov_y, raise near",
             ),
-            super::Projection::Orthographic { height: h } => {
+            Projection::Orthographic { height: h } => {
                 (format!("the orthographic height {h} / the image's height"), "widen the view")
             }
+            Projection::Intrinsics(k) => (format!("near / fy, with near {} and fy {}", camera.near, k.fy), "lower fy"),
+            Projection::OrthographicIntrinsics(k) => (format!("1 / fy, with fy {}", k.fy), "lower fy"),
         };
         return Err(format!(
             "a pixel spans {pitch:.3e} on the near plane ({how}, height {height}), under 2^-20 of the eye's \

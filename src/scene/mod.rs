@@ -4,6 +4,7 @@
 //! OBJ/MTL meshes (`obj.rs`) and built-in shapes (`mesh.rs`). It knows nothing of the GPU:
 //! `gpu/pack.rs` packs it into the arrays the passes read.
 
+mod camera;
 mod file;
 pub mod framing;
 mod gltf;
@@ -21,6 +22,7 @@ pub mod texture;
 
 use glam::{Mat3, Mat4, Vec3};
 
+pub use camera::{Camera, Convention, Intrinsics, Projection, Rays};
 pub use file::{parse, MAX_SHADOW_MAP, MIN_SHADOW_MAP};
 pub use framing::{Direction, Framing};
 pub use mesh::Mesh;
@@ -204,68 +206,6 @@ impl Light {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Camera {
-    pub eye: Vec3,
-    pub target: Vec3,
-    pub up: Vec3,
-    /// The vertical field of view of a perspective camera, in degrees.
-    pub fov_y_deg: f32,
-    pub near: f32,
-    pub far: f32,
-    pub projection: Projection,
-}
-
-/// How a camera projects the world onto its image (docs/lighting-model.md, "Cameras").
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub enum Projection {
-    /// Rays from the eye, spread over the vertical field of view `fov_y_deg`.
-    #[default]
-    Perspective,
-    /// Rays parallel to the view direction, from a window `height` world units tall (and
-    /// `height` × the image's aspect wide) centred on the eye.
-    Orthographic { height: f32 },
-}
-
-impl Default for Camera {
-    fn default() -> Self {
-        Camera {
-            eye: Vec3::new(0.0, 0.0, 5.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y_deg: 45.0,
-            near: 0.1,
-            far: 100.0,
-            projection: Projection::Perspective,
-        }
-    }
-}
-
-impl Camera {
-    /// World to clip space: right-handed view, depth in [0, 1], +Y up in NDC. Orthographic:
-    /// depth linear from near (0) to far (1), clip w = 1.
-    pub fn view_proj(&self, width: u32, height: u32) -> Mat4 {
-        let aspect = width as f32 / height as f32;
-        let proj = match self.projection {
-            Projection::Perspective => Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far),
-            Projection::Orthographic { height: h } => {
-                let (x, y) = (h * aspect / 2.0, h / 2.0);
-                Mat4::orthographic_rh(-x, x, -y, y, self.near, self.far)
-            }
-        };
-        proj * Mat4::look_at_rh(self.eye, self.target, self.up)
-    }
-
-    /// The view window's height at distance `depth` along the view: 2 · depth ·
-    /// tan(fov_y / 2) in perspective, the window's own height orthographically.
-    pub fn window_height(&self, depth: f32) -> f32 {
-        match self.projection {
-            Projection::Perspective => 2.0 * depth * (self.fov_y_deg.to_radians() / 2.0).tan(),
-            Projection::Orthographic { height } => height,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
     pub camera: Camera,
     pub width: u32,
@@ -305,6 +245,12 @@ impl View {
             }
             Projection::Orthographic { height } if !(height > 0.0 && height.is_finite()) => {
                 return bad(format!("orthographic height {height}; allowed: a finite height > 0"));
+            }
+            Projection::Intrinsics(k) | Projection::OrthographicIntrinsics(k) => {
+                k.check().map_err(|e| crate::Error::InvalidView(format!("intrinsics: {e}")))?;
+                if k.width == 0 || k.height == 0 {
+                    return bad(format!("intrinsics for a {}x{} image; allowed: at least 1x1", k.width, k.height));
+                }
             }
             _ => {}
         }

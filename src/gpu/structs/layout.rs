@@ -270,6 +270,7 @@ fn table() -> Vec<Entry> {
                 shadow_layer,
                 guard,
                 ray_forward,
+                ray_centre,
                 ray_right,
                 ray_up,
             }),

@@ -10,9 +10,8 @@ use std::sync::Arc;
 use crate::error::Result;
 use crate::gpu::constants::{
     KIND_DIRECTIONAL, KIND_POINT, KIND_SPOT, REFLECTION_BLINN_PHONG, REFLECTION_PHONG, SCENE_BLINN_PHONG, SCENE_CULLED,
-    SCENE_SHADOWS, SCENE_TEXTURES, SCENE_UVS, SCENE_VERTEX_COLORS, SEGMENT_PIXELS, SHADE_WG, SHADOWS_DETAIL,
-    SHADOWS_OWN, SOURCE_BLOCK, SOURCE_STORAGE, SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, SPEC_SHADOWS,
-    SPEC_SURFACES,
+    SCENE_SHADOWS, SEGMENT_PIXELS, SHADE_WG, SHADOWS_DETAIL, SHADOWS_OWN, SOURCE_BLOCK, SOURCE_STORAGE,
+    SPEC_LIGHT_KINDS, SPEC_LIGHT_SOURCE, SPEC_REFLECTION, SPEC_SHADOWS, SPEC_SURFACES, SURFACE_BITS,
 };
 use crate::gpu::shaders as spirv;
 use crate::gpu::structs::SceneConstants;
@@ -28,7 +27,7 @@ pub struct Variant {
     source: u32,
     reflection: u32,
     shadows: u32,
-    /// The scene's `SCENE_TEXTURES`, `SCENE_UVS` and `SCENE_VERTEX_COLORS` bits.
+    /// The scene's `SURFACE_BITS`.
     surfaces: u32,
     subgroups: bool,
 }
@@ -58,7 +57,7 @@ impl Variant {
                 (true, false) => SHADOWS_OWN,
                 (true, true) => SHADOWS_DETAIL,
             },
-            surfaces: constants.flags & (SCENE_TEXTURES | SCENE_UVS | SCENE_VERTEX_COLORS),
+            surfaces: constants.flags & SURFACE_BITS,
             subgroups: false,
         }
         .with_subgroups(ctx, allowed)
