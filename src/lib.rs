@@ -43,7 +43,7 @@ pub use api::renderer::{GpuScene, Renderer, RendererOptions};
 pub use backend::{cpu, Backend};
 pub use error::{Error, Result, SceneError, Setting};
 pub use gpu::constants;
-pub use gpu::frame::{Frame, FrameOutputs, FrameStats};
+pub use gpu::frame::{DepthMeasure, Frame, FrameOutputs, FrameStats};
 pub use gpu::planes;
 /// The GLSL compiler that made the embedded SPIR-V, with its version (`build.rs`).
 pub use gpu::shaders::COMPILER as SHADER_COMPILER;

@@ -8,14 +8,15 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Context as _};
 use clap::{Parser, Subcommand};
-use tilelight::batch::{Batch, BatchView, Output, OutputPlan, Shard, MAX_TURNTABLE};
+use tilelight::batch::{Batch, BatchCamera, BatchView, Output, OutputPlan, Shard, MAX_TURNTABLE};
 use tilelight::bench::check::{Against, CheckOptions};
 use tilelight::bench::{BenchEntry, BenchOptions, Length, Stage};
 use tilelight::compare::Tolerances;
 use tilelight::constants::MAX_SSAA;
 use tilelight::debug_view::DebugView;
 use tilelight::planes::{Encoding, PlaneId};
-use tilelight::scene::{Scene, View, MAX_EXTENT};
+use tilelight::scene::camera_file::CameraFormat;
+use tilelight::scene::{NamedCamera, Scene, View, MAX_EXTENT};
 use tilelight::vulkan::{self, ContextDesc, DeviceSelector};
 use tilelight::{Backend, Frame, Renderer, Setting};
 
@@ -117,6 +118,15 @@ impl SceneArgs {
     }
 }
 
+fn parse_depth_measure(name: &str) -> Result<tilelight::DepthMeasure, String> {
+    let names = tilelight::DepthMeasure::NAMES;
+    names
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|&(_, m)| m)
+        .ok_or_else(|| format!("unknown depth measure `{name}`; allowed: {}", names.map(|(n, _)| n).join(", ")))
+}
+
 fn parse_direction(name: &str) -> Result<tilelight::scene::Direction, String> {
     let names = tilelight::scene::Direction::NAMES;
     names
@@ -144,6 +154,16 @@ struct RenderArgs {
     /// over N processes or machines.
     #[arg(long, value_name = "K/N", default_value = "0/1")]
     shard: Shard,
+    /// Render the views of a camera file in place of the scene file's cameras: a NeRF
+    /// `transforms.json`, a .json of views with K and a pose, or a .csv (README, "Camera
+    /// files"); each view at the file's image size unless --width or --height says.
+    #[arg(long, value_name = "FILE")]
+    cameras: Option<PathBuf>,
+    /// After the batch, write the views rendered (each naming its PNG, relative to FILE's
+    /// folder) as a camera file: `transforms*.json` as NeRF's transforms.json, another
+    /// .json as views with K and a pose, .csv as CSV (README, "Camera files").
+    #[arg(long, value_name = "FILE")]
+    write_cameras: Option<PathBuf>,
     /// Skip the views whose every file exists already (files appear whole or not at
     /// all, so such a view was finished): reruns a stopped or preempted batch from where
     /// it stopped.
@@ -181,6 +201,10 @@ struct ImageArgs {
     /// one-channel (`Z`) 32-bit float OpenEXR.
     #[arg(long, value_name = "OUT.exr")]
     depth: Option<PathBuf>,
+    /// What --depth measures: `axis` (depth along the optical axis, the default, as
+    /// pyrender and Open3D give it) or `ray` (distance from the eye along the pixel's ray).
+    #[arg(long, value_name = "MEASURE", default_value = "axis", value_parser = parse_depth_measure, requires = "depth")]
+    depth_along: tilelight::DepthMeasure,
     /// Write the world-space shading normals as a PNG of 0.5·n + 0.5 (black: background).
     #[arg(long, value_name = "OUT.png")]
     normals: Option<PathBuf>,
@@ -673,13 +697,45 @@ fn run(cli: Cli) -> anyhow::Result<()> {
 /// as it is rendered.
 fn render(args: RenderArgs) -> anyhow::Result<()> {
     let file = &args.scene.scene;
-    let scene = args.scene.load()?;
-    let all = Batch::new(&scene, args.turntable)?;
+    let mut scene = args.scene.load()?;
+    let all = match &args.cameras {
+        None => Batch::new(&scene, args.turntable)?,
+        Some(path) => {
+            let size = (scene.width, scene.height);
+            let cameras = tilelight::scene::camera_file::read(path, &scene.camera, size)?.into_iter().map(|v| {
+                let (width, height) = (args.scene.width.unwrap_or(v.width), args.scene.height.unwrap_or(v.height));
+                BatchCamera { camera: NamedCamera { name: v.name, camera: v.camera }, width, height }
+            });
+            scene.sources.push(tilelight::scene::Source { path: path.clone(), role: "the camera file".into() });
+            Batch::of_cameras(cameras.collect(), args.turntable)?
+        }
+    };
     let outputs = args.images.outputs(&args.output)?;
     let plan = OutputPlan::for_batch(&outputs, &all).map_err(|e| anyhow!(e.describe(output_flag)))?;
+    let plan = plan.with_depth(args.images.depth_along);
     let batch = all.len() > 1;
     // Only this shard's views are made, and each is checked before the first frame.
     let views: Vec<BatchView> = all.shard(args.shard).collect();
+    // The camera file to write: its layout and every view in it checked now.
+    let camera_file = match &args.write_cameras {
+        None => None,
+        Some(path) => {
+            let format = CameraFormat::of(path).map_err(|e| anyhow!("--write-cameras {}: {e}", path.display()))?;
+            plan.camera_file(path, format, &views)?;
+            tilelight::output::check_destination(path).map_err(|e| anyhow!("--write-cameras: {e}"))?;
+            let files = plan.files(&views).map_err(|(o, e)| anyhow!("{}: {e}", output_flag(o)))?;
+            if let Some((_, owner)) = files.iter().find(|(p, _)| p == path) {
+                bail!(
+                    "--write-cameras {}: is also {} of view `{}`",
+                    path.display(),
+                    output_flag(owner.output),
+                    owner.view
+                );
+            }
+            Some((path, format))
+        }
+    };
+    let shard_views = views.clone();
     let corners = tilelight::scene::limits::object_corners(&scene);
     for v in &views {
         let reach = tilelight::scene::limits::check_reach(&corners, &v.view.camera);
@@ -758,6 +814,12 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         }
     }
     bar.finish_and_clear();
+    // The views whose files exist now: rendered, or skipped as already written.
+    if let Some((path, format)) = camera_file {
+        let written: Vec<BatchView> = shard_views.into_iter().filter(|v| !failed.contains(&v.name)).collect();
+        let text = plan.camera_file(path, format, &written)?;
+        tilelight::output::write_file(path, text.as_bytes()).map_err(|e| anyhow!("--write-cameras: {e}"))?;
+    }
     if !failed.is_empty() {
         eprintln!("error: {} of {} views failed: {}", failed.len(), views.len(), failed.join(", "));
         return Err(ViewsFailed(failed.len()).into());

@@ -185,14 +185,15 @@ fn posed_scene(camera: &str) -> String {
 #[test]
 fn every_convention_of_one_pose_renders_the_same_bytes() {
     let eye = DVec3::new(2.5, 1.5, 4.0);
-    let (f, r, u) = axes(eye, DVec3::new(0.2, -0.1, 0.0), DVec3::Y);
-    // The look-at pose the matrices come back to: the target one unit along the view.
-    let (f, u) = (f.normalize(), u.normalize());
-    let target = (eye + f).as_vec3();
+    let (f, _, u) = axes(eye, DVec3::new(0.2, -0.1, 0.0), DVec3::Y);
+    // A look-at pose in f32 (the target one unit along the view), and its axes by the
+    // look-at's definition in f64 for the matrices.
+    let (target, up) = ((eye + f).as_vec3(), u.as_vec3());
     let look_at = format!(
         "[camera]\neye = [{:?}, {:?}, {:?}]\ntarget = [{:?}, {:?}, {:?}]\nup = [{:?}, {:?}, {:?}]",
-        eye.x as f32, eye.y as f32, eye.z as f32, target.x, target.y, target.z, u.x as f32, u.y as f32, u.z as f32
+        eye.x as f32, eye.y as f32, eye.z as f32, target.x, target.y, target.z, up.x, up.y, up.z
     );
+    let (f, r, u) = axes(eye, target.as_dvec3(), up.as_dvec3());
     let (cv, gl) = pose_matrices(eye, f, r, u);
     let cameras = [
         look_at,

@@ -114,6 +114,15 @@ pub fn encode_depth_exr(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
     encode_exr(path, frame.width, frame.height, "depth", vec![("Z", frame.eye_depth.clone())])
 }
 
+/// The distance along each pixel's ray ([`Frame::ray_distance`] for `camera`, the one
+/// the frame was rendered with) as [`encode_depth_exr`] writes the eye depth.
+pub fn encode_ray_distance_exr(path: &Path, frame: &Frame, camera: &crate::scene::Camera) -> Result<Vec<u8>> {
+    if frame.eye_depth.len() != frame.triangle.len() {
+        return Err(missing(path, "eye depth"));
+    }
+    encode_exr(path, frame.width, frame.height, "depth", vec![("Z", frame.ray_distance(camera))])
+}
+
 /// An output plane as its row of `gpu/planes.rs` says ([`Encoding`]): a 32-bit float
 /// OpenEXR, or an 8-bit PNG stored as the frame's color is (with the sRGB curve when
 /// [`Frame::srgb`]).

@@ -369,6 +369,7 @@ impl Renderer {
                 view.height * n
             )));
         }
+        frame.ssaa = n;
         let result = match (&mut self.inner, &scene.data) {
             (Inner::Compute(r), SceneData::Vulkan(s)) => {
                 r.render(s, view, self.outputs, n, frame).map_err(|e| e.while_waiting_for("the frame"))

@@ -2,6 +2,7 @@
 
 use crate::gpu::constants::NO_TRIANGLE;
 use crate::gpu::planes::{PlaneId, PlaneSet, PLANES};
+use crate::scene::Camera;
 
 /// One rendered frame: the image and the visibility data behind it, per pixel in
 /// row-major order with row 0 at the top.
@@ -39,6 +40,22 @@ pub struct Frame {
     pub timings: Vec<(&'static str, f64)>,
     /// How the frame was made.
     pub stats: FrameStats,
+    /// The samples a pixel along each axis it was rendered with (SSAA; 0 or 1: one).
+    pub ssaa: u32,
+}
+
+/// What the depth output measures ([`Frame::eye_depth`] or [`Frame::ray_distance`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DepthMeasure {
+    /// Depth along the optical axis: the eye depth (pyrender's and Open3D's depth).
+    #[default]
+    Axis,
+    /// Distance along the pixel's ray, from the eye (orthographic: from the image plane).
+    Ray,
+}
+
+impl DepthMeasure {
+    pub const NAMES: [(&'static str, DepthMeasure); 2] = [("axis", DepthMeasure::Axis), ("ray", DepthMeasure::Ray)];
 }
 
 /// What a renderer's frames produce besides the 8-bit color and the visibility data
@@ -120,6 +137,30 @@ impl FrameStats {
 impl Frame {
     pub fn index(&self, x: u32, y: u32) -> usize {
         (y * self.width + x) as usize
+    }
+
+    /// The distance from the eye to the visible point along each pixel's ray, in world
+    /// units (0 for the background; empty when [`Frame::eye_depth`] is), for the frame
+    /// rendered with `camera`: the eye depth times the length of the ray's direction
+    /// scaled to unit depth, `|c + x r + y u|` ([`Camera::rays`]), at the sample the depth
+    /// came from (the pixel centre, or sample (N/2, N/2) of N×N with SSAA), in f64. An
+    /// orthographic ray runs along the view, so there it is the eye depth: the distance
+    /// from the image plane.
+    pub fn ray_distance(&self, camera: &Camera) -> Vec<f32> {
+        if camera.is_orthographic() {
+            return self.eye_depth.clone();
+        }
+        let n = self.ssaa.max(1);
+        let (w, h) = (self.width * n, self.height * n);
+        let rays = camera.rays(w, h);
+        let mut out = Vec::with_capacity(self.eye_depth.len());
+        for (i, &d) in self.eye_depth.iter().enumerate() {
+            let (x, y) = (i as u32 % self.width, i as u32 / self.width);
+            let (sx, sy) = ((x * n + n / 2) as f64 + 0.5, (y * n + n / 2) as f64 + 0.5);
+            let dir = rays.centre + rays.right * (2.0 * sx / w as f64 - 1.0) + rays.up * (1.0 - 2.0 * sy / h as f64);
+            out.push((d as f64 * dir.length()) as f32);
+        }
+        out
     }
 
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {

@@ -1,8 +1,8 @@
 //! Cameras (docs/lighting-model.md, "Cameras"): where a camera looks from and how it
-//! projects. A camera is a look-at pose (eye, target, up) and a projection: a vertical
+//! projects. A camera is a pose (eye, target, up as a look-at; or a pose matrix's axes) and a projection: a vertical
 //! field of view, an orthographic window, or an intrinsic matrix K in OpenCV's meaning,
 //! perspective or orthographic. Poses given as matrices in the OpenCV, OpenGL or Blender
-//! conventions become the same look-at pose (`Convention::pose`).
+//! conventions become a camera's eye and axes (`Convention::pose`).
 
 use glam::{DMat3, DVec3, Mat4, Vec3};
 
@@ -16,6 +16,17 @@ pub struct Camera {
     pub near: f32,
     pub far: f32,
     pub projection: Projection,
+    /// The camera's axes when a pose matrix gave them (then `target` is `eye + forward`
+    /// and `up` is `up`); `None`: from `eye`, `target` and `up`, as a look-at pose.
+    pub orientation: Option<Orientation>,
+}
+
+/// A camera's unit axes in world space: right, up, and the view direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orientation {
+    pub right: Vec3,
+    pub up: Vec3,
+    pub forward: Vec3,
 }
 
 /// How a camera projects the world onto its image.
@@ -112,12 +123,12 @@ impl Convention {
         }
     }
 
-    /// The look-at pose (eye, target one unit along the view, up) of a row-major 4×4
-    /// matrix, `camera_to_world` or else world-to-camera, in this convention. A matrix
+    /// The eye and axes of a row-major 4×4 pose matrix, `camera_to_world` or else
+    /// world-to-camera, in this convention. A matrix
     /// that is not a rigid motion (a bottom row other than (0, 0, 0, 1), a rotation part
     /// that is not orthonormal within [`ROTATION_TOLERANCE`], a reflection, a value that
     /// is not finite) is an error saying which.
-    pub fn pose(self, rows: [[f64; 4]; 4], camera_to_world: bool) -> Result<(Vec3, Vec3, Vec3), String> {
+    pub fn pose(self, rows: [[f64; 4]; 4], camera_to_world: bool) -> Result<(Vec3, Orientation), String> {
         if rows.iter().flatten().any(|v| !v.is_finite()) {
             return Err("has a value that is not finite".into());
         }
@@ -139,12 +150,23 @@ impl Convention {
         }
         // Camera to world: the camera's axes are R's columns, its centre t.
         let (r, eye) = if camera_to_world { (r, t) } else { (r.transpose(), -(r.transpose() * t)) };
-        let (forward, up) = match self {
-            Convention::OpenCv => (r.z_axis, -r.y_axis),
-            Convention::OpenGl | Convention::Blender => (-r.z_axis, r.y_axis),
+        let (right, up, forward) = match self {
+            Convention::OpenCv => (r.x_axis, -r.y_axis, r.z_axis),
+            Convention::OpenGl | Convention::Blender => (r.x_axis, r.y_axis, -r.z_axis),
         };
-        let (forward, up) = (forward.normalize(), up.normalize());
-        Ok((eye.as_vec3(), (eye + forward).as_vec3(), up.as_vec3()))
+        // Axes orthonormal as f32 stores them are kept as they are, so that a pose written
+        // by `--write-cameras` reads back to the very same camera; others are made so
+        // (Gram–Schmidt from the view direction, then up).
+        let (right, up, forward) = match worst <= 1e-6 {
+            true => (right, up, forward),
+            false => {
+                let f = forward.normalize();
+                let u = (up - f * up.dot(f)).normalize();
+                (f.cross(u), u, f)
+            }
+        };
+        let orientation = Orientation { right: right.as_vec3(), up: up.as_vec3(), forward: forward.as_vec3() };
+        Ok((eye.as_vec3(), orientation))
     }
 }
 
@@ -158,6 +180,7 @@ impl Default for Camera {
             near: 0.1,
             far: 100.0,
             projection: Projection::Perspective,
+            orientation: None,
         }
     }
 }
@@ -177,11 +200,50 @@ pub struct Rays {
 }
 
 impl Camera {
-    /// The camera's unit axes (forward, right, up), as `look_at_rh` makes them, in f64.
+    /// A camera at `eye` with the axes of a pose: looking along `forward`, the target one
+    /// unit ahead.
+    pub fn posed(eye: Vec3, orientation: Orientation) -> Camera {
+        Camera {
+            eye,
+            target: eye + orientation.forward,
+            up: orientation.up,
+            orientation: Some(orientation),
+            ..Camera::default()
+        }
+    }
+
+    /// Its unit axes in f32: a pose's own, or those of the look-at pose of `eye`, `target`
+    /// and `up` (forward toward the target, right = forward × up, up = right × forward),
+    /// made in f64 and rounded once, as a pose matrix's are: a look-at pose and the
+    /// matrix of the same axes give the same camera, bit for bit.
+    pub fn orientation(&self) -> Orientation {
+        if let Some(o) = self.orientation {
+            return o;
+        }
+        let (eye, target, up) = (self.eye.as_dvec3(), self.target.as_dvec3(), self.up.as_dvec3());
+        let forward = (target - eye).normalize();
+        let right = forward.cross(up).normalize();
+        let up = right.cross(forward);
+        Orientation { right: right.as_vec3(), up: up.as_vec3(), forward: forward.as_vec3() }
+    }
+
+    /// World to view space (x right, y up, looking along −z), from [`Camera::orientation`]
+    /// (the matrix `look_at_rh` builds from the same axes).
+    pub fn view(&self) -> Mat4 {
+        let Orientation { right: s, up: u, forward: f } = self.orientation();
+        let e = self.eye;
+        Mat4::from_cols(
+            glam::Vec4::new(s.x, u.x, -f.x, 0.0),
+            glam::Vec4::new(s.y, u.y, -f.y, 0.0),
+            glam::Vec4::new(s.z, u.z, -f.z, 0.0),
+            glam::Vec4::new(-e.dot(s), -e.dot(u), e.dot(f), 1.0),
+        )
+    }
+
+    /// The camera's unit axes (forward, right, up) in f64.
     pub fn axes(&self) -> (DVec3, DVec3, DVec3) {
-        let forward = (self.target.as_dvec3() - self.eye.as_dvec3()).normalize();
-        let right = forward.cross(self.up.as_dvec3()).normalize();
-        (forward, right, right.cross(forward))
+        let o = self.orientation();
+        (o.forward.as_dvec3(), o.right.as_dvec3(), o.up.as_dvec3())
     }
 
     /// Whether its rays are parallel.
@@ -190,7 +252,9 @@ impl Camera {
     }
 
     /// The intrinsic matrix of its projection at `width` × `height` pixels: K itself
-    /// (scaled), or the K of a field of view or window (square pixels, centred).
+    /// (scaled), or the K of a field of view or window (square pixels, centred). Every
+    /// projection is rendered through it, so a camera written as K (`--write-cameras`)
+    /// renders as the camera it came from.
     pub fn intrinsics(&self, width: u32, height: u32) -> Intrinsics {
         let centred = |f: f32| Intrinsics {
             fx: f,
@@ -212,61 +276,38 @@ impl Camera {
     pub fn rays(&self, width: u32, height: u32) -> Rays {
         let (forward, right, up) = self.axes();
         let orthographic = self.is_orthographic();
-        let (w, h) = (width as f64, height as f64);
-        let (rx, ry) = (w / 2.0, h / 2.0);
-        let (half_x, half_y) = match self.projection {
-            // The field of view and the window directly, as they always were.
-            Projection::Perspective => {
-                let tan_y = ((self.fov_y_deg as f64).to_radians() / 2.0).tan();
-                (tan_y * w / h, tan_y)
-            }
-            Projection::Orthographic { height: window } => (window as f64 / 2.0 * w / h, window as f64 / 2.0),
-            _ => {
-                // OpenCV: Y = (v − cy) / fy, X = (u − cx − skew Y) / fx, with u = (x + 1) W/2 − 0.5
-                // and v = (1 − y) H/2 − 0.5 at NDC (x, y): affine in x and y.
-                let k = self.intrinsics(width, height);
-                let (fx, fy, cx, cy, s) = (k.fx as f64, k.fy as f64, k.cx as f64, k.cy as f64, k.skew as f64);
-                let y0 = (ry - 0.5 - cy) / fy;
-                let x0 = (rx - 0.5 - cx - s * y0) / fx;
-                let centre = right * x0 - up * y0 + if orthographic { DVec3::ZERO } else { forward };
-                let r = right * (rx / fx);
-                let u = up * (ry / fy) + right * (s * ry / (fy * fx));
-                return Rays { forward, centre, right: r, up: u, orthographic };
-            }
-        };
-        let centre = if orthographic { DVec3::ZERO } else { forward };
-        Rays { forward, centre, right: right * half_x, up: up * half_y, orthographic }
+        let (rx, ry) = (width as f64 / 2.0, height as f64 / 2.0);
+        // OpenCV: Y = (v − cy) / fy, X = (u − cx − skew Y) / fx, with u = (x + 1) W/2 − 0.5
+        // and v = (1 − y) H/2 − 0.5 at NDC (x, y): affine in x and y.
+        let k = self.intrinsics(width, height);
+        let (fx, fy, cx, cy, s) = (k.fx as f64, k.fy as f64, k.cx as f64, k.cy as f64, k.skew as f64);
+        let y0 = (ry - 0.5 - cy) / fy;
+        let x0 = (rx - 0.5 - cx - s * y0) / fx;
+        let centre = right * x0 - up * y0 + if orthographic { DVec3::ZERO } else { forward };
+        let r = right * (rx / fx);
+        let u = up * (ry / fy) + right * (s * ry / (fy * fx));
+        Rays { forward, centre, right: r, up: u, orthographic }
     }
 
-    /// World to clip space: right-handed view, depth in [0, 1], +Y up in NDC. Orthographic:
-    /// depth linear from near (0) to far (1), clip w = 1.
+    /// World to clip space: right-handed view, depth in [0, 1], +Y up in NDC, through
+    /// [`Camera::intrinsics`]. Perspective: `z = far (d − near) / (d (far − near))` at eye
+    /// depth d, clip w = d. Orthographic: depth linear from near (0) to far (1), clip w = 1.
     pub fn view_proj(&self, width: u32, height: u32) -> Mat4 {
-        let aspect = width as f32 / height as f32;
         let (near, far) = (self.near, self.far);
-        let proj = match self.projection {
-            Projection::Perspective => Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, near, far),
-            Projection::Orthographic { height: h } => {
-                let (x, y) = (h * aspect / 2.0, h / 2.0);
-                Mat4::orthographic_rh(-x, x, -y, y, near, far)
-            }
-            Projection::Intrinsics(_) | Projection::OrthographicIntrinsics(_) => {
-                // In view space (x right, y up, looking along −z), X = x, Y = −y, Z = −z in
-                // OpenCV's; the NDC x of u is 2 (u + 0.5) / W − 1, its y 1 − 2 (v + 0.5) / H.
-                let k = self.intrinsics(width, height);
-                let (w, h) = (width as f32, height as f32);
-                let (ax, sx, bx) = (2.0 * k.fx / w, 2.0 * k.skew / w, 2.0 * (k.cx + 0.5) / w - 1.0);
-                let (ay, by) = (2.0 * k.fy / h, 1.0 - 2.0 * (k.cy + 0.5) / h);
-                let rows = if self.is_orthographic() {
-                    let depth = 1.0 / (far - near);
-                    [[ax, -sx, 0.0, bx], [0.0, ay, 0.0, by], [0.0, 0.0, -depth, -near * depth], [0.0, 0.0, 0.0, 1.0]]
-                } else {
-                    let depth = far / (far - near);
-                    [[ax, -sx, -bx, 0.0], [0.0, ay, -by, 0.0], [0.0, 0.0, -depth, -near * depth], [0.0, 0.0, -1.0, 0.0]]
-                };
-                Mat4::from_cols_array_2d(&rows).transpose()
-            }
+        // In view space (x right, y up, looking along −z), X = x, Y = −y, Z = −z in
+        // OpenCV's; the NDC x of u is 2 (u + 0.5) / W − 1, its y 1 − 2 (v + 0.5) / H.
+        let k = self.intrinsics(width, height);
+        let (w, h) = (width as f32, height as f32);
+        let (ax, sx, bx) = (2.0 * k.fx / w, 2.0 * k.skew / w, 2.0 * (k.cx + 0.5) / w - 1.0);
+        let (ay, by) = (2.0 * k.fy / h, 1.0 - 2.0 * (k.cy + 0.5) / h);
+        let rows = if self.is_orthographic() {
+            let depth = 1.0 / (far - near);
+            [[ax, -sx, 0.0, bx], [0.0, ay, 0.0, by], [0.0, 0.0, -depth, -near * depth], [0.0, 0.0, 0.0, 1.0]]
+        } else {
+            let depth = far / (far - near);
+            [[ax, -sx, -bx, 0.0], [0.0, ay, -by, 0.0], [0.0, 0.0, -depth, -near * depth], [0.0, 0.0, -1.0, 0.0]]
         };
-        proj * Mat4::look_at_rh(self.eye, self.target, self.up)
+        Mat4::from_cols_array_2d(&rows).transpose() * self.view()
     }
 
     /// The view window's height at distance `depth` along the view, in world units (for

@@ -549,8 +549,15 @@ impl At<'_> {
         let Some(convention) = Convention::named(name) else {
             return Err(self.err("convention", format!("\"{name}\" is not one; allowed: {allowed}")));
         };
-        let (eye, target, up) = convention.pose(rows, camera_to_world).map_err(|e| self.err(field, e))?;
-        (cam.eye, cam.target, cam.up) = (eye, target, up);
+        let (eye, orientation) = convention.pose(rows, camera_to_world).map_err(|e| self.err(field, e))?;
+        // The pose replaces eye, target and up only.
+        *cam = Camera {
+            fov_y_deg: cam.fov_y_deg,
+            near: cam.near,
+            far: cam.far,
+            projection: cam.projection,
+            ..Camera::posed(eye, orientation)
+        };
         Ok(())
     }
 

@@ -5,6 +5,7 @@
 //! `gpu/pack.rs` packs it into the arrays the passes read.
 
 mod camera;
+pub mod camera_file;
 mod file;
 pub mod framing;
 mod gltf;
@@ -22,7 +23,7 @@ pub mod texture;
 
 use glam::{Mat3, Mat4, Vec3};
 
-pub use camera::{Camera, Convention, Intrinsics, Projection, Rays};
+pub use camera::{Camera, Convention, Intrinsics, Orientation, Projection, Rays, ROTATION_TOLERANCE};
 pub use file::{parse, MAX_SHADOW_MAP, MIN_SHADOW_MAP};
 pub use framing::{Direction, Framing};
 pub use mesh::Mesh;

@@ -35,8 +35,9 @@ use glam::Quat;
 use crate::api::output as out;
 use crate::backend::cpu::{self, CpuScene};
 use crate::error::{Error, Result};
-use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::gpu::frame::{DepthMeasure, Frame, FrameOutputs};
 use crate::gpu::planes::{PlaneId, PlaneSet};
+use crate::scene::camera_file::{self, CameraFormat, WrittenView};
 use crate::scene::{Camera, NamedCamera, Scene, Source, View};
 use crate::tools::debug_view::{self, DebugView};
 
@@ -60,26 +61,37 @@ pub const MAX_TURNTABLE: u32 = 100_000;
 /// ([`Batch::view`], [`Batch::views`], [`Batch::shard`]), so a shard makes only its own.
 #[derive(Clone, Debug)]
 pub struct Batch {
-    cameras: Vec<NamedCamera>,
+    /// Each camera with its image size.
+    cameras: Vec<(NamedCamera, u32, u32)>,
     turntable: u32,
-    width: u32,
-    height: u32,
 }
 
 impl Batch {
     /// The batch of `scene` with `turntable` orbiting views, at most [`MAX_TURNTABLE`].
     pub fn new(scene: &Scene, turntable: u32) -> Result<Batch> {
+        let mut cameras = scene.views.clone();
+        if cameras.is_empty() {
+            cameras.push(NamedCamera { name: "camera".into(), camera: scene.camera });
+        }
+        let views = cameras.into_iter().map(|c| BatchCamera { width: scene.width, height: scene.height, camera: c });
+        Batch::of_cameras(views.collect(), turntable)
+    }
+
+    /// The batch of `cameras` (a camera file's views, say: each at its own size) in
+    /// order, then `turntable` views orbiting the first, at its size. An empty list is an
+    /// error.
+    pub fn of_cameras(cameras: Vec<BatchCamera>, turntable: u32) -> Result<Batch> {
         if turntable > MAX_TURNTABLE {
             return Err(Error::Usage(format!(
                 "a turntable of {turntable} views; allowed: at most {MAX_TURNTABLE} (a view every {:.4}°)",
                 360.0 / MAX_TURNTABLE as f64
             )));
         }
-        let mut cameras = scene.views.clone();
         if cameras.is_empty() {
-            cameras.push(NamedCamera { name: "camera".into(), camera: scene.camera });
+            return Err(Error::Usage("a batch of no cameras: it needs at least one".into()));
         }
-        Ok(Batch { cameras, turntable, width: scene.width, height: scene.height })
+        let cameras = cameras.into_iter().map(|c| (c.camera, c.width, c.height)).collect();
+        Ok(Batch { cameras, turntable })
     }
 
     /// How many views: the cameras and the turntable.
@@ -94,15 +106,14 @@ impl Batch {
 
     /// View `index` (below [`Batch::len`]).
     pub fn view(&self, index: usize) -> BatchView {
-        let named = match self.cameras.get(index) {
+        let (named, width, height) = match self.cameras.get(index) {
             Some(c) => c.clone(),
-            None => orbit_camera(&self.cameras[0].camera, (index - self.cameras.len()) as u32, self.turntable),
+            None => {
+                let (first, width, height) = &self.cameras[0];
+                (orbit_camera(&first.camera, (index - self.cameras.len()) as u32, self.turntable), *width, *height)
+            }
         };
-        BatchView {
-            index,
-            name: named.name,
-            view: View { camera: named.camera, width: self.width, height: self.height },
-        }
+        BatchView { index, name: named.name, view: View { camera: named.camera, width, height } }
     }
 
     /// Every view, in order, each made as the iterator reaches it.
@@ -114,6 +125,14 @@ impl Batch {
     pub fn shard(&self, shard: Shard) -> impl Iterator<Item = BatchView> + '_ {
         (shard.k..self.len()).step_by(shard.n).map(|i| self.view(i))
     }
+}
+
+/// A camera of a batch and the size of its images.
+#[derive(Clone, Debug)]
+pub struct BatchCamera {
+    pub camera: NamedCamera,
+    pub width: u32,
+    pub height: u32,
 }
 
 /// Every view of the batch of `scene` with `turntable` orbiting views ([`Batch`]), made
@@ -144,7 +163,15 @@ fn orbit_camera(camera: &Camera, k: u32, n: u32) -> NamedCamera {
             camera.target + turn * (camera.eye - camera.target)
         }
     };
-    NamedCamera { name: format!("turntable-{k:0digits$}"), camera: Camera { eye, ..*camera } }
+    // A posed camera's axes turn with it (the turn is the identity at view 0).
+    let orientation = camera.orientation.map(|o| match k {
+        0 => o,
+        _ => {
+            let turn = Quat::from_axis_angle(camera.up.normalize(), std::f32::consts::TAU * k as f32 / n as f32);
+            crate::scene::Orientation { right: turn * o.right, up: turn * o.up, forward: turn * o.forward }
+        }
+    });
+    NamedCamera { name: format!("turntable-{k:0digits$}"), camera: Camera { eye, orientation, ..*camera } }
 }
 
 /// Shard `k` of `n`: the views whose index is ≡ k (mod n).
@@ -393,6 +420,8 @@ impl From<PlanError> for Error {
 #[derive(Clone, Debug)]
 pub struct OutputPlan {
     outputs: Vec<(Output, OutputPattern)>,
+    /// What the depth output measures.
+    depth: DepthMeasure,
 }
 
 impl OutputPlan {
@@ -427,7 +456,7 @@ impl OutputPlan {
             }
             planned.push((output, pattern));
         }
-        let plan = OutputPlan { outputs: planned };
+        let plan = OutputPlan { outputs: planned, depth: DepthMeasure::Axis };
         // Every file of the batch, once: two outputs of one view, or of two views, naming
         // the same file would overwrite one with the other. The map keeps each path with
         // its output and view index; names are made again only for a message.
@@ -550,6 +579,38 @@ impl OutputPlan {
         self.contains(Output::Debug(DebugView::Overdraw))
     }
 
+    /// The plan with its depth output measuring `depth` (along the axis unless set).
+    pub fn with_depth(self, depth: DepthMeasure) -> OutputPlan {
+        OutputPlan { depth, ..self }
+    }
+
+    /// The text of a camera file at `path` in `format` holding `views`
+    /// ([`camera_file::encode`]), each naming its color image relative to the file's
+    /// folder (none where the image goes to standard output or the null device).
+    pub fn camera_file(&self, path: &Path, format: CameraFormat, views: &[BatchView]) -> Result<String> {
+        let folder = path.parent().unwrap_or(Path::new(""));
+        let mut images = Vec::with_capacity(views.len());
+        for view in views {
+            let color = self.paths(view)?.into_iter().find(|(o, _)| *o == Output::Color).map(|(_, p)| p);
+            let image = color
+                .filter(|p| p != Path::new("-") && p != Path::new("/dev/null"))
+                .map(|p| relative_path(&p, folder).to_string_lossy().into_owned());
+            images.push(image);
+        }
+        let written: Vec<WrittenView> = views
+            .iter()
+            .zip(&images)
+            .map(|(v, image)| WrittenView {
+                name: &v.name,
+                image: image.as_deref(),
+                camera: &v.view.camera,
+                width: v.view.width,
+                height: v.view.height,
+            })
+            .collect();
+        camera_file::encode(format, &written).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))
+    }
+
     /// The files of `view`, one per output, in the outputs' order.
     pub fn paths(&self, view: &BatchView) -> Result<Vec<(Output, PathBuf)>> {
         self.outputs.iter().map(|(output, pattern)| Ok((*output, pattern.expand(&view.name, view.index)?))).collect()
@@ -588,7 +649,10 @@ impl OutputPlan {
             let bytes = match output {
                 Output::Color => out::encode_png(frame, &path)?,
                 Output::Plane(id) => out::encode_plane(&path, frame, id)?,
-                Output::Depth => out::encode_depth_exr(&path, frame)?,
+                Output::Depth => match self.depth {
+                    DepthMeasure::Axis => out::encode_depth_exr(&path, frame)?,
+                    DepthMeasure::Ray => out::encode_ray_distance_exr(&path, frame, &view.view.camera)?,
+                },
                 Output::Normals => out::encode_normals_png(&path, frame)?,
                 Output::ObjectIds => out::encode_id_png(&path, frame, &owners.objects, "object")?,
                 Output::MaterialIds => out::encode_id_png(&path, frame, &owners.materials, "material")?,
@@ -618,6 +682,36 @@ impl OutputPlan {
     pub fn write(&self, view: &BatchView, frame: &Frame, owners: &Owners) -> Result<()> {
         out::write_files(self.encode(view, frame, owners)?)
     }
+}
+
+/// `path` relative to the folder `dir`, by their components once both are absolute (no
+/// link is followed): `out/a.png` from `out/` is `a.png`, from `cams/` `../out/a.png`.
+pub fn relative_path(path: &Path, dir: &Path) -> PathBuf {
+    use std::path::Component;
+    let absolute = |p: &Path| {
+        let p = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        let mut parts: Vec<Component> = Vec::new();
+        for c in p.components() {
+            match c {
+                Component::CurDir => {}
+                Component::ParentDir if matches!(parts.last(), Some(Component::Normal(_))) => {
+                    parts.pop();
+                }
+                c => parts.push(c),
+            }
+        }
+        parts.into_iter().map(|c| c.as_os_str().to_owned()).collect::<Vec<_>>()
+    };
+    let (p, d) = (absolute(path), absolute(if dir.as_os_str().is_empty() { Path::new(".") } else { dir }));
+    let common = p.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    let mut rel = PathBuf::new();
+    for _ in common..d.len() {
+        rel.push("..");
+    }
+    for part in &p[common..] {
+        rel.push(part);
+    }
+    rel
 }
 
 /// What makes two paths one file: the device and inode of one that exists, else its
@@ -660,6 +754,17 @@ pub struct Owners {
 mod tests {
     use super::*;
     use glam::Vec3;
+
+    #[test]
+    fn relative_paths_walk_up_and_down_from_the_folder() {
+        let p = |s: &'static str| Path::new(s);
+        assert_eq!(relative_path(p("/data/out/a.png"), p("/data/out")), p("a.png"));
+        assert_eq!(relative_path(p("/data/out/img/a.png"), p("/data/out")), p("img/a.png"));
+        assert_eq!(relative_path(p("/data/out/a.png"), p("/data/cams")), p("../out/a.png"));
+        assert_eq!(relative_path(p("/data/./x/../out/a.png"), p("/data/cams/")), p("../out/a.png"));
+        assert_eq!(relative_path(p("out/a.png"), p("")), p("out/a.png"));
+        assert_eq!(relative_path(p("out/a.png"), p("out")), p("a.png"));
+    }
 
     #[test]
     fn patterns_put_name_and_index_into_the_path() {
