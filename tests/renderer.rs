@@ -634,3 +634,44 @@ fn nothing_is_left_alive_at_exit() {
         assert!(messages.is_empty(), "{backend}: reported at teardown:\n{}", messages.join("\n"));
     }
 }
+
+/// Moving an object of an uploaded scene (`Renderer::set_transform`) renders what a fresh
+/// upload of the scene with the object there renders, bit for bit, on every backend; the
+/// cpu backend moves shadow-casting scenes too, the compute backend refuses them; bad
+/// indices and transforms are errors.
+#[test]
+fn moving_an_object_renders_as_uploading_it_there() {
+    let _one = one_at_a_time();
+    let moved =
+        Mat4::from_scale_rotation_translation(Vec3::splat(0.6), Quat::from_rotation_y(0.7), Vec3::new(0.8, 0.2, -0.5));
+    for (backend, shadows) in
+        [(Backend::Compute, false), (Backend::Pipeline, false), (Backend::Cpu, false), (Backend::Cpu, true)]
+    {
+        let mut scene = small_scene();
+        if shadows {
+            scene.lights[1].shadows = Some(Default::default());
+        }
+        let mut renderer = validated(backend);
+        let mut gpu_scene = renderer.upload(&scene).unwrap();
+        let before = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        renderer.set_transform(&mut gpu_scene, 0, moved).unwrap();
+        let after = renderer.render(&gpu_scene, &View::of(&scene)).unwrap();
+        let mut there = scene.clone();
+        there.objects[0].model = moved;
+        let fresh = renderer.upload(&there).unwrap();
+        let expected = renderer.render(&fresh, &View::of(&there)).unwrap();
+        assert!(after.rgb != before.rgb, "{backend}: the object moved");
+        assert!(after.rgb == expected.rgb && after.triangle == expected.triangle, "{backend} (shadows {shadows})");
+        let bad = renderer.set_transform(&mut gpu_scene, 2, moved).unwrap_err().to_string();
+        assert!(bad.contains("object 2") && bad.contains("0 to 1"), "{bad}");
+        let singular = renderer.set_transform(&mut gpu_scene, 0, Mat4::ZERO).unwrap_err().to_string();
+        assert!(singular.contains("not invertible"), "{singular}");
+        assert_no_messages(&renderer);
+    }
+    let mut scene = small_scene();
+    scene.lights[1].shadows = Some(Default::default());
+    let mut renderer = validated(Backend::Compute);
+    let mut gpu_scene = renderer.upload(&scene).unwrap();
+    let refused = renderer.set_transform(&mut gpu_scene, 0, moved).unwrap_err().to_string();
+    assert!(refused.contains("cast shadows") && refused.contains("upload the scene again"), "{refused}");
+}

@@ -102,6 +102,11 @@ pub struct GpuScene {
     corners: Vec<Option<[glam::Vec3; 8]>>,
     /// What the shadow maps cannot resolve whatever the view (compute and cpu backends).
     warnings: Vec<String>,
+    /// Each object's mesh bounds in its own space (for `corners` after a move) and
+    /// whether its back faces are culled.
+    objects: Vec<(Option<[glam::Vec3; 2]>, bool)>,
+    /// Whether some light casts shadows (their maps depend on where the objects are).
+    shadows: bool,
     data: SceneData,
 }
 
@@ -130,6 +135,13 @@ impl GpuScene {
     pub fn light_count(&self) -> u32 {
         self.lights
     }
+}
+
+/// A mesh's bounds in its own space: the lowest and highest corner, or none for no
+/// positions.
+fn mesh_bounds(mesh: &crate::scene::Mesh) -> Option<[glam::Vec3; 2]> {
+    let first = *mesh.positions.first()?;
+    Some(mesh.positions.iter().fold([first, first], |[lo, hi], p| [lo.min(*p), hi.max(*p)]))
 }
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
@@ -328,8 +340,86 @@ impl Renderer {
             lights: scene.lights.len() as u32,
             corners: crate::scene::limits::object_corners(scene),
             warnings,
+            objects: scene.objects.iter().map(|o| (mesh_bounds(&o.mesh), o.cull_back_faces)).collect(),
+            shadows: scene.lights.iter().any(|l| l.casts_shadows()),
             data,
         })
+    }
+
+    /// Moves object `object` (its index in the scene's `objects`) of a scene this renderer
+    /// uploaded to `model` (object to world), without uploading anything else: the next
+    /// frames see it there. The compute and pipeline backends rewrite the object's
+    /// transform on the device; the cpu backend rebuilds its prepared scene (its shadow
+    /// rays' hierarchy is in world space). A scene whose lights cast shadows keeps its
+    /// shadow maps from the upload on the compute backend, so there moving an object is
+    /// [`Error::Unsupported`]: upload the scene again. A transform that is not finite or
+    /// not invertible, or that puts the object beyond the world's limits, is an error.
+    pub fn set_transform(&mut self, scene: &mut GpuScene, object: usize, model: glam::Mat4) -> Result<()> {
+        if scene.owner != self.id {
+            return Err(Error::Misuse(
+                "this scene was uploaded by another renderer; move its objects with the one that renders it".into(),
+            ));
+        }
+        let Some(&(bounds, cull_back_faces)) = scene.objects.get(object) else {
+            return Err(Error::Usage(format!(
+                "object {object}; the scene has {} objects (0 to {})",
+                scene.objects.len(),
+                scene.objects.len() as i64 - 1
+            )));
+        };
+        if !model.is_finite() || model.determinant().abs() < 1e-30 {
+            return Err(Error::Usage(format!(
+                "object {object}: the transform {model} is not finite, or not invertible"
+            )));
+        }
+        let corners = bounds.map(|[lo, hi]| {
+            std::array::from_fn(|k| {
+                let c = glam::Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                );
+                model.transform_point3(c)
+            })
+        });
+        if let Some(c) = &corners {
+            for p in c {
+                crate::scene::limits::check_point("a corner of the moved object", *p)
+                    .map_err(|e| Error::Usage(format!("object {object}: {e}")))?;
+            }
+        }
+        match (&mut self.inner, &mut scene.data) {
+            (Inner::Compute(_), SceneData::Vulkan(_)) if scene.shadows => {
+                return Err(Error::Unsupported(
+                    "moving an object of a scene whose lights cast shadows: the shadow maps were drawn at the upload;                      upload the scene again"
+                        .into(),
+                ))
+            }
+            (Inner::Compute(r), SceneData::Vulkan(s)) => {
+                let entry = crate::gpu::pack::object_to_gpu(&crate::scene::Object {
+                    mesh: Default::default(),
+                    model,
+                    cull_back_faces,
+                });
+                r.write_object(s, object, &entry).map_err(|e| e.while_waiting_for("the object's transform"))?;
+            }
+            (Inner::Pipeline(r), SceneData::Vulkan(s)) => {
+                let entry = crate::gpu::pack::object_to_gpu(&crate::scene::Object {
+                    mesh: Default::default(),
+                    model,
+                    cull_back_faces,
+                });
+                r.write_object(s, object, &entry).map_err(|e| e.while_waiting_for("the object's transform"))?;
+            }
+            (Inner::Cpu, SceneData::Cpu(s)) => {
+                let mut moved = s.scene().clone();
+                moved.objects[object].model = model;
+                **s = CpuScene::new(&moved);
+            }
+            _ => return Err(Error::Internal("scene and renderer backends differ".into())),
+        }
+        scene.corners[object] = corners;
+        Ok(())
     }
 
     /// Renders one view of a scene this renderer uploaded (one another renderer uploaded

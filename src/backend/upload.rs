@@ -283,6 +283,28 @@ impl VulkanScene {
         Ok(uploaded)
     }
 
+    /// Replaces object `index`'s entry of the objects array (its transform) with one
+    /// submission of `commands`, waiting for it. The frames before it have ended (each
+    /// waits for its own), so none reads the entry while it changes.
+    pub fn write_object(
+        &self,
+        ctx: &Arc<Context>,
+        commands: &mut Commands,
+        index: usize,
+        object: &crate::gpu::structs::Object,
+    ) -> Result<()> {
+        let bytes = std::mem::size_of::<crate::gpu::structs::Object>() as u64;
+        let src =
+            Buffer::with_data(ctx, "object staging", std::slice::from_ref(object), vk::BufferUsageFlags::TRANSFER_SRC)?;
+        let rec = commands.begin()?;
+        rec.copy_buffer_to(&src, &self.objects, index as u64 * bytes, bytes);
+        let readers = (vk::PipelineStageFlags::ALL_COMMANDS, vk::AccessFlags::SHADER_READ);
+        rec.barrier(commands::TRANSFER_WRITE, readers);
+        commands.submit_and_wait()?;
+        drop(src);
+        Ok(())
+    }
+
     fn write_set(&self, ctx: &Context) -> Result<()> {
         let buffer = Resource::Buffer;
         let views = self.shadow_views.lock().map_err(|_| Error::Internal("the shadow views' lock".into()))?;

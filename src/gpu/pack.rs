@@ -206,16 +206,21 @@ pub fn flatten(scene: &Scene) -> FlatScene {
         }
         flat.indices.extend(mesh.indices.iter().flat_map(|t| t.map(|i| base + i)));
         flat.tri_material.extend_from_slice(&mesh.tri_material);
-        flat.objects.push(structs::Object {
-            model: object.model.to_cols_array_2d(),
-            normal_matrix: Mat4::from_mat3(normal_matrix(object.model)).to_cols_array_2d(),
-            flags: if object.cull_back_faces { sc::OBJECT_CULL_BACK_FACES } else { 0 },
-            pad0: 0,
-            pad1: 0,
-            pad2: 0,
-        });
+        flat.objects.push(object_to_gpu(object));
     }
     flat
+}
+
+/// An object's entry of the objects array: its transform, the normals' and its flags.
+pub fn object_to_gpu(object: &crate::scene::Object) -> structs::Object {
+    structs::Object {
+        model: object.model.to_cols_array_2d(),
+        normal_matrix: Mat4::from_mat3(normal_matrix(object.model)).to_cols_array_2d(),
+        flags: if object.cull_back_faces { sc::OBJECT_CULL_BACK_FACES } else { 0 },
+        pad0: 0,
+        pad1: 0,
+        pad2: 0,
+    }
 }
 
 fn material_to_gpu(m: &Material, textures: &PackedTextures) -> structs::Material {

@@ -220,7 +220,12 @@ impl Recorder<'_> {
 
     /// Copies the first `size` bytes of `src` to the start of `dst`.
     pub fn copy_buffer(&self, src: &Buffer, dst: &Buffer, size: u64) {
-        let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size }];
+        self.copy_buffer_to(src, dst, 0, size);
+    }
+
+    /// Copies the first `size` bytes of `src` into `dst` from byte `dst_offset` on.
+    pub fn copy_buffer_to(&self, src: &Buffer, dst: &Buffer, dst_offset: u64, size: u64) {
+        let region = [vk::BufferCopy { src_offset: 0, dst_offset, size }];
         unsafe { self.ctx.device.cmd_copy_buffer(self.cmd, src.raw, dst.raw, &region) };
     }
 

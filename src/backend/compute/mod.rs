@@ -148,6 +148,17 @@ impl ComputeRenderer {
     }
 
     /// Uploads a scene for this renderer.
+    /// Moves object `index` of `scene` (uploaded by this renderer): its entry of the
+    /// objects array becomes `object`.
+    pub fn write_object(
+        &mut self,
+        scene: &VulkanScene,
+        index: usize,
+        object: &crate::gpu::structs::Object,
+    ) -> Result<()> {
+        scene.write_object(&self.ctx, &mut self.commands, index, object)
+    }
+
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
         let uploaded =
             VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;

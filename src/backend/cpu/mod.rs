@@ -94,6 +94,11 @@ impl CpuScene {
     pub fn triangle_count(&self) -> usize {
         self.flat.triangle_count()
     }
+
+    /// The scene it was prepared from.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
 }
 
 /// Renders `scene` at its own camera and size on the CPU.

@@ -104,6 +104,17 @@ impl PipelineRenderer {
 
     /// Uploads a scene; one whose lights cast shadows is refused: this backend has no
     /// shadow maps (the compute backend draws them, the cpu backend casts rays).
+    /// Moves object `index` of `scene` (uploaded by this renderer): its entry of the
+    /// objects array becomes `object`.
+    pub fn write_object(
+        &mut self,
+        scene: &VulkanScene,
+        index: usize,
+        object: &crate::gpu::structs::Object,
+    ) -> Result<()> {
+        scene.write_object(&self.ctx, &mut self.commands, index, object)
+    }
+
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
         if let Some(i) = scene.lights.iter().position(|l| crate::gpu::shadow::layer_count(l) > 0) {
             return Err(Error::Unsupported(format!(
