@@ -80,11 +80,8 @@ fn request(outputs: Vec<String>, srgb: bool) -> PyResult<Request> {
         names.push(name);
     }
     let has = |n: &str| names.contains(&n);
-    let mut fo = FrameOutputs {
-        surface: has("depth") || has("ray_distance") || has("normals"),
-        srgb,
-        ..FrameOutputs::default()
-    };
+    let surface = has("depth") || has("ray_distance") || has("normals");
+    let mut fo = FrameOutputs { surface, srgb, ..FrameOutputs::default() };
     for (name, id) in [("color_linear", planes::HDR), ("albedo", planes::ALBEDO), ("uv", planes::UV)] {
         if has(name) {
             fo = fo.with(id);
@@ -132,24 +129,34 @@ fn target<'py, T: Element>(
     Ok(array)
 }
 
-/// Copies `values` into a target array of `name`.
+/// A target array of `name` ([`target`]), filled by `write` from the frame.
 fn fill<'py, T: Element + Copy>(
     py: Python<'py>,
     out: Option<&Bound<'py, PyDict>>,
     name: &str,
     shape: &[usize],
-    values: impl ExactSizeIterator<Item = T>,
+    write: impl FnOnce(&mut [T]),
 ) -> PyResult<Bound<'py, PyAny>> {
     let array = target::<T>(py, out, name, shape)?;
     {
         let mut rw =
             array.try_readwrite().map_err(|_| errors::usage(format!("out[\"{name}\"]: not writeable, or in use")))?;
         let slice = rw.as_slice_mut().map_err(|_| errors::usage(format!("out[\"{name}\"]: not contiguous")))?;
-        for (dst, v) in slice.iter_mut().zip(values) {
-            *dst = v;
-        }
+        write(slice);
     }
     Ok(array.into_any())
+}
+
+/// `src` into `dst`, of the same length ([`GpuScene::arrays`] checked it).
+fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
+    dst.copy_from_slice(src);
+}
+
+/// Distances with the background's 0 as infinity.
+fn infinite(dst: &mut [f32], src: &[f32]) {
+    for (d, &s) in dst.iter_mut().zip(src) {
+        *d = if s > 0.0 { s } else { f32::INFINITY };
+    }
 }
 
 impl GpuScene {
@@ -173,36 +180,54 @@ impl GpuScene {
             }
         }
         let (w, h) = (frame.width as usize, frame.height as usize);
+        let pixels = w * h;
+        // What each output is made from has the output's size, or the frame lacks it.
+        for &name in names {
+            let (source, len, expected) = match name {
+                "color" => ("color", frame.rgb.len(), 3 * pixels),
+                "color_linear" => ("linear color plane", frame.plane(planes::HDR).len(), 3 * pixels),
+                "albedo" => ("albedo plane", frame.plane(planes::ALBEDO).len(), 3 * pixels),
+                "uv" => ("uv plane", frame.plane(planes::UV).len(), 2 * pixels),
+                "depth" | "ray_distance" => ("eye depth", frame.eye_depth.len(), pixels),
+                "normals" => ("normals", frame.normals.len(), 3 * pixels),
+                _ => ("triangle ids", frame.triangle.len(), pixels),
+            };
+            if len != expected || frame.triangle.len() != pixels {
+                let text = format!("the frame has {len} values of its {source}, not {expected}: {name} cannot be made");
+                return Err(errors::raise(py, "TilelightError", text));
+            }
+        }
         let dict = PyDict::new(py);
-        let ids = |table: &[u32]| {
-            let table = table.to_vec();
-            frame
-                .triangle
-                .iter()
-                .map(move |&t| if t == NO_TRIANGLE { 0 } else { table[t as usize] })
-                .collect::<Vec<u32>>()
+        let triangles = &frame.triangle;
+        let ids = |dst: &mut [u32], table: &[u32]| {
+            for (d, &t) in dst.iter_mut().zip(triangles) {
+                *d = if t == NO_TRIANGLE { 0 } else { table[t as usize] };
+            }
         };
-        let infinite = |d: &[f32]| d.iter().map(|&d| if d > 0.0 { d } else { f32::INFINITY }).collect::<Vec<f32>>();
         for &name in names {
             let s = shape(name, w, h);
             let array = match name {
-                "color" => fill(py, out, name, &s, frame.rgb.iter().copied())?,
-                "color_linear" => fill(py, out, name, &s, frame.plane(planes::HDR).iter().copied())?,
-                "albedo" => fill(py, out, name, &s, frame.plane(planes::ALBEDO).iter().copied())?,
-                "uv" => fill(py, out, name, &s, frame.plane(planes::UV).iter().copied())?,
-                "depth" => fill(py, out, name, &s, infinite(&frame.eye_depth).into_iter())?,
-                "ray_distance" => fill(py, out, name, &s, infinite(&frame.ray_distance(camera)).into_iter())?,
-                "object_ids" => fill(py, out, name, &s, ids(&self.object_of).into_iter())?,
-                "material_ids" => fill(py, out, name, &s, ids(&self.material_of).into_iter())?,
-                "mask" => fill(py, out, name, &s, frame.triangle.iter().map(|&t| t != NO_TRIANGLE))?,
-                "normals" => {
-                    // The 8-bit normals decoded (0.5 n + 0.5 per channel); 0 for the background.
-                    let values = frame.normals.chunks_exact(3).zip(&frame.triangle).flat_map(|(n, &t)| {
-                        let on = t != NO_TRIANGLE;
-                        n.iter().map(move |&c| if on { c as f32 / 127.5 - 1.0 } else { 0.0 }).collect::<Vec<f32>>()
-                    });
-                    fill(py, out, name, &s, values.collect::<Vec<f32>>().into_iter())?
-                }
+                "color" => fill(py, out, name, &s, |d: &mut [u8]| copy(d, &frame.rgb))?,
+                "color_linear" => fill(py, out, name, &s, |d: &mut [f32]| copy(d, frame.plane(planes::HDR)))?,
+                "albedo" => fill(py, out, name, &s, |d: &mut [f32]| copy(d, frame.plane(planes::ALBEDO)))?,
+                "uv" => fill(py, out, name, &s, |d: &mut [f32]| copy(d, frame.plane(planes::UV)))?,
+                "depth" => fill(py, out, name, &s, |d: &mut [f32]| infinite(d, &frame.eye_depth))?,
+                "ray_distance" => fill(py, out, name, &s, |d: &mut [f32]| infinite(d, &frame.ray_distance(camera)))?,
+                "object_ids" => fill(py, out, name, &s, |d: &mut [u32]| ids(d, &self.object_of))?,
+                "material_ids" => fill(py, out, name, &s, |d: &mut [u32]| ids(d, &self.material_of))?,
+                "mask" => fill(py, out, name, &s, |d: &mut [bool]| {
+                    for (d, &t) in d.iter_mut().zip(triangles) {
+                        *d = t != NO_TRIANGLE;
+                    }
+                })?,
+                // The 8-bit normals decoded (0.5 n + 0.5 per channel); 0 for the background.
+                "normals" => fill(py, out, name, &s, |d: &mut [f32]| {
+                    for ((d, n), &t) in d.chunks_exact_mut(3).zip(frame.normals.chunks_exact(3)).zip(triangles) {
+                        for (d, &c) in d.iter_mut().zip(n) {
+                            *d = if t == NO_TRIANGLE { 0.0 } else { c as f32 / 127.5 - 1.0 };
+                        }
+                    }
+                })?,
                 _ => unreachable!("every name of OUTPUT_NAMES"),
             };
             dict.set_item(name, array)?;
@@ -366,6 +391,43 @@ impl Renderer {
             request,
             ssaa,
         })
+    }
+
+    /// For measuring this package's overhead: `frames` frames rendered by the Rust API
+    /// alone (`render_into` into one reused frame, no arrays made), each one's wall time
+    /// in milliseconds, the GIL released.
+    #[pyo3(signature = (scene, camera, width=None, height=None, outputs=vec!["color".to_string()], frames=10))]
+    #[allow(clippy::too_many_arguments)]
+    fn _rust_frame_times(
+        &self,
+        py: Python<'_>,
+        scene: &GpuScene,
+        camera: &Camera,
+        width: Option<u32>,
+        height: Option<u32>,
+        outputs: Vec<String>,
+        frames: usize,
+    ) -> PyResult<Vec<f64>> {
+        let request = request(outputs, false)?;
+        let (w, h) = scene.size(py, width, height);
+        let view = View { camera: camera.at(w, h)?, width: w, height: h };
+        let state = &self.state;
+        let gpu = &scene.inner;
+        py.detach(|| -> tilelight::Result<Vec<f64>> {
+            let mut st = lock(state);
+            let State { renderer, frame } = &mut *st;
+            renderer.set_outputs(request.outputs)?;
+            renderer.set_ssaa(1)?;
+            let scene = lock(gpu);
+            let mut times = Vec::with_capacity(frames);
+            for _ in 0..frames {
+                let start = std::time::Instant::now();
+                renderer.render_into(&scene, &view, frame)?;
+                times.push(start.elapsed().as_secs_f64() * 1e3);
+            }
+            Ok(times)
+        })
+        .map_err(errors::from)
     }
 
     /// How long a frame may take on the device before it raises `DeviceError` (a hung

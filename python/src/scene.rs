@@ -388,6 +388,19 @@ pub fn load_scene(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Scene> {
     Ok(Scene { inner: scene })
 }
 
+/// A scene of `tilelight bench --suite standard` by its name ("medium", "textured",
+/// "lecture", ...), with its camera and size, for measuring.
+#[pyfunction]
+pub fn suite_scene(py: Python<'_>, name: &str) -> PyResult<Scene> {
+    let suite = tilelight::bench::suite::standard();
+    let Some(entry) = suite.iter().find(|e| e.name == name) else {
+        let names: Vec<&str> = suite.iter().map(|e| e.name.as_str()).collect();
+        return Err(errors::usage(format!("suite scene \"{name}\"; allowed: {}", names.join(", "))));
+    };
+    let scene = py.detach(|| entry.build()).map_err(errors::from)?;
+    Ok(Scene { inner: scene })
+}
+
 fn light(
     kind: LightKind,
     ambient: Vec3,

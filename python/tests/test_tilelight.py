@@ -181,7 +181,8 @@ def test_every_output_has_its_shape_and_dtype(compute, cpu):
         # Distance along the ray is at least the depth along the axis.
         assert np.all(frame["ray_distance"][hit] >= frame["depth"][hit] * (1 - 1e-6))
         lengths = np.linalg.norm(frame["normals"][hit], axis=-1)
-        assert np.all(np.abs(lengths - 1) < 0.02)
+        assert np.all(np.abs(lengths - 1) < 0.02), "unit normals, to 8 bits a channel"
+        assert np.all(frame["normals"][~hit] == 0)
         assert np.allclose(frame["albedo"][hit], (0.7, 0.3, 0.2))
 
 

@@ -30,6 +30,7 @@ from ._native import (
     load_scene,
     point_light,
     spot_light,
+    suite_scene,
 )
 
 __all__ = [
@@ -52,4 +53,5 @@ __all__ = [
     "load_scene",
     "point_light",
     "spot_light",
+    "suite_scene",
 ]
