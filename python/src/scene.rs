@@ -40,6 +40,9 @@ pub struct Light {
     pub inner: ts::Light,
 }
 
+/// An RGB triple or a point, as Python passes it.
+type Triple = (f32, f32, f32);
+
 fn vec3(v: (f32, f32, f32)) -> Vec3 {
     Vec3::new(v.0, v.1, v.2)
 }
@@ -401,11 +404,19 @@ pub fn suite_scene(py: Python<'_>, name: &str) -> PyResult<Scene> {
     Ok(Scene { inner: scene })
 }
 
+/// A light's three intensities, checked: ambient, diffuse, and specular (the diffuse
+/// unless given).
+fn intensity(ambient: Triple, diffuse: Triple, specular: Option<Triple>) -> PyResult<[Vec3; 3]> {
+    Ok([
+        non_negative3("ambient", ambient)?,
+        non_negative3("diffuse", diffuse)?,
+        non_negative3("specular", specular.unwrap_or(diffuse))?,
+    ])
+}
+
 fn light(
     kind: LightKind,
-    ambient: Vec3,
-    diffuse: Vec3,
-    specular: Vec3,
+    [ambient, diffuse, specular]: [Vec3; 3],
     range: Option<f32>,
     shadows: bool,
 ) -> PyResult<Light> {
@@ -439,15 +450,7 @@ pub fn point_light(
     shadows: bool,
 ) -> PyResult<Light> {
     let kind = LightKind::Point { position: finite3("position", position)? };
-    let d = non_negative3("diffuse", diffuse)?;
-    light(
-        kind,
-        non_negative3("ambient", ambient)?,
-        d,
-        non_negative3("specular", specular.unwrap_or(diffuse))?,
-        range,
-        shadows,
-    )
+    light(kind, intensity(ambient, diffuse, specular)?, range, shadows)
 }
 
 /// A spot light at `position` shining along `direction`, a cone of half-angle `cutoff`
@@ -485,15 +488,7 @@ pub fn spot_light(
         exponent,
         inner_cutoff_deg: inner_cutoff,
     };
-    let d = non_negative3("diffuse", diffuse)?;
-    light(
-        kind,
-        non_negative3("ambient", ambient)?,
-        d,
-        non_negative3("specular", specular.unwrap_or(diffuse))?,
-        range,
-        shadows,
-    )
+    light(kind, intensity(ambient, diffuse, specular)?, range, shadows)
 }
 
 /// A directional light travelling along `direction`, of constant intensity.
@@ -507,22 +502,14 @@ pub fn directional_light(
     shadows: bool,
 ) -> PyResult<Light> {
     let kind = LightKind::Directional { direction: unit("direction", direction)? };
-    let d = non_negative3("diffuse", diffuse)?;
-    light(
-        kind,
-        non_negative3("ambient", ambient)?,
-        d,
-        non_negative3("specular", specular.unwrap_or(diffuse))?,
-        None,
-        shadows,
-    )
+    light(kind, intensity(ambient, diffuse, specular)?, None, shadows)
 }
 
 /// Ambient light of `ambient` (RGB), reaching every point alike.
 #[pyfunction]
 #[pyo3(signature = (ambient=(0.2, 0.2, 0.2)))]
 pub fn ambient_light(ambient: (f32, f32, f32)) -> PyResult<Light> {
-    light(LightKind::Ambient, non_negative3("ambient", ambient)?, Vec3::ZERO, Vec3::ZERO, None, false)
+    light(LightKind::Ambient, [non_negative3("ambient", ambient)?, Vec3::ZERO, Vec3::ZERO], None, false)
 }
 
 #[pymethods]
