@@ -702,7 +702,11 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         None => Batch::new(&scene, args.turntable)?,
         Some(path) => {
             let size = (scene.width, scene.height);
-            let cameras = tilelight::scene::camera_file::read(path, &scene.camera, size)?.into_iter().map(|v| {
+            let file = tilelight::scene::camera_file::read(path, &scene.camera, size)?;
+            for w in &file.warnings {
+                eprintln!("warning: {w}");
+            }
+            let cameras = file.views.into_iter().map(|v| {
                 let (width, height) = (args.scene.width.unwrap_or(v.width), args.scene.height.unwrap_or(v.height));
                 BatchCamera { camera: NamedCamera { name: v.name, camera: v.camera }, width, height }
             });

@@ -231,7 +231,7 @@ fn a_transforms_json_means_what_nerfstudio_means() {
     for (n, (text, intrinsics, names)) in cases.into_iter().enumerate() {
         let path = dir.path().join(format!("transforms-{n}.json"));
         std::fs::write(&path, text).unwrap();
-        let views = camera_file::read(&path, &base, (w, h)).unwrap();
+        let views = camera_file::read(&path, &base, (w, h)).unwrap().views;
         assert_eq!(views.iter().map(|v| v.name.as_str()).collect::<Vec<_>>(), names);
         for ((view, (fx, fy, cx, cy)), c2w) in views.iter().zip(intrinsics).zip(poses) {
             assert_eq!((view.width, view.height), (w, h));
@@ -356,7 +356,6 @@ fn malformed_camera_files_name_the_frame_and_key() {
         ("transforms.json", format!(r#"{{"fl_x": 50, "frames": [{}]}}"#, frame("")), &["fl_x", "no `w` and `h`"]),
         ("transforms.json", format!(r#"{{"fl_x": 50, "w": 64, "frames": [{}]}}"#, frame("")), &["w: is given without the other"]),
         ("transforms.json", format!(r#"{{"frames": [{}]}}"#, frame("")), &["frames[0].fl_x: has no focal length", "camera_angle_x"]),
-        ("transforms.json", format!(r#"{{"camera_angle_x": 0.7, "frames": [{}, {}]}}"#, frame(""), frame(r#", "k1": 0.1"#)), &["frames[1].k1", "distortion"]),
         ("transforms.json", format!(r#"{{"camera_angle_x": 0.7, "camera_model": "OPENCV_FISHEYE", "frames": [{}]}}"#, frame("")), &["camera_model", "OPENCV_FISHEYE", "allowed"]),
         ("transforms.json", format!(r#"{{"camera_angle_x": 4.0, "frames": [{}]}}"#, frame("")), &["camera_angle_x", "0 < angle < π"]),
         ("transforms.json", format!(r#"{{"camera_angle_x": 0.7, "w": 0, "h": 48, "frames": [{}]}}"#, frame("")), &["w: 0 is not an image size"]),
@@ -389,6 +388,48 @@ fn malformed_camera_files_name_the_frame_and_key() {
             assert!(error.contains(e), "{text}\ngave: {error}\nexpected it to say: {e}");
         }
     }
+}
+
+/// A transforms.json as instant-ngp's colmap2nerf writes it: sizes as floats (`1080.0`), a
+/// lens distortion, keys of its own (`aabb_scale`, `sharpness`). It reads, with one
+/// warning naming the distortion, and its K is its `fl_x`, `fl_y` and its principal point
+/// less a half pixel.
+#[test]
+fn a_colmap2nerf_file_reads_with_a_warning_for_its_distortion() {
+    let dir = tempfile::tempdir().unwrap();
+    let pose = serde_json::to_string(&look_at_origin(DVec3::new(3.2, -5.5, -1.0))).unwrap();
+    let text = format!(
+        r#"{{"camera_angle_x": 0.748, "camera_angle_y": 1.219, "fl_x": 1375.52, "fl_y": 1374.49,
+            "k1": 0.0578421, "k2": -0.0805099, "p1": -0.000980296, "p2": 0.00015575,
+            "cx": 554.558, "cy": 965.268, "w": 1080.0, "h": 1920.0, "aabb_scale": 4,
+            "frames": [{{"file_path": "images/0001.jpg", "sharpness": 31.75, "transform_matrix": {pose}}},
+                       {{"file_path": "images/0002.jpg", "sharpness": 34.47, "transform_matrix": {pose}}}]}}"#
+    );
+    let path = dir.path().join("transforms.json");
+    std::fs::write(&path, text).unwrap();
+    let file = camera_file::read(&path, &Camera::default(), (64, 48)).unwrap();
+    assert_eq!(file.views.len(), 2);
+    assert_eq!(file.warnings.len(), 1, "the distortion is told once: {:?}", file.warnings);
+    let warning = file.warnings[0].to_string();
+    assert!(warning.contains("transforms.json") && warning.contains("k1 = 0.0578421"), "{warning}");
+    let view = &file.views[0];
+    assert_eq!((view.name.as_str(), view.width, view.height), ("0001", 1080, 1920));
+    let k = view.camera.intrinsics(1080, 1920);
+    assert_eq!((k.fx, k.fy, k.cx, k.cy), (1375.52, 1374.49, (554.558f64 - 0.5) as f32, (965.268f64 - 0.5) as f32));
+    // The command line renders it, saying so.
+    let scene = scene_file(dir.path(), false);
+    let out = tilelight()
+        .arg("render")
+        .arg(&scene)
+        .args(["--backend", "cpu", "--width", "54", "--height", "96", "--cameras"])
+        .arg(&path)
+        .arg("-o")
+        .arg(dir.path().join("{name}.png"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && stderr.contains("warning:") && stderr.contains("undistorted"), "{stderr}");
+    assert!(dir.path().join("0001.png").is_file() && dir.path().join("0002.png").is_file());
 }
 
 /// The first `n` of c2w00 … c2w33, as CSV columns.

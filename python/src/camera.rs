@@ -264,3 +264,42 @@ impl Camera {
         format!("Camera(eye={:?}, {kind}, near={}, far={})", self.eye(), self.inner.near, self.inner.far)
     }
 }
+
+/// The views of a camera file (a NeRF `transforms.json`, a JSON of views, a CSV: README,
+/// "Camera files"), each a dict of `name`, `camera`, `width`, `height` and `image` (the
+/// path the file names, or None), with `near` and `far` for every view (no layout has
+/// them). `size` is the image size where a transforms.json gives only angles. What the
+/// file has that tilelight does not render (a lens distortion) is a Python warning.
+#[pyfunction]
+#[pyo3(signature = (path, near=0.1, far=100.0, size=(640, 480)))]
+pub fn read_cameras(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    near: f32,
+    far: f32,
+    size: (u32, u32),
+) -> PyResult<Vec<Py<pyo3::types::PyDict>>> {
+    planes(near, far)?;
+    let base = ts::Camera { near, far, ..ts::Camera::default() };
+    let file =
+        py.detach(|| tilelight::scene::camera_file::read(&path, &base, size)).map_err(|e| errors::from(e.into()))?;
+    for w in &file.warnings {
+        pyo3::PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &std::ffi::CString::new(w.to_string()).unwrap_or_default(),
+            1,
+        )?;
+    }
+    let mut views = Vec::with_capacity(file.views.len());
+    for v in file.views {
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("name", v.name)?;
+        d.set_item("camera", Camera::of(v.camera))?;
+        d.set_item("width", v.width)?;
+        d.set_item("height", v.height)?;
+        d.set_item("image", v.image)?;
+        views.push(d.unbind());
+    }
+    Ok(views)
+}

@@ -23,6 +23,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::Light>()?;
     m.add_class::<camera::Camera>()?;
     m.add_function(wrap_pyfunction!(render::devices, m)?)?;
+    m.add_function(wrap_pyfunction!(camera::read_cameras, m)?)?;
     m.add_function(wrap_pyfunction!(scene::load_scene, m)?)?;
     m.add_function(wrap_pyfunction!(scene::suite_scene, m)?)?;
     m.add_function(wrap_pyfunction!(scene::point_light, m)?)?;

@@ -364,3 +364,27 @@ def test_render_many_and_two_threads_give_the_frames_of_one(compute):
     assert len(results) == 3 * 3 * len(cameras)
     for (name, k, i), image in results.items():
         assert np.array_equal(image, one[i]), (name, k, i)
+
+
+def test_a_camera_file_from_the_cli_renders_the_cli_s_images(tmp_path, compute):
+    """`render --turntable --write-cameras transforms.json` then `read_cameras`: each view
+    renders from Python as the command line rendered it."""
+    scene_path = ROOT / "examples" / "calibrated-camera.toml"
+    cams = tmp_path / "transforms.json"
+    subprocess.run(
+        [str(cli()), "render", str(scene_path), "-o", str(tmp_path / "{name}.png"), "--width", "80", "--height", "60",
+         "--turntable", "3", "--write-cameras", str(cams)],
+        check=True,
+    )
+    scene = tilelight.load_scene(scene_path)
+    views = tilelight.read_cameras(cams, near=scene.camera.near, far=scene.camera.far)
+    assert [v["name"] for v in views] == ["camera", "turntable-0", "turntable-1", "turntable-2"]
+    gpu_scene = compute.upload(scene)
+    for v in views:
+        assert (v["width"], v["height"]) == (80, 60) and v["image"] == v["name"] + ".png"
+        frame = compute.render(gpu_scene, v["camera"], v["width"], v["height"])
+        assert np.array_equal(frame["color"], read_png(tmp_path / v["image"])), v["name"]
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"camera_angle_x": 0.7, "frames": [{"file_path": "a.png"}]}')
+    with pytest.raises(tilelight.SceneError, match=r"frames\[0\].transform_matrix: is missing"):
+        tilelight.read_cameras(bad)

@@ -29,6 +29,7 @@ from ._native import (
     directional_light,
     load_scene,
     point_light,
+    read_cameras,
     spot_light,
     suite_scene,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "directional_light",
     "load_scene",
     "point_light",
+    "read_cameras",
     "spot_light",
     "suite_scene",
 ]

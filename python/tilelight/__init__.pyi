@@ -18,3 +18,4 @@ from ._native import load_scene as load_scene
 from ._native import point_light as point_light
 from ._native import spot_light as spot_light
 from ._native import suite_scene as suite_scene
+from ._native import read_cameras as read_cameras

@@ -76,6 +76,16 @@ class Camera:
     def camera_to_world(self, convention: Literal["opencv", "opengl", "blender"] = "opencv") -> npt.NDArray[np.float64]:
         """Its camera-to-world matrix (4, 4) in ``convention``'s axes."""
 
+def read_cameras(
+    path: Union[str, PathLike], near: float = 0.1, far: float = 100.0, size: Tuple[int, int] = (640, 480)
+) -> list[dict[str, object]]:
+    """The views of a camera file (a NeRF ``transforms.json``, a JSON of views, a CSV), each
+    a dict of ``name``, ``camera`` (a ``Camera``), ``width``, ``height`` and ``image`` (the
+    path the file names, or None); ``near`` and ``far`` for every view, ``size`` where a
+    transforms.json gives only angles. A lens distortion is a ``UserWarning``: the views
+    are their undistorted pinhole cameras. Malformed files raise ``SceneError`` naming
+    the frame and key."""
+
 class Material:
     """A Phong material: linear RGB factors (docs/lighting-model.md)."""
 

@@ -7,7 +7,8 @@
 //!   `transform_matrix`, camera to world in OpenGL's axes, and a `file_path`. Its `cx`,
 //!   `cy` put the image's top-left *corner* at (0, 0), so a centred camera has `cx = w / 2`
 //!   (nerfstudio's rays leave pixel (x, y) at (x + 0.5, y + 0.5)); OpenCV's K is that
-//!   minus one half.
+//!   minus one half. A lens distortion (`k1` … `p2`) is told once as a warning: the views
+//!   render as their undistorted pinhole cameras.
 //! - **JSON** of views: `{"convention": …, "views": [{"name", "image", "width", "height",
 //!   "K", "projection", "camera_to_world" or "world_to_camera"}, …]}`, K in OpenCV's
 //!   meaning (pixel centres at integers), the pose in the named convention.
@@ -27,7 +28,7 @@ use serde_json::{Map, Value};
 
 use super::camera::{Camera, Convention, Intrinsics, Orientation, Projection};
 use super::MAX_EXTENT;
-use crate::error::SceneError;
+use crate::error::{SceneError, Warning};
 
 /// The largest camera file read, 1 GiB: a million views' poses, with room to spare.
 pub const MAX_CAMERA_FILE: u64 = 1 << 30;
@@ -74,16 +75,25 @@ pub struct CameraView {
     pub image: Option<String>,
 }
 
+/// A camera file's views, and what reading them tolerated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraFile {
+    pub views: Vec<CameraView>,
+    /// What the file has that tilelight does not render (a lens distortion), said once.
+    pub warnings: Vec<Warning>,
+}
+
 /// The views of the camera file at `path`, with `base`'s near and far planes, at the
 /// file's image sizes (`size` where a `transforms.json` gives only angles). Anything
 /// malformed is an error naming the view and the key (a JSON file), or the line and
-/// column (CSV), and saying what is allowed.
-pub fn read(path: &Path, base: &Camera, size: (u32, u32)) -> Result<Vec<CameraView>, SceneError> {
+/// column (CSV), and saying what is allowed. A lens distortion is a warning: the views
+/// render as their undistorted pinhole cameras.
+pub fn read(path: &Path, base: &Camera, size: (u32, u32)) -> Result<CameraFile, SceneError> {
     let text = super::input::read_text(path, "camera file", MAX_CAMERA_FILE)?;
     let err = |line: Option<usize>, message: String| SceneError { file: path.to_path_buf(), line, message };
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let views = match ext.as_deref() {
-        Some("csv") => read_csv(&text, base).map_err(|(line, m)| err(line, m))?,
+    let (views, warnings) = match ext.as_deref() {
+        Some("csv") => (read_csv(&text, base).map_err(|(line, m)| err(line, m))?, Vec::new()),
         Some("json") => {
             let root: Value =
                 serde_json::from_str(&text).map_err(|e| err(Some(e.line()), format!("is not JSON: {e}")))?;
@@ -92,11 +102,11 @@ pub fn read(path: &Path, base: &Camera, size: (u32, u32)) -> Result<Vec<CameraVi
             };
             match (root.get("frames"), root.get("views")) {
                 (Some(_), None) => read_transforms(&root, base, size),
-                (None, Some(_)) => read_views(&root, base),
+                (None, Some(_)) => read_views(&root, base).map(|v| (v, Vec::new())),
                 (Some(_), Some(_)) => Err("has both `frames` (transforms.json) and `views`; give one".into()),
-                (None, None) => Err("has neither `frames` (a transforms.json) nor `views` (views with K and a \
-                                     pose)"
-                    .into()),
+                (None, None) => {
+                    Err("has neither `frames` (a transforms.json) nor `views` (views with K and a pose)".into())
+                }
             }
             .map_err(|m| err(None, m))?
         }
@@ -105,7 +115,9 @@ pub fn read(path: &Path, base: &Camera, size: (u32, u32)) -> Result<Vec<CameraVi
     if views.is_empty() {
         return Err(err(None, "has no views".into()));
     }
-    Ok(views)
+    let warnings =
+        warnings.into_iter().map(|message| Warning { file: path.to_path_buf(), line: None, message }).collect();
+    Ok(CameraFile { views, warnings })
 }
 
 /// A view of a batch to write into a camera file.
@@ -149,9 +161,11 @@ fn number(v: &Value, at: &str) -> Result<f64, String> {
     }
 }
 
+/// An image size: a whole number of pixels (written `1080` or, as colmap2nerf writes it,
+/// `1080.0`).
 fn extent(v: &Value, at: &str) -> Result<u32, String> {
-    match v.as_u64() {
-        Some(n) if (1..=MAX_EXTENT as u64).contains(&n) => Ok(n as u32),
+    match v.as_f64() {
+        Some(n) if n.fract() == 0.0 && (1.0..=MAX_EXTENT as f64).contains(&n) => Ok(n as u32),
         _ => Err(format!("{at}: {v} is not an image size; allowed: a whole number of pixels, 1 to {MAX_EXTENT}")),
     }
 }
@@ -204,9 +218,15 @@ fn name_of(image: Option<&str>, index: usize) -> String {
 const PINHOLE_MODELS: [&str; 5] = ["OPENCV", "PINHOLE", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL"];
 const DISTORTION: [&str; 6] = ["k1", "k2", "k3", "k4", "p1", "p2"];
 
-fn read_transforms(root: &Map<String, Value>, base: &Camera, size: (u32, u32)) -> Result<Vec<CameraView>, String> {
+fn read_transforms(
+    root: &Map<String, Value>,
+    base: &Camera,
+    size: (u32, u32),
+) -> Result<(Vec<CameraView>, Vec<String>), String> {
     let frames = root["frames"].as_array().ok_or("frames: is not a list of frames")?;
     let mut views = Vec::with_capacity(frames.len());
+    // The first distortion met, told once for the file.
+    let mut distortion = None;
     for (i, frame) in frames.iter().enumerate() {
         let frame = frame.as_object().ok_or_else(|| format!("frames[{i}]: is not an object"))?;
         // A key of the frame's own, else the file's.
@@ -225,10 +245,11 @@ fn read_transforms(root: &Map<String, Value>, base: &Camera, size: (u32, u32)) -
         }
         for key in DISTORTION {
             if let Some((v, at)) = get(key) {
-                if number(v, &at)? != 0.0 {
-                    return Err(format!(
-                        "{at}: {v} is a lens distortion; tilelight renders undistorted pinhole images: allowed: 0 \
-                         (undistort the dataset's images first)"
+                if number(v, &at)? != 0.0 && distortion.is_none() {
+                    distortion = Some(format!(
+                        "{at} = {v} is a lens distortion ({}), which tilelight does not render: every view renders as \
+                         its undistorted pinhole camera (undistort the dataset's images to compare with them)",
+                        DISTORTION.join(", ")
                     ));
                 }
             }
@@ -296,7 +317,7 @@ fn read_transforms(root: &Map<String, Value>, base: &Camera, size: (u32, u32)) -
             image,
         });
     }
-    Ok(views)
+    Ok((views, distortion.into_iter().collect()))
 }
 
 /// A convention by name, for the value at `at`.

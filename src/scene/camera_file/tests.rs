@@ -36,7 +36,7 @@ fn round_trip(format: CameraFormat, name: &str, cameras: &[Camera]) {
     let path = dir.path().join(name);
     std::fs::write(&path, encode(format, &written).unwrap()).unwrap();
     let base = Camera { near: 0.25, far: 40.0, ..Camera::default() };
-    let read = read(&path, &base, (1, 1)).unwrap();
+    let read = read(&path, &base, (1, 1)).unwrap().views;
     assert_eq!(read.len(), cameras.len());
     for (i, (view, camera)) in read.iter().zip(cameras).enumerate() {
         assert_eq!((view.name.as_str(), view.image.as_deref()), (names[i].as_str(), Some(images[i].as_str())));
