@@ -3,7 +3,6 @@
 //! a pose matrix in a named convention.
 
 use glam::Vec3;
-use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use tilelight::scene::{self as ts, Convention, Intrinsics, Projection};
 
@@ -231,25 +230,12 @@ impl Camera {
     /// Its camera-to-world matrix (4, 4) in `convention`'s axes.
     #[pyo3(signature = (convention="opencv"))]
     fn camera_to_world<'py>(&self, py: Python<'py>, convention: &str) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        let o = self.inner.orientation();
-        let (x, y, z) = match Convention::named(convention) {
-            Some(Convention::OpenCv) => (o.right, -o.up, o.forward),
-            Some(_) => (o.right, o.up, -o.forward),
-            None => {
-                return Err(errors::usage(format!(
-                    "convention \"{convention}\"; allowed: \"opencv\", \"opengl\", \"blender\""
-                )))
-            }
-        };
-        let e = self.inner.eye;
+        let convention = Convention::named(convention).ok_or_else(|| {
+            errors::usage(format!("convention \"{convention}\"; allowed: \"opencv\", \"opengl\", \"blender\""))
+        })?;
         let rows: Vec<Vec<f64>> =
-            [[x.x, y.x, z.x, e.x], [x.y, y.y, z.y, e.y], [x.z, y.z, z.z, e.z], [0.0, 0.0, 0.0, 1.0]]
-                .iter()
-                .map(|r| r.iter().map(|&v| v as f64).collect())
-                .collect();
-        let array = numpy::PyArray2::from_vec2(py, &rows).expect("4 rows of 4");
-        let _ = array.readonly();
-        Ok(array)
+            self.inner.camera_to_world(convention).iter().map(|r| r.iter().map(|&v| v as f64).collect()).collect();
+        Ok(numpy::PyArray2::from_vec2(py, &rows).expect("4 rows of 4"))
     }
 
     fn __repr__(&self) -> String {

@@ -240,6 +240,18 @@ impl Camera {
         )
     }
 
+    /// Its camera-to-world matrix in `convention`'s axes, row-major: the pose
+    /// [`Convention::pose`] reads back to this camera's eye and axes, bit for bit.
+    pub fn camera_to_world(&self, convention: Convention) -> [[f32; 4]; 4] {
+        let Orientation { right, up, forward } = self.orientation();
+        let (x, y, z) = match convention {
+            Convention::OpenCv => (right, -up, forward),
+            Convention::OpenGl | Convention::Blender => (right, up, -forward),
+        };
+        let e = self.eye;
+        [[x.x, y.x, z.x, e.x], [x.y, y.y, z.y, e.y], [x.z, y.z, z.z, e.z], [0.0, 0.0, 0.0, 1.0]]
+    }
+
     /// The camera's unit axes (forward, right, up) in f64.
     pub fn axes(&self) -> (DVec3, DVec3, DVec3) {
         let o = self.orientation();

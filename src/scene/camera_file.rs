@@ -511,17 +511,6 @@ fn read_csv(text: &str, base: &Camera) -> Result<Vec<CameraView>, CsvError> {
 
 // ---- writing ----------------------------------------------------------------------------
 
-/// The camera-to-world matrix of `camera` in `convention`'s axes, row-major.
-fn camera_to_world(camera: &Camera, convention: Convention) -> [[f32; 4]; 4] {
-    let Orientation { right, up, forward } = camera.orientation();
-    let (x, y, z) = match convention {
-        Convention::OpenCv => (right, -up, forward),
-        Convention::OpenGl | Convention::Blender => (right, up, -forward),
-    };
-    let e = camera.eye;
-    [[x.x, y.x, z.x, e.x], [x.y, y.y, z.y, e.y], [x.z, y.z, z.z, e.z], [0.0, 0.0, 0.0, 1.0]]
-}
-
 #[derive(Serialize, PartialEq)]
 struct TransformsIntrinsics {
     camera_model: &'static str,
@@ -595,7 +584,7 @@ fn encode_transforms(views: &[WrittenView]) -> Result<String, String> {
         };
         frames.push(TransformsFrame {
             file_path: v.image.map(str::to_string),
-            transform_matrix: camera_to_world(v.camera, Convention::OpenGl),
+            transform_matrix: v.camera.camera_to_world(Convention::OpenGl),
             intrinsics: own,
         });
     }
@@ -641,7 +630,7 @@ fn encode_views(views: &[WrittenView]) -> Result<String, String> {
                 height: v.height,
                 projection: projection_name(v.camera),
                 K: [[k.fx, k.skew, k.cx], [0.0, k.fy, k.cy], [0.0, 0.0, 1.0]],
-                camera_to_world: camera_to_world(v.camera, Convention::OpenCv),
+                camera_to_world: v.camera.camera_to_world(Convention::OpenCv),
             }
         })
         .collect();
@@ -659,7 +648,7 @@ fn encode_csv(views: &[WrittenView]) -> Result<String, String> {
             vec![v.name.to_string(), v.image.unwrap_or("").to_string(), v.width.to_string(), v.height.to_string()];
         row.extend([k.fx, k.fy, k.cx, k.cy, k.skew].map(|x| x.to_string()));
         row.extend([projection_name(v.camera).to_string(), "opencv".to_string()]);
-        row.extend(camera_to_world(v.camera, Convention::OpenCv).iter().flatten().map(|x| x.to_string()));
+        row.extend(v.camera.camera_to_world(Convention::OpenCv).iter().flatten().map(|x| x.to_string()));
         w.write_record(row).map_err(|e| e.to_string())?;
     }
     let bytes = w.into_inner().map_err(|e| e.to_string())?;
