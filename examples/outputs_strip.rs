@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             u32::MAX => [0; 3],
             _ => [(255.0 * (1.0 - 0.85 * (frame.eye_depth[i] - near) / (far - near))) as u8; 3],
         }),
-        Box::new(|i| [frame.normals[3 * i], frame.normals[3 * i + 1], frame.normals[3 * i + 2]]),
+        Box::new(|i| frame.normal_rgb8(i)),
         Box::new(|i| match frame.triangle[i] {
             u32::MAX => [0; 3],
             t => palette[objects[t as usize] as usize % palette.len()],

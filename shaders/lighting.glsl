@@ -380,9 +380,16 @@ float eye_depth(vec3 p) {
                                                    : (view.view_proj * vec4(p, 1.0)).w;
 }
 
-// A unit normal as the normals image stores it: 0.5 n + 0.5 in unorm bytes (rgb; a = 0).
+// A unit normal as the surface output stores it: its octahedral map (the unit octahedron
+// |x| + |y| + |z| = 1 unfolded onto the square [-1, 1]², the lower half folded over the
+// corners), two snorm16 in a word. Decoded on the host (`gpu::frame::unpack_normal`), it is
+// within 1e-4 of n in every component.
 uint pack_normal(vec3 n) {
-    return packUnorm4x8(vec4(0.5 * n + 0.5, 0.0));
+    vec2 p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    if (n.z < 0.0) {
+        p = (1.0 - abs(p.yx)) * vec2(p.x >= 0.0 ? 1.0 : -1.0, p.y >= 0.0 ? 1.0 : -1.0);
+    }
+    return packSnorm2x16(p);
 }
 
 #endif

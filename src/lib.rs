@@ -39,7 +39,7 @@ pub(crate) mod api;
 pub mod tools;
 
 pub use api::output;
-pub use api::renderer::{GpuScene, Renderer, RendererOptions};
+pub use api::renderer::{FrameTicket, GpuScene, Renderer, RendererOptions, MAX_FRAMES_BEGUN};
 pub use backend::{cpu, Backend};
 pub use error::{Error, Result, SceneError, Setting};
 pub use gpu::constants;

@@ -777,6 +777,8 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     let mut failed = Vec::new();
     // A shadow a view cannot resolve is told once per light and object, at its first view.
     let mut warned = std::collections::HashSet::new();
+    // The next view's frame, begun while this one's is read back and its files written.
+    let mut ahead: Option<tilelight::Result<tilelight::FrameTicket>> = None;
     for (done, view) in views.iter().enumerate() {
         if let Some(signal) = stopped(&stop) {
             bar.finish_and_clear();
@@ -793,8 +795,13 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
                 bar.suspend(|| eprintln!("warning: {}: view `{}`: {}", file.display(), view.name, w.text));
             }
         }
-        let result = renderers[0]
-            .render_into(&gpu_scene, &view.view, &mut frame)
+        let renderer = &mut renderers[0];
+        let begun = ahead.take().unwrap_or_else(|| renderer.begin_frame(&gpu_scene, &view.view));
+        if let Some(next) = views.get(done + 1) {
+            ahead = Some(renderer.begin_frame(&gpu_scene, &next.view));
+        }
+        let result = begun
+            .and_then(|ticket| renderer.finish_frame(&gpu_scene, ticket, &mut frame))
             .map_err(anyhow::Error::from)
             .and_then(|()| check_validation(&renderers))
             .and_then(|()| plan.write(view, &frame, &owners).map_err(anyhow::Error::from));

@@ -309,11 +309,10 @@ fn a_gltf_node_hierarchy_places_its_mesh_exactly() {
                 let got = out.eye_depth[i] as f64;
                 assert!((got - depth).abs() < 1e-4 * depth, "{backend}: ({x}, {y}) depth {got}, expected {depth}");
                 let side = if normal.dot(cam.eye - p) < 0.0 { -normal } else { normal };
-                let want = side.to_array().map(|c| ((0.5 * c + 0.5) * 255.0).round() as i32);
                 let n = &out.normals[3 * i..3 * i + 3];
                 assert!(
-                    n.iter().zip(want).all(|(&g, w)| (g as i32 - w).abs() <= 1),
-                    "{backend}: ({x}, {y}) normal {n:?}, expected {want:?}"
+                    n.iter().zip(side.to_array()).all(|(&g, w)| (g as f64 - w).abs() <= 1e-4),
+                    "{backend}: ({x}, {y}) normal {n:?}, expected {side:?}"
                 );
                 checked += 1;
             }

@@ -131,31 +131,38 @@ fn eye_depth_is_the_distance_along_the_viewing_direction() {
     }
 }
 
+/// The normals output is the world-space unit normal in floats, to the precision of its
+/// 32-bit octahedral encoding: the flat face's normal within 1e-4 a component, the
+/// sphere's interpolated vertex normals within their tessellation's error of the true
+/// normal; the normals PNG stores `round(255 · (0.5 · n + 0.5))` of it.
 #[test]
-fn normals_are_world_space_and_encoded_as_half_n_plus_half() {
+fn normals_are_world_space_floats_and_their_png_half_n_plus_half() {
     let scene = parse(&scene_text(""));
-    let encode = |n: DVec3| n.to_array().map(|c| ((0.5 * c + 0.5) * 255.0).round() as i32);
     for backend in Backend::ALL {
         let out = render_outputs(backend, &scene, SURFACE);
         assert_eq!(out.normals.len(), 3 * (W * H) as usize);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("normals.png");
+        let png = tilelight::output::encode_normals_png(&path, &out).unwrap();
+        let png = image::load_from_memory(&png).unwrap().into_rgb8();
         let mut checked = [0; 2];
         for y in 0..H {
             for x in 0..W {
                 let i = out.index(x, y);
-                let got = [0, 1, 2].map(|k| out.normals[3 * i + k] as i32);
+                let got = DVec3::from_array([0, 1, 2].map(|k| out.normals[3 * i + k] as f64));
+                let stored = png.get_pixel(x, y).0;
                 if out.triangle_at(x, y).is_none() {
-                    assert_eq!(got, [0; 3], "{backend} ({x}, {y}): background");
+                    assert_eq!(got, DVec3::ZERO, "{backend} ({x}, {y}): background");
+                    assert_eq!(stored, [0; 3], "{backend} ({x}, {y}): background in the PNG");
                     continue;
                 }
+                assert!((got.length() - 1.0).abs() < 1e-5, "{backend} ({x}, {y}): |n| = {}", got.length());
+                let half = got.to_array().map(|c| ((0.5 * c + 0.5) * 255.0).round() as u8);
+                assert_eq!(stored, half, "{backend} ({x}, {y}): the PNG of {got:?}");
                 let Some((object, _, n)) = inside(x, y) else { continue };
-                // The face's normal exactly (one rounding step); the sphere's interpolated
-                // vertex normals within a few steps of the true normal.
-                let tolerance = if object == 0 { 1 } else { 3 };
-                let want = encode(n);
-                assert!(
-                    got.iter().zip(want).all(|(g, w)| (g - w).abs() <= tolerance),
-                    "{backend} ({x}, {y}): normal {got:?}, expected {want:?} (n = {n:?})"
-                );
+                let tolerance = if object == 0 { 1e-4 } else { 0.025 };
+                let error = (got - n).abs().max_element();
+                assert!(error <= tolerance, "{backend} ({x}, {y}): normal {got:?}, expected {n:?}");
                 checked[object] += 1;
             }
         }

@@ -106,7 +106,7 @@ fn thousand_frames(backend: Backend) {
     assert_no_messages(&fresh);
 }
 
-on_every_backend!(thousand_frames);
+on_every_backend!(thousand_frames, frames_begun_ahead);
 
 /// Views and extents changing back and forth reuse and reallocate targets; every frame
 /// must match the cpu backend's render of the same view exactly.
@@ -674,4 +674,224 @@ fn moving_an_object_renders_as_uploading_it_there() {
     let mut gpu_scene = renderer.upload(&scene).unwrap();
     let refused = renderer.set_transform(&mut gpu_scene, 0, moved).unwrap_err().to_string();
     assert!(refused.contains("cast shadows") && refused.contains("upload the scene again"), "{refused}");
+}
+
+/// Everything a frame holds besides its timings, for frames that must be the same.
+fn same_frame(got: &Frame, want: &Frame, what: &str) {
+    assert_eq!((got.width, got.height, got.ssaa), (want.width, want.height, want.ssaa), "{what}: size");
+    assert_eq!(got.triangle, want.triangle, "{what}: triangles");
+    assert_eq!(got.rgb, want.rgb, "{what}: color");
+    assert_eq!(got.depth, want.depth, "{what}: depth");
+    assert_eq!(got.coverage, want.coverage, "{what}: coverage");
+    assert_eq!(got.eye_depth, want.eye_depth, "{what}: eye depth");
+    assert_eq!(got.normals, want.normals, "{what}: normals");
+    assert_eq!(got.planes, want.planes, "{what}: planes");
+    assert_eq!(got.stats, want.stats, "{what}: stats");
+}
+
+/// Frames begun ahead of their finish (`begin_frame`, `finish_frame`), overlapping one
+/// frame's readback with the next one's rendering, finished out of order, cancelled, with
+/// `render_into` in between, each with its own size, outputs and SSAA: every frame is the
+/// frame a renderer that renders one at a time makes of its view. On compute a scene with
+/// shadows too, whose detail maps follow each view.
+fn frames_begun_ahead(backend: Backend) {
+    let _serial = one_at_a_time();
+    let mut scenes = vec![small_scene()];
+    if backend != Backend::Pipeline {
+        // A sun that casts shadows: its detail maps are fitted to each view.
+        let mut shadowed = small_scene();
+        let mut sun = directional([-0.3, -1.0, -0.4], 0.6);
+        sun.shadows = Some(tilelight::scene::Shadows { map_size: 256, ..Default::default() });
+        shadowed.lights.push(sun);
+        scenes.push(shadowed);
+    }
+    let surface = tilelight::FrameOutputs { surface: true, ..Default::default() };
+    // The pipeline backend makes no output planes and no SSAA.
+    let pipeline = backend == Backend::Pipeline;
+    let planes = if pipeline { surface } else { surface.with(tilelight::planes::HDR) };
+    let ssaa = if pipeline { 1 } else { 2 };
+    // (size, outputs, ssaa) per view.
+    let settings = [
+        ((64, 48), tilelight::FrameOutputs::default(), 1),
+        ((33, 17), surface, 1),
+        ((64, 48), planes, ssaa),
+        ((40, 40), surface, 1),
+        ((64, 48), tilelight::FrameOutputs::default(), 1),
+        ((48, 64), planes, 1),
+    ];
+    for scene in &scenes {
+        let views: Vec<View> = settings
+            .iter()
+            .enumerate()
+            .map(|(i, &((width, height), _, _))| View { width, height, ..orbit(scene, 50.0 * i as f32) })
+            .collect();
+        let mut one_at_a_time = validated(backend);
+        let reference_scene = one_at_a_time.upload(scene).unwrap();
+        let want: Vec<Frame> = settings
+            .iter()
+            .zip(&views)
+            .map(|(&(_, outputs, ssaa), view)| {
+                one_at_a_time.set_outputs(outputs).unwrap();
+                one_at_a_time.set_ssaa(ssaa).unwrap();
+                one_at_a_time.render(&reference_scene, view).unwrap()
+            })
+            .collect();
+        let mut renderer = validated(backend);
+        let gpu_scene = renderer.upload(scene).unwrap();
+        let begin = |renderer: &mut Renderer, i: usize| {
+            let (_, outputs, ssaa) = settings[i];
+            renderer.set_outputs(outputs).unwrap();
+            renderer.set_ssaa(ssaa).unwrap();
+            renderer.begin_frame(&gpu_scene, &views[i]).unwrap()
+        };
+        let mut frame = Frame::default();
+        let finish = |renderer: &mut Renderer, ticket, i: usize, frame: &mut Frame| {
+            renderer.finish_frame(&gpu_scene, ticket, frame).unwrap();
+            same_frame(frame, &want[i], &format!("{backend} view {i}"));
+        };
+        let t0 = begin(&mut renderer, 0);
+        let t1 = begin(&mut renderer, 1);
+        assert_eq!(renderer.frames_begun(&gpu_scene), 2);
+        finish(&mut renderer, t0, 0, &mut frame);
+        let t2 = begin(&mut renderer, 2);
+        let t3 = begin(&mut renderer, 3);
+        finish(&mut renderer, t3, 3, &mut frame); // the newest first
+        finish(&mut renderer, t1, 1, &mut frame);
+        let cancelled = begin(&mut renderer, 4);
+        renderer.cancel_frame(cancelled).unwrap();
+        let t4 = begin(&mut renderer, 4);
+        // A frame rendered at once while two are begun.
+        let (_, outputs, ssaa) = settings[5];
+        renderer.set_outputs(outputs).unwrap();
+        renderer.set_ssaa(ssaa).unwrap();
+        renderer.render_into(&gpu_scene, &views[5], &mut frame).unwrap();
+        same_frame(&frame, &want[5], &format!("{backend} view 5, rendered between"));
+        finish(&mut renderer, t2, 2, &mut frame);
+        finish(&mut renderer, t4, 4, &mut frame);
+        assert_eq!(renderer.frames_begun(&gpu_scene), 0);
+        assert_no_messages(&renderer);
+        assert_no_messages(&one_at_a_time);
+    }
+}
+
+/// A begun frame whose tile path overflows renders again at its finish, after the frame
+/// begun behind it (which the grown buffers already fit); both match the cpu backend.
+#[test]
+fn a_begun_frame_that_overflows_renders_again_at_its_finish() {
+    let _serial = one_at_a_time();
+    let mut scene = ambient_scene(256, 256);
+    let mut mesh = Mesh::default();
+    for i in 0..300u32 {
+        let m = flat_color(&mut scene, [(i % 7) as f32 / 7.0, (i % 11) as f32 / 11.0, (i % 13) as f32 / 13.0]);
+        let (z, s) = (-(i as f32) * 0.001, 1.2 + (i % 5) as f32 * 0.05);
+        let base = mesh.positions.len() as u32;
+        for (x, y) in [(-s, -s), (s, -s), (s, s), (-s, s)] {
+            mesh.positions.push(Vec3::new(x + (i % 3) as f32 * 0.01, y, z));
+            mesh.normals.push(Vec3::Z);
+        }
+        mesh.indices.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+        mesh.tri_material.extend([m, m]);
+    }
+    scene.objects.push(Object { mesh, model: Mat4::IDENTITY, cull_back_faces: false });
+    let first_view = View::of(&scene);
+    let second_view = View { width: 200, height: 180, ..first_view };
+    let mut renderer = validated(Backend::Compute);
+    let gpu_scene = renderer.upload(&scene).unwrap();
+    let first = renderer.begin_frame(&gpu_scene, &first_view).unwrap();
+    let second = renderer.begin_frame(&gpu_scene, &second_view).unwrap();
+    let mut frame = Frame::default();
+    renderer.finish_frame(&gpu_scene, first, &mut frame).unwrap();
+    assert_eq!(frame.stats.submissions, 2, "the first frame overflowed and rendered again");
+    let cpu = tilelight::cpu::render(&scene);
+    assert_eq!(frame.triangle, cpu.triangle);
+    assert_eq!(frame.rgb, cpu.rgb);
+    renderer.finish_frame(&gpu_scene, second, &mut frame).unwrap();
+    assert_eq!(frame.stats.submissions, 1, "begun after the buffers grew");
+    let mut cpu_renderer = Renderer::new(&RendererOptions { backend: Backend::Cpu, ..Default::default() }).unwrap();
+    let cpu_scene = cpu_renderer.upload(&scene).unwrap();
+    let want = cpu_renderer.render(&cpu_scene, &second_view).unwrap();
+    assert_eq!(frame.triangle, want.triangle);
+    assert_eq!(frame.rgb, want.rgb);
+    assert_no_messages(&renderer);
+}
+
+/// Begun frames misused: too many at once, finished with another scene or by another
+/// renderer, an object moved under them; each a clear error, and the renderer renders
+/// correctly after. A renderer and a scene dropped with a frame still rendering leave
+/// nothing for the validation layers to report.
+#[test]
+fn begun_frames_misused_are_clear_errors() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let view = View::of(&scene);
+    for backend in Backend::ALL {
+        let mut renderer = validated(backend);
+        let mut gpu_scene = renderer.upload(&scene).unwrap();
+        let other_scene = renderer.upload(&scene).unwrap();
+        let mut tickets: Vec<_> =
+            (0..tilelight::MAX_FRAMES_BEGUN).map(|_| renderer.begin_frame(&gpu_scene, &view).unwrap()).collect();
+        let Err(e) = renderer.begin_frame(&gpu_scene, &view) else { panic!("{backend}: a fifth frame begun") };
+        assert!(e.to_string().contains("4 frames are begun and not finished"), "{backend}: {e}");
+        let Err(e) = renderer.set_transform(&mut gpu_scene, 0, Mat4::from_translation(Vec3::X)) else {
+            panic!("{backend}: moved an object under begun frames")
+        };
+        assert!(e.to_string().contains("frames of this scene are begun and not finished"), "{backend}: {e}");
+        let mut frame = Frame::default();
+        let Err(e) = renderer.finish_frame(&other_scene, tickets.pop().unwrap(), &mut frame) else {
+            panic!("{backend}: finished with another scene")
+        };
+        assert!(e.to_string().contains("begun with another scene"), "{backend}: {e}");
+        assert_eq!(renderer.frames_begun(&gpu_scene), 3, "{backend}: that frame is dropped");
+        let mut stranger = validated(backend);
+        let stranger_scene = stranger.upload(&scene).unwrap();
+        let Err(e) = stranger.finish_frame(&stranger_scene, tickets.pop().unwrap(), &mut frame) else {
+            panic!("{backend}: another renderer finished the frame")
+        };
+        assert!(e.to_string().contains("begun by another renderer"), "{backend}: {e}");
+        for ticket in tickets.drain(..) {
+            renderer.cancel_frame(ticket).unwrap();
+        }
+        // The ticket given to the stranger is lost: its frame stays begun until
+        // `cancel_frames`.
+        assert_eq!(renderer.frames_begun(&gpu_scene), 1, "{backend}: the lost ticket's frame");
+        renderer.cancel_frames();
+        renderer.set_transform(&mut gpu_scene, 0, Mat4::IDENTITY).unwrap();
+        let want = tilelight::cpu::render(&scene);
+        let got = renderer.render(&other_scene, &view).unwrap();
+        assert_eq!(got.triangle, want.triangle, "{backend}: renders after");
+        // Dropped while a frame renders.
+        if backend != Backend::Cpu {
+            let log = renderer.context().unwrap().message_log();
+            let _unfinished = renderer.begin_frame(&other_scene, &view).unwrap();
+            drop(other_scene);
+            drop(gpu_scene);
+            drop(renderer);
+            let messages = log.messages();
+            assert!(messages.is_empty(), "{backend}: reported:\n{}", messages.join("\n"));
+        }
+        assert_no_messages(&stranger);
+    }
+}
+
+/// `begin_frame` submits and returns without waiting for the device: with a frame
+/// timeout of a nanosecond the begin succeeds and the finish, which waits, times out;
+/// the next frame renders right.
+#[test]
+fn beginning_a_frame_does_not_wait_for_it() {
+    let _serial = one_at_a_time();
+    let scene = small_scene();
+    let want = tilelight::cpu::render(&scene);
+    for backend in [Backend::Compute, Backend::Pipeline] {
+        let mut renderer = validated(backend);
+        let gpu_scene = renderer.upload(&scene).unwrap();
+        renderer.set_frame_timeout(std::time::Duration::from_nanos(1));
+        let ticket = renderer.begin_frame(&gpu_scene, &View::of(&scene)).unwrap();
+        let mut frame = Frame::default();
+        let Err(e) = renderer.finish_frame(&gpu_scene, ticket, &mut frame) else { panic!("{backend}: no timeout") };
+        assert!(e.to_string().contains("did not finish the frame within"), "{backend}: {e}");
+        renderer.set_frame_timeout(std::time::Duration::from_secs(60));
+        renderer.render_into(&gpu_scene, &View::of(&scene), &mut frame).unwrap();
+        assert_eq!(frame.triangle, want.triangle, "{backend}: the next frame is right");
+        assert_no_messages(&renderer);
+    }
 }

@@ -212,8 +212,7 @@ fn lit_convex_sphere_shows_no_acne(backend: Backend) {
                     continue;
                 }
                 let k = 3 * (y * with.width + x) as usize;
-                let n =
-                    DVec3::from_array([0, 1, 2].map(|c| with.normals[k + c] as f64 / 255.0 * 2.0 - 1.0)).normalize();
+                let n = DVec3::from_array([0, 1, 2].map(|c| with.normals[k + c] as f64));
                 // On the unit sphere the point is its normal.
                 if n.dot(light_position(n).normalize()) <= 0.15 {
                     continue;

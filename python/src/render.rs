@@ -15,7 +15,7 @@ use pyo3::types::PyDict;
 use tilelight::constants::NO_TRIANGLE;
 use tilelight::planes;
 use tilelight::scene::View;
-use tilelight::{Backend, Frame, FrameOutputs, RendererOptions};
+use tilelight::{Backend, Frame, FrameOutputs, FrameTicket, RendererOptions};
 
 use crate::camera::Camera;
 use crate::errors;
@@ -220,14 +220,8 @@ impl GpuScene {
                         *d = t != NO_TRIANGLE;
                     }
                 })?,
-                // The 8-bit normals decoded (0.5 n + 0.5 per channel); 0 for the background.
-                "normals" => fill(py, out, name, &s, |d: &mut [f32]| {
-                    for ((d, n), &t) in d.chunks_exact_mut(3).zip(frame.normals.chunks_exact(3)).zip(triangles) {
-                        for (d, &c) in d.iter_mut().zip(n) {
-                            *d = if t == NO_TRIANGLE { 0.0 } else { c as f32 / 127.5 - 1.0 };
-                        }
-                    }
-                })?,
+                // 0, 0, 0 for the background already.
+                "normals" => fill(py, out, name, &s, |d: &mut [f32]| copy(d, &frame.normals))?,
                 _ => unreachable!("every name of OUTPUT_NAMES"),
             };
             dict.set_item(name, array)?;
@@ -257,24 +251,48 @@ impl Renderer {
         // not write into it before it is read; it comes back after, for the next frame.
         let rendered = py.detach(|| -> tilelight::Result<(Frame, Vec<String>)> {
             let mut st = lock(state);
+            st.ask(request, ssaa)?;
             let State { renderer, frame } = &mut *st;
-            if renderer.outputs() != request.outputs {
-                renderer.set_outputs(request.outputs)?;
-            }
-            renderer.set_ssaa(ssaa)?;
             renderer.render_into(&lock(gpu), &view, frame)?;
             Ok((std::mem::take(frame), renderer.take_messages()))
         });
         let (frame, messages) = rendered.map_err(errors::from)?;
+        self.arrays(py, scene, frame, messages, &view.camera, request, out)
+    }
+
+    /// The outputs of `frame`, which this renderer rendered of `scene`, as arrays (an
+    /// error where the validation layers reported something); the frame's own arrays go
+    /// back to the renderer for its next frame.
+    #[allow(clippy::too_many_arguments)]
+    fn arrays<'py>(
+        &self,
+        py: Python<'py>,
+        scene: &GpuScene,
+        frame: Frame,
+        messages: Vec<String>,
+        camera: &tilelight::scene::Camera,
+        request: &Request,
+        out: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         if self.validation && !messages.is_empty() {
             return Err(errors::raise(py, "DeviceError", format!("validation messages:\n{}", messages.join("\n"))));
         }
-        let arrays = scene.arrays(py, &frame, &view.camera, &request.names, out);
+        let arrays = scene.arrays(py, &frame, camera, &request.names, out);
         let mut st = lock(&self.state);
         if st.frame.rgb.capacity() == 0 {
             st.frame = frame;
         }
         arrays
+    }
+}
+
+impl State {
+    /// The renderer set for a frame of `request` with `ssaa`.
+    fn ask(&mut self, request: &Request, ssaa: u32) -> tilelight::Result<()> {
+        if self.renderer.outputs() != request.outputs {
+            self.renderer.set_outputs(request.outputs)?;
+        }
+        self.renderer.set_ssaa(ssaa)
     }
 }
 
@@ -337,7 +355,8 @@ impl Renderer {
     /// - `ray_distance` (H, W) float32, from the eye along the pixel's ray, inf where
     ///   nothing is hit;
     /// - `object_ids`, `material_ids` (H, W) uint32, 0 for the background;
-    /// - `normals` (H, W, 3) float32, world-space unit normals to 8 bits, 0 background;
+    /// - `normals` (H, W, 3) float32, world-space unit normals (within 1e-4 a component:
+    ///   a 32-bit octahedral encoding), 0 for the background;
     /// - `mask` (H, W) bool; `albedo` (H, W, 3) float32; `uv` (H, W, 2) float32.
     ///
     /// `ssaa` samples a pixel along each axis (1 to 4). `out`: a dict of arrays to write
@@ -361,8 +380,11 @@ impl Renderer {
         self.frame(py, scene, camera, size, &request, ssaa, out)
     }
 
-    /// The frames of `cameras`, one after the other, as an iterator of dicts (as
-    /// `render` gives them).
+    /// The frames of `cameras`, in order, as an iterator of dicts (as `render` gives
+    /// them). Each frame's readback overlaps the next one's rendering: when a frame is
+    /// handed out the next one is already rendering on the device (on the cpu backend,
+    /// which renders on the host, one after the other). The scene's objects cannot move
+    /// while the iterator has a frame begun (`set_transform` raises `UsageError`).
     #[pyo3(signature = (scene, cameras, width=None, height=None, outputs=vec!["color".to_string()], ssaa=1, srgb=false))]
     #[allow(clippy::too_many_arguments)]
     fn render_many(
@@ -382,12 +404,16 @@ impl Renderer {
             .collect::<PyResult<Vec<Camera>>>()
             .map_err(|_| errors::usage("cameras: not an iterable of Camera"))?;
         let size = scene.borrow().size(slf.py(), width, height);
+        let views = cameras
+            .iter()
+            .map(|c| Ok(View { camera: c.at(size.0, size.1)?, width: size.0, height: size.1 }))
+            .collect::<PyResult<Vec<View>>>()?;
         Ok(Frames {
             renderer: slf.clone().unbind(),
             scene: scene.clone().unbind(),
-            cameras,
+            views,
             next: 0,
-            size,
+            ahead: None,
             request,
             ssaa,
         })
@@ -483,6 +509,13 @@ impl GpuScene {
         let renderer = self.renderer.bind(py).borrow();
         let state = &renderer.state;
         let gpu = &self.inner;
+        let begun = lock(state).renderer.frames_begun(&lock(gpu));
+        if begun > 0 {
+            return Err(errors::usage(
+                "a render_many iterator of this scene has its next frame begun: objects move between frames of \
+                 render(), or before render_many",
+            ));
+        }
         match &mut self.host {
             None => {
                 py.detach(|| lock(state).renderer.set_transform(&mut lock(gpu), index, model)).map_err(errors::from)
@@ -504,14 +537,17 @@ impl GpuScene {
     }
 }
 
-/// The frames of `Renderer.render_many`, rendered as they are asked for.
+/// The frames of `Renderer.render_many`: each one begun on the device while the one
+/// before it is read back and handed out.
 #[pyclass(module = "tilelight")]
 pub struct Frames {
     renderer: Py<Renderer>,
     scene: Py<GpuScene>,
-    cameras: Vec<Camera>,
+    views: Vec<View>,
+    /// The view of the next frame handed out.
     next: usize,
-    size: (u32, u32),
+    /// That frame, begun (or what beginning it raised, raised when it is asked for).
+    ahead: Option<tilelight::Result<FrameTicket>>,
     request: Request,
     ssaa: u32,
 }
@@ -523,15 +559,51 @@ impl Frames {
     }
 
     fn __next__<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(camera) = self.cameras.get(self.next).copied() else { return Ok(None) };
+        let Some(&view) = self.views.get(self.next) else { return Ok(None) };
         self.next += 1;
         let renderer = self.renderer.bind(py).borrow();
         let scene = self.scene.bind(py).borrow();
-        renderer.frame(py, &scene, &camera, self.size, &self.request, self.ssaa, None).map(Some)
+        let following = self.views.get(self.next).copied();
+        let (state, gpu) = (&renderer.state, &scene.inner);
+        let (request, ssaa, ahead) = (&self.request, self.ssaa, &mut self.ahead);
+        let rendered = py.detach(|| -> tilelight::Result<(Frame, Vec<String>)> {
+            let mut st = lock(state);
+            let gpu = lock(gpu);
+            let this = match ahead.take() {
+                Some(begun) => begun?,
+                None => {
+                    st.ask(request, ssaa)?;
+                    st.renderer.begin_frame(&gpu, &view)?
+                }
+            };
+            // The next frame renders on the device while this one is read back, turned
+            // into arrays and used.
+            if let Some(following) = following {
+                *ahead = Some(st.ask(request, ssaa).and_then(|()| st.renderer.begin_frame(&gpu, &following)));
+            }
+            let State { renderer, frame } = &mut *st;
+            renderer.finish_frame(&gpu, this, frame)?;
+            Ok((std::mem::take(frame), renderer.take_messages()))
+        });
+        let (frame, messages) = rendered.map_err(errors::from)?;
+        renderer.arrays(py, &scene, frame, messages, &view.camera, &self.request, None).map(Some)
     }
 
     fn __len__(&self) -> usize {
-        self.cameras.len() - self.next
+        self.views.len() - self.next
+    }
+}
+
+impl Drop for Frames {
+    /// A frame begun and never handed out is dropped with the iterator.
+    fn drop(&mut self) {
+        if let Some(Ok(ticket)) = self.ahead.take() {
+            Python::attach(|py| {
+                let renderer = self.renderer.bind(py).borrow();
+                let state = &renderer.state;
+                let _ = py.detach(|| lock(state).renderer.cancel_frame(ticket));
+            });
+        }
     }
 }
 

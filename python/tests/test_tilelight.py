@@ -181,7 +181,7 @@ def test_every_output_has_its_shape_and_dtype(compute, cpu):
         # Distance along the ray is at least the depth along the axis.
         assert np.all(frame["ray_distance"][hit] >= frame["depth"][hit] * (1 - 1e-6))
         lengths = np.linalg.norm(frame["normals"][hit], axis=-1)
-        assert np.all(np.abs(lengths - 1) < 0.02), "unit normals, to 8 bits a channel"
+        assert np.all(np.abs(lengths - 1) < 1e-5), "unit normals"
         assert np.all(frame["normals"][~hit] == 0)
         assert np.allclose(frame["albedo"][hit], (0.7, 0.3, 0.2))
 
@@ -331,12 +331,37 @@ def test_intrinsics_and_poses_render_as_the_cli_s_camera(tmp_path, compute):
 
 
 def test_render_many_and_two_threads_give_the_frames_of_one(compute):
-    scene, _, _ = array_scene()
+    scene, _, object_id = array_scene()
     gpu_scene = compute.upload(scene)
     cameras = [tilelight.Camera.look_at((3.5 * np.sin(a), 1.0, 3.5 * np.cos(a))) for a in np.linspace(0, 6, 8)]
     one = [compute.render(gpu_scene, c, 80, 60)["color"] for c in cameras]
     many = list(compute.render_many(gpu_scene, cameras, 80, 60))
     assert all(np.array_equal(a, b["color"]) for a, b in zip(one, many))
+    # Frames begun ahead by two iterators at once, and render() between, on one renderer.
+    outputs = ("color", "depth", "object_ids")
+    a = compute.render_many(gpu_scene, cameras, 80, 60, outputs=outputs)
+    b = compute.render_many(gpu_scene, cameras[::-1], 80, 60, outputs=outputs)
+    for i in range(len(cameras)):
+        fa, fb = next(a), next(b)
+        mid = compute.render(gpu_scene, cameras[i], 80, 60)["color"]
+        assert np.array_equal(fa["color"], one[i]) and np.array_equal(mid, one[i])
+        assert np.array_equal(fb["color"], one[-1 - i])
+        assert fa["depth"].shape == (60, 80) and fa["object_ids"].dtype == np.uint32
+    assert next(a, None) is None and len(b) == 0
+    # While an iterator has its next frame begun, the scene's objects cannot move; once it
+    # is used up, or deleted half way, they can.
+    # (Moved to where it is.)
+    where = np.eye(4)
+    where[:3, 3] = (0.25, 0.0, -0.5)
+    moving = compute.render_many(gpu_scene, cameras, 80, 60)
+    next(moving)
+    with pytest.raises(tilelight.UsageError, match="render_many iterator of this scene"):
+        gpu_scene.set_transform(object_id, where)
+    del moving
+    gpu_scene.set_transform(object_id, where)
+    for _ in compute.render_many(gpu_scene, cameras[:2], 80, 60):
+        pass
+    gpu_scene.set_transform(object_id, where)
     # Two threads on one renderer take turns; two threads with a renderer each run at once.
     other = tilelight.Renderer("compute", validation=True)
     other_scene = other.upload(scene)

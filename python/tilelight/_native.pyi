@@ -216,10 +216,12 @@ class GpuScene:
     def set_transform(self, object_id: int, transform: ArrayLike) -> None:
         """Moves object ``object_id`` to ``transform`` (4, 4) for the next frames, without
         uploading its geometry again (on the compute backend a scene whose lights cast
-        shadows is uploaded again: its shadow maps depend on where the objects are)."""
+        shadows is uploaded again: its shadow maps depend on where the objects are).
+        ``UsageError`` while a ``render_many`` iterator of the scene has a frame begun."""
 
 class Frames(Iterator[dict[str, np.ndarray]]):
-    """The frames of ``Renderer.render_many``, rendered as they are asked for."""
+    """The frames of ``Renderer.render_many``: when one is handed out, the next one is
+    already rendering on the device. Deleting the iterator drops the frame it has begun."""
 
     def __next__(self) -> dict[str, np.ndarray]: ...
     def __len__(self) -> int: ...
@@ -264,8 +266,8 @@ class Renderer:
         - ``object_ids`` (H, W) uint32: the ids ``add_mesh`` returned, 0 for the
           background; ``material_ids`` (H, W) uint32: 1 + the material's index, 0 for the
           background;
-        - ``normals`` (H, W, 3) float32: world-space unit shading normals, stored to 8 bits
-          a channel (within 1/255), 0 for the background;
+        - ``normals`` (H, W, 3) float32: world-space unit shading normals, through a
+          32-bit octahedral encoding (within 1e-4 a component), 0 for the background;
         - ``mask`` (H, W) bool; ``albedo`` (H, W, 3) float32 (compute, cpu); ``uv`` (H, W, 2)
           float32 (compute, cpu).
 
@@ -282,7 +284,11 @@ class Renderer:
         ssaa: int = 1,
         srgb: bool = False,
     ) -> Frames:
-        """The frames of ``cameras`` in order, each rendered as the iterator reaches it."""
+        """The frames of ``cameras`` in order. Each frame's readback (the copies out of
+        mapped memory, the arrays, and what the caller does with them) overlaps the next
+        frame's rendering on the device; on the cpu backend they render one after the
+        other. While the iterator has a frame begun, ``GpuScene.set_transform`` of the
+        scene raises ``UsageError``."""
     def set_frame_timeout(self, seconds: float) -> None:
         """How long a frame may take on the device before it raises ``DeviceError``."""
 

@@ -42,12 +42,14 @@ fn missing(path: &Path, what: &str) -> Error {
     ))
 }
 
-/// The world-space normals as an RGB8 PNG of `0.5 · n + 0.5` (black: background).
+/// The world-space normals as an RGB8 PNG of `round(255 · (0.5 · n + 0.5))` (black:
+/// background).
 pub fn encode_normals_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
     if frame.normals.len() != 3 * frame.triangle.len() {
         return Err(missing(path, "normals"));
     }
-    png(path, &frame.normals, frame.width, frame.height, image::ExtendedColorType::Rgb8)
+    let rgb: Vec<u8> = (0..frame.triangle.len()).flat_map(|i| frame.normal_rgb8(i)).collect();
+    png(path, &rgb, frame.width, frame.height, image::ExtendedColorType::Rgb8)
 }
 
 /// Any RGB image (a debug view, say) as a PNG.

@@ -74,6 +74,40 @@ pub struct Renderer {
     inner: Inner,
     outputs: FrameOutputs,
     ssaa: u32,
+    /// The frames begun and not finished, oldest first.
+    begun: Vec<Begun>,
+    next_ticket: u64,
+    /// The cpu backend's frames to render into, kept from the frames finished.
+    spare_frames: Vec<Frame>,
+}
+
+/// The most frames a renderer holds begun and not finished ([`Renderer::begin_frame`]).
+pub const MAX_FRAMES_BEGUN: usize = 4;
+
+/// A frame begun by [`Renderer::begin_frame`]: [`Renderer::finish_frame`] reads it back,
+/// [`Renderer::cancel_frame`] drops it. Until then it holds its readback buffers (a frame
+/// of them) on the renderer.
+#[must_use = "a begun frame holds its buffers until it is finished or cancelled"]
+#[derive(Debug)]
+pub struct FrameTicket {
+    renderer: u64,
+    serial: u64,
+}
+
+/// A frame begun, as its renderer keeps it.
+struct Begun {
+    serial: u64,
+    /// The uploaded scene it renders ([`GpuScene`]'s serial).
+    scene: u64,
+    ssaa: u32,
+    work: BegunWork,
+}
+
+enum BegunWork {
+    /// The Vulkan backends' readback slot.
+    Slot(usize),
+    /// The cpu backend's frame, rendered when it was begun.
+    Rendered(Box<Frame>),
 }
 
 enum SceneData {
@@ -95,6 +129,8 @@ impl SceneData {
 /// A scene uploaded by one renderer, for that renderer's frames.
 pub struct GpuScene {
     owner: u64,
+    /// Unique to this upload: the frames begun of it name it.
+    serial: u64,
     triangles: u64,
     lights: u32,
     /// Each object's world-space bounding box, for the per-view reach check
@@ -176,6 +212,9 @@ impl Renderer {
             inner,
             outputs: FrameOutputs::default(),
             ssaa: 1,
+            begun: Vec::new(),
+            next_ticket: 1,
+            spare_frames: Vec::new(),
         })
     }
 
@@ -336,6 +375,7 @@ impl Renderer {
         let warnings = data.shadow_plan().warnings();
         Ok(GpuScene {
             owner: self.id,
+            serial: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             triangles: scene.triangle_count() as u64,
             lights: scene.lights.len() as u32,
             corners: crate::scene::limits::object_corners(scene),
@@ -359,6 +399,13 @@ impl Renderer {
             return Err(Error::Misuse(
                 "this scene was uploaded by another renderer; move its objects with the one that renders it".into(),
             ));
+        }
+        if self.frames_begun(scene) > 0 {
+            return Err(Error::Misuse(format!(
+                "{} frames of this scene are begun and not finished; finish (or cancel) them before moving an \
+                 object, or they would not render what they were begun with",
+                self.frames_begun(scene)
+            )));
         }
         let Some(&(bounds, cull_back_faces)) = scene.objects.get(object) else {
             return Err(Error::Usage(format!(
@@ -433,8 +480,45 @@ impl Renderer {
     /// Renders one view into `frame`, reusing its arrays: with the same view size, a
     /// frame in the steady state creates no Vulkan object and allocates no device memory
     /// (on the host, only small per-frame vectors such as the pass timings, and the cpu
-    /// backend's own work arrays).
+    /// backend's own work arrays). It is [`Renderer::begin_frame`] and
+    /// [`Renderer::finish_frame`] at once, and may come between them.
     pub fn render_into(&mut self, scene: &GpuScene, view: &View, frame: &mut Frame) -> Result<()> {
+        let ticket = self.begin_frame(scene, view)?;
+        self.finish_frame(scene, ticket, frame)
+    }
+
+    /// Begins rendering one view of a scene this renderer uploaded, with its outputs and
+    /// SSAA as they are now, without waiting for the device: the frame's work is submitted
+    /// and [`Renderer::finish_frame`] reads it back. Beginning the next frame before
+    /// finishing this one overlaps this one's readback (the host's copies out of mapped
+    /// memory, and whatever the caller does with the frame) with the next one's rendering:
+    ///
+    /// ```no_run
+    /// # use tilelight::{Frame, Renderer, RendererOptions, View};
+    /// # let scene = tilelight::scene::load("examples/lecture.toml".as_ref())?;
+    /// # let mut renderer = Renderer::new(&RendererOptions::default())?;
+    /// # let gpu_scene = renderer.upload(&scene)?;
+    /// # let views = vec![View::of(&scene); 8];
+    /// let mut frame = Frame::default();
+    /// let mut next = renderer.begin_frame(&gpu_scene, &views[0])?;
+    /// for i in 0..views.len() {
+    ///     let this = next;
+    ///     if i + 1 < views.len() {
+    ///         next = renderer.begin_frame(&gpu_scene, &views[i + 1])?; // renders meanwhile
+    ///     }
+    ///     renderer.finish_frame(&gpu_scene, this, &mut frame)?;
+    ///     tilelight::output::write_png(format!("view-{i}.png").as_ref(), &frame)?;
+    ///     # break;
+    /// }
+    /// # Ok::<(), tilelight::Error>(())
+    /// ```
+    ///
+    /// One frame's work is on the device at a time: beginning a frame first waits for the
+    /// one begun before it (not for its readback). At most [`MAX_FRAMES_BEGUN`] frames are
+    /// begun and not finished ([`Error::Misuse`] beyond). The cpu backend renders the
+    /// frame here, so there nothing overlaps. The view's errors (size, reach) come from
+    /// here; the device's from whichever call waits for the frame.
+    pub fn begin_frame(&mut self, scene: &GpuScene, view: &View) -> Result<FrameTicket> {
         if let Some(ctx) = &self.ctx {
             // A frame that timed out may still use the targets: wait for it (up to the
             // frame timeout) before anything touches them.
@@ -444,6 +528,11 @@ impl Renderer {
             return Err(Error::Misuse(
                 "this scene was uploaded by another renderer; upload it with the one that renders it".into(),
             ));
+        }
+        if self.begun.len() >= MAX_FRAMES_BEGUN {
+            return Err(Error::Misuse(format!(
+                "{MAX_FRAMES_BEGUN} frames are begun and not finished; finish (or cancel) one before beginning another"
+            )));
         }
         view.check()?;
         crate::scene::limits::check_reach(&scene.corners, &view.camera).map_err(Error::InvalidView)?;
@@ -459,30 +548,113 @@ impl Renderer {
                 view.height * n
             )));
         }
-        frame.ssaa = n;
-        let result = match (&mut self.inner, &scene.data) {
+        let outputs = self.outputs;
+        let work = match (&mut self.inner, &scene.data) {
             (Inner::Compute(r), SceneData::Vulkan(s)) => {
-                r.render(s, view, self.outputs, n, frame).map_err(|e| e.while_waiting_for("the frame"))
+                r.begin(s, view, outputs, n).map(BegunWork::Slot).map_err(|e| e.while_waiting_for("the frame"))
             }
             (Inner::Pipeline(r), SceneData::Vulkan(s)) => {
-                r.render(s, view, self.outputs, frame).map_err(|e| e.while_waiting_for("the frame"))
+                r.begin(s, view, outputs).map(BegunWork::Slot).map_err(|e| e.while_waiting_for("the frame"))
             }
             (Inner::Cpu, SceneData::Cpu(s)) => {
-                crate::backend::cpu::render_view_ssaa(s, view, self.outputs, n, frame);
+                let mut frame = Box::new(self.spare_frames.pop().unwrap_or_default());
+                crate::backend::cpu::render_view_ssaa(s, view, outputs, n, &mut frame);
+                Ok(BegunWork::Rendered(frame))
+            }
+            _ => Err(Error::Internal("scene and renderer backends differ".into())),
+        }
+        .map_err(|e| samples_said(e, n, view))?;
+        let serial = self.next_ticket;
+        self.next_ticket += 1;
+        self.begun.push(Begun { serial, scene: scene.serial, ssaa: n, work });
+        Ok(FrameTicket { renderer: self.id, serial })
+    }
+
+    /// Reads the frame of `ticket` back into `frame`, reusing its arrays, after waiting for
+    /// it where it is still rendering. `scene` is the one it was begun with (another is
+    /// [`Error::Misuse`], and the frame is dropped). Frames may be finished in any order.
+    pub fn finish_frame(&mut self, scene: &GpuScene, ticket: FrameTicket, frame: &mut Frame) -> Result<()> {
+        let begun = self.take_begun(ticket)?;
+        if begun.scene != scene.serial {
+            self.drop_work(begun.work);
+            return Err(Error::Misuse(
+                "this frame was begun with another scene; finish it with the scene it renders".into(),
+            ));
+        }
+        let n = begun.ssaa;
+        let finished = match (&mut self.inner, &scene.data, begun.work) {
+            (Inner::Compute(r), SceneData::Vulkan(s), BegunWork::Slot(slot)) => {
+                r.finish(s, slot, frame).map_err(|e| e.while_waiting_for("the frame"))
+            }
+            (Inner::Pipeline(r), _, BegunWork::Slot(slot)) => {
+                r.finish(slot, frame).map_err(|e| e.while_waiting_for("the frame"))
+            }
+            (Inner::Cpu, _, BegunWork::Rendered(mut rendered)) => {
+                std::mem::swap(frame, &mut *rendered);
+                self.spare_frames.push(*rendered);
                 Ok(())
             }
             _ => Err(Error::Internal("scene and renderer backends differ".into())),
         };
-        // Limits met at the samples' size say so.
-        result.map_err(|e| match e {
+        frame.ssaa = n;
+        finished.map_err(|e| match e {
             Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
-                "{what}; with SSAA of {n} ({}) the passes render {n}x{n} samples a pixel: {}x{}",
-                Setting::Ssaa,
-                view.width * n,
-                view.height * n
+                "{what}; with SSAA of {n} ({}) the passes render {n}x{n} samples a pixel",
+                Setting::Ssaa
             )),
             e => e,
         })
+    }
+
+    /// Drops the frame of `ticket` unread, waiting for it where it is still rendering (so
+    /// that its buffers are free after).
+    pub fn cancel_frame(&mut self, ticket: FrameTicket) -> Result<()> {
+        let begun = self.take_begun(ticket)?;
+        self.drop_work(begun.work);
+        Ok(())
+    }
+
+    /// Drops every frame begun and not finished, those whose tickets were lost too,
+    /// waiting for the one still rendering.
+    pub fn cancel_frames(&mut self) {
+        for begun in std::mem::take(&mut self.begun) {
+            self.drop_work(begun.work);
+        }
+    }
+
+    /// How many frames of `scene` are begun and not finished.
+    pub fn frames_begun(&self, scene: &GpuScene) -> usize {
+        self.begun.iter().filter(|b| b.scene == scene.serial).count()
+    }
+
+    fn take_begun(&mut self, ticket: FrameTicket) -> Result<Begun> {
+        let index = (ticket.renderer == self.id)
+            .then(|| self.begun.iter().position(|b| b.serial == ticket.serial))
+            .flatten()
+            .ok_or_else(|| Error::Misuse("this frame was begun by another renderer; finish it with that one".into()))?;
+        Ok(self.begun.remove(index))
+    }
+
+    fn drop_work(&mut self, work: BegunWork) {
+        match (&mut self.inner, work) {
+            (Inner::Compute(r), BegunWork::Slot(slot)) => r.cancel(slot),
+            (Inner::Pipeline(r), BegunWork::Slot(slot)) => r.cancel(slot),
+            (_, BegunWork::Rendered(frame)) => self.spare_frames.push(*frame),
+            _ => {}
+        }
+    }
+}
+
+/// An error of a frame rendered with SSAA: a limit met at the samples' size says so.
+fn samples_said(e: Error, n: u32, view: &View) -> Error {
+    match e {
+        Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
+            "{what}; with SSAA of {n} ({}) the passes render {n}x{n} samples a pixel: {}x{}",
+            Setting::Ssaa,
+            view.width * n,
+            view.height * n
+        )),
+        e => e,
     }
 }
 

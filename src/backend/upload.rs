@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::constants::{self as sc, LOOP_LIMITED_MAX_LIGHTS};
-use crate::gpu::frame::{Frame, FrameOutputs};
+use crate::gpu::frame::{unpack_normal, Frame, FrameOutputs};
 use crate::gpu::planes::PlaneId;
 use crate::gpu::structs::SceneConstants;
 use crate::scene::Scene;
@@ -22,6 +22,8 @@ use crate::vulkan::{write_set, Buffer, BufferView, Commands, Context, Descriptor
 
 /// A scene uploaded to one renderer's device.
 pub struct VulkanScene {
+    /// For the wait at drop: a frame of the scene may still be rendering.
+    ctx: Arc<Context>,
     pub constants: SceneConstants,
     // Before the buffers: fields drop in order, and a view must not outlive its buffer.
     index_texels: BufferView,
@@ -173,6 +175,14 @@ fn upload<T: Pod>(
     Ok(dst)
 }
 
+impl Drop for VulkanScene {
+    /// A frame begun and not finished may still read the scene: the device finishes its
+    /// work before the scene's buffers go.
+    fn drop(&mut self) {
+        self.ctx.wait_idle();
+    }
+}
+
 impl VulkanScene {
     /// Flattens `scene`, uploads its arrays with one submission of `commands` (waiting for
     /// it), and writes the scene set, allocated with `layout`.
@@ -249,6 +259,7 @@ impl VulkanScene {
         let shadow_usage = storage | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
         let shadow_maps = Buffer::new(ctx, "shadow maps", atlas_bytes.max(4), shadow_usage, Memory::GpuOnly)?;
         let uploaded = VulkanScene {
+            ctx: ctx.clone(),
             constants,
             scene_constants: upload(ctx, &rec, s, "scene constants", std::slice::from_ref(&constants), uniform)?,
             vertices,
@@ -530,8 +541,8 @@ impl Readback {
                 |(p, (depth, normal))| {
                     let hit = triangle[p] != sc::NO_TRIANGLE;
                     *depth = if hit { f32::from_bits(word(words, stride * p + offset)) } else { 0.0 };
-                    let packed = if hit { word(words, stride * p + offset + 4).to_le_bytes() } else { [0; 4] };
-                    normal.copy_from_slice(&packed[..3]);
+                    let unit = if hit { unpack_normal(word(words, stride * p + offset + 4)) } else { [0.0; 3] };
+                    normal.copy_from_slice(&unit);
                 },
             );
         }
@@ -543,6 +554,61 @@ impl Readback {
             }
         }
         Ok(())
+    }
+}
+
+/// The readback buffers of the frames a renderer has begun and not yet read back, one
+/// set a frame, each kept for a later frame when its own has been read: a frame's
+/// copies land in a set of its own, so the next frame renders while the host reads it.
+#[derive(Default)]
+pub struct Readbacks {
+    /// Each set (none while one is made again), and whether a frame holds it.
+    sets: Vec<(Option<Readback>, bool)>,
+}
+
+impl Readbacks {
+    /// A free set for a frame of `width` × `height` with `outputs`, marked as held: one
+    /// that fits, else a free one made again by `make`, else a new one; its slot.
+    pub fn take(
+        &mut self,
+        width: u32,
+        height: u32,
+        outputs: FrameOutputs,
+        make: impl FnOnce() -> Result<Readback>,
+    ) -> Result<usize> {
+        let fits = |r: &Option<Readback>| r.as_ref().is_some_and(|r| r.fits(width, height, outputs));
+        let slot = match self.sets.iter().position(|(r, held)| !held && fits(r)) {
+            Some(slot) => slot,
+            None => {
+                let slot = match self.sets.iter().position(|(_, held)| !held) {
+                    Some(slot) => slot,
+                    None => {
+                        self.sets.push((None, false));
+                        self.sets.len() - 1
+                    }
+                };
+                self.sets[slot].0 = None; // the old set is freed before the new one is made
+                self.sets[slot].0 = Some(make()?);
+                slot
+            }
+        };
+        self.sets[slot].1 = true;
+        Ok(slot)
+    }
+
+    /// The set of `slot`, held by a frame.
+    pub fn get(&self, slot: usize) -> Result<&Readback> {
+        match self.sets.get(slot) {
+            Some((Some(set), true)) => Ok(set),
+            _ => Err(Error::Internal(format!("readback slot {slot} is not held by a frame"))),
+        }
+    }
+
+    /// The set of `slot` is free for another frame.
+    pub fn release(&mut self, slot: usize) {
+        if let Some(set) = self.sets.get_mut(slot) {
+            set.1 = false;
+        }
     }
 }
 

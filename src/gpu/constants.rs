@@ -283,7 +283,8 @@ pub const B_NORMAL_TEXELS: u32 = 10;
 pub const B_TILE_LIGHT_COUNT: u32 = 11;
 pub const B_TILE_LIGHTS: u32 = 12;
 /// Per pixel, when the view asks for it (`VIEW_SURFACE`): the eye depth's float bits and
-/// the world normal as `0.5 n + 0.5` in four unorm bytes (0 for the background).
+/// the world normal's octahedral map in two snorm16 (`pack_normal` in `lighting.glsl`; 0
+/// for the background).
 pub const B_SURFACE: u32 = 13;
 /// The SSAA resolve pass's outputs, per image pixel: the quantized color (rgba8 in a
 /// word), and the visibility, coverage counts and surface of the image.

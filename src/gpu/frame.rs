@@ -29,9 +29,10 @@ pub struct Frame {
     /// in world units; 0 for the background.
     pub eye_depth: Vec<f32>,
     /// The world-space shading normal per pixel, when asked for ([`FrameOutputs::surface`];
-    /// else empty): RGB8 of `0.5 · n + 0.5`, the normal the lighting used (unit length, on
-    /// the side of the surface the eye sees); 0, 0, 0 for the background.
-    pub normals: Vec<u8>,
+    /// else empty): three floats, the normal the lighting used (unit length, on the side
+    /// of the surface the eye sees), through its 32-bit octahedral encoding (`pack_normal`
+    /// in `shaders/lighting.glsl`: within 1e-4 a component); 0, 0, 0 for the background.
+    pub normals: Vec<f32>,
     /// The output planes, one per row of [`PLANES`], in order: `channels` floats a pixel
     /// when asked for ([`FrameOutputs::planes`]), else empty. [`Frame::plane`] reads one.
     pub planes: Vec<Vec<f32>>,
@@ -105,9 +106,36 @@ pub fn quantize_channel(c: f64, srgb: bool) -> u8 {
     (c * 255.0).round_ties_even() as u8
 }
 
-/// A unit normal as [`Frame::normals`] stores it: `0.5 · n + 0.5` per channel, rounded to 8 bits.
-pub fn encode_normal(n: [f64; 3]) -> [u8; 3] {
-    n.map(|c| ((0.5 * c + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8)
+/// A unit normal as the GPU backends store it (`pack_normal` in `shaders/lighting.glsl`):
+/// the point where it meets the octahedron |x| + |y| + |z| = 1, unfolded onto the square
+/// [−1, 1]² (the lower half folded over the corners), as two snorm16 in a word, x in the
+/// low half. Each component is `round(32767 · clamp(c, −1, 1))`, as `packSnorm2x16`.
+pub fn pack_normal(n: [f64; 3]) -> u32 {
+    let l1 = n[0].abs() + n[1].abs() + n[2].abs();
+    let (mut x, mut y) = (n[0] / l1, n[1] / l1);
+    if n[2] < 0.0 {
+        let sign = |c: f64| if c >= 0.0 { 1.0 } else { -1.0 };
+        (x, y) = ((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y));
+    }
+    let snorm = |c: f64| ((c.clamp(-1.0, 1.0) * 32767.0).round() as i16) as u16 as u32;
+    snorm(x) | (snorm(y) << 16)
+}
+
+/// The unit normal of a word [`pack_normal`] made, as [`Frame::normals`] holds it.
+pub fn unpack_normal(word: u32) -> [f32; 3] {
+    let snorm = |bits: u32| ((bits as u16 as i16) as f32 / 32767.0).max(-1.0);
+    let (mut x, mut y) = (snorm(word & 0xffff), snorm(word >> 16));
+    let z = 1.0 - x.abs() - y.abs();
+    if z < 0.0 {
+        (x, y) = ((1.0 - y.abs()).copysign(x), (1.0 - x.abs()).copysign(y));
+    }
+    let scale = (x * x + y * y + z * z).sqrt().recip();
+    [x * scale, y * scale, z * scale]
+}
+
+/// A unit normal as the normals PNG stores it: `round(255 · (0.5 · c + 0.5))` a channel.
+pub fn normal_rgb8(n: [f32; 3]) -> [u8; 3] {
+    n.map(|c| ((0.5 * c as f64 + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8)
 }
 
 /// Book-keeping of one frame, for benchmarks and tests.
@@ -183,7 +211,63 @@ impl Frame {
         }
     }
 
+    /// The normal of pixel `index` as the normals PNG stores it (`round(255 · (0.5 · c + 0.5))`); 0, 0, 0
+    /// for the background.
+    pub fn normal_rgb8(&self, index: usize) -> [u8; 3] {
+        match self.triangle[index] {
+            NO_TRIANGLE => [0; 3],
+            _ => normal_rgb8([0, 1, 2].map(|k| self.normals[3 * index + k])),
+        }
+    }
+
     pub fn triangle_at(&self, x: u32, y: u32) -> Option<u32> {
         Some(self.triangle[self.index(x, y)]).filter(|&t| t != NO_TRIANGLE)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Unit vectors spread over the sphere (a Fibonacci lattice), the axes, and the
+    /// octahedron's edges and fold lines, where the encoding changes branch.
+    fn directions() -> Vec<[f64; 3]> {
+        let n = 200_000;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let mut out: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let a = golden * i as f64;
+                [r * a.cos(), r * a.sin(), z]
+            })
+            .collect();
+        let s = 0.5f64.sqrt();
+        for v in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [s, s, 0.0], [s, 0.0, -s], [0.0, -s, -s]] {
+            out.push(v);
+            out.push(v.map(|c: f64| -c));
+        }
+        out
+    }
+
+    #[test]
+    fn a_packed_normal_unpacks_within_1e_4_a_component_and_unit_length() {
+        let mut worst = 0.0f64;
+        for n in directions() {
+            let got = unpack_normal(pack_normal(n));
+            let error = (0..3).map(|k| (got[k] as f64 - n[k]).abs()).fold(0.0, f64::max);
+            worst = worst.max(error);
+            let length = got.iter().map(|&c| (c as f64).powi(2)).sum::<f64>().sqrt();
+            assert!((length - 1.0).abs() < 1e-6, "{n:?}: length {length}");
+            assert!(error < 1e-4, "{n:?} came back as {got:?}");
+        }
+        // Far finer than the 8 bits a channel of the normals PNG: 1/255 of the range is 0.0078.
+        assert!(worst > 1e-6, "the encoding rounds: {worst}");
+    }
+
+    #[test]
+    fn the_normals_png_stores_half_n_plus_half() {
+        assert_eq!(normal_rgb8([0.0, 0.0, 1.0]), [128, 128, 255]);
+        assert_eq!(normal_rgb8([-1.0, 0.5, -0.5]), [0, 191, 64]);
     }
 }

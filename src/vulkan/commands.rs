@@ -59,13 +59,12 @@ impl Commands {
         Ok(Recorder { ctx: &self.ctx, cmd: self.cmd })
     }
 
-    /// A submission whose wait timed out is waited for again (up to the frame timeout)
-    /// before the pool is reset.
+    /// A submission not yet waited for (one whose wait timed out, or one submitted
+    /// without waiting) is waited for (up to the frame timeout) before the pool is reset.
     fn settle_pending(&mut self) -> Result<()> {
         self.ctx.settle()?;
         if self.in_flight {
-            unsafe { self.ctx.device.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
-            self.in_flight = false;
+            self.wait()?;
         }
         Ok(())
     }
@@ -74,10 +73,26 @@ impl Commands {
     /// After a timeout the command buffer may still be pending: it must be neither reset
     /// nor submitted again before it finishes.
     pub fn submit_and_wait(&mut self) -> Result<()> {
+        self.submit()?;
+        self.wait()
+    }
+
+    /// Ends and submits the command buffer without waiting: [`Commands::wait`] waits. Until
+    /// then nothing its work uses may be reused, freed or read back.
+    pub fn submit(&mut self) -> Result<()> {
         let device = &self.ctx.device;
         unsafe { device.end_command_buffer(self.cmd) }.vk("vkEndCommandBuffer")?;
         self.ctx.submit(self.cmd, self.fence)?;
         self.in_flight = true;
+        Ok(())
+    }
+
+    /// Waits (up to the frame timeout) for the submission [`Commands::submit`] made.
+    pub fn wait(&mut self) -> Result<()> {
+        if !self.in_flight {
+            return Err(Error::Internal("waited for commands that were not submitted".into()));
+        }
+        let device = &self.ctx.device;
         let timeout = self.ctx.frame_timeout();
         let mut wait =
             unsafe { device.wait_for_fences(&[self.fence], true, timeout.as_nanos().min(u64::MAX as u128) as u64) };

@@ -624,7 +624,7 @@ impl Context {
     }
 
     /// Waits until the device has finished everything submitted to it.
-    pub(super) fn wait_idle(&self) {
+    pub fn wait_idle(&self) {
         let _queue = self.queue_lock.lock().unwrap_or_else(|p| p.into_inner());
         let _ = unsafe { self.device.device_wait_idle() };
     }

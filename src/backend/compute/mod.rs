@@ -40,7 +40,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use crate::backend::upload::{ViewBuffer, VulkanScene};
+use crate::backend::upload::{Readback, Readbacks, ViewBuffer, VulkanScene};
 use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::constants::{VIEW_SRGB, VIEW_SURFACE};
@@ -55,10 +55,30 @@ use targets::{QueueStatus, Targets};
 /// What one submission renders.
 #[derive(Clone, Copy, Debug)]
 enum Work {
-    /// A frame of the view, read back into a `Frame`.
-    Frame,
+    /// A frame of the view, copied into the readback set of slot `readback`.
+    Frame { readback: usize },
     /// One shadow map (the view constants are its light's view), of `texels` texels.
     ShadowMap { texels: u32 },
+}
+
+/// A frame begun and not yet finished.
+struct Begun {
+    view: View,
+    outputs: FrameOutputs,
+    ssaa: u32,
+    /// The image's size, for messages.
+    extent: [u32; 2],
+    /// What it made, once it has completed.
+    completion: Option<Result<Completion>>,
+}
+
+/// What a frame's submission made.
+struct Completion {
+    /// What it queued for the tile path; none where that overflowed the tile path's
+    /// buffers (grown since), so the frame renders again.
+    status: Option<QueueStatus>,
+    timings: Vec<(&'static str, f64)>,
+    submissions: u32,
 }
 
 /// Tile-path primitives and jobs a new renderer has room for before a frame grows them.
@@ -89,6 +109,11 @@ pub struct ComputeRenderer {
     timestamps: Timestamps,
     view: ViewBuffer,
     targets: Targets,
+    /// The readback sets of the frames begun and not finished, by slot.
+    readbacks: Readbacks,
+    begun: HashMap<usize, Begun>,
+    /// The slot of the frame submitted and not yet waited for.
+    in_flight: Option<usize>,
     /// The targets shadow maps are rendered with, made by the first upload with shadows
     /// and kept for the detail maps that frames render.
     map_targets: Option<Targets>,
@@ -135,6 +160,9 @@ impl ComputeRenderer {
             timestamps: Timestamps::new(ctx, 12)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
             targets: Targets::new(ctx, INITIAL_PRIMS, INITIAL_JOBS)?,
+            readbacks: Readbacks::default(),
+            begun: HashMap::new(),
+            in_flight: None,
             map_targets: None,
             _target_pool: target_pool,
             target_set,
@@ -156,10 +184,12 @@ impl ComputeRenderer {
         index: usize,
         object: &crate::gpu::structs::Object,
     ) -> Result<()> {
+        self.complete();
         scene.write_object(&self.ctx, &mut self.commands, index, object)
     }
 
     pub fn upload(&mut self, scene: &crate::scene::Scene) -> Result<VulkanScene> {
+        self.complete();
         let uploaded =
             VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
         if uploaded.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0 {
@@ -253,17 +283,87 @@ impl ComputeRenderer {
         rendered
     }
 
-    /// Renders `view` of `scene` into `frame`, reusing the frame's arrays.
-    /// `ssaa`: samples a pixel along each axis; the passes then render the view at `ssaa`
-    /// times its size, and the resolve pass filters the samples into the image.
-    pub fn render(
+    /// Begins a frame of `view` (`ssaa`: samples a pixel along each axis; the passes then
+    /// render the view at `ssaa` times its size, and the resolve pass filters the samples
+    /// into the image). It waits for the frame in flight (if any), then records and
+    /// submits this one without waiting for it; its copies land in a readback set of its
+    /// own, whose slot [`ComputeRenderer::finish`] takes. The next frame may begin before
+    /// this one is finished: it renders while the host reads this one back.
+    pub fn begin(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, ssaa: u32) -> Result<usize> {
+        self.complete();
+        let slot = self.start(scene, view, outputs, ssaa, None)?;
+        let begun = Begun { view: *view, outputs, ssaa, extent: [view.width, view.height], completion: None };
+        self.begun.insert(slot, begun);
+        self.in_flight = Some(slot);
+        Ok(slot)
+    }
+
+    /// Finishes the frame begun in `slot`: waits for it if it is still in flight, renders
+    /// it again where the tile path's buffers were too small for it (they have grown
+    /// since), and fills `frame` from its readback set, which is then free.
+    pub fn finish(&mut self, scene: &VulkanScene, slot: usize, frame: &mut Frame) -> Result<()> {
+        if self.in_flight == Some(slot) {
+            self.complete();
+        }
+        let finished = self.finished(scene, slot, frame);
+        self.begun.remove(&slot);
+        self.readbacks.release(slot);
+        finished
+    }
+
+    /// Drops the frame begun in `slot`, waiting for it where it is in flight.
+    pub fn cancel(&mut self, slot: usize) {
+        if self.in_flight == Some(slot) {
+            self.complete();
+        }
+        self.begun.remove(&slot);
+        self.readbacks.release(slot);
+    }
+
+    fn finished(&mut self, scene: &VulkanScene, slot: usize, frame: &mut Frame) -> Result<()> {
+        let begun = self.begun.get_mut(&slot).ok_or_else(|| Error::Internal(format!("no frame in slot {slot}")))?;
+        let (view, outputs, ssaa) = (begun.view, begun.outputs, begun.ssaa);
+        let mut completion = begun
+            .completion
+            .take()
+            .ok_or_else(|| Error::Internal(format!("the frame of slot {slot} finished before it completed")))??;
+        if completion.status.is_none() {
+            // The tile path overflowed (and has grown): render the frame again, alone.
+            self.complete();
+            self.start(scene, &view, outputs, ssaa, Some(slot))?;
+            self.in_flight = Some(slot);
+            self.complete();
+            let again = self.begun.get_mut(&slot).and_then(|b| b.completion.take());
+            let again = again.ok_or_else(|| Error::Internal("the frame rendered again did not complete".into()))??;
+            let status = again.status.ok_or_else(|| {
+                Error::Internal("the tile path was grown for the frame's load and still overflowed".into())
+            })?;
+            completion = Completion { status: Some(status), submissions: 2, ..again };
+        }
+        let status = completion.status.expect("rendered until it fitted");
+        self.readbacks.get(slot)?.fill(frame)?;
+        frame.timings.clear();
+        frame.timings.extend(completion.timings);
+        frame.stats = crate::gpu::frame::FrameStats {
+            submissions: completion.submissions,
+            tile_prims: status.prims,
+            tile_jobs: status.jobs,
+            shaded_segments: status.shaded_segments,
+        };
+        Ok(())
+    }
+
+    /// Records and submits the frame of `view` into readback slot `slot` (none: a free one
+    /// it takes, once the targets are made, so that their limits are met first), without
+    /// waiting; the slot.
+    fn start(
         &mut self,
         scene: &VulkanScene,
         view: &View,
         outputs: FrameOutputs,
         ssaa: u32,
-        frame: &mut Frame,
-    ) -> Result<()> {
+        slot: Option<usize>,
+    ) -> Result<usize> {
         let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
         self.ctx.check_extent(samples.width, samples.height)?;
         self.fit_shadow_maps(scene, view)?;
@@ -280,43 +380,72 @@ impl ComputeRenderer {
         let culled = scene.constants.flags & crate::gpu::constants::SCENE_CULLED != 0;
         self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa, culled)?;
         self.view.write(&constants)?;
-        let (submissions, status) = self.submit_until_fits(scene, &constants, Work::Frame)?;
-        self.targets.readback()?.fill(frame)?;
-        frame.timings.clear();
-        frame.timings.extend(self.timestamps.read()?);
-        frame.stats = crate::gpu::frame::FrameStats {
-            submissions,
-            tile_prims: status.prims,
-            tile_jobs: status.jobs,
-            shaded_segments: status.shaded_segments,
+        self.targets.write_set(self.target_set)?;
+        let (ctx, [w, h]) = (self.ctx.clone(), [view.width, view.height]);
+        let taken = match slot {
+            Some(slot) => slot,
+            None => self.readbacks.take(w, h, outputs, || Readback::packed(&ctx, w, h, outputs))?,
         };
-        Ok(())
+        let submitted = self.record_and_submit(scene, &constants, Work::Frame { readback: taken });
+        match submitted {
+            Ok(()) => Ok(taken),
+            Err(e) => {
+                if slot.is_none() {
+                    self.readbacks.release(taken);
+                }
+                Err(e)
+            }
+        }
     }
 
-    /// Submits `work` until the tile path's buffers held everything setup queued (growing
-    /// them in between, at most once); returns the submissions made and what was queued.
-    fn submit_until_fits(
-        &mut self,
-        scene: &VulkanScene,
-        view: &ViewConstants,
-        work: Work,
-    ) -> Result<(u32, QueueStatus)> {
+    /// Waits for the frame in flight, if any, and keeps what it made for its finish: its
+    /// timings and the tile path's status, or that the tile path overflowed (it is grown
+    /// now, so the frame renders again at its finish), or the error.
+    fn complete(&mut self) {
+        let Some(slot) = self.in_flight.take() else { return };
+        let completion = (|| {
+            self.commands.wait()?;
+            self.targets.submitted();
+            let status = self.targets.status()?;
+            let extent = self.begun.get(&slot).map_or([0, 0], |b| b.extent);
+            if status.wrapped {
+                return Err(Error::TooLarge(format!(
+                    "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
+                     large triangles",
+                    extent[0], extent[1]
+                )));
+            }
+            let timings = self.timestamps.read()?;
+            if self.targets.fits(&status) {
+                return Ok(Completion { status: Some(status), timings, submissions: 1 });
+            }
+            self.targets.grow(&status)?;
+            Ok(Completion { status: None, timings, submissions: 1 })
+        })();
+        if let Some(begun) = self.begun.get_mut(&slot) {
+            begun.completion = Some(completion);
+        }
+    }
+
+    /// Submits a shadow map until the tile path's buffers held everything setup queued
+    /// (growing them in between, at most once), waiting for each submission.
+    fn submit_until_fits(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let mut submissions = 0;
         loop {
             submissions += 1;
             self.targets.write_set(self.target_set)?;
             self.record_and_submit(scene, view, work)?;
+            self.commands.wait()?;
+            self.targets.submitted();
             let status = self.targets.status()?;
             if status.wrapped {
                 return Err(Error::TooLarge(format!(
-                    "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
-                     large triangles",
-                    view.extent[0] / view.ssaa,
-                    view.extent[1] / view.ssaa
+                    "a shadow map of {}x{} texels queues more than 2^32 tile-path jobs; fewer large triangles",
+                    view.extent[0], view.extent[1]
                 )));
             }
             if self.targets.fits(&status) {
-                return Ok((submissions, status));
+                return Ok(());
             }
             if submissions >= 2 {
                 return Err(Error::Internal(format!("the tile path was grown for {status:?} and still overflowed")));
@@ -330,14 +459,15 @@ impl ComputeRenderer {
     fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
         let variant = self.shading_variant(scene, self.detail_maps);
-        let count_coverage = self.count_coverage && matches!(work, Work::Frame);
+        let count_coverage = self.count_coverage && matches!(work, Work::Frame { .. });
         let cutout = scene.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0;
         let setup = self.setup.get(count_coverage, cutout)?;
         let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles }.get(count_coverage, cutout)?;
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
         ts.reset(&rec);
-        let background = matches!(work, Work::Frame).then(|| scene.background_rgba8(view.flags & VIEW_SRGB != 0));
+        let background =
+            matches!(work, Work::Frame { .. }).then(|| scene.background_rgba8(view.flags & VIEW_SRGB != 0));
         self.targets.record_clear(&rec, count_coverage, background)?;
         rec.bind_sets(vk::PipelineBindPoint::COMPUTE, &self.layout, 0, &[scene.set, self.view.set, self.target_set]);
         let pass_barrier = || rec.barrier(commands::COMPUTE_WRITE, commands::COMPUTE_AND_INDIRECT);
@@ -367,9 +497,7 @@ impl ComputeRenderer {
             ts.mark(&rec, "shadow store");
             self.targets.record_queue_copy(&rec);
             rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
-            self.commands.submit_and_wait()?;
-            self.targets.submitted();
-            return Ok(());
+            return self.commands.submit();
         }
         if scene.constants.flags & crate::gpu::constants::SCENE_CULLED != 0 {
             passes::cull::record(&rec, &self.cull, view.tile_total);
@@ -398,10 +526,19 @@ impl ComputeRenderer {
             passes::resolve::record(&rec, &self.resolve, [view.extent[0] / view.ssaa, view.extent[1] / view.ssaa]);
             ts.mark(&rec, "resolve");
         }
-        self.targets.record_readback(&rec, count_coverage)?;
+        let Work::Frame { readback } = work else {
+            return Err(Error::Internal("a shadow map recorded as a frame".into()));
+        };
+        self.targets.record_readback(&rec, count_coverage, self.readbacks.get(readback)?)?;
         ts.mark(&rec, "readback");
-        self.commands.submit_and_wait()?;
-        self.targets.submitted();
-        Ok(())
+        self.commands.submit()
+    }
+}
+
+impl Drop for ComputeRenderer {
+    /// A frame begun and not finished may still be rendering: it completes before the
+    /// pipelines and buffers it uses go.
+    fn drop(&mut self) {
+        self.complete();
     }
 }

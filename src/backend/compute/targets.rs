@@ -6,7 +6,8 @@
 //!   entry per sample), the color image, the eye depth and normals and the output planes
 //!   (`gpu/planes.rs`) when frames ask for them or SSAA needs them (the linear color
 //!   plane, which the resolve filters; else placeholders of one word), the SSAA
-//!   resolve's image-sized buffers (placeholders without SSAA), and the readback buffers;
+//!   resolve's image-sized buffers (placeholders without SSAA) (the readback buffers are
+//!   a frame's own: `backend::upload::Readbacks`);
 //! - per scene size: the transformed vertices, grown to the largest scene so far;
 //! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
 //!   queues more than they hold (the frame is then rendered again).
@@ -62,7 +63,6 @@ struct ExtentTargets {
     segment_hits: Buffer,
     segments: Buffer,
     color: Image,
-    readback: Readback,
     /// The color image is still `UNDEFINED`: the next frame moves it to `GENERAL`.
     fresh: bool,
 }
@@ -103,7 +103,7 @@ pub struct QueueStatus {
 pub struct Targets {
     ctx: Arc<Context>,
     /// Targets of shadow-map views: only the visibility (and the raster's own buffers) are
-    /// sized for the extent; the color image, readbacks, light lists and outputs are
+    /// sized for the extent; the color image, light lists and outputs are
     /// placeholders, since nothing of them is read.
     visibility_only: bool,
     extent: Option<ExtentTargets>,
@@ -253,7 +253,6 @@ impl Targets {
                 segment_hits: Buffer::new(ctx, "segments hit", segment_words, STORAGE | TRANSFER, Memory::GpuOnly)?,
                 segments: Buffer::new(ctx, "shading segments", segment_words, STORAGE, Memory::GpuOnly)?,
                 color: Image::new(ctx, "color", vk_extent, vk::Format::R8G8B8A8_UINT, usage)?,
-                readback: Readback::packed(ctx, image[0], image[1], outputs)?,
                 fresh: true,
             });
         }
@@ -402,10 +401,10 @@ impl Targets {
     }
 
     /// Records the copies of the color image, the visibility, the coverage counts (zeros
-    /// when not counted), the surface and the planes when asked for, and the queue into
-    /// host memory.
+    /// when not counted), the surface and the planes when asked for into `readback`, and
+    /// of the queue into host memory.
     /// With SSAA the image comes from the resolve pass's buffers, else from the passes' own.
-    pub fn record_readback(&self, rec: &Recorder, count_coverage: bool) -> Result<()> {
+    pub fn record_readback(&self, rec: &Recorder, count_coverage: bool, readback: &Readback) -> Result<()> {
         let e = self.extent_targets()?;
         let (general, transfer) = (vk::ImageLayout::GENERAL, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
         rec.transition(&e.color, (general, transfer), commands::COMPUTE_WRITE, commands::TRANSFER_READ);
@@ -414,22 +413,22 @@ impl Targets {
         let ssaa = e.ssaa > 1;
         let copy = |from: &Buffer, to: &Buffer| rec.copy_buffer(from, to, to.size);
         if ssaa {
-            copy(&r.color, &e.readback.color);
+            copy(&r.color, &readback.color);
         } else {
-            rec.copy_image_to_buffer(&e.color, transfer, &e.readback.color);
+            rec.copy_image_to_buffer(&e.color, transfer, &readback.color);
         }
-        copy(if ssaa { &r.visibility } else { &e.visibility }, &e.readback.visibility);
-        match (&e.readback.coverage, count_coverage) {
+        copy(if ssaa { &r.visibility } else { &e.visibility }, &readback.visibility);
+        match (&readback.coverage, count_coverage) {
             (Some(coverage), true) => copy(if ssaa { &r.coverage } else { &e.coverage }, coverage),
             (Some(coverage), false) => rec.fill(coverage, 0),
             _ => {}
         }
-        if let Some(surface) = &e.readback.surface {
+        if let Some(surface) = &readback.surface {
             copy(if ssaa { &r.surface } else { &e.surface }, surface);
         }
-        for ((samples, resolved), readback) in e.planes.iter().zip(&r.planes).zip(&e.readback.planes) {
-            if let Some(readback) = readback {
-                copy(if ssaa { resolved } else { samples }, readback);
+        for ((samples, resolved), dst) in e.planes.iter().zip(&r.planes).zip(&readback.planes) {
+            if let Some(dst) = dst {
+                copy(if ssaa { resolved } else { samples }, dst);
             }
         }
         self.record_queue_copy(rec);
@@ -456,10 +455,6 @@ impl Targets {
             wrapped: queue.wrapped != 0,
             shaded_segments: queue.hit_segments as u64,
         })
-    }
-
-    pub fn readback(&self) -> Result<&Readback> {
-        Ok(&self.extent_targets()?.readback)
     }
 }
 

@@ -9,7 +9,7 @@ use super::surface;
 use super::texture::Surfaces;
 use super::Transformed;
 use crate::gpu::constants::{NO_TRIANGLE, VIEW_ORTHOGRAPHIC};
-use crate::gpu::frame::{encode_normal, quantize_channel, FrameOutputs};
+use crate::gpu::frame::{pack_normal, quantize_channel, unpack_normal, FrameOutputs};
 use crate::gpu::pack::FlatScene;
 use crate::gpu::planes::{self, PlaneId, PLANES};
 use crate::gpu::structs::ViewConstants;
@@ -21,7 +21,7 @@ use crate::scene::{LightKind, Reflection, Scene};
 pub struct Shaded {
     pub rgb: Vec<u8>,
     pub eye_depth: Vec<f32>,
-    pub normals: Vec<u8>,
+    pub normals: Vec<f32>,
     pub planes: Vec<Vec<f32>>,
 }
 
@@ -83,8 +83,11 @@ pub fn shade(
                     let (depth, normal) = match &seen {
                         // Eye depth: the distance along the viewing direction (clip w
                         // in perspective; from the eye's plane orthographically).
-                        Some(s) => (eye.depth(&view_proj, s.point) as f32, encode_normal(s.normal.to_array())),
-                        None => (0.0, [0; 3]),
+                        // Through the GPU backends' encoding, to the same precision.
+                        Some(s) => {
+                            (eye.depth(&view_proj, s.point) as f32, unpack_normal(pack_normal(s.normal.to_array())))
+                        }
+                        None => (0.0, [0.0; 3]),
                     };
                     out.eye_depth.push(depth);
                     out.normals.extend(normal);

@@ -12,11 +12,12 @@
 //! buffer, timestamps, view buffer) for its whole life and its targets (attachments,
 //! framebuffer, readback buffers) for as long as the extent and the outputs stay the same.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use ash::vk;
 
-use crate::backend::upload::{Readback, ViewBuffer, VulkanScene};
+use crate::backend::upload::{Readback, Readbacks, ViewBuffer, VulkanScene};
 use crate::error::{Error, Result};
 use crate::gpu::bindings;
 use crate::gpu::constants as sc;
@@ -32,18 +33,18 @@ const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UINT;
 const VISIBILITY_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
-/// The attachments and readback buffers of one extent.
+/// The attachments of one extent.
 struct Targets {
     // The framebuffer goes first: it refers to the images' views.
     framebuffer: Framebuffer,
     color: Image,
     visibility: Image,
     _depth: Image,
-    readback: Readback,
+    extent: vk::Extent2D,
 }
 
 impl Targets {
-    fn new(ctx: &Arc<Context>, pass: &RenderPass, extent: vk::Extent2D, outputs: FrameOutputs) -> Result<Self> {
+    fn new(ctx: &Arc<Context>, pass: &RenderPass, extent: vk::Extent2D) -> Result<Self> {
         let attachment = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
         let color = Image::new(ctx, "pipeline color", extent, COLOR_FORMAT, attachment)?;
         let visibility = Image::new(ctx, "pipeline visibility", extent, VISIBILITY_FORMAT, attachment)?;
@@ -51,7 +52,7 @@ impl Targets {
             Image::new(ctx, "pipeline depth", extent, DEPTH_FORMAT, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT)?;
         Ok(Targets {
             framebuffer: Framebuffer::new(ctx, pass, &[&color, &visibility, &depth], extent)?,
-            readback: Readback::image(ctx, extent.width, extent.height, outputs)?,
+            extent,
             color,
             visibility,
             _depth: depth,
@@ -68,6 +69,12 @@ pub struct PipelineRenderer {
     timestamps: Timestamps,
     view: ViewBuffer,
     targets: Option<Targets>,
+    /// The readback sets of the frames begun and not finished, by slot.
+    readbacks: Readbacks,
+    /// The slot of the frame submitted and not yet waited for, and the frames completed
+    /// and not finished: their timings, or the error.
+    in_flight: Option<usize>,
+    completed: HashMap<usize, Result<Vec<(&'static str, f64)>>>,
 }
 
 impl PipelineRenderer {
@@ -95,6 +102,9 @@ impl PipelineRenderer {
             timestamps: Timestamps::new(ctx, 3)?,
             view: ViewBuffer::new(ctx, layout.set(bindings::VIEW.set))?,
             targets: None,
+            readbacks: Readbacks::default(),
+            in_flight: None,
+            completed: HashMap::new(),
             ctx: ctx.clone(),
             layout,
             pass,
@@ -112,6 +122,7 @@ impl PipelineRenderer {
         index: usize,
         object: &crate::gpu::structs::Object,
     ) -> Result<()> {
+        self.complete();
         scene.write_object(&self.ctx, &mut self.commands, index, object)
     }
 
@@ -123,11 +134,16 @@ impl PipelineRenderer {
                 crate::error::Setting::NoShadows
             )));
         }
+        self.complete();
         VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, false)
     }
 
-    pub fn render(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, frame: &mut Frame) -> Result<()> {
-        let ctx = &self.ctx;
+    /// Begins a frame of `view`: waits for the frame in flight (if any), then records and
+    /// submits this one without waiting; its copies land in a readback set of its own,
+    /// whose slot [`PipelineRenderer::finish`] takes.
+    pub fn begin(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs) -> Result<usize> {
+        self.complete();
+        let ctx = self.ctx.clone();
         ctx.check_extent(view.width, view.height)?;
         let [max_w, max_h] = ctx.info().max_framebuffer;
         if view.width > max_w || view.height > max_h {
@@ -139,11 +155,64 @@ impl PipelineRenderer {
             )));
         }
         let extent = vk::Extent2D { width: view.width, height: view.height };
-        if self.targets.as_ref().is_none_or(|t| !t.readback.fits(extent.width, extent.height, outputs)) {
+        if self.targets.as_ref().is_none_or(|t| t.extent != extent) {
             self.targets = None; // free the old ones first
-            self.targets = Some(Targets::new(ctx, &self.pass, extent, outputs)?);
+            self.targets = Some(Targets::new(&ctx, &self.pass, extent)?);
         }
-        let targets = self.targets.as_ref().expect("just made");
+        let (w, h) = (extent.width, extent.height);
+        let slot = self.readbacks.take(w, h, outputs, || Readback::image(&ctx, w, h, outputs))?;
+        if let Err(e) = self.start(scene, view, outputs, slot) {
+            self.readbacks.release(slot);
+            return Err(e);
+        }
+        self.in_flight = Some(slot);
+        Ok(slot)
+    }
+
+    /// Finishes the frame begun in `slot`: waits for it if it is still in flight, and fills
+    /// `frame` from its readback set, which is then free.
+    pub fn finish(&mut self, slot: usize, frame: &mut Frame) -> Result<()> {
+        if self.in_flight == Some(slot) {
+            self.complete();
+        }
+        let finished = (|| {
+            let timings = self
+                .completed
+                .remove(&slot)
+                .ok_or_else(|| Error::Internal(format!("the frame of slot {slot} finished before it completed")))??;
+            self.readbacks.get(slot)?.fill(frame)?;
+            frame.timings.clear();
+            frame.timings.extend(timings);
+            frame.stats = FrameStats { submissions: 1, ..FrameStats::default() };
+            Ok(())
+        })();
+        self.completed.remove(&slot);
+        self.readbacks.release(slot);
+        finished
+    }
+
+    /// Drops the frame begun in `slot`, waiting for it where it is in flight.
+    pub fn cancel(&mut self, slot: usize) {
+        if self.in_flight == Some(slot) {
+            self.complete();
+        }
+        self.completed.remove(&slot);
+        self.readbacks.release(slot);
+    }
+
+    /// Waits for the frame in flight, if any, and keeps its timings (or the error) for its
+    /// finish.
+    fn complete(&mut self) {
+        let Some(slot) = self.in_flight.take() else { return };
+        let completion = self.commands.wait().and_then(|()| self.timestamps.read());
+        self.completed.insert(slot, completion);
+    }
+
+    /// Records and submits the frame of `view` into readback slot `slot`, without waiting.
+    fn start(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, slot: usize) -> Result<()> {
+        let targets = self.targets.as_ref().ok_or_else(|| Error::Internal("no pipeline targets".into()))?;
+        let readback = self.readbacks.get(slot)?;
+        let extent = targets.extent;
         let mut constants = ViewConstants::new(view);
         constants.flags |= outputs.view_flags();
         self.view.write(&constants)?;
@@ -164,15 +233,18 @@ impl PipelineRenderer {
         });
         ts.mark(&rec, "draw");
         let layout = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
-        rec.copy_image_to_buffer(&targets.color, layout, &targets.readback.color);
-        rec.copy_image_to_buffer(&targets.visibility, layout, &targets.readback.visibility);
+        rec.copy_image_to_buffer(&targets.color, layout, &readback.color);
+        rec.copy_image_to_buffer(&targets.visibility, layout, &readback.visibility);
         rec.barrier(commands::TRANSFER_WRITE, commands::HOST_READ);
         ts.mark(&rec, "readback");
-        self.commands.submit_and_wait()?;
-        targets.readback.fill(frame)?;
-        frame.timings.clear();
-        frame.timings.extend(self.timestamps.read()?);
-        frame.stats = FrameStats { submissions: 1, ..FrameStats::default() };
-        Ok(())
+        self.commands.submit()
+    }
+}
+
+impl Drop for PipelineRenderer {
+    /// A frame begun and not finished may still be rendering: it completes before the
+    /// pipelines and buffers it uses go.
+    fn drop(&mut self) {
+        self.complete();
     }
 }
