@@ -184,7 +184,8 @@ impl Error {
     /// A timeout, said of `work` ("the frame"); any other error as it is.
     pub fn while_waiting_for(self, work: &'static str) -> Error {
         match self {
-            Error::Timeout { limit, .. } => Error::Timeout { work, limit },
+            // A wait for an earlier frame (`Context::settle`) keeps its name.
+            Error::Timeout { limit, work: "its work" } => Error::Timeout { work, limit },
             other => other,
         }
     }

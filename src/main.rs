@@ -795,16 +795,16 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
                 bar.suspend(|| eprintln!("warning: {}: view `{}`: {}", file.display(), view.name, w.text));
             }
         }
-        let renderer = &mut renderers[0];
-        let begun = ahead.take().unwrap_or_else(|| renderer.begin_frame(&gpu_scene, &view.view));
-        if let Some(next) = views.get(done + 1) {
-            ahead = Some(renderer.begin_frame(&gpu_scene, &next.view));
-        }
-        let result = begun
-            .and_then(|ticket| renderer.finish_frame(&gpu_scene, ticket, &mut frame))
+        let begun = ahead.take().unwrap_or_else(|| renderers[0].begin_frame(&gpu_scene, &view.view));
+        let finished = begun
+            .and_then(|ticket| renderers[0].finish_frame(&gpu_scene, ticket, &mut frame))
             .map_err(anyhow::Error::from)
-            .and_then(|()| check_validation(&renderers))
-            .and_then(|()| plan.write(view, &frame, &owners).map_err(anyhow::Error::from));
+            .and_then(|()| check_validation(&renderers));
+        // The next view renders while this one's files are encoded and written.
+        if let Some(next) = views.get(done + 1) {
+            ahead = Some(renderers[0].begin_frame(&gpu_scene, &next.view));
+        }
+        let result = finished.and_then(|()| plan.write(view, &frame, &owners).map_err(anyhow::Error::from));
         bar.inc(1);
         let Err(e) = result else {
             if args.timings {

@@ -854,7 +854,7 @@ fn begun_frames_misused_are_clear_errors() {
         // The ticket given to the stranger is lost: its frame stays begun until
         // `cancel_frames`.
         assert_eq!(renderer.frames_begun(&gpu_scene), 1, "{backend}: the lost ticket's frame");
-        renderer.cancel_frames();
+        renderer.cancel_frames().unwrap();
         renderer.set_transform(&mut gpu_scene, 0, Mat4::IDENTITY).unwrap();
         let want = tilelight::cpu::render(&scene);
         let got = renderer.render(&other_scene, &view).unwrap();
@@ -892,6 +892,20 @@ fn beginning_a_frame_does_not_wait_for_it() {
         renderer.set_frame_timeout(std::time::Duration::from_secs(60));
         renderer.render_into(&gpu_scene, &View::of(&scene), &mut frame).unwrap();
         assert_eq!(frame.triangle, want.triangle, "{backend}: the next frame is right");
+        // A frame begun behind one that times out: its begin waits for that one again (and
+        // times out too) before it writes anything the first may still use; the first's
+        // finish reports its own timeout.
+        renderer.set_frame_timeout(std::time::Duration::from_nanos(1));
+        let first = renderer.begin_frame(&gpu_scene, &View::of(&scene)).unwrap();
+        let Err(e) = renderer.begin_frame(&gpu_scene, &orbit(&scene, 30.0)) else {
+            panic!("{backend}: began behind a frame that timed out")
+        };
+        assert!(e.to_string().contains("an earlier frame"), "{backend}: {e}");
+        renderer.set_frame_timeout(std::time::Duration::from_secs(60));
+        let Err(e) = renderer.finish_frame(&gpu_scene, first, &mut frame) else { panic!("{backend}: no timeout") };
+        assert!(e.to_string().contains("did not finish the frame within"), "{backend}: {e}");
+        renderer.render_into(&gpu_scene, &View::of(&scene), &mut frame).unwrap();
+        assert_eq!(frame.triangle, want.triangle, "{backend}: the frame after is right");
         assert_no_messages(&renderer);
     }
 }

@@ -577,8 +577,10 @@ impl Frames {
                 }
             };
             // The next frame renders on the device while this one is read back, turned
-            // into arrays and used.
-            if let Some(following) = following {
+            // into arrays and used; where the renderer has room for it and one frame more
+            // (other iterators' frames begun, and a `render` between), else not ahead.
+            let room = st.renderer.frames_begun_in_all() + 2 <= tilelight::MAX_FRAMES_BEGUN;
+            if let Some(following) = following.filter(|_| room) {
                 *ahead = Some(st.ask(request, ssaa).and_then(|()| st.renderer.begin_frame(&gpu, &following)));
             }
             let State { renderer, frame } = &mut *st;

@@ -348,6 +348,14 @@ def test_render_many_and_two_threads_give_the_frames_of_one(compute):
         assert np.array_equal(fb["color"], one[-1 - i])
         assert fa["depth"].shape == (60, 80) and fa["object_ids"].dtype == np.uint32
     assert next(a, None) is None and len(b) == 0
+    # More iterators alive at once than a renderer holds frames begun: the later ones do
+    # not look ahead, and every frame is still its camera's; render() between them works.
+    many = [compute.render_many(gpu_scene, cameras, 80, 60) for _ in range(6)]
+    for i in range(len(cameras)):
+        for it in many:
+            assert np.array_equal(next(it)["color"], one[i])
+        assert np.array_equal(compute.render(gpu_scene, cameras[i], 80, 60)["color"], one[i])
+    del many
     # While an iterator has its next frame begun, the scene's objects cannot move; once it
     # is used up, or deleted half way, they can.
     # (Moved to where it is.)

@@ -287,8 +287,10 @@ class Renderer:
         """The frames of ``cameras`` in order. Each frame's readback (the copies out of
         mapped memory, the arrays, and what the caller does with them) overlaps the next
         frame's rendering on the device; on the cpu backend they render one after the
-        other. While the iterator has a frame begun, ``GpuScene.set_transform`` of the
-        scene raises ``UsageError``."""
+        other. A renderer holds a few frames begun at a time: with several iterators of
+        one renderer alive, the later ones render without looking ahead. While the
+        iterator has a frame begun, ``GpuScene.set_transform`` of the scene raises
+        ``UsageError``."""
     def set_frame_timeout(self, seconds: float) -> None:
         """How long a frame may take on the device before it raises ``DeviceError``."""
 

@@ -517,7 +517,9 @@ impl Renderer {
     /// one begun before it (not for its readback). At most [`MAX_FRAMES_BEGUN`] frames are
     /// begun and not finished ([`Error::Misuse`] beyond). The cpu backend renders the
     /// frame here, so there nothing overlaps. The view's errors (size, reach) come from
-    /// here; the device's from whichever call waits for the frame.
+    /// here, and so does a timeout of an earlier frame (waited for again first); the
+    /// frame's own device errors (a timeout, the device lost) come from its
+    /// `finish_frame`.
     pub fn begin_frame(&mut self, scene: &GpuScene, view: &View) -> Result<FrameTicket> {
         if let Some(ctx) = &self.ctx {
             // A frame that timed out may still use the targets: wait for it (up to the
@@ -576,7 +578,7 @@ impl Renderer {
     pub fn finish_frame(&mut self, scene: &GpuScene, ticket: FrameTicket, frame: &mut Frame) -> Result<()> {
         let begun = self.take_begun(ticket)?;
         if begun.scene != scene.serial {
-            self.drop_work(begun.work);
+            let _ = self.drop_work(begun.work);
             return Err(Error::Misuse(
                 "this frame was begun with another scene; finish it with the scene it renders".into(),
             ));
@@ -610,16 +612,22 @@ impl Renderer {
     /// that its buffers are free after).
     pub fn cancel_frame(&mut self, ticket: FrameTicket) -> Result<()> {
         let begun = self.take_begun(ticket)?;
-        self.drop_work(begun.work);
-        Ok(())
+        self.drop_work(begun.work).map_err(|e| e.while_waiting_for("the frame"))
     }
 
     /// Drops every frame begun and not finished, those whose tickets were lost too,
     /// waiting for the one still rendering.
-    pub fn cancel_frames(&mut self) {
+    pub fn cancel_frames(&mut self) -> Result<()> {
+        let mut waited = Ok(());
         for begun in std::mem::take(&mut self.begun) {
-            self.drop_work(begun.work);
+            waited = waited.and(self.drop_work(begun.work));
         }
+        waited.map_err(|e| e.while_waiting_for("the frame"))
+    }
+
+    /// How many frames are begun and not finished, of every scene.
+    pub fn frames_begun_in_all(&self) -> usize {
+        self.begun.len()
     }
 
     /// How many frames of `scene` are begun and not finished.
@@ -635,12 +643,16 @@ impl Renderer {
         Ok(self.begun.remove(index))
     }
 
-    fn drop_work(&mut self, work: BegunWork) {
+    /// Drops a begun frame's work; the error of the wait for it, if that failed.
+    fn drop_work(&mut self, work: BegunWork) -> Result<()> {
         match (&mut self.inner, work) {
             (Inner::Compute(r), BegunWork::Slot(slot)) => r.cancel(slot),
             (Inner::Pipeline(r), BegunWork::Slot(slot)) => r.cancel(slot),
-            (_, BegunWork::Rendered(frame)) => self.spare_frames.push(*frame),
-            _ => {}
+            (_, BegunWork::Rendered(frame)) => {
+                self.spare_frames.push(*frame);
+                Ok(())
+            }
+            _ => Ok(()),
         }
     }
 }

@@ -179,7 +179,11 @@ impl Drop for VulkanScene {
     /// A frame begun and not finished may still read the scene: the device finishes its
     /// work before the scene's buffers go.
     fn drop(&mut self) {
-        self.ctx.wait_idle();
+        // After a timeout, waited for at most the frame timeout again: a hung device leaks
+        // the scene rather than hang here.
+        if self.ctx.ready_to_destroy() {
+            self.ctx.wait_idle();
+        }
     }
 }
 
@@ -295,8 +299,9 @@ impl VulkanScene {
     }
 
     /// Replaces object `index`'s entry of the objects array (its transform) with one
-    /// submission of `commands`, waiting for it. The frames before it have ended (each
-    /// waits for its own), so none reads the entry while it changes.
+    /// submission of `commands`, waiting for it. The frames before it have ended (the
+    /// renderer waits for the one on the device first), so none reads the entry while it
+    /// changes.
     pub fn write_object(
         &self,
         ctx: &Arc<Context>,
@@ -580,6 +585,13 @@ impl Readbacks {
         let slot = match self.sets.iter().position(|(r, held)| !held && fits(r)) {
             Some(slot) => slot,
             None => {
+                // Free sets that do not fit are freed (before the new one is made), so that
+                // the pool holds no more than the frames begun at their largest.
+                for (set, held) in &mut self.sets {
+                    if !*held {
+                        *set = None;
+                    }
+                }
                 let slot = match self.sets.iter().position(|(_, held)| !held) {
                     Some(slot) => slot,
                     None => {
@@ -587,7 +599,6 @@ impl Readbacks {
                         self.sets.len() - 1
                     }
                 };
-                self.sets[slot].0 = None; // the old set is freed before the new one is made
                 self.sets[slot].0 = Some(make()?);
                 slot
             }

@@ -17,7 +17,8 @@ pub struct Commands {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
-    /// Submitted and not yet seen complete (only after a failed wait).
+    /// Submitted and not yet seen complete: a submission not waited for yet
+    /// ([`Commands::submit`]), or one whose wait failed.
     in_flight: bool,
 }
 
@@ -128,8 +129,8 @@ impl Drop for Commands {
         if !self.ctx.ready_to_destroy() {
             return; // the device is hung or lost and may still use it: leaked
         }
-        // Normally the fence was waited on in submit_and_wait. If that wait failed, the
-        // work may still run: wait for the whole device before freeing its commands.
+        // Normally the fence was waited on (`wait`). If it was not, or that wait failed,
+        // the work may still run: wait for the whole device before freeing its commands.
         if self.in_flight {
             self.ctx.wait_idle();
         }

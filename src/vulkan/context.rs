@@ -534,7 +534,7 @@ impl Context {
 
     /// Whether objects may be destroyed now: no submission is pending (after waiting for
     /// one up to the frame timeout). If one never finishes, the device is marked lost.
-    pub(super) fn ready_to_destroy(&self) -> bool {
+    pub fn ready_to_destroy(&self) -> bool {
         match self.settle() {
             Ok(()) => true,
             Err(_) => {

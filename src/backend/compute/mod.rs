@@ -43,7 +43,7 @@ use ash::vk;
 use crate::backend::upload::{Readback, Readbacks, ViewBuffer, VulkanScene};
 use crate::error::{Error, Result};
 use crate::gpu::bindings;
-use crate::gpu::constants::{VIEW_SRGB, VIEW_SURFACE};
+use crate::gpu::constants::VIEW_SRGB;
 use crate::gpu::frame::{Frame, FrameOutputs};
 use crate::gpu::planes;
 use crate::gpu::structs::{ShadowLayer, ViewConstants};
@@ -55,8 +55,9 @@ use targets::{QueueStatus, Targets};
 /// What one submission renders.
 #[derive(Clone, Copy, Debug)]
 enum Work {
-    /// A frame of the view, copied into the readback set of slot `readback`.
-    Frame { readback: usize },
+    /// A frame of the view, copied into the readback set of slot `readback`, counting the
+    /// primitives that cover each pixel where `count_coverage`.
+    Frame { readback: usize, count_coverage: bool },
     /// One shadow map (the view constants are its light's view), of `texels` texels.
     ShadowMap { texels: u32 },
 }
@@ -66,6 +67,7 @@ struct Begun {
     view: View,
     outputs: FrameOutputs,
     ssaa: u32,
+    count_coverage: bool,
     /// The image's size, for messages.
     extent: [u32; 2],
     /// What it made, once it has completed.
@@ -291,8 +293,13 @@ impl ComputeRenderer {
     /// this one is finished: it renders while the host reads this one back.
     pub fn begin(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs, ssaa: u32) -> Result<usize> {
         self.complete();
-        let slot = self.start(scene, view, outputs, ssaa, None)?;
-        let begun = Begun { view: *view, outputs, ssaa, extent: [view.width, view.height], completion: None };
+        // A frame that timed out may still use what this one writes: wait for it (up to the
+        // frame timeout) first.
+        self.ctx.settle()?;
+        let count_coverage = self.count_coverage;
+        let slot = self.start(scene, view, outputs, ssaa, count_coverage, None)?;
+        let extent = [view.width, view.height];
+        let begun = Begun { view: *view, outputs, ssaa, count_coverage, extent, completion: None };
         self.begun.insert(slot, begun);
         self.in_flight = Some(slot);
         Ok(slot)
@@ -311,18 +318,23 @@ impl ComputeRenderer {
         finished
     }
 
-    /// Drops the frame begun in `slot`, waiting for it where it is in flight.
-    pub fn cancel(&mut self, slot: usize) {
+    /// Drops the frame begun in `slot`, waiting for it where it is in flight (the wait's
+    /// error, if it failed).
+    pub fn cancel(&mut self, slot: usize) -> Result<()> {
         if self.in_flight == Some(slot) {
             self.complete();
         }
-        self.begun.remove(&slot);
+        let begun = self.begun.remove(&slot);
         self.readbacks.release(slot);
+        match begun.and_then(|b| b.completion) {
+            Some(Err(e)) => Err(e),
+            _ => Ok(()),
+        }
     }
 
     fn finished(&mut self, scene: &VulkanScene, slot: usize, frame: &mut Frame) -> Result<()> {
         let begun = self.begun.get_mut(&slot).ok_or_else(|| Error::Internal(format!("no frame in slot {slot}")))?;
-        let (view, outputs, ssaa) = (begun.view, begun.outputs, begun.ssaa);
+        let (view, outputs, ssaa, count_coverage) = (begun.view, begun.outputs, begun.ssaa, begun.count_coverage);
         let mut completion = begun
             .completion
             .take()
@@ -330,7 +342,8 @@ impl ComputeRenderer {
         if completion.status.is_none() {
             // The tile path overflowed (and has grown): render the frame again, alone.
             self.complete();
-            self.start(scene, &view, outputs, ssaa, Some(slot))?;
+            self.ctx.settle()?;
+            self.start(scene, &view, outputs, ssaa, count_coverage, Some(slot))?;
             self.in_flight = Some(slot);
             self.complete();
             let again = self.begun.get_mut(&slot).and_then(|b| b.completion.take());
@@ -340,7 +353,9 @@ impl ComputeRenderer {
             })?;
             completion = Completion { status: Some(status), submissions: 2, ..again };
         }
-        let status = completion.status.expect("rendered until it fitted");
+        let Some(status) = completion.status else {
+            return Err(Error::Internal("a frame finished that overflowed the tile path".into()));
+        };
         self.readbacks.get(slot)?.fill(frame)?;
         frame.timings.clear();
         frame.timings.extend(completion.timings);
@@ -362,6 +377,7 @@ impl ComputeRenderer {
         view: &View,
         outputs: FrameOutputs,
         ssaa: u32,
+        count_coverage: bool,
         slot: Option<usize>,
     ) -> Result<usize> {
         let samples = View { width: view.width * ssaa, height: view.height * ssaa, ..*view };
@@ -386,7 +402,7 @@ impl ComputeRenderer {
             Some(slot) => slot,
             None => self.readbacks.take(w, h, outputs, || Readback::packed(&ctx, w, h, outputs))?,
         };
-        let submitted = self.record_and_submit(scene, &constants, Work::Frame { readback: taken });
+        let submitted = self.record_and_submit(scene, &constants, Work::Frame { readback: taken, count_coverage });
         match submitted {
             Ok(()) => Ok(taken),
             Err(e) => {
@@ -459,7 +475,7 @@ impl ComputeRenderer {
     fn record_and_submit(&mut self, scene: &VulkanScene, view: &ViewConstants, work: Work) -> Result<()> {
         let (vertices, triangles) = (scene.vertex_count(), scene.triangle_count());
         let variant = self.shading_variant(scene, self.detail_maps);
-        let count_coverage = self.count_coverage && matches!(work, Work::Frame { .. });
+        let count_coverage = matches!(work, Work::Frame { count_coverage: true, .. });
         let cutout = scene.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0;
         let setup = self.setup.get(count_coverage, cutout)?;
         let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles }.get(count_coverage, cutout)?;
@@ -515,9 +531,10 @@ impl ComputeRenderer {
         let queue = self.targets.queue();
         passes::shade::record(&rec, shade, queue, targets::SHADE_DISPATCH_OFFSET);
         ts.mark(&rec, "shade");
-        // The color image was cleared to the background: only a view that stores more than
-        // the color needs the background pass.
-        if view.flags & (VIEW_SURFACE | planes::STORE_FLAGS) != 0 {
+        // The color image was cleared to the background, and the host reads the surface
+        // (eye depth, normal) of hit pixels only: only a view that stores an output plane
+        // needs the background pass.
+        if view.flags & planes::STORE_FLAGS != 0 {
             passes::background::record(&rec, &self.background, queue, targets::BACKGROUND_DISPATCH_OFFSET);
             ts.mark(&rec, "background");
         }
@@ -526,7 +543,7 @@ impl ComputeRenderer {
             passes::resolve::record(&rec, &self.resolve, [view.extent[0] / view.ssaa, view.extent[1] / view.ssaa]);
             ts.mark(&rec, "resolve");
         }
-        let Work::Frame { readback } = work else {
+        let Work::Frame { readback, .. } = work else {
             return Err(Error::Internal("a shadow map recorded as a frame".into()));
         };
         self.targets.record_readback(&rec, count_coverage, self.readbacks.get(readback)?)?;

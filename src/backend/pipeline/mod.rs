@@ -9,8 +9,9 @@
 //! rasterization rules written by other people, and so the oracle for coverage.
 //!
 //! Like the compute backend it keeps its device objects (render pass, pipeline, command
-//! buffer, timestamps, view buffer) for its whole life and its targets (attachments,
-//! framebuffer, readback buffers) for as long as the extent and the outputs stay the same.
+//! buffer, timestamps, view buffer) for its whole life, its targets (attachments,
+//! framebuffer) for as long as the extent stays the same, and a readback set for each
+//! frame begun and not finished (reused by later frames).
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -143,6 +144,9 @@ impl PipelineRenderer {
     /// whose slot [`PipelineRenderer::finish`] takes.
     pub fn begin(&mut self, scene: &VulkanScene, view: &View, outputs: FrameOutputs) -> Result<usize> {
         self.complete();
+        // A frame that timed out may still use what this one writes: wait for it (up to the
+        // frame timeout) first.
+        self.ctx.settle()?;
         let ctx = self.ctx.clone();
         ctx.check_extent(view.width, view.height)?;
         let [max_w, max_h] = ctx.info().max_framebuffer;
@@ -191,13 +195,17 @@ impl PipelineRenderer {
         finished
     }
 
-    /// Drops the frame begun in `slot`, waiting for it where it is in flight.
-    pub fn cancel(&mut self, slot: usize) {
+    /// Drops the frame begun in `slot`, waiting for it where it is in flight (the wait's
+    /// error, if it failed).
+    pub fn cancel(&mut self, slot: usize) -> Result<()> {
         if self.in_flight == Some(slot) {
             self.complete();
         }
-        self.completed.remove(&slot);
         self.readbacks.release(slot);
+        match self.completed.remove(&slot) {
+            Some(Err(e)) => Err(e),
+            _ => Ok(()),
+        }
     }
 
     /// Waits for the frame in flight, if any, and keeps its timings (or the error) for its
