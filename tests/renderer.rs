@@ -162,20 +162,14 @@ fn scenes_of_different_sizes_share_one_renderer() {
     assert_no_messages(&renderer);
 }
 
-/// A frame that queues more tile-path work than the buffers hold is detected on the GPU,
-/// the buffers grow, and the frame is rendered again: nothing is dropped.
-#[test]
-fn the_tile_path_grows_and_the_frame_is_rendered_again() {
-    let _serial = one_at_a_time();
-    // 400 overlapping quads that each cover most of a 512x512 image: 800 large triangles
-    // of some 500 tiles each: more primitives and jobs than a new renderer holds (256 and
-    // 1024).
-    let mut scene = ambient_scene(512, 512);
+/// `count` overlapping quads of flat colors, each covering most of a `size`² image: large
+/// triangles, many tiles each.
+fn overlapping_quads(size: u32, count: u32) -> Scene {
+    let mut scene = ambient_scene(size, size);
     let mut mesh = Mesh::default();
-    for i in 0..400u32 {
+    for i in 0..count {
         let m = flat_color(&mut scene, [(i % 7) as f32 / 7.0, (i % 11) as f32 / 11.0, (i % 13) as f32 / 13.0]);
-        let z = -(i as f32) * 0.001;
-        let s = 1.2 + (i % 5) as f32 * 0.05;
+        let (z, s) = (-(i as f32) * 0.001, 1.2 + (i % 5) as f32 * 0.05);
         let base = mesh.positions.len() as u32;
         for (x, y) in [(-s, -s), (s, -s), (s, s), (-s, s)] {
             mesh.positions.push(Vec3::new(x + (i % 3) as f32 * 0.01, y, z));
@@ -185,6 +179,18 @@ fn the_tile_path_grows_and_the_frame_is_rendered_again() {
         mesh.tri_material.extend([m, m]);
     }
     scene.objects.push(Object { mesh, model: Mat4::IDENTITY, cull_back_faces: false });
+    scene
+}
+
+/// A frame that queues more tile-path work than the buffers hold is detected on the GPU,
+/// the buffers grow, and the frame is rendered again: nothing is dropped.
+#[test]
+fn the_tile_path_grows_and_the_frame_is_rendered_again() {
+    let _serial = one_at_a_time();
+    // 400 overlapping quads that each cover most of a 512x512 image: 800 large triangles
+    // of some 500 tiles each: more primitives and jobs than a new renderer holds (256 and
+    // 1024).
+    let scene = overlapping_quads(512, 400);
     let view = View::of(&scene);
     let mut renderer = validated(Backend::Compute);
     let gpu_scene = renderer.upload(&scene).unwrap();
@@ -779,20 +785,7 @@ fn frames_begun_ahead(backend: Backend) {
 #[test]
 fn a_begun_frame_that_overflows_renders_again_at_its_finish() {
     let _serial = one_at_a_time();
-    let mut scene = ambient_scene(256, 256);
-    let mut mesh = Mesh::default();
-    for i in 0..300u32 {
-        let m = flat_color(&mut scene, [(i % 7) as f32 / 7.0, (i % 11) as f32 / 11.0, (i % 13) as f32 / 13.0]);
-        let (z, s) = (-(i as f32) * 0.001, 1.2 + (i % 5) as f32 * 0.05);
-        let base = mesh.positions.len() as u32;
-        for (x, y) in [(-s, -s), (s, -s), (s, s), (-s, s)] {
-            mesh.positions.push(Vec3::new(x + (i % 3) as f32 * 0.01, y, z));
-            mesh.normals.push(Vec3::Z);
-        }
-        mesh.indices.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
-        mesh.tri_material.extend([m, m]);
-    }
-    scene.objects.push(Object { mesh, model: Mat4::IDENTITY, cull_back_faces: false });
+    let scene = overlapping_quads(256, 300);
     let first_view = View::of(&scene);
     let second_view = View { width: 200, height: 180, ..first_view };
     let mut renderer = validated(Backend::Compute);
