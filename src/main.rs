@@ -798,10 +798,15 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         let begun = ahead.take().unwrap_or_else(|| renderers[0].begin_frame(&gpu_scene, &view.view));
         let finished = begun
             .and_then(|ticket| renderers[0].finish_frame(&gpu_scene, ticket, &mut frame))
-            .map_err(anyhow::Error::from)
-            .and_then(|()| check_validation(&renderers));
-        // The next view renders while this one's files are encoded and written.
-        if let Some(next) = views.get(done + 1) {
+            .map_err(anyhow::Error::from);
+        // This view's validation messages, taken whether it rendered or not, so that none
+        // is charged to the next.
+        let validated = check_validation(&renderers);
+        let finished = finished.and(validated);
+        // The next view renders while this one's files are encoded and written (unless
+        // this one failed and the batch stops at it).
+        let going_on = finished.is_ok() || (batch && args.keep_going);
+        if let Some(next) = views.get(done + 1).filter(|_| going_on) {
             ahead = Some(renderers[0].begin_frame(&gpu_scene, &next.view));
         }
         let result = finished.and_then(|()| plan.write(view, &frame, &owners).map_err(anyhow::Error::from));
@@ -812,7 +817,15 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
             }
             continue;
         };
+        // A frame begun for the next view is waited for (at most the frame timeout) and
+        // dropped before the batch stops.
+        let mut stop_ahead = || {
+            if let Some(Ok(ticket)) = ahead.take() {
+                let _ = renderers[0].cancel_frame(ticket);
+            }
+        };
         if !batch {
+            stop_ahead();
             bar.finish_and_clear();
             return Err(e.context(format!("rendering {}", file.display())));
         }
@@ -820,6 +833,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         bar.suspend(|| eprintln!("error: view `{}` (index {}): {text}", view.name, view.index));
         failed.push(view.name.clone());
         if !args.keep_going {
+            stop_ahead();
             bar.finish_and_clear();
             bail!("stopped at view `{}`; --keep-going renders the other views", view.name);
         }

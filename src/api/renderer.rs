@@ -517,9 +517,9 @@ impl Renderer {
     /// one begun before it (not for its readback). At most [`MAX_FRAMES_BEGUN`] frames are
     /// begun and not finished ([`Error::Misuse`] beyond). The cpu backend renders the
     /// frame here, so there nothing overlaps. The view's errors (size, reach) come from
-    /// here, and so does a timeout of an earlier frame (waited for again first); the
-    /// frame's own device errors (a timeout, the device lost) come from its
-    /// `finish_frame`.
+    /// here, and so does a timeout of an earlier frame (waited for again first), or of the
+    /// detail shadow maps the view needs (rendered here, waited for); the frame's own
+    /// device errors (a timeout, the device lost) come from its `finish_frame`.
     pub fn begin_frame(&mut self, scene: &GpuScene, view: &View) -> Result<FrameTicket> {
         if let Some(ctx) = &self.ctx {
             // A frame that timed out may still use the targets: wait for it (up to the

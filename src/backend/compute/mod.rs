@@ -318,8 +318,8 @@ impl ComputeRenderer {
         finished
     }
 
-    /// Drops the frame begun in `slot`, waiting for it where it is in flight (the wait's
-    /// error, if it failed).
+    /// Drops the frame begun in `slot`, waiting for it where it is in flight (the error its
+    /// completion met, if any: a failed wait, or on compute the tile path's).
     pub fn cancel(&mut self, slot: usize) -> Result<()> {
         if self.in_flight == Some(slot) {
             self.complete();

@@ -1,6 +1,7 @@
-//! The background pass. Reads the segments listed as showing no triangle (the back of
-//! `segments`) and the queue's count of them; writes the background into the color image,
-//! and where the view asks the surface and the output planes, as shading does for a miss.
+//! The background pass, for views that store an output plane. Reads the segments listed
+//! as showing no triangle (the back of `segments`) and the queue's count of them; writes
+//! the surface and the output planes as shading does for a miss (the color image was
+//! cleared to the background).
 //! One invocation a pixel of those segments; dispatched indirectly from the queue.
 
 use std::sync::Arc;
