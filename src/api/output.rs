@@ -48,7 +48,14 @@ pub fn encode_normals_png(path: &Path, frame: &Frame) -> Result<Vec<u8>> {
     if frame.normals.len() != 3 * frame.triangle.len() {
         return Err(missing(path, "normals"));
     }
-    let rgb: Vec<u8> = (0..frame.triangle.len()).flat_map(|i| frame.normal_rgb8(i)).collect();
+    use rayon::prelude::*;
+    const PIXELS: usize = 4096;
+    let mut rgb = vec![0u8; frame.normals.len()];
+    rgb.par_chunks_mut(3 * PIXELS).enumerate().for_each(|(chunk, rgb)| {
+        for (k, px) in rgb.chunks_exact_mut(3).enumerate() {
+            px.copy_from_slice(&frame.normal_rgb8(chunk * PIXELS + k));
+        }
+    });
     png(path, &rgb, frame.width, frame.height, image::ExtendedColorType::Rgb8)
 }
 

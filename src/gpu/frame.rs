@@ -133,9 +133,11 @@ pub fn unpack_normal(word: u32) -> [f32; 3] {
     [x * scale, y * scale, z * scale]
 }
 
-/// A unit normal as the normals PNG stores it: `round(255 · (0.5 · c + 0.5))` a channel.
+/// A unit normal as the normals PNG stores it: `round(255 · (0.5 · c + 0.5))` a channel
+/// (half away from zero, as `f64::round`: for these values in [0, 255], `x + 0.5`
+/// truncated, which needs no call to `round`).
 pub fn normal_rgb8(n: [f32; 3]) -> [u8; 3] {
-    n.map(|c| ((0.5 * c as f64 + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8)
+    n.map(|c| ((0.5 * c as f64 + 0.5).clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
 }
 
 /// Book-keeping of one frame, for benchmarks and tests.
