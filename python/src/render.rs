@@ -441,9 +441,8 @@ impl Renderer {
         let gpu = &scene.inner;
         py.detach(|| -> tilelight::Result<Vec<f64>> {
             let mut st = lock(state);
+            st.ask(&request, 1)?;
             let State { renderer, frame } = &mut *st;
-            renderer.set_outputs(request.outputs)?;
-            renderer.set_ssaa(1)?;
             let scene = lock(gpu);
             let mut times = Vec::with_capacity(frames);
             for _ in 0..frames {

@@ -100,6 +100,8 @@ struct Begun {
     /// The uploaded scene it renders ([`GpuScene`]'s serial).
     scene: u64,
     ssaa: u32,
+    /// The view's image size, for messages.
+    size: (u32, u32),
     work: BegunWork,
 }
 
@@ -565,10 +567,11 @@ impl Renderer {
             }
             _ => Err(Error::Internal("scene and renderer backends differ".into())),
         }
-        .map_err(|e| samples_said(e, n, view))?;
+        .map_err(|e| samples_said(e, n, (view.width, view.height)))?;
         let serial = self.next_ticket;
         self.next_ticket += 1;
-        self.begun.push(Begun { serial, scene: scene.serial, ssaa: n, work });
+        let size = (view.width, view.height);
+        self.begun.push(Begun { serial, scene: scene.serial, ssaa: n, size, work });
         Ok(FrameTicket { renderer: self.id, serial })
     }
 
@@ -599,13 +602,7 @@ impl Renderer {
             _ => Err(Error::Internal("scene and renderer backends differ".into())),
         };
         frame.ssaa = n;
-        finished.map_err(|e| match e {
-            Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
-                "{what}; with SSAA of {n} ({}) the passes render {n}x{n} samples a pixel",
-                Setting::Ssaa
-            )),
-            e => e,
-        })
+        finished.map_err(|e| samples_said(e, n, begun.size))
     }
 
     /// Drops the frame of `ticket` unread, waiting for it where it is still rendering (so
@@ -658,13 +655,13 @@ impl Renderer {
 }
 
 /// An error of a frame rendered with SSAA: a limit met at the samples' size says so.
-fn samples_said(e: Error, n: u32, view: &View) -> Error {
+fn samples_said(e: Error, n: u32, (width, height): (u32, u32)) -> Error {
     match e {
         Error::TooLarge(what) if n > 1 => Error::TooLarge(format!(
             "{what}; with SSAA of {n} ({}) the passes render {n}x{n} samples a pixel: {}x{}",
             Setting::Ssaa,
-            view.width * n,
-            view.height * n
+            width * n,
+            height * n
         )),
         e => e,
     }

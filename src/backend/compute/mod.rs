@@ -68,8 +68,6 @@ struct Begun {
     outputs: FrameOutputs,
     ssaa: u32,
     count_coverage: bool,
-    /// The image's size, for messages.
-    extent: [u32; 2],
     /// What it made, once it has completed.
     completion: Option<Result<Completion>>,
 }
@@ -298,8 +296,7 @@ impl ComputeRenderer {
         self.ctx.settle()?;
         let count_coverage = self.count_coverage;
         let slot = self.start(scene, view, outputs, ssaa, count_coverage, None)?;
-        let extent = [view.width, view.height];
-        let begun = Begun { view: *view, outputs, ssaa, count_coverage, extent, completion: None };
+        let begun = Begun { view: *view, outputs, ssaa, count_coverage, completion: None };
         self.begun.insert(slot, begun);
         self.in_flight = Some(slot);
         Ok(slot)
@@ -423,7 +420,7 @@ impl ComputeRenderer {
             self.commands.wait()?;
             self.targets.submitted();
             let status = self.targets.status()?;
-            let extent = self.begun.get(&slot).map_or([0, 0], |b| b.extent);
+            let extent = self.begun.get(&slot).map_or([0, 0], |b| [b.view.width, b.view.height]);
             if status.wrapped {
                 return Err(Error::TooLarge(format!(
                     "the scene queues more than 2^32 tile-path jobs at {}x{}; render a smaller image or fewer \
