@@ -207,6 +207,8 @@ layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
     uint pad4;
     uvec3 background_dispatch; // workgroups of the background pass (over the missed ones)
     uint pad5;
+    uvec3 large_dispatch; // workgroups of the large setup (over the triangles setup listed)
+    uint large_count;     // triangles setup listed for the large setup
 };
 // The shading segments, SEGMENT_PIXELS pixels of a row each, from a multiple of
 // SEGMENT_PIXELS (the last of a row cut off at the image's edge), numbered row by row:

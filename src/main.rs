@@ -560,7 +560,8 @@ fn print_timings(renderer: &Renderer, scene: &Scene, view: &BatchView, frame: &F
     if backend == Backend::Compute {
         let stats = frame.stats;
         out!(
-            "tile path ({}): {} primitives in {} jobs; shading: {} segments; {} submission(s)",
+            "large setup: {} triangles; tile path ({}): {} primitives in {} jobs; shading: {} segments; {} submission(s)",
+            stats.large_setup,
             if renderer.tile_columns() { "an invocation per column of a tile" } else { "an invocation per pixel" },
             stats.tile_prims,
             stats.tile_jobs,

@@ -301,6 +301,50 @@ fn compute_and_cpu_agree_on_every_pixel() {
     }
 }
 
+/// Setup rasterizes the small triangles that need no clipping itself and lists the others
+/// (to clip, or large) for the large setup: a frame with all of them (a bumpy mesh of
+/// small triangles, some culled as back faces, on a floor that reaches behind the eye, and
+/// a wall larger than the small path takes) takes both passes and matches the cpu
+/// backend, whose setup is one loop over every triangle.
+#[test]
+fn setups_two_passes_split_the_triangles_and_match_the_cpu_backend() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bumpy.obj"), bumpy_obj(48)).unwrap();
+    let text = r#"
+        [output]
+        width = 160
+        height = 120
+        [camera]
+        eye = [0.5, 0.8, 3.2]
+        fov_y = 45.0
+        [[light]]
+        type = "point"
+        position = [2.0, 2.0, 2.0]
+        diffuse = [8.0, 8.0, 8.0]
+        [[object]]
+        mesh = "bumpy.obj"
+        cull_back_faces = true
+        [[object]]
+        shape = "plane"
+        translate = [0.0, -1.0, 0.0]
+        scale = 50.0
+        [[object]]
+        shape = "cube"
+        translate = [-1.5, 0.0, -3.0]
+        scale = 1.5
+        "#;
+    std::fs::write(dir.path().join("split.toml"), text).unwrap();
+    let scene = tilelight::scene::load(&dir.path().join("split.toml")).unwrap();
+    assert_compute_matches_cpu("setup's two passes", &scene);
+    let frame = render_with(Backend::Compute, &scene);
+    let triangles = scene.triangle_count() as u64;
+    let stats = frame.stats;
+    assert!(stats.large_setup > 0 && stats.large_setup < triangles / 2, "{stats:?} of {triangles}");
+    // Every primitive of the tile path came from the large setup's list (some listed ones
+    // are small once clipped, or off screen).
+    assert!(stats.tile_prims > 0 && stats.tile_prims <= stats.large_setup, "{stats:?}");
+}
+
 #[test]
 fn compute_and_pipeline_coverage_is_identical_on_fill_rule_scenes() {
     // Shared edges, pixel centres exactly on edges and vertices exactly on pixel centres:

@@ -76,7 +76,7 @@ static TARGET_BINDINGS: [BindingDesc; FIXED_TARGETS.len() + 2 * planes::COUNT] =
     all
 };
 
-const FIXED_TARGETS: [BindingDesc; 21] = [
+const FIXED_TARGETS: [BindingDesc; 22] = [
     b(sc::B_CLIP, Ty::STORAGE_BUFFER, "clip positions"),
     b(sc::B_PRIMS, Ty::STORAGE_BUFFER, "tile-path primitives"),
     b(sc::B_JOBS, Ty::STORAGE_BUFFER, "tile-path jobs"),
@@ -98,6 +98,7 @@ const FIXED_TARGETS: [BindingDesc; 21] = [
     b(sc::B_SEGMENT_HITS, Ty::STORAGE_BUFFER, "segments hit"),
     b(sc::B_SEGMENTS, Ty::STORAGE_BUFFER, "shading segments"),
     b(sc::B_CLIP_TEXELS, Ty::UNIFORM_TEXEL_BUFFER, "clip positions as texels"),
+    b(sc::B_LARGE_TRIANGLES, Ty::STORAGE_TEXEL_BUFFER, "triangles for the large setup"),
 ];
 
 #[cfg(test)]

@@ -302,9 +302,13 @@ pub const B_SEGMENTS: u32 = 19;
 /// corners (a texel fetch is a gather on llvmpipe, a storage read at a per-triangle index a
 /// masked load per lane and word).
 pub const B_CLIP_TEXELS: u32 = 20;
+/// The triangles setup leaves to the large setup (those to clip, and the large ones), as
+/// a storage texel buffer (`r32ui`) with an entry for every triangle of the scene: a
+/// texel buffer, since the set's storage buffers are at the 32 that lavapipe allows a stage.
+pub const B_LARGE_TRIANGLES: u32 = 21;
 /// The first of the output planes' bindings, two a plane, up to the end of the set
 /// (`gpu/planes.rs`: `PlaneId::binding`, `PlaneId::resolved_binding`).
-pub const B_PLANES: u32 = 21;
+pub const B_PLANES: u32 = 22;
 
 /// Most lights a tile's list holds (fewer where the device's storage-buffer range cannot
 /// hold that many for every tile of the image: the list's length is the buffer's share of
@@ -437,6 +441,7 @@ pub const ALL: &[(&str, u32)] = &[
     ("B_SEGMENT_HITS", B_SEGMENT_HITS),
     ("B_SEGMENTS", B_SEGMENTS),
     ("B_CLIP_TEXELS", B_CLIP_TEXELS),
+    ("B_LARGE_TRIANGLES", B_LARGE_TRIANGLES),
     ("B_PLANES", B_PLANES),
     ("TILE_LIGHTS", TILE_LIGHTS),
     ("ALL_LIGHTS", ALL_LIGHTS),
@@ -469,19 +474,24 @@ mod loop_budget {
     #[test]
     fn setup_stays_below_the_limiter() {
         let n = MAX_POLY_VERTS;
-        // Clip-space copy, two 3-vertex loops, the 5 planes' outcodes, then at most 5 planes
-        // of clipping (the loop's pass, the corners' test, Sutherland–Hodgman), snap, area,
+        // A small triangle marks the segments of its bounding box's rows (a row of
+        // SMALL_PX + 1 centres touches at most SMALL_PX / SEGMENT_PIXELS + 2 segments),
+        // then walks every pixel centre of it.
+        let small = (SMALL_PX + 1) * (1 + SMALL_PX / SEGMENT_PIXELS + 2) + (SMALL_PX + 1).pow(2);
+        // Setup: the corners' fetch and finiteness test (two 3-vertex loops), the 5 planes'
+        // outcodes, then the small path (the snap, area and bounds are written out).
+        let setup = 3 + 3 + 5 + small;
+        assert!(setup < LLVMPIPE_LOOP_LIMIT / 8, "setup: {setup}");
+        // The large setup: the polygon's copy, the same first loops, at most 5 planes of
+        // clipping (the loop's pass, the corners' test, Sutherland–Hodgman), snap, area,
         // winding reversal, fan, bounding box, the Prim write.
         let clipping = n + 3 + 3 + 5 + 5 * (1 + n + n) + n + n + n / 2 + n + n + n;
         // A triangle covering every tile of the largest image queues that many jobs ...
         let tiles = (MAX_SIDE / TILE_SIZE).pow(2);
         let jobs = tiles.div_ceil(JOB_TILES);
-        // ... and a small one marks the segments of its bounding box's rows (a row of
-        // SMALL_PX + 1 centres touches at most SMALL_PX / SEGMENT_PIXELS + 2 segments),
-        // then walks every pixel centre of it instead.
-        let small = (SMALL_PX + 1) * (1 + SMALL_PX / SEGMENT_PIXELS + 2) + (SMALL_PX + 1).pow(2);
-        let worst = clipping + jobs.max(small);
-        assert!(worst < LLVMPIPE_LOOP_LIMIT / 8, "setup: {worst}");
+        // ... and a clipped one may still be small.
+        let large = clipping + jobs.max(small);
+        assert!(large < LLVMPIPE_LOOP_LIMIT / 8, "large setup: {large}");
     }
 
     #[test]

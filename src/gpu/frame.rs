@@ -146,6 +146,9 @@ pub struct FrameStats {
     /// Times the frame was submitted: 2 when the tile path's buffers were too small for
     /// it, were grown, and the frame rendered again (compute backend only).
     pub submissions: u32,
+    /// Triangles the compute backend's setup left to its large setup: those to clip, and
+    /// the large ones (setup rasterized the small rest itself).
+    pub large_setup: u64,
     /// Primitives the compute backend's tile path rasterized (large triangles and
     /// clipped polygons; the small ones setup rasterizes itself).
     pub tile_prims: u64,

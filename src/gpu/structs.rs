@@ -258,6 +258,11 @@ pub struct Queue {
     /// Workgroups of the background pass (over the missed segments).
     pub background_dispatch: [u32; 3],
     pub pad5: u32,
+    /// Workgroups of the large setup (over the triangles setup listed for it), written by
+    /// the large setup's queue.
+    pub large_dispatch: [u32; 3],
+    /// Triangles setup listed for the large setup.
+    pub large_count: u32,
 }
 
 /// One shadow map: the light's view it is rendered from and looked up with

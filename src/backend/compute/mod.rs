@@ -2,9 +2,11 @@
 //! shaders. [`ComputeRenderer::record_and_submit`] reads top to bottom as its passes:
 //!
 //! 1. transform: vertices to clip and world space;
-//! 2. setup: clip, snap, cull; a small triangle is rasterized right there (one invocation
-//!    walks its few pixels), a large one or a clipped polygon is queued as a primitive
-//!    with jobs of up to `JOB_TILES` tiles;
+//! 2. setup: snap, cull; a small triangle that needs no clipping is rasterized right there
+//!    (one invocation walks its few pixels), any other is listed for the large setup,
+//!    which (dispatched indirectly over the list) clips, snaps and culls it, rasterizes it
+//!    if it is small after clipping, and else queues it as a primitive with jobs of up to
+//!    `JOB_TILES` tiles;
 //! 3. queue: the number of jobs becomes the tile path's indirect dispatch;
 //! 4. tiles: one workgroup per job, one invocation per pixel of each of its tiles (per
 //!    column of a tile on a CPU device, [`ComputeRenderer::tile_columns`]);
@@ -94,6 +96,9 @@ pub struct ComputeRenderer {
     /// Setup and the tile path's two variants (an invocation per pixel of a tile, and per
     /// column), each by coverage counting and cutout.
     setup: passes::Raster,
+    /// The large setup (the triangles setup listed: to clip, or large) and its queue.
+    setup_large: passes::Raster,
+    large_queue: ComputePipeline,
     queue: ComputePipeline,
     tiles: passes::Raster,
     tiles_columns: passes::Raster,
@@ -146,6 +151,8 @@ impl ComputeRenderer {
         Ok(ComputeRenderer {
             transform: passes::transform::pipeline(ctx, &layout)?,
             setup: passes::setup::pipelines(ctx, &layout)?,
+            setup_large: passes::setup::large_pipelines(ctx, &layout)?,
+            large_queue: passes::setup::large_queue_pipeline(ctx, &layout)?,
             queue: passes::queue::pipeline(ctx, &layout)?,
             tiles: passes::tiles::pipelines(ctx, &layout, false)?,
             tiles_columns: passes::tiles::pipelines(ctx, &layout, true)?,
@@ -193,7 +200,7 @@ impl ComputeRenderer {
         let uploaded =
             VulkanScene::upload(&self.ctx, &mut self.commands, self.layout.set(bindings::SCENE.set), scene, true)?;
         if uploaded.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0 {
-            for raster in [&mut self.setup, &mut self.tiles, &mut self.tiles_columns] {
+            for raster in [&mut self.setup, &mut self.setup_large, &mut self.tiles, &mut self.tiles_columns] {
                 raster.prepare_cutout(&self.ctx, &self.layout)?;
             }
         }
@@ -252,7 +259,14 @@ impl ComputeRenderer {
                 let size = layer.size;
                 let constants = ViewConstants::shadow_map(layer, index as u32);
                 self.ctx.check_extent(size, size)?;
-                self.targets.prepare(constants.extent, scene.vertex_count(), FrameOutputs::default(), 1, false)?;
+                self.targets.prepare(
+                    constants.extent,
+                    scene.vertex_count(),
+                    scene.triangle_count(),
+                    FrameOutputs::default(),
+                    1,
+                    false,
+                )?;
                 self.view.write(&constants)?;
                 self.submit_until_fits(scene, &constants, Work::ShadowMap { texels: size * size })?;
             }
@@ -358,6 +372,7 @@ impl ComputeRenderer {
         frame.timings.extend(completion.timings);
         frame.stats = crate::gpu::frame::FrameStats {
             submissions: completion.submissions,
+            large_setup: status.large,
             tile_prims: status.prims,
             tile_jobs: status.jobs,
             shaded_segments: status.shaded_segments,
@@ -391,7 +406,7 @@ impl ComputeRenderer {
             constants.flags |= outputs.planes.iter().fold(0, |bits, id| bits | id.resolve_flag());
         }
         let culled = scene.constants.flags & crate::gpu::constants::SCENE_CULLED != 0;
-        self.targets.prepare(constants.extent, scene.vertex_count(), outputs, ssaa, culled)?;
+        self.targets.prepare(constants.extent, scene.vertex_count(), scene.triangle_count(), outputs, ssaa, culled)?;
         self.view.write(&constants)?;
         self.targets.write_set(self.target_set)?;
         let (ctx, [w, h]) = (self.ctx.clone(), [view.width, view.height]);
@@ -475,6 +490,7 @@ impl ComputeRenderer {
         let count_coverage = matches!(work, Work::Frame { count_coverage: true, .. });
         let cutout = scene.constants.flags & crate::gpu::constants::SCENE_CUTOUT != 0;
         let setup = self.setup.get(count_coverage, cutout)?;
+        let setup_large = self.setup_large.get(count_coverage, cutout)?;
         let tiles = if self.tile_columns { &self.tiles_columns } else { &self.tiles }.get(count_coverage, cutout)?;
         let rec = self.commands.begin()?;
         let ts = &mut self.timestamps;
@@ -491,6 +507,10 @@ impl ComputeRenderer {
         passes::setup::record(&rec, setup, triangles);
         pass_barrier();
         ts.mark(&rec, "setup");
+        let queue = self.targets.queue();
+        passes::setup::record_large(&rec, &self.large_queue, setup_large, queue, targets::LARGE_DISPATCH_OFFSET);
+        pass_barrier();
+        ts.mark(&rec, "setup large");
         passes::queue::record(&rec, &self.queue);
         pass_barrier();
         passes::tiles::record(&rec, tiles, self.targets.queue(), targets::DISPATCH_OFFSET);

@@ -8,7 +8,8 @@
 //!   plane, which the resolve filters; else placeholders of one word), the SSAA
 //!   resolve's image-sized buffers (placeholders without SSAA) (the readback buffers are
 //!   a frame's own: `backend::upload::Readbacks`);
-//! - per scene size: the transformed vertices, grown to the largest scene so far;
+//! - per scene size: the transformed vertices and the large setup's list of triangles,
+//!   grown to the largest scene so far;
 //! - per tile-path load: the primitives and jobs of the tile path, grown when a frame
 //!   queues more than they hold (the frame is then rendered again).
 //!
@@ -39,6 +40,8 @@ pub const DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, dispatch) as u64;
 /// Where the shading and background passes' indirect dispatches lie in it.
 pub const SHADE_DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, shade_dispatch) as u64;
 pub const BACKGROUND_DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, background_dispatch) as u64;
+/// Where the large setup's indirect dispatch lies in it.
+pub const LARGE_DISPATCH_OFFSET: u64 = std::mem::offset_of!(Queue, large_dispatch) as u64;
 const PRIM_BYTES: u64 = std::mem::size_of::<Prim>() as u64;
 const JOB_BYTES: u64 = std::mem::size_of::<Job>() as u64;
 
@@ -90,12 +93,23 @@ struct Transformed {
     normal: Buffer,
 }
 
+/// The triangles setup leaves to the large setup: an entry (`r32ui`) for every triangle
+/// of the scene, so that no frame overflows it.
+struct LargeList {
+    triangles: u32,
+    // The view first: fields drop in order, and the view must not outlive its buffer.
+    texels: BufferView,
+    _buffer: Buffer,
+}
+
 /// What a frame queued for the tile path, read back after it completed.
 #[derive(Clone, Copy, Debug)]
 pub struct QueueStatus {
     pub prims: u64,
     pub jobs: u64,
     pub wrapped: bool,
+    /// Triangles setup listed for the large setup.
+    pub large: u64,
     /// Segments the segments pass listed as hit (0 for a shadow map's view).
     pub shaded_segments: u64,
 }
@@ -109,6 +123,7 @@ pub struct Targets {
     extent: Option<ExtentTargets>,
     /// Transformed vertices, and how many they hold.
     xformed: Option<Transformed>,
+    large: Option<LargeList>,
     prims: Buffer,
     jobs: Buffer,
     queue: Buffer,
@@ -127,6 +142,7 @@ impl Targets {
             visibility_only: false,
             extent: None,
             xformed: None,
+            large: None,
             prims: prim_buffer(ctx, prims)?,
             jobs: job_buffer(ctx, jobs)?,
             queue: Buffer::new(ctx, "raster queue", QUEUE_BYTES, queue_usage, Memory::GpuOnly)?,
@@ -152,8 +168,8 @@ impl Targets {
         self.set_current = false;
     }
 
-    /// Makes sure the targets fit a frame of `extent` for a scene of this size; reallocates
-    /// only what does not.
+    /// Makes sure the targets fit a frame of `extent` for a scene of `vertices` and
+    /// `triangles`; reallocates only what does not.
     /// `extent` counts samples: the image's size times `ssaa`.
     /// `culled`: the frame's scene has more lights than the light block holds, so the
     /// culling pass lists each tile's lights (else the lists are placeholders).
@@ -161,6 +177,7 @@ impl Targets {
         &mut self,
         extent: [u32; 2],
         vertices: u32,
+        triangles: u32,
         outputs: FrameOutputs,
         ssaa: u32,
         culled: bool,
@@ -275,6 +292,15 @@ impl Targets {
                 normal,
             });
         }
+        if self.large.as_ref().is_none_or(|l| l.triangles < triangles) {
+            self.large = None;
+            self.set_current = false;
+            let usage = vk::BufferUsageFlags::STORAGE_TEXEL_BUFFER;
+            let buffer =
+                Buffer::new(ctx, "triangles for the large setup", triangles.max(1) as u64 * 4, usage, Memory::GpuOnly)?;
+            let texels = buffer.texel_view(vk::Format::R32_UINT, 4, "triangles for the large setup as texels")?;
+            self.large = Some(LargeList { triangles, texels, _buffer: buffer });
+        }
         Ok(())
     }
 
@@ -325,7 +351,7 @@ impl Targets {
         if self.set_current {
             return Ok(());
         }
-        let (Some(e), Some(x)) = (&self.extent, &self.xformed) else {
+        let (Some(e), Some(x), Some(large)) = (&self.extent, &self.xformed, &self.large) else {
             return Err(Error::Internal("targets written before they were prepared".into()));
         };
         let buffer = Resource::Buffer;
@@ -336,6 +362,7 @@ impl Targets {
             (sc::B_WORLD_TEXELS, Resource::Texels(&x.world_texels)),
             (sc::B_NORMAL_TEXELS, Resource::Texels(&x.normal_texels)),
             (sc::B_CLIP_TEXELS, Resource::Texels(&x.clip_texels)),
+            (sc::B_LARGE_TRIANGLES, Resource::Texels(&large.texels)),
             (sc::B_TILE_LIGHT_COUNT, buffer(&e.tile_light_count)),
             (sc::B_TILE_LIGHTS, buffer(&e.tile_lights)),
             (sc::B_SEGMENT_HITS, buffer(&e.segment_hits)),
@@ -453,6 +480,7 @@ impl Targets {
             prims: queue.prim_count as u64,
             jobs: queue.job_count as u64,
             wrapped: queue.wrapped != 0,
+            large: queue.large_count as u64,
             shaded_segments: queue.hit_segments as u64,
         })
     }

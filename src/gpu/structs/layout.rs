@@ -309,7 +309,9 @@ fn table() -> Vec<Entry> {
                     shade_dispatch,
                     pad4,
                     background_dispatch,
-                    pad5
+                    pad5,
+                    large_dispatch,
+                    large_count
                 }),
             },
         },
@@ -713,6 +715,8 @@ fn a_rust_struct_out_of_step_is_reported() {
         pad4: u32,
         background_dispatch: [u32; 3],
         pad5: u32,
+        large_dispatch: [u32; 3],
+        large_count: u32,
     }
     let entry = Entry {
         block: "QueueBlock",
@@ -736,7 +740,9 @@ fn a_rust_struct_out_of_step_is_reported() {
                 shade_dispatch,
                 pad4,
                 background_dispatch,
-                pad5
+                pad5,
+                large_dispatch,
+                large_count
             }),
         },
     };

@@ -666,9 +666,10 @@ fn pass_columns(results: &[BenchResult]) -> Vec<String> {
 
 /// Pass names, each once, in the order the backends run them (others last, by name).
 fn in_pass_order(mut names: Vec<String>) -> Vec<String> {
-    const ORDER: [&str; 11] = [
+    const ORDER: [&str; 12] = [
         "transform",
         "setup",
+        "setup large",
         "tiles",
         "cull",
         "segments",
