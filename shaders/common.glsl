@@ -191,10 +191,11 @@ layout(set = SET_TARGETS, binding = B_WORLD, std430) buffer WorldBlock { vec4 wo
 layout(set = SET_TARGETS, binding = B_NORMAL, std430) buffer NormalOutBlock { vec4 world_normals[]; };
 layout(set = SET_TARGETS, binding = B_PRIMS, std430) buffer PrimBlock { Prim prims[]; };
 layout(set = SET_TARGETS, binding = B_JOBS, std430) buffer JobBlock { Job jobs[]; };
-// What setup queued for the tile path, and the indirect dispatch that runs it.
+// What the large setup queued for the tile path and the indirect dispatch that runs it; the
+// segment lists' lengths and dispatches; the large setup's list length and dispatch.
 layout(set = SET_TARGETS, binding = B_QUEUE, std430) buffer QueueBlock {
-    uint prim_count;      // primitives setup queued (may exceed prims.length(): then nothing fits)
-    uint job_count;       // jobs setup queued
+    uint prim_count;      // primitives the large setup queued (may exceed prims.length(): then nothing fits)
+    uint job_count;       // jobs the large setup queued
     uint wrapped;         // non-zero if job_count overflowed 32 bits
     uint pad0;
     uvec3 dispatch;       // workgroups of the tile path in x, y, z, written by the queue pass

@@ -13,7 +13,9 @@ layout(local_size_x = LINEAR_WG) in;
 
 void main() {
     uint listed = linear_index();
-    if (listed >= large_count) {
+    // (The list holds every triangle of the scene, so setup never lists past its end; the
+    // host refuses a count that did.)
+    if (listed >= large_count || listed >= uint(imageSize(large_triangles))) {
         return;
     }
     uint t = imageLoad(large_triangles, int(listed)).x;

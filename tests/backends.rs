@@ -331,18 +331,28 @@ fn setups_two_passes_split_the_triangles_and_match_the_cpu_backend() {
         [[object]]
         shape = "cube"
         translate = [-1.5, 0.0, -3.0]
-        scale = 1.5
+        scale = 3.0
         "#;
     std::fs::write(dir.path().join("split.toml"), text).unwrap();
     let scene = tilelight::scene::load(&dir.path().join("split.toml")).unwrap();
     assert_compute_matches_cpu("setup's two passes", &scene);
+    // The same hits, depths and coverage counts (the shared renderers count them) as the
+    // cpu backend's, bit for bit where the device rounds as the cpu does.
     let frame = render_with(Backend::Compute, &scene);
+    let cpu = render_with(Backend::Cpu, &scene);
+    if exact_device() {
+        assert!(frame.triangle == cpu.triangle, "the visible triangles differ");
+        assert!(frame.depth == cpu.depth, "the depths differ");
+        assert!(frame.coverage == cpu.coverage, "the coverage counts differ");
+    }
+    assert!(frame.coverage.iter().any(|&c| c > 1), "no pixel covered twice: the counts were not made");
     let triangles = scene.triangle_count() as u64;
     let stats = frame.stats;
     assert!(stats.large_setup > 0 && stats.large_setup < triangles / 2, "{stats:?} of {triangles}");
     // Every primitive of the tile path came from the large setup's list (some listed ones
-    // are small once clipped, or off screen).
-    assert!(stats.tile_prims > 0 && stats.tile_prims <= stats.large_setup, "{stats:?}");
+    // are small once clipped, or off screen), and more of them than the floor's two
+    // triangles make: the box's faces, unclipped but large, took that route too.
+    assert!(stats.tile_prims > 2 && stats.tile_prims <= stats.large_setup, "{stats:?}");
 }
 
 #[test]

@@ -228,16 +228,16 @@ pub struct Job {
     pub first_tile: u32,
 }
 
-/// What setup queued for the tile path, and the indirect dispatch that runs it; what the
-/// segments pass listed for shading, and the two indirect dispatches that shade and clear
-/// them (the block `QueueBlock` in GLSL, std430). The host clears it before each submission
+/// What the large setup queued for the tile path, and the indirect dispatch that runs it;
+/// what the segments pass listed for shading, and the two indirect dispatches that shade
+/// and clear them; how many triangles setup listed for the large setup, and its dispatch (the block `QueueBlock` in GLSL, std430). The host clears it before each submission
 /// and reads the counters back after it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct Queue {
-    /// Primitives setup queued (more than the buffer holds: then nothing was written).
+    /// Primitives the large setup queued (more than the buffer holds: then nothing was written).
     pub prim_count: u32,
-    /// Jobs setup queued.
+    /// Jobs the large setup queued.
     pub job_count: u32,
     /// Non-zero if `job_count` overflowed 32 bits.
     pub wrapped: u32,

@@ -476,6 +476,13 @@ impl Targets {
         let [queue] = self.queue_readback.read::<Queue>(1)?[..] else {
             return Err(Error::Internal("the queue readback holds one queue".into()));
         };
+        let listed = self.large.as_ref().map_or(0, |l| l.triangles);
+        if queue.large_count > listed.max(1) {
+            return Err(Error::Internal(format!(
+                "setup listed {} triangles for the large setup, more than its list holds ({listed})",
+                queue.large_count
+            )));
+        }
         Ok(QueueStatus {
             prims: queue.prim_count as u64,
             jobs: queue.job_count as u64,

@@ -1,6 +1,8 @@
 //! The compute passes, one module each. Every module says what its pass reads and
 //! writes, builds its pipeline (checking the shader's workgroup size against the host's),
-//! and records its dispatch, counted in threads (or read from the queue, for the tile path).
+//! and records its dispatch, counted in threads (or read from the queue, for the passes
+//! that run over what an earlier pass listed: the large setup, the tile path, shading and
+//! the background).
 
 pub mod background;
 pub mod cull;
