@@ -283,6 +283,13 @@ vec2 pixel_centre_ndc(uvec2 pixel) {
 // Index of this invocation in a one-dimensional pass. Large passes are dispatched as a
 // 2D grid of workgroups (maxComputeWorkGroupCount[0] may be as low as 65535), rows first.
 #ifdef STAGE_COMPUTE
+// The indirect dispatch of `groups` workgroups, in rows of DISPATCH_ROW (the passes that
+// read it number their workgroups as linear_index() does); none for no groups.
+uvec3 dispatch_in_rows(uint groups) {
+    uint rows = (groups + DISPATCH_ROW - 1u) / DISPATCH_ROW;
+    return uvec3(rows > 1u ? DISPATCH_ROW : groups, max(rows, 1u), 1u);
+}
+
 // The host dispatches a one-dimensional pass in rows of DISPATCH_ROW workgroups of
 // LINEAR_WG invocations (Recorder::dispatch_linear). Only constants and the workgroup and
 // local ids go in: lavapipe computed the row stride from gl_NumWorkGroups and

@@ -9,7 +9,5 @@
 layout(local_size_x = 1) in;
 
 void main() {
-    uint groups = (large_count + LINEAR_WG - 1u) / LINEAR_WG;
-    uint rows = (groups + DISPATCH_ROW - 1u) / DISPATCH_ROW;
-    large_dispatch = uvec3(rows > 1u ? DISPATCH_ROW : groups, max(rows, 1u), 1u);
+    large_dispatch = dispatch_in_rows((large_count + LINEAR_WG - 1u) / LINEAR_WG);
 }

@@ -9,10 +9,5 @@
 layout(local_size_x = 1) in;
 
 void main() {
-    uint n = queue_fits() ? job_count : 0u;
-    uint rows = (n + DISPATCH_ROW - 1u) / DISPATCH_ROW;
-    dispatch = uvec3(rows > 1u ? DISPATCH_ROW : n, max(rows, 1u), 1u);
-    if (n == 0u) {
-        dispatch.x = 0u;
-    }
+    dispatch = dispatch_in_rows(queue_fits() ? job_count : 0u);
 }

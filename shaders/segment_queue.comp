@@ -9,9 +9,7 @@
 layout(local_size_x = 1) in;
 
 uvec3 dispatch_of(uint listed) {
-    uint n = (listed + SHADE_SEGMENTS - 1u) / SHADE_SEGMENTS;
-    uint rows = (n + DISPATCH_ROW - 1u) / DISPATCH_ROW;
-    return uvec3(rows > 1u ? DISPATCH_ROW : n, max(rows, 1u), 1u);
+    return dispatch_in_rows((listed + SHADE_SEGMENTS - 1u) / SHADE_SEGMENTS);
 }
 
 void main() {

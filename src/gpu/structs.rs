@@ -230,7 +230,8 @@ pub struct Job {
 
 /// What the large setup queued for the tile path, and the indirect dispatch that runs it;
 /// what the segments pass listed for shading, and the two indirect dispatches that shade
-/// and clear them; how many triangles setup listed for the large setup, and its dispatch (the block `QueueBlock` in GLSL, std430). The host clears it before each submission
+/// and clear them; how many triangles setup listed for the large setup, and its dispatch
+/// (the block `QueueBlock` in GLSL, std430). The host clears it before each submission
 /// and reads the counters back after it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]

@@ -507,13 +507,14 @@ impl ComputeRenderer {
         passes::setup::record(&rec, setup, triangles);
         pass_barrier();
         ts.mark(&rec, "setup");
+        // The queue buffer: the counts and indirect dispatches the passes hand on.
         let queue = self.targets.queue();
         passes::setup::record_large(&rec, &self.large_queue, setup_large, queue, targets::LARGE_DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "setup large");
         passes::queue::record(&rec, &self.queue);
         pass_barrier();
-        passes::tiles::record(&rec, tiles, self.targets.queue(), targets::DISPATCH_OFFSET);
+        passes::tiles::record(&rec, tiles, queue, targets::DISPATCH_OFFSET);
         pass_barrier();
         ts.mark(&rec, "tiles");
         if let Work::ShadowMap { texels } = work {
@@ -545,7 +546,6 @@ impl ComputeRenderer {
         pass_barrier();
         ts.mark(&rec, "segments");
         // Shading and the background write different pixels: no barrier between them.
-        let queue = self.targets.queue();
         passes::shade::record(&rec, shade, queue, targets::SHADE_DISPATCH_OFFSET);
         ts.mark(&rec, "shade");
         // The color image was cleared to the background, and the host reads the surface
