@@ -41,34 +41,38 @@ layout(constant_id = SPEC_SHADOWS) const uint SHADE_SHADOWS = 0u;
 // "Shadow tolerance on Sponza").
 const float MAX_SHADOW_SLOPE = 2.0;
 
-// The map of a light whose maps begin at `first` that point x is looked up in: for a cube
-// (six maps), the face x's direction from the light falls on (its largest component; ties
-// go to x, then y), as src/gpu/shadow.rs chooses.
-uint shadow_layer_of(uint first, bool cube, vec3 light, vec3 x) {
+// The cube face that x's direction from a point light at `light` falls on (its largest
+// component; ties go to x, then y), as src/gpu/shadow.rs (cube_face) chooses.
+uint cube_face_of(vec3 light, vec3 x) {
     vec3 d = x - light;
     vec3 a = abs(d);
-    uint face = a.x >= a.y && a.x >= a.z ? (d.x >= 0.0 ? 0u : 1u)
-              : a.y >= a.z               ? (d.y >= 0.0 ? 2u : 3u)
-                                         : (d.z >= 0.0 ? 4u : 5u);
-    return cube ? first + face : first;
+    return a.x >= a.y && a.x >= a.z ? (d.x >= 0.0 ? 0u : 1u)
+         : a.y >= a.z               ? (d.y >= 0.0 ? 2u : 3u)
+                                    : (d.z >= 0.0 ? 4u : 5u);
 }
 
-// Map i's view, read as seven texels (a gather each on llvmpipe, where a struct read from
-// a storage buffer at a per-pixel index is a masked load per lane and word).
-ShadowLayer shadow_layer(uint i) {
-    int t = 7 * int(i);
+// d, a direction from a point light, in the axes of cube face `face`'s view: (right, up,
+// forward), as src/gpu/shadow.rs (CUBE_FACES) looks along each face's axis. The faces'
+// views differ only in these axes, so a lookup needs no face's matrix.
+vec3 cube_face_axes(uint face, vec3 d) {
+    return face == 0u ? vec3(-d.z, -d.y, d.x)
+         : face == 1u ? vec3(d.z, -d.y, -d.x)
+         : face == 2u ? vec3(d.x, d.z, d.y)
+         : face == 3u ? vec3(d.x, -d.z, -d.y)
+         : face == 4u ? vec3(d.x, -d.y, d.z)
+                      : vec3(-d.x, -d.y, -d.z);
+}
+
+// A map's view from its seven texels (src/gpu/shadow.rs; the matrix's columns, then near,
+// far, texel size and bias, then size, first texel, orthographic and detail, then the
+// cascade splits, which only a light's first map holds).
+ShadowLayer unpack_shadow_layer(uvec4 c0, uvec4 c1, uvec4 c2, uvec4 c3, uvec4 a, uvec4 b, uvec4 c) {
     ShadowLayer s;
-    s.view_proj = mat4(uintBitsToFloat(texelFetch(shadow_layer_texels, t)),
-                       uintBitsToFloat(texelFetch(shadow_layer_texels, t + 1)),
-                       uintBitsToFloat(texelFetch(shadow_layer_texels, t + 2)),
-                       uintBitsToFloat(texelFetch(shadow_layer_texels, t + 3)));
-    vec4 a = uintBitsToFloat(texelFetch(shadow_layer_texels, t + 4));
-    uvec4 b = texelFetch(shadow_layer_texels, t + 5);
-    uvec4 c = texelFetch(shadow_layer_texels, t + 6);
-    s.near = a.x;
-    s.far = a.y;
-    s.texel_size = a.z;
-    s.depth_bias = a.w;
+    s.view_proj = mat4(uintBitsToFloat(c0), uintBitsToFloat(c1), uintBitsToFloat(c2), uintBitsToFloat(c3));
+    s.near = uintBitsToFloat(a.x);
+    s.far = uintBitsToFloat(a.y);
+    s.texel_size = uintBitsToFloat(a.z);
+    s.depth_bias = uintBitsToFloat(a.w);
     s.size = b.x;
     s.first_texel = b.y;
     s.orthographic = b.z;
@@ -77,6 +81,28 @@ ShadowLayer shadow_layer(uint i) {
     s.pad0 = 0u;
     s.pad1 = 0u;
     return s;
+}
+
+// Map i's view, read as texels (a gather each on llvmpipe, where a struct read from a
+// storage buffer at a per-pixel index is a masked load per lane and word): six of them,
+// and the seventh, the cascade splits, only with `splits`.
+ShadowLayer shadow_layer(uint i, bool splits) {
+    int t = 7 * int(i);
+    return unpack_shadow_layer(texelFetch(shadow_layer_texels, t), texelFetch(shadow_layer_texels, t + 1),
+                               texelFetch(shadow_layer_texels, t + 2), texelFetch(shadow_layer_texels, t + 3),
+                               texelFetch(shadow_layer_texels, t + 4), texelFetch(shadow_layer_texels, t + 5),
+                               splits ? texelFetch(shadow_layer_texels, t + 6) : uvec4(0u));
+}
+
+// Point x's clip position in light L's own map f (its first): the map's matrix for a
+// single map; for a cube, in the face x falls on, from the face's axes (the faces share
+// the first one's size, texel size and bias). A cube face's clip z is left at 0: its
+// distance is clip w, and nothing tests its depth range.
+vec4 own_clip(ShadowLayer f, bool cube, vec3 light, vec3 x) {
+    // A face's half width at distance 1 (1 + 4 / size, widened_half_angle): size texels.
+    float cot = 2.0 / (f.texel_size * float(f.size));
+    vec3 e = cube_face_axes(cube_face_of(light, x), x - light);
+    return cube ? vec4(cot * e.x, cot * e.y, 0.0, e.z) : f.view_proj * vec4(x, 1.0);
 }
 
 // Whether a lookup may use map s for a point whose clip position in it is `clip`: a map
@@ -96,9 +122,9 @@ float shadow_tap(ShadowLayer s, ivec2 t, float reach) {
 
 // The fraction of light L's shadow-map taps that see point p (1: lit, 0: in shadow), for a
 // point with unit shading normal n, unit normal g of its triangle's face the eye sees and
-// unit direction i toward the light (docs/lighting-model.md, "Shadows"). 1 for a light without
-// shadows.
-float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
+// unit direction i toward the light (docs/lighting-model.md, "Shadows"); f is the light's
+// first map (first_shadow_map). 1 for a light without shadows.
+float shadow_visibility(Light L, ShadowLayer f, vec3 p, vec3 n, vec3 g, vec3 i) {
     if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
         return 1.0;
     }
@@ -106,23 +132,22 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     // it holds p, else its own map (the cube face p falls on), as src/gpu/shadow.rs
     // (ShadowPlan::layer_at) chooses. The light's first map names, for this view, its
     // first detail map (1 + its index; 0: none) and the depths where the second and third
-    // slices begin.
+    // slices begin. Only a detail map's view is read here: a cube's faces differ from the
+    // first only in their axes.
     bool cube = L.shadow_count == 6u;
-    uint own = shadow_layer_of(L.shadow_first, cube, L.position.xyz, p);
-    uint layer = own;
-    ShadowLayer s = shadow_layer(own);
-    vec4 p_clip = s.view_proj * vec4(p, 1.0);
+    ShadowLayer s = f;
+    vec4 p_clip = own_clip(f, cube, L.position.xyz, p);
+    bool detailed = false;
     // (A pipeline for a view without detail maps compiles none of this: SHADOWS_OWN.)
-    uint detail = SHADE_SHADOWS == SHADOWS_DETAIL ? texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 5).w : 0u;
-    if (detail != 0u) {
-        vec2 splits = uintBitsToFloat(texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + 6).xy);
+    if (SHADE_SHADOWS == SHADOWS_DETAIL && f.detail != 0u) {
+        vec2 splits = f.cascade_splits;
         float depth = dot(p - view.eye.xyz, view.ray_forward.xyz);
-        uint slot = detail - 1u + (depth >= splits.x ? 1u : 0u) + (depth >= splits.y ? 1u : 0u);
-        ShadowLayer d = shadow_layer(slot);
+        uint slot = f.detail - 1u + (depth >= splits.x ? 1u : 0u) + (depth >= splits.y ? 1u : 0u);
+        ShadowLayer d = shadow_layer(slot, false);
         vec4 d_clip = d.view_proj * vec4(p, 1.0);
         if (shadow_holds(d, d_clip)) {
             s = d;
-            layer = slot;
+            detailed = true;
             p_clip = d_clip;
         }
     }
@@ -133,14 +158,14 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
     // Looked up from p moved off the surface, along its normal toward the light, by the bias.
     vec3 side = dot(n, i) >= 0.0 ? n : -n;
     vec3 q = p + side * bias;
-    vec4 clip = s.view_proj * vec4(q, 1.0);
     // q stays in the detail map that holds p unless a large bias takes it out; near a
     // cube's seam it may fall on the next face. Either way it is looked up where it lies.
-    uint q_layer = layer != own && shadow_holds(s, clip) ? layer : shadow_layer_of(L.shadow_first, cube, L.position.xyz, q);
-    if (q_layer != layer) {
-        s = shadow_layer(q_layer);
+    vec4 clip = s.view_proj * vec4(q, 1.0);
+    if (!detailed || !shadow_holds(s, clip)) {
+        s = f;
+        s.first_texel += cube ? cube_face_of(L.position.xyz, q) * f.size * f.size : 0u;
         ortho = s.orthographic != 0u;
-        clip = s.view_proj * vec4(q, 1.0);
+        clip = own_clip(f, cube, L.position.xyz, q);
     }
     float distance = ortho ? s.near + clip.z * (s.far - s.near) : clip.w;
     // A tap occludes q when nearer the light than q by more than the bias plus what p's
@@ -184,12 +209,13 @@ float shadow_visibility(Light L, vec3 p, vec3 n, vec3 g, vec3 i) {
 // mirror direction of i) or n · h (Blinn–Phong, h the unit halfway vector of i and v; 0
 // where i = −v and there is no halfway direction). Where the light casts shadows, its
 // diffuse and specular parts are scaled by the share of it that reaches p (g: the unit
-// normal of p's triangle's face the eye sees, for the lookup's tolerance).
-vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v, vec3 i, float scale) {
+// normal of p's triangle's face the eye sees, for the lookup's tolerance; f: the light's
+// first shadow map).
+vec3 phong_terms(Light L, ShadowLayer f, Material m, vec3 p, vec3 n, vec3 g, vec3 v, vec3 i, float scale) {
     vec3 result = m.ambient.rgb * L.ambient * scale;
     float i_dot_n = dot(i, n);
     if (SHADE_SHADOWS != 0u && i_dot_n > 0.0 && scale > 0.0) {
-        scale *= shadow_visibility(L, p, n, g, i);
+        scale *= shadow_visibility(L, f, p, n, g, i);
     }
     result += m.diffuse.rgb * L.diffuse * (scale * max(i_dot_n, 0.0));
     if (i_dot_n > 0.0) {
@@ -209,8 +235,8 @@ vec3 phong_terms(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v, vec3 i, fl
 
 // One function per kind of light, so that each kind's loop holds only its own code.
 // (Ambient lights are summed on the host: their whole part is k_a times the sum.)
-vec3 directional_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
-    return phong_terms(L, m, p, n, g, v, -L.direction.xyz, 1.0);
+vec3 directional_light(Light L, ShadowLayer f, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
+    return phong_terms(L, f, m, p, n, g, v, -L.direction.xyz, 1.0);
 }
 
 // The unit direction i from p toward a point light, and its falloff, 0 beyond its range
@@ -222,13 +248,13 @@ float point_falloff(Light L, vec3 p, out vec3 i) {
     return L.range > 0.0 && dist2 > L.range * L.range ? 0.0 : 1.0 / dist2;
 }
 
-vec3 point_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
+vec3 point_light(Light L, ShadowLayer f, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
     vec3 i;
     float scale = point_falloff(L, p, i);
-    return phong_terms(L, m, p, n, g, v, i, scale);
+    return phong_terms(L, f, m, p, n, g, v, i, scale);
 }
 
-vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
+vec3 spot_light(Light L, ShadowLayer f, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
     vec3 i;
     float scale = point_falloff(L, p, i);
     float cos_theta = dot(L.direction.xyz, -i);
@@ -237,7 +263,7 @@ vec3 spot_light(Light L, Material m, vec3 p, vec3 n, vec3 g, vec3 v) {
     // clamped to [0, 1]; direction.w holds the denominator's reciprocal, 0 for a hard cone.
     float cone = clamp((cos_theta - L.cos_cutoff) * L.direction.w, 0.0, 1.0);
     scale *= L.direction.w > 0.0 ? cone * cone : 1.0;
-    return phong_terms(L, m, p, n, g, v, i, scale);
+    return phong_terms(L, f, m, p, n, g, v, i, scale);
 }
 
 #ifdef SUBGROUP_LIGHTS
@@ -266,6 +292,17 @@ Light shuffled_light(vec4 mine) {
     return L;
 }
 
+// Light L's first shadow map (its only one, or its cube's first face), with the splits of
+// its detail maps, handed round like a light: invocation i reads texel min(i, 6) of the
+// map's seven, and shuffles give each to every invocation (one gather for the subgroup,
+// instead of one per texel). The subgroup must be at least seven wide.
+ShadowLayer shuffled_first_shadow_map(Light L) {
+    uvec4 mine = texelFetch(shadow_layer_texels, 7 * int(L.shadow_first) + int(min(gl_SubgroupInvocationID, 6u)));
+    return unpack_shadow_layer(subgroupShuffle(mine, 0u), subgroupShuffle(mine, 1u), subgroupShuffle(mine, 2u),
+                               subgroupShuffle(mine, 3u), subgroupShuffle(mine, 4u), subgroupShuffle(mine, 5u),
+                               subgroupShuffle(mine, 6u));
+}
+
 // Light l of the light block.
 Light block_light(uint l) {
     return shuffled_light(ubo_light_words[LIGHT_WORDS * l + min(gl_SubgroupInvocationID, LIGHT_WORDS - 1u)]);
@@ -284,6 +321,20 @@ Light storage_light(uint l) {
     return lights[l];
 }
 #endif
+
+// Light L's first shadow map, as shadow_visibility takes it: read once a light, where the
+// whole subgroup takes part, rather than once a lookup (the first map's view serves every
+// lookup but a detail map's). Nothing is read where no light casts shadows.
+ShadowLayer first_shadow_map(Light L) {
+    if (SHADE_SHADOWS == 0u) {
+        return unpack_shadow_layer(uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u));
+    }
+#ifdef SUBGROUP_LIGHTS
+    return shuffled_first_shadow_map(L);
+#else
+    return shadow_layer(L.shadow_first, SHADE_SHADOWS == SHADOWS_DETAIL);
+#endif
+}
 
 // What the shading code was specialized for (src/backend/compute/passes/shade.rs): the kinds of
 // light the scene has (KIND_* bits), and where its lights are read from (SOURCE_*). The
@@ -323,7 +374,8 @@ vec3 shade_point(Material m, vec3 p, vec3 n, vec3 g, uint tile) {
                  (SHADE_LIGHT_SOURCE == SOURCE_RUNTIME && scene.light_count <= UBO_LIGHTS);
     if ((SHADE_LIGHT_KINDS & KIND_DIRECTIONAL) != 0u) {
         for (uint l = scene.directional_first; l < scene.point_first; l++) {
-            color += directional_light(scene_light(l, block), m, p, n, g, v);
+            Light L = scene_light(l, block);
+            color += directional_light(L, first_shadow_map(L), m, p, n, g, v);
         }
     }
     // Point and spot lights: all of them, or the tile's list when culling made one
@@ -344,12 +396,14 @@ vec3 shade_point(Material m, vec3 p, vec3 n, vec3 g, uint tile) {
 #endif
     if ((SHADE_LIGHT_KINDS & KIND_POINT) != 0u) {
         for (uint i = points.x; i < points.y; i++) {
-            color += point_light(scene_light(listed_light(i, listed, base), block), m, p, n, g, v);
+            Light L = scene_light(listed_light(i, listed, base), block);
+            color += point_light(L, first_shadow_map(L), m, p, n, g, v);
         }
     }
     if ((SHADE_LIGHT_KINDS & KIND_SPOT) != 0u) {
         for (uint i = spots.x; i < spots.y; i++) {
-            color += spot_light(scene_light(listed_light(i, listed, base), block), m, p, n, g, v);
+            Light L = scene_light(listed_light(i, listed, base), block);
+            color += spot_light(L, first_shadow_map(L), m, p, n, g, v);
         }
     }
     return color;

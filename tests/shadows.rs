@@ -699,6 +699,86 @@ fn a_wall_whose_smoothed_normal_turns_shows_no_acne(backend: Backend) {
     );
 }
 
+/// Renders `scene` on the compute backend (shadow maps) and the cpu backend (rays) and
+/// asserts that they differ by more than 32/255 on at most 0.02 % of the pixels away from
+/// the rays' edges (no edge of the cpu image within 3 pixels: its 7 × 7 neighbourhood
+/// spans at most 32/255 in every channel), and that more than half the pixels are away
+/// from edges.
+fn assert_maps_match_rays_away_from_edges(name: &str, scene: &Scene) {
+    let (gpu, cpu) = (render_with(Backend::Compute, scene), render_with(Backend::Cpu, scene));
+    let (w, h) = (cpu.width as i64, cpu.height as i64);
+    let mut away = 0;
+    let mut wrong = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let flat = (0..3).all(|c| {
+                let around = (-3..=3).flat_map(|dy| (-3..=3).map(move |dx| (x + dx, y + dy)));
+                let values: Vec<u8> = around
+                    .filter(|&(u, v)| u >= 0 && v >= 0 && u < w && v < h)
+                    .map(|(u, v)| cpu.pixel(u as u32, v as u32)[c])
+                    .collect();
+                values.iter().max().unwrap() - values.iter().min().unwrap() <= 32
+            });
+            if !flat {
+                continue;
+            }
+            away += 1;
+            let (a, b) = (gpu.pixel(x as u32, y as u32), cpu.pixel(x as u32, y as u32));
+            if a.iter().zip(b).any(|(a, b)| a.abs_diff(b) > 32) {
+                wrong.push((x, y, a, b));
+            }
+        }
+    }
+    let total = (w * h) as usize;
+    assert!(away * 2 > total, "{name}: only {away} of {total} pixels away from edges");
+    assert!(
+        wrong.len() * 5000 <= total,
+        "{name}: {} pixels differ away from edges, {:?}",
+        wrong.len(),
+        &wrong[..wrong.len().min(8)]
+    );
+}
+
+/// A point light in the middle of a closed room of boxes, with a small box off each of
+/// the six axes that casts its shadow on the wall that axis meets, each off the wall's
+/// centre in both of its directions: every face of the light's cube holds a shadow that
+/// a face seen mirrored or turned would move. Seen from two opposite corners (three walls
+/// each), the compute backend's maps match the cpu backend's rays away from edges, as on
+/// the atrium. The shading pass finds a point's place in a cube face from the face's axes
+/// rather than its matrix (`cube_face_axes` in `shaders/lighting.glsl`).
+#[test]
+fn every_face_of_a_point_lights_cube_matches_the_rays() {
+    let mut boxes = vec![
+        [-4.2, -4.2, -4.2, 4.2, -4.0, 4.2], // floor and ceiling
+        [-4.2, 4.0, -4.2, 4.2, 4.2, 4.2],
+        [-4.2, -4.0, -4.2, -4.0, 4.0, 4.2], // walls
+        [4.0, -4.0, -4.2, 4.2, 4.0, 4.2],
+        [-4.0, -4.0, -4.2, 4.0, 4.0, -4.0],
+        [-4.0, -4.0, 4.0, 4.0, 4.0, 4.2],
+    ];
+    let centres = [
+        [1.5, 0.5, 0.25],
+        [-1.5, 0.25, -0.5],
+        [0.5, 1.5, -0.25],
+        [-0.25, -1.5, 0.5],
+        [0.25, -0.5, 1.5],
+        [-0.5, 0.25, -1.5],
+    ];
+    for c in centres {
+        boxes.push([c[0] - 0.2, c[1] - 0.2, c[2] - 0.2, c[0] + 0.2, c[1] + 0.2, c[2] + 0.2]);
+    }
+    for (name, eye, target) in [("corner +", 3.5, -4.0), ("corner -", -3.5, 4.0)] {
+        let text = format!(
+            "[output]\nwidth = 320\nheight = 240\n[camera]\neye = [{eye}, {eye}, {eye}]\n\
+             target = [{target}, {target}, {target}]\nfov_y = 70.0\nnear = 0.05\nfar = 50.0\n\
+             [[light]]\ntype = \"ambient\"\nambient = [0.15, 0.15, 0.15]\n[[light]]\ntype = \"point\"\n\
+             position = [0.0, 0.0, 0.0]\ndiffuse = [10.0, 10.0, 10.0]\nshadows = true\n[[object]]\n\
+             mesh = \"boxes.obj\"\n[object.material]\nambient = [0.8, 0.8, 0.8]\ndiffuse = [0.8, 0.8, 0.8]\n"
+        );
+        assert_maps_match_rays_away_from_edges(name, &boxes_scene(&boxes, &text));
+    }
+}
+
 /// An atrium of boxes, the shapes of Sponza that shadow maps find hard: columns under
 /// capitals, a gallery slab and a thin balustrade, ledges and window jambs along the
 /// walls, all in one OBJ without normals (so smoothed across every crease, as a real
@@ -759,38 +839,7 @@ fn an_atrium_of_boxes_matches_the_rays_away_from_edges() {
              diffuse = [0.8, 0.8, 0.8]\n"
         );
         let scene = boxes_scene(&boxes, &text);
-        let (gpu, cpu) = (render_with(Backend::Compute, &scene), render_with(Backend::Cpu, &scene));
-        let (w, h) = (cpu.width as i64, cpu.height as i64);
-        let mut away = 0;
-        let mut wrong = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                let flat = (0..3).all(|c| {
-                    let around = (-3..=3).flat_map(|dy| (-3..=3).map(move |dx| (x + dx, y + dy)));
-                    let values: Vec<u8> = around
-                        .filter(|&(u, v)| u >= 0 && v >= 0 && u < w && v < h)
-                        .map(|(u, v)| cpu.pixel(u as u32, v as u32)[c])
-                        .collect();
-                    values.iter().max().unwrap() - values.iter().min().unwrap() <= 32
-                });
-                if !flat {
-                    continue;
-                }
-                away += 1;
-                let (a, b) = (gpu.pixel(x as u32, y as u32), cpu.pixel(x as u32, y as u32));
-                if a.iter().zip(b).any(|(a, b)| a.abs_diff(b) > 32) {
-                    wrong.push((x, y, a, b));
-                }
-            }
-        }
-        let total = (w * h) as usize;
-        assert!(away * 2 > total, "{name}: only {away} of {total} pixels away from edges");
-        assert!(
-            wrong.len() * 5000 <= total,
-            "{name}: {} pixels differ away from edges, {:?}",
-            wrong.len(),
-            &wrong[..wrong.len().min(8)]
-        );
+        assert_maps_match_rays_away_from_edges(name, &scene);
     }
 }
 

@@ -929,6 +929,49 @@ mod tests {
         }
     }
 
+    /// The shading pass looks a point up in a cube face without reading the face's matrix
+    /// (`own_clip` in `shaders/lighting.glsl`): a face's clip x, y and w are the direction
+    /// from the light in the face's axes (`cube_face_axes`, written out here as there),
+    /// x and y scaled by 2 / (texel size · size), and the faces share the first one's size,
+    /// texel size and bias, their texels one face after the other.
+    #[test]
+    fn cube_faces_differ_only_in_their_axes() {
+        let axes = |face: usize, d: Vec3| match face {
+            0 => Vec3::new(-d.z, -d.y, d.x),
+            1 => Vec3::new(d.z, -d.y, -d.x),
+            2 => Vec3::new(d.x, d.z, d.y),
+            3 => Vec3::new(d.x, -d.z, -d.y),
+            4 => Vec3::new(d.x, -d.y, d.z),
+            _ => Vec3::new(-d.x, -d.y, -d.z),
+        };
+        let position = Vec3::new(0.5, 4.0, -0.25);
+        for size in [1024, 333] {
+            let mut scene = scene_with(LightKind::Point { position });
+            scene.lights[0].shadows = Some(Shadows { map_size: size, ..Shadows::default() });
+            let layers = layers(&scene);
+            let first = layers[0];
+            let cot = 2.0 / (first.texel_size * size as f32);
+            for (face, layer) in layers.iter().enumerate() {
+                assert_eq!(
+                    (layer.size, layer.texel_size, layer.depth_bias),
+                    (first.size, first.texel_size, first.depth_bias)
+                );
+                assert_eq!(layer.first_texel as usize, face * (size * size) as usize);
+                let m = Mat4::from_cols_array_2d(&layer.view_proj);
+                for d in [Vec3::new(0.3, -0.9, 0.2), Vec3::new(-2.0, 0.5, 1.5), Vec3::new(0.1, 0.2, -3.0)] {
+                    let clip = m * (position + d).extend(1.0);
+                    let e = axes(face, d);
+                    let want = Vec3::new(cot * e.x, cot * e.y, e.z);
+                    let got = Vec3::new(clip.x, clip.y, clip.w);
+                    assert!(
+                        (got - want).abs().max_element() < 1e-4 * (1.0 + want.abs().max_element()),
+                        "face {face}, {d}: {got} against {want}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn a_narrow_spot_has_one_map_and_a_wide_one_six() {
         let spot = |cutoff_deg| LightKind::Spot {

@@ -74,7 +74,8 @@ impl Variant {
 }
 
 /// Whether the device's subgroups serve the subgroup variant for lights read from
-/// `source`: they can shuffle and hold the six words of a light, and the pipeline can
+/// `source`: they can shuffle and hold the six words of a light and the seven texels of a
+/// shadow map's view, and the pipeline can
 /// require them full (every invocation of a subgroup takes part in the shuffles), which a
 /// workgroup whose size is a multiple of the subgroup size then gets. A subgroup shares its
 /// light reads, so its invocations must loop over the same lights: every light from the
@@ -84,7 +85,7 @@ pub fn subgroups_serve(ctx: &Context, source: u32) -> bool {
     let info = ctx.info();
     let size = info.subgroup_size;
     let one_list = source == SOURCE_BLOCK || SEGMENT_PIXELS.is_multiple_of(size);
-    info.subgroup_shuffle && info.full_subgroups && size >= 6 && SHADE_WG.is_multiple_of(size) && one_list
+    info.subgroup_shuffle && info.full_subgroups && size >= 7 && SHADE_WG.is_multiple_of(size) && one_list
 }
 
 /// The pipeline of `variant`: the subgroup variant, requiring full subgroups, or the plain
