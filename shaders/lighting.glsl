@@ -99,10 +99,14 @@ ShadowLayer shadow_layer(uint i, bool splits) {
 // the first one's size, texel size and bias). A cube face's clip z is left at 0: its
 // distance is clip w, and nothing tests its depth range.
 vec4 own_clip(ShadowLayer f, bool cube, vec3 light, vec3 x) {
-    // A face's half width at distance 1 (1 + 4 / size, widened_half_angle): size texels.
-    float cot = 2.0 / (f.texel_size * float(f.size));
-    vec3 e = cube_face_axes(cube_face_of(light, x), x - light);
-    return cube ? vec4(cot * e.x, cot * e.y, 0.0, e.z) : f.view_proj * vec4(x, 1.0);
+    if (cube) {   // the same for every lookup of the light
+        // A face is size texels across, 2 tan(half) at distance 1 (tan(half) = 1 + 4 / size,
+        // widened_half_angle), and its clip x and y are the axes' over tan(half).
+        float cot = 2.0 / (f.texel_size * float(f.size));
+        vec3 e = cube_face_axes(cube_face_of(light, x), x - light);
+        return vec4(cot * e.x, cot * e.y, 0.0, e.z);
+    }
+    return f.view_proj * vec4(x, 1.0);
 }
 
 // Whether a lookup may use map s for a point whose clip position in it is `clip`: a map
@@ -324,9 +328,10 @@ Light storage_light(uint l) {
 
 // Light L's first shadow map, as shadow_visibility takes it: read once a light, where the
 // whole subgroup takes part, rather than once a lookup (the first map's view serves every
-// lookup but a detail map's). Nothing is read where no light casts shadows.
+// lookup but a detail map's). Nothing is read for a light without shadows (L is the same
+// for the whole subgroup), or where no light casts any.
 ShadowLayer first_shadow_map(Light L) {
-    if (SHADE_SHADOWS == 0u) {
+    if (SHADE_SHADOWS == 0u || L.shadow_count == 0u) {
         return unpack_shadow_layer(uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u));
     }
 #ifdef SUBGROUP_LIGHTS

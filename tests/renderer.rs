@@ -281,20 +281,28 @@ fn culled_ranged_lights_match_the_cpu_backend() {
     culled_ranged_lights_at(96, 40);
 }
 
-/// The shading pass's two variants, the subgroup one (each light read once a subgroup and
-/// shuffled round, where the device's subgroups serve it, as lavapipe's do) and the plain
-/// one, make byte-identical frames: with the lights from the uniform block (the lecture),
-/// and from the tiles' lists (lamps of small range, culled per tile), at a width that no
-/// shading segment divides.
+/// The shading pass's two variants, the subgroup one (each light, and each shadowed
+/// light's first map, read once a subgroup and shuffled round, where the device's
+/// subgroups serve it, as lavapipe's do) and the plain one, make byte-identical frames:
+/// with the lights from the uniform block (the lecture), from the tiles' lists (lamps of
+/// small range, culled per tile), and with shadows (the lecture file's point light, a
+/// cube, and its spot; `tests/shadows.rs` has the same for detail maps), at a width that
+/// no shading segment divides.
 #[test]
 fn both_shading_variants_make_the_same_frame() {
     let _serial = one_at_a_time();
     let mut lecture = tilelight::bench::suite::lecture().unwrap();
     (lecture.width, lecture.height) = (203, 150);
     let lamps = ranged_lights_scene(101, 300);
+    let path = format!("{}/examples/lecture.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut shadowed = tilelight::scene::load(path.as_ref()).unwrap();
+    (shadowed.width, shadowed.height) = (203, 150);
+    assert!(shadowed.lights.iter().filter(|l| l.shadows.is_some()).count() >= 2, "the lecture's lights cast shadows");
     let info = validated(Backend::Compute).context().unwrap().info().clone();
-    let serves = info.subgroup_shuffle && info.full_subgroups && info.subgroup_size <= 8;
-    for (name, scene) in [("lecture", &lecture), ("lamps", &lamps)] {
+    // Shuffles, full subgroups, the seven texels of a shadow map's view, and a subgroup
+    // within one segment of a tile (SEGMENT_PIXELS).
+    let serves = info.subgroup_shuffle && info.full_subgroups && (7..=8).contains(&info.subgroup_size);
+    for (name, scene) in [("lecture", &lecture), ("lamps", &lamps), ("lecture with shadows", &shadowed)] {
         let frames: Vec<tilelight::Frame> = [true, false]
             .into_iter()
             .map(|subgroups| {

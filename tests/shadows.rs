@@ -594,6 +594,32 @@ fn a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light(backend
     );
 }
 
+/// The shading pass's two variants (`both_shading_variants_make_the_same_frame` in
+/// `tests/renderer.rs`) make byte-identical frames where the lookups take detail maps:
+/// the sphere's shadow on the plane of scale 1 000 under the sun and under a point light
+/// 300 away, whose detail maps the subgroup variant finds through the first map it
+/// shuffles round (the slices' depths among it).
+#[test]
+fn both_shading_variants_make_the_same_shadows_with_detail_maps() {
+    let point = parse(&sphere_over_a_huge_plane(
+        "type = \"point\"\nposition = [100.0, 282.84, 0.0]\ndiffuse = [72000.0, 72000.0, 72000.0]",
+    ));
+    for (name, scene) in [("sun", sun_over_a_huge_plane()), ("point", point)] {
+        let frames: Vec<tilelight::Frame> = [true, false]
+            .into_iter()
+            .map(|subgroups| {
+                let mut renderer = validated(Backend::Compute);
+                renderer.set_subgroup_shading(subgroups);
+                let uploaded = renderer.upload(&scene).unwrap();
+                let frame = renderer.render(&uploaded, &tilelight::scene::View::of(&scene)).unwrap();
+                assert!(renderer.take_messages().is_empty(), "{name}: validation messages");
+                frame
+            })
+            .collect();
+        assert!(frames[0].rgb == frames[1].rgb, "{name}: the variants differ");
+    }
+}
+
 /// A camera moving over the plane of scale 1 000: every view fits its own detail maps, of
 /// sizes that change from view to view, yet after the first frame (which makes the frame's
 /// targets) no frame creates a Vulkan object or allocates device memory, and each view

@@ -42,7 +42,7 @@ const CUBE_FACES: [(Vec3, Vec3); 6] = [
 ];
 
 /// The cube face that direction `d` (from the light) falls on; ties go to x, then y.
-/// `shaders/lighting.glsl` (`shadow_layer_of`) chooses the same way.
+/// `shaders/lighting.glsl` (`cube_face_of`) chooses the same way.
 pub fn cube_face(d: Vec3) -> u32 {
     let a = d.abs();
     if a.x >= a.y && a.x >= a.z {
