@@ -41,8 +41,11 @@ bool sample_cut_out(uint p, uint t) {
 // scene has cutout), counted (when coverage is counted), and kept if it is the nearest so
 // far (the atomic minimum of depth bits then id: ties go to the lower triangle index,
 // whatever the order). Depth is clamped at 0; a hit beyond the far plane (depth > 1) is
-// counted, not kept.
-void record_hit(uint p, float depth, uint triangle) {
+// counted, not kept. With `read_first` the pixel is read before the atomic (below): the
+// tile path's large triangles overlap deeply and gain from it; the small path's, which
+// overlap less, do not (docs/experiments.md, "The small raster without the read before
+// the atomic").
+void record_hit(uint p, float depth, uint triangle, bool read_first) {
     if (CUTOUT != 0u && sample_cut_out(p, triangle)) {
         return;
     }
@@ -57,7 +60,7 @@ void record_hit(uint p, float depth, uint triangle) {
     // a racing (even torn) read returns, its depth word was written by some hit, and the
     // minimum can only be nearer still, so a skipped hit could never have won. Equal
     // depths go to the atomic, which applies the id tie-break.
-    if (depth <= 1.0 && uint(visibility[p] >> 32) >= depth_bits) {
+    if (depth <= 1.0 && (!read_first || uint(visibility[p] >> 32) >= depth_bits)) {
         atomicMin(visibility[p], key);
     }
 }

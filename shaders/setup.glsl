@@ -191,7 +191,7 @@ void raster_small(uint t, ivec2 a, ivec2 b, ivec2 c, vec3 plane, ivec2 px_lo, iv
         if (all(inside)) {
             vec2 rel = vec2(float(p.x * one + one / 2 - a.x), float(p.y * one + one / 2 - a.y));
             precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
-            record_hit(row + uint(p.x), depth, t);
+            record_hit(row + uint(p.x), depth, t, false);
         }
         if (p.x < px_hi.x) {
             p.x++;

@@ -22,7 +22,7 @@ void record_pixel(ivec2 pixel, int px, int py, ivec2 v0, vec3 plane, uint triang
     // integer to float conversion).
     vec2 rel = vec2(float(px - v0.x), float(py - v0.y));
     precise float depth = max((plane.z + plane.x * rel.x) + plane.y * rel.y, 0.0);
-    record_hit(uint(pixel.y) * view.extent.x + uint(pixel.x), depth, triangle);
+    record_hit(uint(pixel.y) * view.extent.x + uint(pixel.x), depth, triangle, true);
     mark_segment(uint(pixel.y), uint(pixel.x));
 }
 
