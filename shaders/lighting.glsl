@@ -95,15 +95,15 @@ ShadowLayer shadow_layer(uint i, bool splits) {
 }
 
 // Point x's clip position in light L's own map f (its first): the map's matrix for a
-// single map; for a cube, in the face x falls on, from the face's axes (the faces share
-// the first one's size, texel size and bias). A cube face's clip z is left at 0: its
-// distance is clip w, and nothing tests its depth range.
-vec4 own_clip(ShadowLayer f, bool cube, vec3 light, vec3 x) {
+// single map; for a cube, in `face` (the one x falls on), from the face's axes (the faces
+// share the first one's size, texel size and bias). A cube face's clip z is left at 0:
+// its distance is clip w, and nothing tests its depth range.
+vec4 own_clip(ShadowLayer f, bool cube, uint face, vec3 light, vec3 x) {
     if (cube) {   // the same for every lookup of the light
         // A face is size texels across, 2 tan(half) at distance 1 (tan(half) = 1 + 4 / size,
         // widened_half_angle), and its clip x and y are the axes' over tan(half).
         float cot = 2.0 / (f.texel_size * float(f.size));
-        vec3 e = cube_face_axes(cube_face_of(light, x), x - light);
+        vec3 e = cube_face_axes(face, x - light);
         return vec4(cot * e.x, cot * e.y, 0.0, e.z);
     }
     return f.view_proj * vec4(x, 1.0);
@@ -140,7 +140,7 @@ float shadow_visibility(Light L, ShadowLayer f, vec3 p, vec3 n, vec3 g, vec3 i) 
     // first only in their axes.
     bool cube = L.shadow_count == 6u;
     ShadowLayer s = f;
-    vec4 p_clip = own_clip(f, cube, L.position.xyz, p);
+    vec4 p_clip = own_clip(f, cube, cube_face_of(L.position.xyz, p), L.position.xyz, p);
     bool detailed = false;
     // (A pipeline for a view without detail maps compiles none of this: SHADOWS_OWN.)
     if (SHADE_SHADOWS == SHADOWS_DETAIL && f.detail != 0u) {
@@ -166,10 +166,11 @@ float shadow_visibility(Light L, ShadowLayer f, vec3 p, vec3 n, vec3 g, vec3 i) 
     // cube's seam it may fall on the next face. Either way it is looked up where it lies.
     vec4 clip = s.view_proj * vec4(q, 1.0);
     if (!detailed || !shadow_holds(s, clip)) {
+        uint face = cube ? cube_face_of(L.position.xyz, q) : 0u;
         s = f;
-        s.first_texel += cube ? cube_face_of(L.position.xyz, q) * f.size * f.size : 0u;
+        s.first_texel += face * f.size * f.size;
         ortho = s.orthographic != 0u;
-        clip = own_clip(f, cube, L.position.xyz, q);
+        clip = own_clip(f, cube, face, L.position.xyz, q);
     }
     float distance = ortho ? s.near + clip.z * (s.far - s.near) : clip.w;
     // A tap occludes q when nearer the light than q by more than the bias plus what p's

@@ -303,20 +303,11 @@ fn both_shading_variants_make_the_same_frame() {
     // within one segment of a tile (SEGMENT_PIXELS).
     let serves = info.subgroup_shuffle && info.full_subgroups && (7..=8).contains(&info.subgroup_size);
     for (name, scene) in [("lecture", &lecture), ("lamps", &lamps), ("lecture with shadows", &shadowed)] {
-        let frames: Vec<tilelight::Frame> = [true, false]
-            .into_iter()
-            .map(|subgroups| {
-                let mut renderer = validated(Backend::Compute);
-                renderer.set_subgroup_shading(subgroups);
-                let uploaded = renderer.upload(scene).unwrap();
-                assert_eq!(renderer.shades_with_subgroups(&uploaded), subgroups && serves, "{name}");
-                let frame = renderer.render(&uploaded, &View::of(scene)).unwrap();
-                assert_no_messages(&renderer);
-                frame
-            })
-            .collect();
-        assert!(frames[0].triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE), "{name}: nothing drawn");
-        assert!(frames[0].rgb == frames[1].rgb, "{name}: the variants differ");
+        let (shuffled, with_subgroups) = render_with_subgroup_shading(scene, true);
+        let (plain, without) = render_with_subgroup_shading(scene, false);
+        assert_eq!((with_subgroups, without), (serves, false), "{name}");
+        assert!(shuffled.triangle.iter().any(|&t| t != tilelight::constants::NO_TRIANGLE), "{name}: nothing drawn");
+        assert!(shuffled.rgb == plain.rgb, "{name}: the variants differ");
     }
 }
 

@@ -501,6 +501,13 @@ fn sun_over_a_huge_plane() -> Scene {
     ))
 }
 
+/// [`sphere_over_a_huge_plane`] under a point light 300 units away.
+fn point_over_a_huge_plane() -> Scene {
+    parse(&sphere_over_a_huge_plane(
+        "type = \"point\"\nposition = [100.0, 282.84, 0.0]\ndiffuse = [72000.0, 72000.0, 72000.0]",
+    ))
+}
+
 /// A sphere of diameter 1 at height 0.8 over a ground plane of scale 1 000 (2 000 units
 /// across), the reliability report's base scene with a bigger plane, lit by `light` (a
 /// `[[light]]` body with shadows) and an ambient light.
@@ -580,12 +587,9 @@ fn a_spheres_shadow_survives_on_a_huge_plane_under_a_directional_light(backend: 
 /// The same under a point light 300 units away.
 fn a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light(backend: Backend) {
     let pos = DVec3::new(100.0, 282.84, 0.0);
-    let scene = parse(&sphere_over_a_huge_plane(
-        "type = \"point\"\nposition = [100.0, 282.84, 0.0]\ndiffuse = [72000.0, 72000.0, 72000.0]",
-    ));
     check_shadow_on_a_huge_plane(
         backend,
-        &scene,
+        &point_over_a_huge_plane(),
         |p| ((pos - p).normalize(), (pos - p).length()),
         |reaches| {
             let (ia, id, is) = reaching(72000.0, reaches);
@@ -601,22 +605,10 @@ fn a_spheres_shadow_survives_on_a_huge_plane_under_a_distant_point_light(backend
 /// shuffles round (the slices' depths among it).
 #[test]
 fn both_shading_variants_make_the_same_shadows_with_detail_maps() {
-    let point = parse(&sphere_over_a_huge_plane(
-        "type = \"point\"\nposition = [100.0, 282.84, 0.0]\ndiffuse = [72000.0, 72000.0, 72000.0]",
-    ));
-    for (name, scene) in [("sun", sun_over_a_huge_plane()), ("point", point)] {
-        let frames: Vec<tilelight::Frame> = [true, false]
-            .into_iter()
-            .map(|subgroups| {
-                let mut renderer = validated(Backend::Compute);
-                renderer.set_subgroup_shading(subgroups);
-                let uploaded = renderer.upload(&scene).unwrap();
-                let frame = renderer.render(&uploaded, &tilelight::scene::View::of(&scene)).unwrap();
-                assert!(renderer.take_messages().is_empty(), "{name}: validation messages");
-                frame
-            })
-            .collect();
-        assert!(frames[0].rgb == frames[1].rgb, "{name}: the variants differ");
+    for (name, scene) in [("sun", sun_over_a_huge_plane()), ("point", point_over_a_huge_plane())] {
+        let (shuffled, _) = render_with_subgroup_shading(&scene, true);
+        let (plain, _) = render_with_subgroup_shading(&scene, false);
+        assert!(shuffled.rgb == plain.rgb, "{name}: the variants differ");
     }
 }
 

@@ -58,6 +58,20 @@ pub fn validated(backend: Backend) -> tilelight::Renderer {
     tilelight::Renderer::new(&options).expect("renderer with validation")
 }
 
+/// One compute frame of `scene` from its own view on a new validated renderer whose
+/// shading may use the subgroup variant or not (`subgroups`), and whether it did; any
+/// validation message fails the test.
+pub fn render_with_subgroup_shading(scene: &Scene, subgroups: bool) -> (Frame, bool) {
+    let mut renderer = validated(Backend::Compute);
+    renderer.set_subgroup_shading(subgroups);
+    let uploaded = renderer.upload(scene).expect("upload");
+    let used = renderer.shades_with_subgroups(&uploaded);
+    let frame = renderer.render(&uploaded, &View::of(scene)).expect("render");
+    let messages = renderer.take_messages();
+    assert!(messages.is_empty(), "validation messages: {messages:?}");
+    (frame, used)
+}
+
 /// Renders with `backend` through the library API (upload, then one frame from the
 /// scene's own view), validation layers on; any validation message fails the test.
 pub fn render_with(backend: Backend, scene: &Scene) -> Frame {
